@@ -1,0 +1,33 @@
+# Two commands on a fresh machine: `make demo` and `make test` (each creates .venv).
+PY ?= python3
+VENV := .venv
+PIP := $(VENV)/bin/pip
+BIN := $(VENV)/bin
+
+.PHONY: demo test test-slow bench lint clean
+
+$(VENV)/.installed: pyproject.toml constraints.txt
+	$(PY) -m venv $(VENV)
+	$(PIP) install -q --upgrade pip
+	$(PIP) install -q -c constraints.txt torch==2.13.0
+	$(PIP) install -q -c constraints.txt -e '.[dev]'
+	touch $@
+
+demo: $(VENV)/.installed  ## install, then run the bundled paper scenario (local vs auction)
+	$(BIN)/cohortsim run paper-3robots --scheduler local --out results/demo-local
+	$(BIN)/cohortsim run paper-3robots --scheduler auction --out results/demo-auction
+
+test: $(VENV)/.installed  ## install, then run the default test suite (slow runs excluded)
+	$(BIN)/python -m pytest -q
+
+test-slow: $(VENV)/.installed  ## the long paper-length checks
+	$(BIN)/python -m pytest -q -m slow
+
+bench: $(VENV)/.installed  ## stages per wall second vs a bare SimPy loop
+	$(BIN)/python benchmarks/bench_kernel.py
+
+lint: $(VENV)/.installed
+	$(BIN)/ruff check .
+
+clean:
+	rm -rf $(VENV) results .pytest_cache .hypothesis

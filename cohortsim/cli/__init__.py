@@ -1,0 +1,55 @@
+"""The ``cohortsim`` command line: a thin Typer shell over the library.
+
+Every bad input (YAML, flags, files) ends as one line per problem on stderr and exit code 2,
+without a traceback.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import typer
+
+try:  # typer >= 0.2x vendors click; older releases depend on it
+    from typer._click import exceptions as click_exc
+except ImportError:  # pragma: no cover - depends on the installed typer
+    import click.exceptions as click_exc
+
+from cohortsim.config.errors import ConfigError
+from cohortsim.schedulers.registry import SchedulerError
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+                  help="cohortsim: simulate heterogeneous robot fleets sharing DNN perception work.")
+
+
+def _register() -> None:
+    from cohortsim.cli import run, validate  # noqa: F401 - commands register on import
+
+
+def fail(lines: list[str] | str) -> None:
+    """Print problems to stderr and exit 2."""
+    for line in [lines] if isinstance(lines, str) else lines:
+        print(f"error: {line}", file=sys.stderr)
+    raise SystemExit(2)
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Entry point of the ``cohortsim`` script."""
+    _register()
+    try:
+        rc = app(args=argv, standalone_mode=False)
+    except ConfigError as exc:
+        fail(str(exc).splitlines())
+    except SchedulerError as exc:
+        fail(str(exc))
+    except getattr(click_exc, 'NoArgsIsHelpError', ()):
+        raise SystemExit(0) from None
+    except click_exc.UsageError as exc:
+        fail(exc.format_message().replace("\n", " "))
+    except click_exc.ClickException as exc:
+        fail(exc.format_message().replace("\n", " "))
+    except (typer.Exit, typer.Abort) as exc:
+        raise SystemExit(getattr(exc, "exit_code", 1)) from None
+    except BrokenPipeError:
+        raise SystemExit(0) from None
+    raise SystemExit(rc if isinstance(rc, int) else 0)

@@ -1,0 +1,52 @@
+"""``cohortsim run``: one scenario, one scheduler, one seed."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from cohortsim.api import run as run_api
+from cohortsim.cli import app
+from cohortsim.config.loading import load_scenario, with_changes
+from cohortsim.metrics.report import print_summary
+from cohortsim.schedulers.registry import make_scheduler
+
+
+@app.command()
+def run(
+    scenario: Annotated[str | None, typer.Argument(help="Scenario YAML or bundled name (default: paper-3robots).")] = None,
+    scheduler: Annotated[str, typer.Option("--scheduler", "-s", help="Scheduler name, plugin, or module:Class.")] = "auction",
+    seed: Annotated[int | None, typer.Option(help="Root seed (default: the scenario's).", min=0)] = None,
+    duration: Annotated[float | None, typer.Option(help="Simulated seconds (default: the scenario's).")] = None,
+    out: Annotated[Path | None, typer.Option(help="Folder for summary.json, trace.csv, telemetry.csv and scenario.yaml.")] = None,
+    json_out: Annotated[bool, typer.Option("--json", help="Print the summary JSON to stdout and nothing else.")] = False,
+) -> None:
+    """Run a scenario and print its summary."""
+    if duration is not None and not duration > 0:
+        raise typer.BadParameter(f"--duration must be > 0 (got {duration:g})")
+    sc = load_scenario(scenario)
+    if duration is not None:
+        sc = with_changes(sc, {"duration_s": duration})
+    sched = make_scheduler(scheduler)
+    if out is not None and out.exists() and not out.is_dir():
+        raise typer.BadParameter(f"--out {out} exists and is not a folder")
+    if json_out or not sys.stderr.isatty():
+        summary = run_api(sc, sched, seed, out_dir=out)
+    else:
+        from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+        with Progress(TextColumn("[bold]{task.description}"), BarColumn(),
+                      TextColumn("{task.completed:.0f}/{task.total:.0f} s"), TimeRemainingColumn(),
+                      transient=True) as bar:
+            task = bar.add_task(f"{sc.name} / {sched.name}", total=sc.duration_s)
+            summary = run_api(sc, sched, seed, out_dir=out,
+                              progress=lambda t: bar.update(task, completed=t))
+    if json_out:
+        sys.stdout.write(summary.to_json() + "\n")
+        return
+    print_summary(summary)
+    if out is not None:
+        typer.echo(f"wrote {out}/summary.json, trace.csv, telemetry.csv, scenario.yaml")

@@ -1,0 +1,41 @@
+"""``cohortsim validate`` and ``cohortsim schema``."""
+
+from __future__ import annotations
+
+import json
+from typing import Annotated
+
+import typer
+
+from cohortsim.cli import app
+from cohortsim.config.device import DeviceProfile
+from cohortsim.config.loading import load_device, load_scenario, read_yaml, resolve_scenario_path
+from cohortsim.config.scenario import Scenario
+
+
+@app.command()
+def validate(
+    file: Annotated[str, typer.Argument(help="Scenario YAML (or bundled name), or a device profile YAML.")],
+) -> None:
+    """Check a scenario or device profile; print each problem with its YAML path (exit 2)."""
+    path = resolve_scenario_path(file)
+    data = read_yaml(path)
+    if isinstance(data, dict) and "compute" in data and "fleet" not in data:
+        profile = load_device(str(path))
+        typer.echo(f"ok: device profile {profile.name!r} ({path})")
+        return
+    sc = load_scenario(path)
+    hosts = sum(1 for m in sc.fleet if m.role == "host")
+    typer.echo(f"ok: scenario {sc.name!r}: {len(sc.fleet)} devices ({hosts} hosts), "
+               f"{sc.duration_s:g} s ({path})")
+
+
+@app.command()
+def schema(
+    kind: Annotated[str, typer.Argument(help="scenario or device")] = "scenario",
+) -> None:
+    """Print the JSON Schema of scenario or device YAML files (for editor completion)."""
+    models = {"scenario": Scenario, "device": DeviceProfile}
+    if kind not in models:
+        raise typer.BadParameter(f"KIND must be one of {', '.join(models)} (got {kind!r})")
+    typer.echo(json.dumps(models[kind].model_json_schema(), indent=2))

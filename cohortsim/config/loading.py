@@ -1,0 +1,251 @@
+"""Reading YAML into validated models; bundled data lookup; dotted-path edits.
+
+Every failure here becomes a :class:`ConfigError` whose lines name the YAML path, so the CLI
+can print them and exit 2 without a traceback.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import yaml
+from pydantic import ValidationError
+
+from cohortsim.config.device import DeviceProfile
+from cohortsim.config.errors import ConfigError, format_validation_error
+from cohortsim.config.scenario import Scenario, WaypointMobility
+from cohortsim.models.workload import STAGES
+
+DEFAULT_SCENARIO = "paper-3robots"
+
+
+def data_dir(kind: str) -> Path:
+    """Folder of bundled ``devices``, ``scenarios`` or ``policies``.
+
+    An installed wheel carries them under ``cohortsim/_data``; a source checkout has them at
+    the repository root.
+    """
+    packaged = Path(str(resources.files("cohortsim"))) / "_data" / kind
+    if packaged.is_dir():
+        return packaged
+    return Path(__file__).resolve().parents[2] / kind
+
+
+def bundled_scenarios() -> dict[str, Path]:
+    """Bundled scenario names (file stem) mapped to their files."""
+    root = data_dir("scenarios")
+    return {p.stem: p for p in sorted(root.rglob("*.yaml"))}
+
+
+def bundled_devices() -> dict[str, Path]:
+    """Bundled device profile names mapped to their files."""
+    return {p.stem: p for p in sorted(data_dir("devices").glob("*.yaml"))}
+
+
+def read_yaml(path: Path) -> Any:
+    """Parse a YAML file, turning I/O and syntax errors into a one-line ConfigError."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ConfigError([f"file not found: {path}"]) from None
+    except (IsADirectoryError, PermissionError, UnicodeDecodeError) as exc:
+        raise ConfigError([f"cannot read {path}: {exc.__class__.__name__}"]) from None
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
+        problem = getattr(exc, "problem", None) or "malformed YAML"
+        raise ConfigError([f"{where}malformed YAML ({problem})"], source=str(path)) from None
+
+
+def resolve_scenario_path(name_or_path: str | Path | None) -> Path:
+    """A path as given, or a bundled scenario by name (default: the paper's 3-robot scenario)."""
+    if name_or_path is None:
+        name_or_path = DEFAULT_SCENARIO
+    candidate = Path(name_or_path)
+    if candidate.suffix in (".yaml", ".yml") or candidate.exists():
+        if not candidate.exists():
+            raise ConfigError([f"file not found: {candidate}"])
+        return candidate
+    bundled = bundled_scenarios()
+    if str(name_or_path) in bundled:
+        return bundled[str(name_or_path)]
+    raise ConfigError([f"unknown scenario {str(name_or_path)!r}: not a file and not bundled "
+                       f"(bundled: {', '.join(bundled)})"])
+
+
+def load_device(name_or_path: str, base_dir: Path | None = None) -> DeviceProfile:
+    """A device profile by bundled name or by path (relative paths resolve against base_dir)."""
+    path = Path(name_or_path)
+    if path.suffix not in (".yaml", ".yml"):
+        devices = bundled_devices()
+        if name_or_path not in devices:
+            raise ConfigError([f"unknown device profile {name_or_path!r} (bundled: {', '.join(devices)})"])
+        path = devices[name_or_path]
+    elif base_dir is not None and not path.is_absolute():
+        path = base_dir / path
+    data = read_yaml(path)
+    return validate_device(data, source=str(path))
+
+
+def validate_device(data: Any, source: str | None = None) -> DeviceProfile:
+    """Validate a device profile mapping; unknown stage names are errors."""
+    if not isinstance(data, dict):
+        raise ConfigError(["(top level): expected a mapping of device fields"], source=source)
+    try:
+        profile = DeviceProfile.model_validate(data)
+    except ValidationError as exc:
+        raise ConfigError(format_validation_error(exc), source=source) from None
+    bad = [f"stages.{s}: unknown stage (known: {', '.join(STAGES)})" for s in profile.stages if s not in STAGES]
+    if bad:
+        raise ConfigError(bad, source=source)
+    return profile
+
+
+def load_scenario(name_or_path: str | Path | None = None) -> Scenario:
+    """Load and fully validate a scenario (schema, cross-references, device profiles)."""
+    path = resolve_scenario_path(name_or_path)
+    data = read_yaml(path)
+    return validate_scenario(data, source=str(path))
+
+
+def validate_scenario(data: Any, source: str | None = None, base_dir: Path | None = None) -> Scenario:
+    """Validate a scenario mapping: schema first, then the checks that span fields."""
+    if not isinstance(data, dict):
+        raise ConfigError(["(top level): expected a mapping of scenario fields"], source=source)
+    try:
+        scenario = Scenario.model_validate(data)
+    except ValidationError as exc:
+        raise ConfigError(format_validation_error(exc), source=source) from None
+    if base_dir is None and source is not None:
+        base_dir = Path(source).parent
+    problems = cross_check(scenario, base_dir)
+    if problems:
+        raise ConfigError(problems, source=source)
+    scenario._base_dir = base_dir
+    return scenario
+
+
+def resolve_profiles(scenario: Scenario, base_dir: Path | None = None) -> dict[str, DeviceProfile]:
+    """Device id -> profile, with the member's battery overrides applied."""
+    out: dict[str, DeviceProfile] = {}
+    for m in scenario.fleet:
+        profile = load_device(m.profile, base_dir)
+        if m.battery is not None:
+            changes = {k: v for k, v in m.battery.model_dump().items() if v is not None}
+            profile = profile.model_copy(update={"battery": profile.battery.model_copy(update=changes)})
+        out[m.id] = profile
+    return out
+
+
+def cross_check(scenario: Scenario, base_dir: Path | None) -> list[str]:
+    """Checks that pydantic cannot express field by field; one message per problem."""
+    problems: list[str] = []
+    seen: set[str] = set()
+    w, h = scenario.area.width_m, scenario.area.height_m
+
+    def inside(p: list[float]) -> bool:
+        return all(math.isfinite(v) for v in p) and 0 <= p[0] <= w and 0 <= p[1] <= h
+
+    for i, m in enumerate(scenario.fleet):
+        where = f"fleet[{i}]"
+        if m.id in seen:
+            problems.append(f"{where}.id: duplicate device id {m.id!r}")
+        seen.add(m.id)
+        try:
+            profile = load_device(m.profile, base_dir)
+        except ConfigError as exc:
+            problems.append(f"{where}.profile: {exc.problems[0]}")
+            profile = None
+        if not inside(m.position_m):
+            problems.append(f"{where}.position_m: {m.position_m} is outside the area {w} x {h} m")
+        if isinstance(m.mobility, WaypointMobility):
+            for j, p in enumerate(m.mobility.points_m):
+                if not inside(p):
+                    problems.append(f"{where}.mobility.points_m[{j}]: waypoint {p} is outside the area {w} x {h} m")
+        speed = getattr(m.mobility, "speed_mps", None) or getattr(m.mobility, "speed_max_mps", None)
+        if profile is not None and speed is not None and speed > profile.mobility.max_speed_mps + 1e-9:
+            problems.append(f"{where}.mobility: speed {speed} m/s exceeds the profile's max_speed_mps "
+                            f"{profile.mobility.max_speed_mps}")
+        if m.role == "executor" and m.pipelines:
+            problems.append(f"{where}.pipelines: an executor-only device runs no pipelines")
+        if m.role == "host" and not m.pipelines:
+            problems.append(f"{where}.pipelines: a host needs at least one pipeline")
+        names: set[str] = set()
+        for j, p in enumerate(m.pipelines):
+            if p.name in names:
+                problems.append(f"{where}.pipelines[{j}].name: duplicate pipeline {p.name!r}")
+            names.add(p.name)
+            for k, s in enumerate(p.stages):
+                if s not in STAGES:
+                    problems.append(f"{where}.pipelines[{j}].stages[{k}]: unknown stage {s!r} "
+                                    f"(known: {', '.join(STAGES)})")
+            for s in p.input_bytes:
+                if s not in p.stages:
+                    problems.append(f"{where}.pipelines[{j}].input_bytes.{s}: not a stage of this pipeline")
+    net = scenario.network
+    if net.topology == "access_point":
+        if net.access_point_position_m is None:
+            problems.append("network.access_point_position_m: required when topology is access_point")
+        elif not inside(net.access_point_position_m):
+            problems.append(f"network.access_point_position_m: {net.access_point_position_m} is outside the area")
+    for i, f in enumerate(scenario.faults.scheduled):
+        if f.device not in seen:
+            problems.append(f"faults.scheduled[{i}].device: unknown device {f.device!r}")
+        if f.at_s > scenario.duration_s:
+            problems.append(f"faults.scheduled[{i}].at_s: {f.at_s} is after the end of the run ({scenario.duration_s} s)")
+    for i, f in enumerate(scenario.faults.random):
+        if f.device != "*" and f.device not in seen:
+            problems.append(f"faults.random[{i}].device: unknown device {f.device!r}")
+    if not any(m.role == "host" for m in scenario.fleet):
+        problems.append("fleet: needs at least one host")
+    return problems
+
+
+def _step(node: Any, key: str, path: str) -> tuple[Any, Any]:
+    """One dotted-path step: a mapping key, a list index, or a list element's id/name."""
+    if isinstance(node, dict):
+        if key not in node:
+            raise ConfigError([f"{path}: no such field"])
+        return node, key
+    if isinstance(node, list):
+        if key.lstrip("-").isdigit():
+            idx = int(key)
+            if not -len(node) <= idx < len(node):
+                raise ConfigError([f"{path}: index out of range"])
+            return node, idx
+        for idx, item in enumerate(node):
+            if isinstance(item, dict) and key in (item.get("id"), item.get("name")):
+                return node, idx
+        raise ConfigError([f"{path}: no element with id or name {key!r}"])
+    raise ConfigError([f"{path}: cannot descend into a {type(node).__name__}"])
+
+
+def with_changes(scenario: Scenario, changes: dict[str, Any], base_dir: Path | None = None) -> Scenario:
+    """A validated copy of ``scenario`` with dotted-path fields replaced.
+
+    Paths address list elements by id or name, e.g. ``fleet.jackal.battery.capacity_wh`` or
+    ``fleet.spot.pipelines.clip.fps``. A missing optional sub-mapping (``battery``) is created.
+    """
+    data = copy.deepcopy(scenario.model_dump(mode="python"))
+    for dotted, value in changes.items():
+        parts = dotted.split(".")
+        node: Any = data
+        for depth, part in enumerate(parts[:-1]):
+            here = ".".join(parts[: depth + 1])
+            container, key = _step(node, part, here)
+            if container[key] is None:
+                container[key] = {}
+            node = container[key]
+        last = parts[-1]
+        if isinstance(node, dict):
+            node[last] = value  # new keys are caught as "unknown key" by validation below
+        else:
+            container, key = _step(node, last, dotted)
+            container[key] = value
+    return validate_scenario(data, source=None, base_dir=base_dir or scenario.base_dir)

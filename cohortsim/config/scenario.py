@@ -1,0 +1,192 @@
+"""Scenario schema: fleet, pipelines, network, faults, duration and seed (DESIGN.md, "The world")."""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pathlib import Path
+
+from pydantic import Field, PrivateAttr, model_validator
+
+from cohortsim.config.base import Strict
+
+Point = Annotated[list[float], Field(min_length=2, max_length=2, description="[x, y] in metres.")]
+
+
+class StaticMobility(Strict):
+    """The device does not move."""
+
+    kind: Literal["static"] = Field(description="Mobility model.")
+
+
+class WaypointMobility(Strict):
+    """Follow a fixed path of waypoints at constant speed, once or in a loop."""
+
+    kind: Literal["waypoints"] = Field(description="Mobility model.")
+    points_m: list[Point] = Field(min_length=1, description="Waypoints [x, y] in metres, visited in order after the initial position.")
+    speed_mps: float = Field(gt=0, description="Travel speed, m/s (at most the profile's max_speed_mps).")
+    loop: bool = Field(True, description="Return to the initial position and repeat; false stops at the last point.")
+    pause_s: float = Field(0.0, ge=0, description="Dwell time at each waypoint, s.")
+
+
+class RandomWaypointMobility(Strict):
+    """Random waypoint: pause, pick a uniform destination in the area, travel at a uniform speed."""
+
+    kind: Literal["random_waypoint"] = Field(description="Mobility model.")
+    speed_min_mps: float = Field(gt=0, description="Lowest travel speed, m/s (> 0 avoids the model's speed decay).")
+    speed_max_mps: float = Field(gt=0, description="Highest travel speed, m/s.")
+    pause_s: float = Field(0.0, ge=0, description="Dwell time at each destination, s.")
+
+    @model_validator(mode="after")
+    def _ordered(self) -> RandomWaypointMobility:
+        if self.speed_max_mps < self.speed_min_mps:
+            raise ValueError("speed_max_mps must be >= speed_min_mps")
+        return self
+
+
+Mobility = Annotated[
+    StaticMobility | WaypointMobility | RandomWaypointMobility, Field(discriminator="kind")
+]
+
+
+class Pipeline(Strict):
+    """A perception chain a host runs on its own camera frames."""
+
+    name: str = Field(min_length=1, description="Pipeline name, unique per host (e.g. clip).")
+    stages: list[str] = Field(min_length=1, description="Stage names in order (see cohortsim.models.workload.STAGES).")
+    fps: float = Field(gt=0, description="Frame arrival rate and goal FPS, frames/s.")
+    fps_goal: float | None = Field(None, gt=0, description="Goal FPS for success, frames/s; defaults to fps.")
+    latency_budget_s: float = Field(gt=0, description="End-to-end deadline per frame, s.")
+    arrival: Literal["periodic", "poisson"] = Field("periodic", description="Arrival process of frames.")
+    max_in_flight: int = Field(4, ge=1, description="Frames of this pipeline in flight at once; a new frame is dropped when full.")
+    fps_window_s: float = Field(2.0, gt=0, description="Trailing window over which achieved FPS is measured, s.")
+    input_bytes: dict[str, int] = Field(default_factory=dict, description="Per-stage override of the input tensor size, bytes.")
+    output_bytes: int | None = Field(None, ge=0, description="Override of the result size returned to the host, bytes.")
+
+
+class BatteryOverride(Strict):
+    """Per-device changes to the profile's battery."""
+
+    capacity_wh: float | None = Field(None, gt=0, description="Pack energy at 100 % SoC, Wh.")
+    cutoff_soc: float | None = Field(None, ge=0, lt=1, description="Shutdown SoC (fraction).")
+
+
+class FleetMember(Strict):
+    """One device of the fleet."""
+
+    id: str = Field(min_length=1, pattern=r"^[A-Za-z0-9_-]+$", description="Unique device id.")
+    profile: str = Field(min_length=1, description="Bundled profile name (husky, jackal, spot, linux-laptop) or a path to a profile YAML.")
+    role: Literal["host", "executor"] = Field(description="host: publishes pipelines and executes; executor: only executes offloaded stages.")
+    position_m: Point = Field(description="Initial position [x, y], metres.")
+    mobility: Mobility = Field(default_factory=lambda: StaticMobility(kind="static"), description="Mobility model.")
+    initial_soc: float = Field(1.0, gt=0, le=1, description="State of charge at t = 0 (fraction).")
+    battery: BatteryOverride | None = Field(None, description="Changes to the profile's battery.")
+    pipelines: list[Pipeline] = Field(default_factory=list, description="Pipelines this host runs (hosts only).")
+
+
+class Area(Strict):
+    """The rectangle the fleet moves in, origin at (0, 0)."""
+
+    width_m: float = Field(gt=0, description="Extent along x, m.")
+    height_m: float = Field(gt=0, description="Extent along y, m.")
+
+
+class PathLoss(Strict):
+    """Log-distance path loss PL(d) = PL0 + 10 n log10(d / d0)."""
+
+    reference_loss_db: float = Field(46.68, description="PL0 at the reference distance, dB (free space at 5.15 GHz, 1 m).")
+    reference_distance_m: float = Field(1.0, gt=0, description="Reference distance d0, m.")
+    exponent: float = Field(3.0, gt=0, description="Path-loss exponent n.")
+
+
+class Shadowing(Strict):
+    """Time-correlated log-normal shadowing (Gauss-Markov per link)."""
+
+    sigma_db: float = Field(4.0, ge=0, description="Standard deviation, dB (0 turns shadowing off).")
+    correlation_time_s: float = Field(10.0, gt=0, description="Decorrelation time of the AR(1) process, s.")
+    step_s: float = Field(1.0, gt=0, description="Grid on which shadowing is sampled (then interpolated), s.")
+
+
+class Phy(Strict):
+    """802.11ac PHY settings."""
+
+    channel_width_mhz: Literal[20, 40, 80] = Field(80, description="Channel width, MHz.")
+    spatial_streams: int = Field(2, ge=1, le=4, description="MIMO spatial streams.")
+    efficiency: float = Field(0.5, gt=0, le=1, description="Goodput / PHY rate (MAC, DDS and fragmentation overheads).")
+    rate_margin_db: float = Field(5.0, ge=0, description="Rate adaptation picks the highest MCS with RSSI >= sensitivity + margin, dB.")
+    noise_figure_db: float = Field(0.0, description="Shift of all sensitivity thresholds (positive = worse receiver), dB.")
+
+
+class Rtt(Strict):
+    """Round-trip time as a function of RSSI (retries grow as the signal weakens)."""
+
+    base_s: float = Field(0.004, ge=0, description="RTT on a strong link, s.")
+    knee_dbm: float = Field(-60.0, description="RSSI below which retries add delay, dBm.")
+    slope_s_per_db: float = Field(0.002, ge=0, description="Extra RTT per dB below the knee, s/dB.")
+
+
+class Network(Strict):
+    """The shared Wi-Fi channel."""
+
+    topology: Literal["access_point", "ad_hoc"] = Field("access_point", description="access_point: every transfer relays through the AP (two hops); ad_hoc: device to device.")
+    access_point_position_m: Point | None = Field(None, description="AP position [x, y], m (required for access_point).")
+    access_point_tx_power_dbm: float = Field(20.0, description="AP transmit power, dBm.")
+    path_loss: PathLoss = Field(default_factory=PathLoss, description="Path-loss model.")
+    shadowing: Shadowing = Field(default_factory=Shadowing, description="Shadowing model.")
+    phy: Phy = Field(default_factory=Phy, description="PHY and rate adaptation.")
+    rtt: Rtt = Field(default_factory=Rtt, description="RTT model.")
+    bid_window_s: float = Field(0.02, gt=0, description="How long the host waits for bids, s; bidders whose RTT exceeds it are masked out.")
+    per_message_overhead_s: float = Field(0.001, ge=0, description="Middleware (serialise + executor) cost per data message, s.")
+    failure_detect_timeout_s: float = Field(0.5, gt=0, description="Heartbeat timeout after which a host notices lost work and re-auctions it, s.")
+
+
+class ScheduledFault(Strict):
+    """A fault or membership change at a fixed time."""
+
+    at_s: float = Field(ge=0, description="Simulation time of the event, s.")
+    kind: Literal["fail", "leave", "join"] = Field(description="fail: crash, work lost; leave: graceful, finishes queued work; join: (re)enters the fleet.")
+    device: str = Field(description="Device id.")
+
+
+class RandomFaults(Strict):
+    """Random crash/repair cycles (exponential up and down times)."""
+
+    device: str = Field(description="Device id, or '*' for every device.")
+    mtbf_s: float = Field(gt=0, description="Mean time between failures, s.")
+    mttr_s: float = Field(gt=0, description="Mean time to repair, s.")
+
+
+class Faults(Strict):
+    """Failures, departures and joins."""
+
+    scheduled: list[ScheduledFault] = Field(default_factory=list, description="Events at fixed times. A device whose first event is join starts absent.")
+    random: list[RandomFaults] = Field(default_factory=list, description="Random failure processes.")
+    out_of_range_leave_s: float = Field(5.0, gt=0, description="A device whose link stays down this long is counted as a radio leave (telemetry), s.")
+
+
+class Scenario(Strict):
+    """A complete simulation experiment."""
+
+    name: str = Field(min_length=1, description="Scenario name.")
+    description: str = Field("", description="What the scenario shows.")
+    duration_s: float = Field(gt=0, description="Simulated time, s.")
+    seed: int = Field(0, ge=0, description="Root seed of every random stream.")
+    telemetry_interval_s: float = Field(1.0, gt=0, description="Telemetry sampling period, s.")
+    area: Area = Field(description="Operating area.")
+    fleet: list[FleetMember] = Field(min_length=1, description="Devices.")
+    network: Network = Field(default_factory=Network, description="Wi-Fi model.")
+    faults: Faults = Field(default_factory=Faults, description="Failures and joins.")
+    _base_dir: Path | None = PrivateAttr(None)
+    """Folder that relative profile paths resolve against (the scenario file's folder)."""
+
+    @property
+    def base_dir(self) -> Path | None:
+        return self._base_dir
+
+    def member(self, device_id: str) -> FleetMember:
+        """The fleet member with this id (KeyError if absent)."""
+        for m in self.fleet:
+            if m.id == device_id:
+                return m
+        raise KeyError(device_id)
+

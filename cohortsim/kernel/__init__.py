@@ -1,0 +1,1 @@
+"""The SimPy kernel: world construction, frames, network, faults, telemetry and trace."""

@@ -1,0 +1,103 @@
+"""Faults and membership: scheduled fail/leave/join, random MTBF/MTTR, battery depletion.
+
+A crash (``fail``) loses the work on the device: every frame with work there is interrupted and
+re-auctioned by its host after the heartbeat timeout; the device's own hosted frames fail. A
+``leave`` is graceful: the device stops bidding and departs once its queued work is done.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Generator
+from typing import TYPE_CHECKING
+
+import simpy
+
+from cohortsim.kernel.frames import HOST_DOWN
+
+if TYPE_CHECKING:
+    from cohortsim.kernel.world import World
+    from cohortsim.models.device import Device
+
+DRAIN_POLL_S = 0.05
+"""How often a leaving device checks whether its queued work is done, s."""
+
+
+def crash(world: World, dev: Device, cause: str) -> None:
+    """The device stops now; its work is lost. ``cause``: fail, random, battery."""
+    if not (dev.present and dev.alive):
+        return
+    now = world.env.now
+    dev.failures += 1
+    dev.set_state(now, alive=False, dead_battery=True if cause == "battery" else None)
+    world.event(dev, f"fail:{cause}")
+    for frame in list(dev.hosted):
+        frame.interrupt(HOST_DOWN)
+    for frame in list(dev.users):
+        frame.interrupt(dev)
+
+
+def join(world: World, dev: Device) -> None:
+    """The device (re)enters the fleet, unless its battery is flat."""
+    if dev.dead_battery or (dev.present and dev.alive and dev.accepting):
+        return
+    dev.set_state(world.env.now, present=True, alive=True, accepting=True)
+    world.event(dev, "join")
+
+
+def leave(world: World, dev: Device) -> Generator[simpy.Event, object, None]:
+    """Graceful departure: stop bidding, finish queued and hosted work, then go."""
+    if not dev.present:
+        return
+    dev.set_state(world.env.now, accepting=False)
+    world.event(dev, "leave")
+    while dev.users or dev.hosted:
+        yield world.env.timeout(DRAIN_POLL_S)
+    if not dev.accepting:  # a join during the drain cancels the departure
+        dev.set_state(world.env.now, present=False)
+
+
+def scheduled(world: World, at_s: float, kind: str, dev: Device) -> Generator[simpy.Event, object, None]:
+    yield world.env.timeout(at_s)
+    if kind == "fail":
+        crash(world, dev, "fail")
+    elif kind == "join":
+        join(world, dev)
+    else:
+        yield from leave(world, dev)
+
+
+def random_failures(world: World, dev: Device, mtbf_s: float, mttr_s: float,
+                    index: int) -> Generator[simpy.Event, object, None]:
+    """Alternating exponential up and repair times from the device's own fault stream."""
+    rng = world.streams.py("faults", dev.id, str(index))
+    env = world.env
+    while True:
+        yield env.timeout(rng.expovariate(1.0 / mtbf_s))
+        was_up = dev.present and dev.alive
+        crash(world, dev, "random")
+        repair = rng.expovariate(1.0 / mttr_s)
+        yield env.timeout(repair)
+        if was_up and dev.present and not dev.alive and not dev.dead_battery:
+            dev.set_state(env.now, alive=True)
+            world.event(dev, "repair")
+
+
+def battery_watchdog(world: World, dev: Device, tolerance_s: float = 1e-3) -> Generator[simpy.Event, object, None]:
+    """Shut the device down when its battery reaches the cutoff SoC.
+
+    Waking after usable_energy / max_power never overshoots (no load can drain faster), and the
+    wait shrinks geometrically near the cutoff; the shutdown lands within ``tolerance_s`` of the
+    exact crossing without a fixed tick or any hook on the hot path.
+    """
+    env = world.env
+    tol_j = dev.max_power_w * tolerance_s
+    while True:
+        dev.advance(env.now)
+        if dev.battery.depleted(tol_j):
+            if dev.present:
+                if dev.alive:
+                    crash(world, dev, "battery")
+                else:
+                    dev.set_state(env.now, dead_battery=True)
+                return
+        yield env.timeout(max(dev.battery.usable_j / dev.max_power_w, tolerance_s))

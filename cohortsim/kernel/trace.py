@@ -1,0 +1,46 @@
+"""Per-stage trace and telemetry sinks, streamed to CSV (nothing accumulates in memory)."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+from typing import IO
+
+TRACE_COLUMNS = ("frame_id", "host", "pipeline", "stage", "executor", "t_arrive", "t_start",
+                 "t_end", "queue_wait_s", "service_s", "transfer_s", "deadline_met", "outcome")
+"""One row per stage execution (outcome ``done``) or lost stage (outcome ``lost``)."""
+
+
+class CsvSink:
+    """Append rows to a CSV file as they come; call ``close`` at the end."""
+
+    def __init__(self, path: Path, columns: tuple[str, ...]) -> None:
+        self.path = path
+        self._fh: IO[str] = path.open("w", newline="", encoding="utf-8")
+        self._writer = csv.writer(self._fh)
+        self._writer.writerow(columns)
+        self.rows = 0
+
+    def __call__(self, row: tuple) -> None:
+        self._writer.writerow(row)
+        self.rows += 1
+
+    def close(self) -> None:
+        self._fh.close()
+
+
+class ListSink:
+    """Keep rows in memory (tests and the Python API's ``trace=True``)."""
+
+    def __init__(self, columns: tuple[str, ...]) -> None:
+        self.columns = columns
+        self.rows: list[tuple] = []
+
+    def __call__(self, row: tuple) -> None:
+        self.rows.append(row)
+
+    def records(self) -> list[dict]:
+        return [dict(zip(self.columns, r, strict=True)) for r in self.rows]
+
+    def close(self) -> None:
+        pass

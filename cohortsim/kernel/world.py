@@ -1,0 +1,185 @@
+"""The World: owns the simpy.Environment, the random streams, devices, network and sources.
+
+``World(scenario, scheduler, seed)`` builds everything from validated config once (pydantic
+objects are not touched on the hot path); ``world.run()`` advances time; ``summarize(world)``
+turns the counters into a :class:`~cohortsim.metrics.summary.Summary`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from pathlib import Path
+
+import simpy
+
+from cohortsim.config.device import DeviceProfile
+from cohortsim.config.loading import resolve_profiles
+from cohortsim.config.scenario import Scenario
+from cohortsim.kernel import faults
+from cohortsim.kernel.frames import Frame, FrameSource
+from cohortsim.kernel.network import Network
+from cohortsim.kernel.telemetry import sampler
+from cohortsim.metrics.collector import Collector
+from cohortsim.models.device import Device
+from cohortsim.models.mobility import build_mobility
+from cohortsim.models.workload import STAGES
+from cohortsim.protocol.auction import BidWindow
+from cohortsim.rng import Streams
+from cohortsim.schedulers.base import FleetEntry, Scheduler, SchedulerContext
+from cohortsim.schedulers.registry import make_scheduler
+
+
+class ConservationError(RuntimeError):
+    """generated != completed + dropped + failed + in flight: a frame was lost by the kernel."""
+
+
+class World:
+    """A runnable simulation of one scenario under one scheduler and seed."""
+
+    def __init__(self, scenario: Scenario, scheduler: str | Scheduler = "auction",
+                 seed: int | None = None, *, trace: Callable[[tuple], None] | None = None,
+                 telemetry: Callable[[tuple], None] | None = None,
+                 profiles: dict[str, DeviceProfile] | None = None,
+                 base_dir: Path | None = None) -> None:
+        self.scenario = scenario
+        self.seed = scenario.seed if seed is None else int(seed)
+        self.env = simpy.Environment()
+        self.streams = Streams(self.seed)
+        self.collector = Collector()
+        self.trace = trace
+        self.stage_hook: Callable[..., None] | None = None
+        self.frame_hook: Callable[..., None] | None = None
+        self.events: list[tuple[float, str, str]] = []
+        self._frame_ids = 0
+        profiles = profiles if profiles is not None else resolve_profiles(scenario, base_dir)
+        area = scenario.area
+        self.devices: list[Device] = []
+        for i, m in enumerate(scenario.fleet):
+            mob = build_mobility(m.mobility, (m.position_m[0], m.position_m[1]), area.width_m,
+                                 area.height_m, self.streams.py("mobility", m.id))
+            self.devices.append(Device(self.env, i, m, profiles[m.id], mob))
+        self.by_id = {d.id: d for d in self.devices}
+        self.hosts = [d for d in self.devices if d.role == "host"]
+        self.network = Network(self.env, scenario.network, self.streams, self.collector)
+        self.bid_window = BidWindow(self.network, self.devices, scenario.network.bid_window_s)
+        self.detect_timeout_s = scenario.network.failure_detect_timeout_s
+        self.scheduler = make_scheduler(scheduler)
+        self.sources: list[FrameSource] = []
+        for m in scenario.fleet:
+            for p in m.pipelines:
+                self.sources.append(self._source(self.by_id[m.id], p))
+        self._start_processes(telemetry)
+
+    # ------------------------------------------------------------------ building
+    def _source(self, host: Device, p) -> FrameSource:  # noqa: ANN001 - config.scenario.Pipeline
+        specs = [STAGES[s] for s in p.stages]
+        in_bytes = tuple(p.input_bytes.get(s.name, s.input_bytes) for s in specs)
+        # the first stage always reads the camera frame on the host
+        from_host = tuple(i == 0 or s.input_source == "host" for i, s in enumerate(specs))
+        out_bytes = p.output_bytes if p.output_bytes is not None else specs[-1].output_bytes
+        goal = p.fps_goal if p.fps_goal is not None else p.fps
+        stats = self.collector.add_pipeline(host.id, p.name, goal, p.fps_window_s)
+        return FrameSource(self, host, p.name, tuple(p.stages), p.fps, p.arrival,
+                           p.latency_budget_s, p.max_in_flight, in_bytes, from_host, out_bytes, stats)
+
+    def _start_processes(self, telemetry: Callable[[tuple], None] | None) -> None:
+        env, sc = self.env, self.scenario
+        fleet = tuple(FleetEntry(d.id, d.index, d.role, d.profile.name) for d in self.devices)
+        self.scheduler_ctx = SchedulerContext(
+            rng=self.streams.py("scheduler", self.scheduler.name), fleet=fleet,
+            now=lambda: env.now, every=self._every)
+        # devices whose first scheduled event is a join start outside the fleet
+        first: dict[str, str] = {}
+        for f in sorted(sc.faults.scheduled, key=lambda f: f.at_s):
+            first.setdefault(f.device, f.kind)
+        for dev_id, kind in first.items():
+            if kind == "join":
+                self.by_id[dev_id].set_state(0.0, present=False)
+        for f in sc.faults.scheduled:
+            env.process(faults.scheduled(self, f.at_s, f.kind, self.by_id[f.device]))
+        for i, rf in enumerate(sc.faults.random):
+            targets = self.devices if rf.device == "*" else [self.by_id[rf.device]]
+            for dev in targets:
+                env.process(faults.random_failures(self, dev, rf.mtbf_s, rf.mttr_s, i))
+        for dev in self.devices:
+            if not dev.battery.mains:
+                env.process(faults.battery_watchdog(self, dev))
+        self.scheduler.start(self.scheduler_ctx)
+        env.process(sampler(self, sc.telemetry_interval_s, telemetry))
+        for s in self.sources:
+            env.process(s.run())
+
+    def _every(self, interval_s: float, fn: Callable[[], None]) -> None:
+        """Call fn at t = 0 and every interval_s after (for planning schedulers)."""
+        if not interval_s > 0:
+            raise ValueError("interval_s must be > 0")
+
+        def loop():
+            while True:
+                fn()
+                yield self.env.timeout(interval_s)
+
+        self.env.process(loop())
+
+    # ------------------------------------------------------------------ used by the kernel
+    def next_frame_id(self) -> int:
+        self._frame_ids += 1
+        return self._frame_ids
+
+    def event(self, dev: Device, kind: str) -> None:
+        self.events.append((self.env.now, dev.id, kind))
+
+    def frame_done(self, src: FrameSource, frame: Frame | None, outcome: str) -> None:
+        """Book a frame's end: completed (with latency and success), failed or dropped."""
+        stats = src.stats
+        now = self.env.now
+        success = False
+        latency = math.nan
+        if outcome == "completed":
+            latency = now - frame.t_arrive
+            success = stats.complete(now, latency, src.budget_s)
+        elif outcome == "failed":
+            stats.failed += 1
+        if self.frame_hook is not None:
+            self.frame_hook(src, frame, outcome, latency, success)
+
+    def nearest_host(self, dev: Device, now: float) -> Device | None:
+        """The peer a device's n vector refers to in ad-hoc mode: the closest other present host."""
+        if self.network.ap:
+            return None
+        x, y = dev.position(now)
+        best, best_d = None, math.inf
+        for h in self.devices:
+            if h is dev or not h.present:
+                continue
+            hx, hy = h.position(now)
+            d = (hx - x) ** 2 + (hy - y) ** 2
+            if d < best_d:
+                best, best_d = h, d
+        return best
+
+    # ------------------------------------------------------------------ running
+    def run(self, until: float | None = None,
+            progress: Callable[[float], None] | None = None, chunks: int = 100) -> None:
+        """Advance to ``until`` (default: the scenario's duration), then settle the integrals."""
+        end = self.scenario.duration_s if until is None else until
+        if progress is None:
+            self.env.run(until=end)
+        else:
+            step = end / chunks
+            for k in range(1, chunks + 1):
+                self.env.run(until=min(end, k * step))
+                progress(self.env.now)
+        for dev in self.devices:
+            dev.advance(self.env.now)
+        self.check_conservation()
+
+    def check_conservation(self) -> None:
+        """generated = completed + dropped + failed + in flight, for every pipeline."""
+        for src in self.sources:
+            s = src.stats
+            if s.generated != s.completed + s.dropped + s.failed + src.in_flight:
+                raise ConservationError(
+                    f"{s.host}/{s.name}: generated {s.generated} != completed {s.completed} + "
+                    f"dropped {s.dropped} + failed {s.failed} + in flight {src.in_flight}")

@@ -1,0 +1,1 @@
+"""Streaming metrics (counters and fixed-size sketches) and the run summary."""

@@ -1,0 +1,71 @@
+"""Streaming counters filled by the kernel while a world runs (no per-event lists).
+
+Frame outcomes follow DESIGN.md "Metrics": a frame succeeds when it completes within its
+latency budget while its pipeline's trailing FPS (completions in the last ``fps_window_s``)
+meets the goal; dropped and failed frames are failures.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+
+from cohortsim.metrics.sketch import QuantileSketch
+
+
+class PipelineStats:
+    """Counters of one (host, pipeline)."""
+
+    __slots__ = ("host", "name", "fps_goal", "window_s", "generated", "completed", "dropped",
+                 "failed", "deadline_misses", "successes", "latency", "recent",
+                 "stages_total", "stages_offloaded", "queue_wait_s", "service_s", "transfer_s",
+                 "stage_records", "reauctions")
+
+    def __init__(self, host: str, name: str, fps_goal: float, window_s: float) -> None:
+        self.host, self.name, self.fps_goal, self.window_s = host, name, fps_goal, window_s
+        self.generated = self.completed = self.dropped = self.failed = 0
+        self.deadline_misses = self.successes = 0
+        self.latency = QuantileSketch()
+        self.recent: deque[float] = deque()
+        self.stages_total = self.stages_offloaded = self.stage_records = self.reauctions = 0
+        self.queue_wait_s = self.service_s = self.transfer_s = 0.0
+
+    @property
+    def in_flight(self) -> int:
+        return self.generated - self.completed - self.dropped - self.failed
+
+    def trailing_fps(self, now: float) -> float:
+        """Completions in (now - window, now] per second."""
+        recent, edge = self.recent, now - self.window_s
+        while recent and recent[0] <= edge:
+            recent.popleft()
+        return len(recent) / self.window_s
+
+    def complete(self, now: float, latency_s: float, budget_s: float) -> bool:
+        """Record a completed frame; returns whether it counts as a success."""
+        self.completed += 1
+        self.latency.add(latency_s)
+        self.recent.append(now)
+        on_time = latency_s <= budget_s
+        if not on_time:
+            self.deadline_misses += 1
+        # a small epsilon keeps exact-rate periodic completions from failing on float rounding
+        ok = on_time and self.trailing_fps(now) >= self.fps_goal - 1e-9
+        if ok:
+            self.successes += 1
+        return ok
+
+
+class Collector:
+    """All streaming counters of a run, plus network totals."""
+
+    def __init__(self) -> None:
+        self.pipelines: dict[tuple[str, str], PipelineStats] = {}
+        self.bytes_moved = 0
+        self.control_messages = 0
+        self.stages_executed = 0
+        self.auctions = 0
+
+    def add_pipeline(self, host: str, name: str, fps_goal: float, window_s: float) -> PipelineStats:
+        stats = PipelineStats(host, name, fps_goal, window_s)
+        self.pipelines[(host, name)] = stats
+        return stats

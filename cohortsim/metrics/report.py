@@ -1,0 +1,43 @@
+"""Human-readable output of a summary (rich tables; the only place metrics meet the terminal)."""
+
+from __future__ import annotations
+
+from rich.console import Console
+from rich.table import Table
+
+from cohortsim.metrics.summary import Summary
+
+
+def summary_tables(s: Summary) -> list[Table]:
+    """A per-pipeline QoS table and a per-device resource table."""
+    qos = Table(title=f"{s.scenario} | scheduler {s.scheduler} | seed {s.seed} | "
+                      f"{s.sim_time_s:g} s simulated in {s.wall_time_s:.1f} s")
+    for col in ("host", "pipeline", "success %", "FPS (goal)", "p50 s", "p95 s", "generated",
+                "completed", "dropped", "failed", "late", "offload %"):
+        qos.add_column(col, justify="right" if col not in ("host", "pipeline") else "left")
+    for host, h in s.hosts.items():
+        for name, p in h["pipelines"].items():
+            qos.add_row(host, name, f"{100 * p['success_rate']:.1f}",
+                        f"{p['fps']:.2f} ({p['fps_goal']:g})", f"{p['latency_p50_s']:.2f}",
+                        f"{p['latency_p95_s']:.2f}", str(p["generated"]), str(p["completed"]),
+                        str(p["dropped"]), str(p["failed"]), str(p["deadline_misses"]),
+                        f"{100 * p['offload_share']:.1f}")
+        qos.add_row(host, "[bold]all", f"[bold]{100 * h['success_rate']:.1f}", *[""] * 9)
+    res = Table(title="devices")
+    for col in ("device", "profile", "CPU %", "GPU %", "stages run", "compute Wh", "SoC drop %",
+                "mean W", "failures"):
+        res.add_column(col, justify="right" if col not in ("device", "profile") else "left")
+    for dev, d in s.devices.items():
+        res.add_row(dev, d["profile"], f"{100 * d['cpu_util']:.1f}", f"{100 * d['gpu_util']:.1f}",
+                    str(d["stages_run"]), f"{d['energy_wh']:.1f}", f"{d['soc_drop_pct']:.1f}",
+                    f"{d['mean_power_w']:.0f}", str(d["failures"]))
+    return [qos, res]
+
+
+def print_summary(s: Summary, console: Console | None = None) -> None:
+    console = console or Console()
+    for t in summary_tables(s):
+        console.print(t)
+    n = s.network
+    console.print(f"network: {n['bytes_moved'] / 1e6:.1f} MB moved, {n['control_messages']} control "
+                  f"messages, {n['auctions']} auctions")

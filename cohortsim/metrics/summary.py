@@ -1,0 +1,119 @@
+"""The run summary (README "Summary JSON"): a pure function of the world's counters."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from cohortsim.kernel.world import World
+
+SCHEMA_VERSION = 1
+
+
+def _ratio(num: float, den: float) -> float:
+    return num / den if den > 0 else 0.0
+
+
+@dataclass
+class Summary:
+    """Everything a run reports; ``to_dict()`` is the stable JSON document."""
+
+    scenario: str
+    scheduler: str
+    seed: int
+    sim_time_s: float
+    wall_time_s: float
+    stages_executed: int
+    hosts: dict[str, dict[str, Any]]
+    devices: dict[str, dict[str, Any]]
+    network: dict[str, Any]
+    events: list[list[Any]] = field(default_factory=list)
+    trace: list[dict[str, Any]] | None = None
+    """Per-stage records when the run was asked to keep them (not part of the JSON)."""
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "schema_version": SCHEMA_VERSION,
+            "scenario": self.scenario,
+            "scheduler": self.scheduler,
+            "seed": self.seed,
+            "sim_time_s": self.sim_time_s,
+            "wall_time_s": self.wall_time_s,
+            "stages_executed": self.stages_executed,
+            "hosts": self.hosts,
+            "devices": self.devices,
+            "network": self.network,
+            "events": self.events,
+        }
+
+    def to_json(self, indent: int | None = 2) -> str:
+        return json.dumps(self.to_dict(), indent=indent, sort_keys=False)
+
+    def success(self, host: str) -> float:
+        """A host's success rate (fraction)."""
+        return self.hosts[host]["success_rate"]
+
+
+def summarize(world: World, wall_time_s: float = 0.0) -> Summary:
+    """Collect per-host, per-pipeline and per-device metrics from a finished world."""
+    t = world.env.now
+    hosts: dict[str, dict[str, Any]] = {}
+    for src in world.sources:
+        s = src.stats
+        entry = hosts.setdefault(s.host, {"success_rate": 0.0, "pipelines": {}, "_ok": 0, "_n": 0})
+        resolved = s.completed + s.dropped + s.failed
+        entry["_ok"] += s.successes
+        entry["_n"] += resolved
+        entry["pipelines"][s.name] = {
+            "generated": s.generated,
+            "completed": s.completed,
+            "dropped": s.dropped,
+            "failed": s.failed,
+            "in_flight": src.in_flight,
+            "deadline_misses": s.deadline_misses,
+            "successes": s.successes,
+            "success_rate": _ratio(s.successes, resolved),
+            "fps": _ratio(s.completed, t),
+            "fps_goal": s.fps_goal,
+            "latency_p50_s": s.latency.quantile(0.50),
+            "latency_p95_s": s.latency.quantile(0.95),
+            "latency_p99_s": s.latency.quantile(0.99),
+            "latency_mean_s": s.latency.mean,
+            "offload_share": _ratio(s.stages_offloaded, s.stages_total),
+            "queue_wait_mean_s": _ratio(s.queue_wait_s, s.stages_total),
+            "service_mean_s": _ratio(s.service_s, s.stages_total),
+            "transfer_mean_s": _ratio(s.transfer_s, s.stages_total),
+            "reauctions": s.reauctions,
+        }
+    for entry in hosts.values():
+        entry["success_rate"] = _ratio(entry.pop("_ok"), entry.pop("_n"))
+    devices: dict[str, dict[str, Any]] = {}
+    for d in world.devices:
+        own = [src.stats for src in world.sources if src.host is d]
+        total = sum(s.stages_total for s in own)
+        devices[d.id] = {
+            "profile": d.profile.name,
+            "role": d.role,
+            "cpu_util": _ratio(d.cpu_util_s, t),
+            "gpu_util": _ratio(d.gpu_busy_s, t),
+            "offload_share": _ratio(sum(s.stages_offloaded for s in own), total),
+            "stages_run": d.stages_run,
+            "energy_wh": d.compute_j / 3600.0,
+            "total_energy_wh": d.total_j / 3600.0,
+            "soc_drop_pct": 0.0 if d.battery.mains else 100.0 * (d.battery.initial_soc - d.battery.soc),
+            "final_soc": d.battery.soc,
+            "mean_power_w": _ratio(d.total_j, t),
+            "failed": d.failures > 0,
+            "failures": d.failures,
+        }
+    c = world.collector
+    network = {"bytes_moved": c.bytes_moved, "control_messages": c.control_messages,
+               "auctions": c.auctions}
+    return Summary(
+        scenario=world.scenario.name, scheduler=world.scheduler.name, seed=world.seed,
+        sim_time_s=t, wall_time_s=wall_time_s, stages_executed=c.stages_executed,
+        hosts=hosts, devices=devices, network=network,
+        events=[[round(ev[0], 6), ev[1], ev[2]] for ev in world.events],
+    )

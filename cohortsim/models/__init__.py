@@ -1,0 +1,1 @@
+"""Physical models: one per file (compute, battery, thermal, radio, mobility, workload, faults)."""

@@ -1,0 +1,90 @@
+"""Where a stage runs on a device and how long it takes (the VRAM check and service sampling).
+
+Service times use one standard-normal draw ``z`` per (frame, stage), drawn by the workload's
+stream, mapped through the executor's distribution. The same frame stage therefore gets the same
+quantile whichever device wins it: common random numbers across schedulers.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+from cohortsim.config.device import DeviceProfile
+from cohortsim.config.distributions import (
+    Deterministic,
+    Empirical,
+    Exponential,
+    LogNormal,
+    mean_of,
+)
+
+_SQRT2 = math.sqrt(2.0)
+
+
+class Sampler:
+    """Maps a standard-normal draw z to a service time from one distribution."""
+
+    __slots__ = ("kind", "mean_s", "_mu", "_sigma", "_samples")
+
+    def __init__(self, dist: LogNormal | Exponential | Deterministic | Empirical) -> None:
+        self.mean_s = mean_of(dist)
+        self._samples: tuple[float, ...] = ()
+        self._mu = self._sigma = 0.0
+        if isinstance(dist, LogNormal):
+            self.kind = "lognormal" if dist.cv > 0 else "deterministic"
+            self._sigma = math.sqrt(math.log1p(dist.cv**2))
+            self._mu = math.log(dist.mean_s) - 0.5 * self._sigma**2
+        elif isinstance(dist, Exponential):
+            self.kind = "exponential"
+        elif isinstance(dist, Deterministic):
+            self.kind = "deterministic"
+        else:
+            self.kind = "empirical"
+            self._samples = tuple(dist.samples_s)
+
+    def __call__(self, z: float) -> float:
+        kind = self.kind
+        if kind == "lognormal":
+            return math.exp(self._mu + self._sigma * z)
+        if kind == "deterministic":
+            return self.mean_s
+        tail = 0.5 * math.erfc(z / _SQRT2)  # 1 - Phi(z), in (0, 1)
+        if kind == "exponential":
+            return -self.mean_s * math.log(tail)
+        n = len(self._samples)
+        return self._samples[min(n - 1, int((1.0 - tail) * n))]
+
+
+Processor = Literal["gpu", "cpu"]
+
+
+@dataclass(frozen=True, slots=True)
+class Placement:
+    """A stage's processor on one device, with its sampler and memory needs."""
+
+    processor: Processor
+    sampler: Sampler
+    ram_mb: float
+
+    @property
+    def mean_s(self) -> float:
+        return self.sampler.mean_s
+
+
+def place_stage(profile: DeviceProfile, stage: str) -> Placement | None:
+    """GPU if the device has one and the model fits in free VRAM, else the CPU; None if neither.
+
+    Free VRAM is total minus the reserved share (drivers, desktop, other processes).
+    """
+    cost = profile.stages.get(stage)
+    if cost is None or cost.ram_mb > profile.compute.ram_mb:
+        return None
+    comp = profile.compute
+    free_vram = comp.vram_mb - comp.vram_reserved_mb
+    if cost.gpu is not None and comp.gpu_slots > 0 and cost.vram_mb <= free_vram:
+        return Placement("gpu", Sampler(cost.gpu), cost.ram_mb)
+    if cost.cpu is not None:
+        return Placement("cpu", Sampler(cost.cpu), cost.ram_mb)
+    return None

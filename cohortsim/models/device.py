@@ -1,0 +1,175 @@
+"""A device of the fleet: queues, power, battery, thermal state, radio position and presence.
+
+Power is piecewise constant between events. Every change of load (a stage starting or ending,
+a transfer starting or ending, a failure) first calls :meth:`Device.advance`, which integrates
+energy, heat and utilisation exactly over the segment that just ended.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import simpy
+
+from cohortsim.config.device import DeviceProfile
+from cohortsim.config.scenario import FleetMember
+from cohortsim.models.battery import Battery
+from cohortsim.models.compute import Placement, place_stage
+from cohortsim.models.mobility import Mobility
+from cohortsim.models.thermal import Thermal
+from cohortsim.models.workload import STAGES
+
+if TYPE_CHECKING:
+    from cohortsim.kernel.frames import Frame
+
+POWER_EWMA_S = 60.0
+"""Time constant of the 'recent mean power' behind battery_horizon, s."""
+
+
+class Device:
+    """One robot or executor node inside a running world."""
+
+    def __init__(self, env: simpy.Environment, index: int, member: FleetMember,
+                 profile: DeviceProfile, mobility: Mobility) -> None:
+        self.env = env
+        self.index = index
+        self.id = member.id
+        self.role = member.role
+        self.profile = profile
+        self.mobility = mobility
+        comp, pw = profile.compute, profile.power
+        self.gpu = simpy.Resource(env, capacity=comp.gpu_slots) if comp.gpu_slots > 0 else None
+        self.cpu = simpy.Resource(env, capacity=comp.cpu_slots)
+        self.placement: dict[str, Placement | None] = {s: place_stage(profile, s) for s in STAGES}
+        self.battery = Battery(profile.battery, member.initial_soc)
+        self.thermal = Thermal(profile.thermal)
+        self.eirp_dbm = profile.radio.tx_power_dbm + profile.radio.antenna_gain_dbi
+        self.rx_gain_dbi = profile.radio.antenna_gain_dbi
+        # presence: 'present' = in the fleet and powered; 'alive' = compute up (not crashed);
+        # 'accepting' = answers calls for bids (false while leaving gracefully).
+        self.present = True
+        self.alive = True
+        self.accepting = True
+        self.dead_battery = False
+        self.failures = 0
+        self.users: set[Frame] = set()  # frames whose work sits on this device
+        self.hosted: set[Frame] = set()  # frames of this host's pipelines in flight
+        # load counters (drive power) and expected outstanding work (drives bids)
+        self.n_gpu = 0
+        self.n_cpu = 0
+        self.n_tx = 0
+        self.n_rx = 0
+        self.ram_busy_mb = 0.0
+        self.queued = 0
+        self.backlog_s = {"gpu": 0.0, "cpu": 0.0}
+        # integrals
+        self._t = 0.0
+        self._dist = mobility.state(0.0)[2]
+        self.gpu_busy_s = 0.0
+        self.cpu_util_s = 0.0
+        self.compute_j = 0.0
+        self.total_j = 0.0
+        self.mean_power_w = 0.0
+        self.stages_run = 0
+        # constants for the power formula
+        self._cpu_slots = comp.cpu_slots
+        self._gpu_slots = max(1, comp.gpu_slots)
+        self._cpu_base = comp.cpu_base_util
+        self._cpu_per_gpu = comp.cpu_util_per_gpu_stage
+        self._cpu_idle, self._cpu_dyn = pw.cpu_idle_w, pw.cpu_peak_w - pw.cpu_idle_w
+        self._gpu_idle, self._gpu_dyn = pw.gpu_idle_w, pw.gpu_peak_w - pw.gpu_idle_w
+        self._payload = pw.payload_base_w
+        self._tx_w, self._rx_w = pw.radio_tx_w, pw.radio_rx_w
+        self._platform = pw.platform_base_w
+        self._motion = pw.motion_w_per_mps
+        self.max_power_w = (pw.cpu_peak_w + pw.gpu_peak_w + self._payload + self._platform
+                            + self._motion * mobility.max_speed_mps + 8 * (self._tx_w + self._rx_w))
+        self._recompute()
+
+    # ------------------------------------------------------------------ power and state
+    def _recompute(self) -> None:
+        """Derive instantaneous power from the load counters (after they changed)."""
+        if self.alive and self.present:
+            util = self._cpu_base + self.n_cpu / self._cpu_slots + self._cpu_per_gpu * self.n_gpu
+            self.cpu_util = util if util < 1.0 else 1.0
+            self.gpu_util = self.n_gpu / self._gpu_slots
+            heat = self._cpu_idle + self._cpu_dyn * self.cpu_util + self._gpu_idle + self._gpu_dyn * self.gpu_util
+            self.heat_w = heat
+            self.compute_w = heat + self._payload
+            self.radio_w = self.n_tx * self._tx_w + self.n_rx * self._rx_w
+        else:
+            self.cpu_util = self.gpu_util = self.heat_w = self.compute_w = self.radio_w = 0.0
+        self.platform_on = self.present and not self.dead_battery
+        self.power_w = self.compute_w + self.radio_w + (self._platform if self.platform_on else 0.0)
+
+    def advance(self, now: float) -> None:
+        """Integrate energy, heat and utilisation over [last change, now] at constant power."""
+        dt = now - self._t
+        if dt <= 0.0:
+            return
+        self._t = now
+        self.gpu_busy_s += self.gpu_util * dt
+        self.cpu_util_s += self.cpu_util * dt
+        self.thermal.advance(dt, self.heat_w)
+        dist = self.mobility.state(now)[2]
+        joules = self.power_w * dt
+        if self.platform_on:
+            joules += self._motion * (dist - self._dist)
+        self._dist = dist
+        self.compute_j += self.compute_w * dt
+        self.total_j += joules
+        self.battery.drain(joules)
+        w = 1.0 - math.exp(-dt / POWER_EWMA_S)
+        self.mean_power_w += w * (joules / dt - self.mean_power_w)
+
+    def busy(self, now: float, processor: str, delta: int, ram_mb: float) -> None:
+        """A stage starts (delta=+1) or ends (delta=-1) on a processor."""
+        self.advance(now)
+        if processor == "gpu":
+            self.n_gpu += delta
+        else:
+            self.n_cpu += delta
+        self.ram_busy_mb += delta * ram_mb
+        self._recompute()
+
+    def radio(self, now: float, tx: int, rx: int) -> None:
+        """A transfer starts (+1) or ends (-1) as sender (tx) or receiver (rx)."""
+        self.advance(now)
+        self.n_tx += tx
+        self.n_rx += rx
+        self._recompute()
+
+    def set_state(self, now: float, *, present: bool | None = None, alive: bool | None = None,
+                  accepting: bool | None = None, dead_battery: bool | None = None) -> None:
+        """Change presence flags at ``now`` (energy up to now is charged at the old power)."""
+        self.advance(now)
+        if present is not None:
+            self.present = present
+        if alive is not None:
+            self.alive = alive
+        if accepting is not None:
+            self.accepting = accepting
+        if dead_battery is not None:
+            self.dead_battery = dead_battery
+        self._recompute()
+
+    # ------------------------------------------------------------------ what a bidder knows
+    @property
+    def available(self) -> bool:
+        """Answers calls for bids: in the fleet, up and not leaving."""
+        return self.present and self.alive and self.accepting
+
+    def position(self, now: float) -> tuple[float, float]:
+        x, y, _ = self.mobility.state(now)
+        return x, y
+
+    def resource(self, processor: str) -> simpy.Resource:
+        return self.gpu if processor == "gpu" and self.gpu is not None else self.cpu
+
+    def slots(self, processor: str) -> int:
+        return self._gpu_slots if processor == "gpu" else self._cpu_slots
+
+    @property
+    def ram_util(self) -> float:
+        return min(1.0, self.ram_busy_mb / self.profile.compute.ram_mb)

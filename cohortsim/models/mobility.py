@@ -1,0 +1,142 @@
+"""Mobility models in closed form: position and distance travelled at time t, no ticking.
+
+Queries come at the simulation clock, which never goes back, so the random-waypoint model keeps
+only its current leg (memory stays flat in run length).
+"""
+
+from __future__ import annotations
+
+import math
+import random
+from dataclasses import dataclass
+
+from cohortsim.config.scenario import (
+    RandomWaypointMobility,
+    StaticMobility,
+    WaypointMobility,
+)
+
+
+@dataclass(slots=True)
+class Leg:
+    """Straight motion from p0 at t0 to p1 at t1 (p0 == p1 for a pause); d0 = distance before t0."""
+
+    t0: float
+    t1: float
+    x0: float
+    y0: float
+    x1: float
+    y1: float
+    d0: float
+
+    @property
+    def length(self) -> float:
+        return math.hypot(self.x1 - self.x0, self.y1 - self.y0)
+
+    def at(self, t: float) -> tuple[float, float, float]:
+        """Position (x, y) and cumulative distance at t, t0 <= t <= t1."""
+        span = self.t1 - self.t0
+        f = 0.0 if span <= 0 else min(1.0, max(0.0, (t - self.t0) / span))
+        return (self.x0 + f * (self.x1 - self.x0), self.y0 + f * (self.y1 - self.y0),
+                self.d0 + f * self.length)
+
+
+class Mobility:
+    """Interface: ``state(t) -> (x, y, distance_travelled_m)`` and ``max_speed_mps``."""
+
+    max_speed_mps: float = 0.0
+
+    def state(self, t: float) -> tuple[float, float, float]:
+        raise NotImplementedError
+
+
+class Static(Mobility):
+    """A device that stays where it is."""
+
+    def __init__(self, x: float, y: float) -> None:
+        self._s = (x, y, 0.0)
+
+    def state(self, t: float) -> tuple[float, float, float]:
+        return self._s
+
+
+class WaypointPath(Mobility):
+    """A fixed route at constant speed with dwell at each waypoint; looped or once."""
+
+    def __init__(self, start: tuple[float, float], cfg: WaypointMobility) -> None:
+        self.max_speed_mps = cfg.speed_mps
+        pts = [tuple(start)] + [tuple(p) for p in cfg.points_m]
+        if cfg.loop:
+            pts.append(tuple(start))
+        self.loop = cfg.loop
+        self.legs: list[Leg] = []
+        t = d = 0.0
+        for (xa, ya), (xb, yb) in zip(pts, pts[1:], strict=False):
+            dt = math.hypot(xb - xa, yb - ya) / cfg.speed_mps
+            self.legs.append(Leg(t, t + dt, xa, ya, xb, yb, d))
+            t += dt
+            d += self.legs[-1].length
+            if cfg.pause_s > 0:
+                self.legs.append(Leg(t, t + cfg.pause_s, xb, yb, xb, yb, d))
+                t += cfg.pause_s
+        self.cycle_s = t
+        self.cycle_m = d
+        self._i = 0
+        self._end = (pts[-1][0], pts[-1][1], d)
+
+    def state(self, t: float) -> tuple[float, float, float]:
+        if self.cycle_s <= 0:
+            return self._end
+        cycles = 0
+        if self.loop:
+            cycles, t = divmod(t, self.cycle_s)
+        elif t >= self.cycle_s:
+            return self._end
+        legs = self.legs
+        i = self._i
+        if t < legs[i].t0:
+            i = 0
+        while legs[i].t1 < t:
+            i += 1
+        self._i = i
+        x, y, d = legs[i].at(t)
+        return x, y, d + cycles * self.cycle_m
+
+
+class RandomWaypoint(Mobility):
+    """Random waypoint: uniform destination in the area, uniform speed, then a pause."""
+
+    def __init__(self, start: tuple[float, float], cfg: RandomWaypointMobility,
+                 width_m: float, height_m: float, rng: random.Random) -> None:
+        self.max_speed_mps = cfg.speed_max_mps
+        self._cfg, self._w, self._h, self._rng = cfg, width_m, height_m, rng
+        self._leg = Leg(0.0, 0.0, start[0], start[1], start[0], start[1], 0.0)
+        self._moving = False  # the zero-length first leg counts as a pause, so motion comes next
+
+    def _next(self) -> None:
+        cur = self._leg
+        d = cur.d0 + cur.length
+        if not self._moving:
+            x1, y1 = self._rng.uniform(0, self._w), self._rng.uniform(0, self._h)
+            v = self._rng.uniform(self._cfg.speed_min_mps, self._cfg.speed_max_mps)
+            dt = math.hypot(x1 - cur.x1, y1 - cur.y1) / v
+            self._leg = Leg(cur.t1, cur.t1 + dt, cur.x1, cur.y1, x1, y1, d)
+        else:
+            self._leg = Leg(cur.t1, cur.t1 + self._cfg.pause_s, cur.x1, cur.y1, cur.x1, cur.y1, d)
+        self._moving = not self._moving
+
+    def state(self, t: float) -> tuple[float, float, float]:
+        while self._leg.t1 < t:
+            self._next()
+        return self._leg.at(t)
+
+
+def build_mobility(cfg: StaticMobility | WaypointMobility | RandomWaypointMobility,
+                   start: tuple[float, float], width_m: float, height_m: float,
+                   rng: random.Random) -> Mobility:
+    """The mobility model a fleet member's config asks for."""
+    if isinstance(cfg, WaypointMobility):
+        return WaypointPath(start, cfg)
+    if isinstance(cfg, RandomWaypointMobility):
+        return RandomWaypoint(start, cfg, width_m, height_m, rng)
+    return Static(*start)

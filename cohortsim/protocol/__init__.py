@@ -1,0 +1,1 @@
+"""The bid-window protocol and the observation each bidder computes (paper section IV-A)."""

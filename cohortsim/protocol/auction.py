@@ -1,0 +1,81 @@
+"""The bid-window protocol (paper section IV-A, "Actions and auction mechanism").
+
+For each stage the host calls for bids. Devices that are up, can run the stage, are reachable by
+radio and whose reply arrives within the bid window form the availability mask m_t. The winner is
+argmin of the bids clipped to [0, 400]; ties go to the host, then to the lowest fleet index.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+from cohortsim.protocol.observation import BidderView
+
+if TYPE_CHECKING:
+    from cohortsim.kernel.network import Network
+    from cohortsim.models.device import Device
+    from cohortsim.protocol.request import StageRequest
+
+BID_MIN = 0.0
+BID_MAX = 400.0
+
+
+def clip_bid(bid: float) -> float:
+    """Clip a bid to [0, 400] (NaN counts as the worst bid)."""
+    if bid != bid:  # NaN
+        return BID_MAX
+    return BID_MIN if bid < BID_MIN else BID_MAX if bid > BID_MAX else bid
+
+
+def winner_index(bids: Sequence[float]) -> int:
+    """argmin of the clipped bids; the first (the host, then fleet order) wins ties."""
+    best, best_i = BID_MAX + 1.0, 0
+    for i, b in enumerate(bids):
+        c = clip_bid(b)
+        if c < best:
+            best, best_i = c, i
+    return best_i
+
+
+class BidWindow:
+    """Collects the bidders of one stage and the time the host waits for them."""
+
+    def __init__(self, network: Network, devices: Sequence[Device], window_s: float) -> None:
+        self.network = network
+        self.devices = list(devices)
+        self.window_s = window_s
+
+    def call(self, request: StageRequest) -> tuple[list[BidderView], float, int]:
+        """Bidders (host first, then fleet order), the wait until the window closes, and the
+        control messages exchanged (call + bids + award)."""
+        net = self.network
+        host, src, now, stage = request.host, request.source, request.now, request.stage
+        views: list[BidderView] = []
+        host_place = host.placement[stage] if host.available else None
+        if host_place is not None:
+            views.append(BidderView(host, request, host_place, net.path(src, host, now),
+                                    net.link_of(host, None, now)))
+        wait = 0.0
+        missing = False
+        for dev in self.devices:
+            if dev is host or not (dev.present and dev.alive):
+                continue
+            place = dev.placement[stage]
+            if place is None or not dev.accepting:
+                continue  # it hears the call but cannot or will not bid: it stays silent
+            link = net.link_of(dev, host, now)
+            to_host = net.path(host, dev, now)
+            if not to_host.up or to_host.rtt_s > self.window_s:
+                missing = True
+                continue
+            if to_host.rtt_s > wait:
+                wait = to_host.rtt_s
+            from_src = to_host if src is host else net.path(src, dev, now)
+            if from_src.up:  # a bidder the input cannot reach is of no use this round
+                views.append(BidderView(dev, request, place, from_src, link))
+        # the host knows the membership; a silent member keeps it waiting for the whole window
+        if missing:
+            wait = self.window_s
+        messages = 2 + max(0, len(views) - (1 if host_place is not None else 0))
+        return views, wait, messages

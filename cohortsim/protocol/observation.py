@@ -1,0 +1,141 @@
+"""A bidder's local view: o_t^i = [r_t^i, n_t^i, c_t] (paper section IV-A).
+
+r = [battery_horizon, SoC, power, temp, cpu, gpu, ram, queue], n = [RSSI, RTT],
+c = [onehot(stage), deadline_ms, tensor_bytes]. The auction's cost bid, the RL actor and the
+Gym environments all read these same properties, so the heuristic and the learned policy see
+exactly the same information. Nothing here reads another device's state.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from cohortsim.models.workload import STAGE_INDEX, STAGES
+
+if TYPE_CHECKING:
+    from cohortsim.kernel.network import Path
+    from cohortsim.models.compute import Placement
+    from cohortsim.models.device import Device
+    from cohortsim.models.radio import LinkState
+    from cohortsim.protocol.request import StageRequest
+
+R_FIELDS = ("battery_horizon_s", "soc", "power_w", "temp_c", "cpu", "gpu", "ram", "queue")
+N_FIELDS = ("rssi_dbm", "rtt_ms")
+C_FIELDS = tuple(f"stage_{s}" for s in STAGES) + ("deadline_ms", "tensor_bytes")
+OBS_FIELDS: tuple[str, ...] = R_FIELDS + N_FIELDS + C_FIELDS
+"""Names of the observation vector's entries, in order (the observation spec)."""
+OBS_DIM = len(OBS_FIELDS)
+
+
+class BidderView:
+    """What one device knows when it answers a call for bids.
+
+    ``path`` is the route from the stage's input to this device (what an offload would pay);
+    ``link`` is this device's own radio link (to the AP, or to the calling host when ad hoc).
+    """
+
+    __slots__ = ("device", "request", "placement", "path", "link")
+
+    def __init__(self, device: Device, request: StageRequest, placement: Placement,
+                 path: Path, link: LinkState) -> None:
+        self.device = device
+        self.request = request
+        self.placement = placement
+        self.path = path
+        self.link = link
+
+    # r: resources (the bidder's own telemetry)
+    @property
+    def battery_horizon_s(self) -> float:
+        d = self.device
+        return d.battery.horizon_s(d.mean_power_w)
+
+    @property
+    def soc(self) -> float:
+        return self.device.battery.soc
+
+    @property
+    def power_w(self) -> float:
+        return self.device.power_w
+
+    @property
+    def temp_c(self) -> float:
+        return self.device.thermal.temp_c
+
+    @property
+    def cpu(self) -> float:
+        return self.device.cpu_util
+
+    @property
+    def gpu(self) -> float:
+        return self.device.gpu_util
+
+    @property
+    def ram(self) -> float:
+        return self.device.ram_util
+
+    @property
+    def queue(self) -> int:
+        """Stages waiting or running on this device."""
+        return self.device.queued
+
+    # n: network
+    @property
+    def rssi_dbm(self) -> float:
+        return self.link.rssi_dbm
+
+    @property
+    def rtt_ms(self) -> float:
+        rtt = self.link.rtt_s
+        return 1000.0 * rtt if rtt != float("inf") else 1e4
+
+    # c: the stage context, shared by all bidders
+    @property
+    def deadline_ms(self) -> float:
+        return 1000.0 * self.request.slack_s
+
+    @property
+    def tensor_bytes(self) -> int:
+        return self.request.input_bytes
+
+    # derived quantities a bidder can compute from its own profile
+    @property
+    def is_host(self) -> bool:
+        return self.device is self.request.host
+
+    @property
+    def expected_service_s(self) -> float:
+        """Mean service time of this stage here, slowed by the current thermal throttling."""
+        return self.placement.mean_s * self.device.thermal.slowdown()
+
+    @property
+    def expected_wait_s(self) -> float:
+        """Expected queue wait: outstanding work on the stage's processor / its slots."""
+        proc = self.placement.processor
+        d = self.device
+        return d.backlog_s[proc] / d.slots(proc)
+
+    @property
+    def robot_type(self) -> str:
+        return self.device.profile.name
+
+    def vector(self, out: np.ndarray | None = None) -> np.ndarray:
+        """The observation o_t^i as float32, in ``OBS_FIELDS`` order (raw, not normalised)."""
+        v = np.zeros(OBS_DIM, dtype=np.float32) if out is None else out
+        v[:] = 0.0
+        v[0] = min(self.battery_horizon_s, 604_800.0)
+        v[1] = self.soc
+        v[2] = self.power_w
+        v[3] = self.temp_c
+        v[4] = self.cpu
+        v[5] = self.gpu
+        v[6] = self.ram
+        v[7] = self.queue
+        v[8] = self.rssi_dbm
+        v[9] = self.rtt_ms
+        v[10 + STAGE_INDEX[self.request.stage]] = 1.0
+        v[10 + len(STAGES)] = self.deadline_ms
+        v[11 + len(STAGES)] = self.tensor_bytes
+        return v

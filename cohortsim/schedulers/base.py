@@ -1,0 +1,85 @@
+"""The scheduler contract: one small interface for every policy (STYLE.md habit 4).
+
+A scheduler decides which bidder runs each stage. The kernel calls, in order:
+
+``start(ctx)``
+    once, before time 0. ``ctx`` gives the scheduler its own random stream, the clock, the fleet's
+    public description, and ``ctx.every(interval_s, fn)`` for periodic planning (the GA).
+``choose(request, bidders) -> int``
+    for every stage, with the bidders that answered inside the bid window (the availability mask
+    m_t; the host first when it can run the stage). Return an index into ``bidders``. The default
+    computes ``bids(request, bidders)`` and applies the paper's rule: argmin of bids clipped to
+    [0, 400]. A bid-based scheduler (auction, RL) only implements ``bids``.
+``on_stage_done(record)`` / ``on_frame_done(outcome)``
+    optional feedback (rewards for learning schedulers).
+
+Schedulers see only what the protocol carries: each bidder's own observation
+(:class:`~cohortsim.protocol.observation.BidderView`) and the stage request. Setting
+``uses_auction = False`` (the local Baseline) skips the call for bids: the host runs every stage
+and no control messages are sent.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, ClassVar
+
+from cohortsim.protocol.auction import winner_index
+
+if TYPE_CHECKING:
+    import random
+
+    from cohortsim.protocol.observation import BidderView
+    from cohortsim.protocol.request import StageRequest
+
+
+@dataclass(frozen=True)
+class FleetEntry:
+    """Public facts about one device: what any peer can learn from discovery."""
+
+    id: str
+    index: int
+    role: str
+    profile: str
+
+
+@dataclass
+class SchedulerContext:
+    """What the kernel gives a scheduler at start."""
+
+    rng: random.Random
+    fleet: tuple[FleetEntry, ...]
+    now: Callable[[], float]
+    every: Callable[[float, Callable[[], None]], None]
+    telemetry: dict[str, dict[str, float]] = field(default_factory=dict)
+    """Latest telemetry broadcast per device id (r and n fields), refreshed at the telemetry rate."""
+
+
+class Scheduler:
+    """Base class of all schedulers; subclass and override ``bids`` or ``choose``."""
+
+    name: ClassVar[str] = "base"
+    uses_auction: ClassVar[bool] = True
+
+    def __init__(self, **options: Any) -> None:
+        if options:
+            raise ValueError(f"scheduler {self.name!r} takes no options (got {', '.join(options)})")
+
+    def start(self, ctx: SchedulerContext) -> None:
+        """Called once before the run starts."""
+        self.ctx = ctx
+
+    def bids(self, request: StageRequest, bidders: Sequence[BidderView]) -> Sequence[float]:
+        """One bid per bidder (lower wins); clipped to [0, 400] by the protocol."""
+        raise NotImplementedError(f"{type(self).__name__} must implement bids() or choose()")
+
+    def choose(self, request: StageRequest, bidders: Sequence[BidderView]) -> int:
+        """Index of the winning bidder."""
+        return winner_index(self.bids(request, bidders))
+
+    def on_stage_done(self, record: dict[str, Any]) -> None:
+        """Feedback after each executed stage (optional)."""
+
+    def on_frame_done(self, outcome: dict[str, Any]) -> None:
+        """Feedback after each finished frame (optional)."""
