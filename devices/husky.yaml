@@ -65,7 +65,7 @@ stages:
   sam_encoder:                  # SAM ViT-H image encoder
     gpu:
       kind: lognormal
-      mean_s: 0.45              # E: calibration.md §14, Husky SAM-H encoder fp32 450 ms (fp16 would be 220 ms)
+      mean_s: 0.36              # D: calibrated on the paper's local Baseline (benchmarks/calibrate_baseline.py); between §14's fp16 220 ms and fp32 450 ms, i.e. mixed precision
       cv: 0.10                  # E: calibration.md §14, GPU CV
     cpu:
       kind: lognormal
@@ -100,7 +100,7 @@ power:
   cpu_idle_w: 10                # E: calibration.md §14, Husky CPU idle ~10 W
   cpu_peak_w: 115               # E: calibration.md §14, CPU peak 65-115 W; upper end fits Table I Baseline (~120 W compute vs paper 124 W)
   gpu_idle_w: 17                # S: calibration.md §6, RTX 3090 idle ~16-18 W (third-party)
-  gpu_peak_w: 350               # S: calibration.md §6, RTX 3090 350 W TGP
+  gpu_peak_w: 91                # D: calibrated on the paper's Baseline energy (Table I, 144 Wh / 70 min = 124 W compute). The TGP is 350 W (S, §6), but the paper's Husky GPU averaged ~93 W (17 W + 22.8 % x 333 W); our FIFO model keeps the GPU ~100 % busy at the paper's success rate, so busy power is set to that mean draw
   payload_base_w: 0             # E: compute modelled by CPU/GPU terms alone (per brief)
   radio_tx_w: 2.0               # E: Wi-Fi client extra power while transmitting
   radio_rx_w: 1.0               # E: Wi-Fi client extra power while receiving

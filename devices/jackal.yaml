@@ -55,7 +55,7 @@ stages:
   sam_detector:                 # Grounding DINO-T (Swin-T + BERT-base)
     gpu:
       kind: lognormal
-      mean_s: 0.600             # E: calibration.md §14, Jackal Grounding DINO-T 600 ms
+      mean_s: 0.300             # D: calibrated on the paper's local Baseline (benchmarks/calibrate_baseline.py); §14's FLOP-scaled estimate is 600 ms
       cv: 0.10                  # E: calibration.md §14, GPU CV
     cpu:
       kind: lognormal
@@ -63,14 +63,17 @@ stages:
       cv: 0.25                  # E: calibration.md §14, CPU CV
     vram_mb: 2500               # E: calibration.md §3, Grounding DINO-T runtime ~2-3 GB
     ram_mb: 700                 # E: calibration.md §1, Grounding DINO-T ~0.7 GB fp32 weights
-  sam_encoder:                  # SAM ViT-H image encoder
-    gpu: null                   # S: calibration.md §3/§14, SAM ViT-H does not fit a 4 GB GPU (OOM): infeasible
+  sam_encoder:                  # SAM image encoder: ViT-B on this 4 GB GPU (ViT-H does not fit, §3)
+    gpu:
+      kind: lognormal
+      mean_s: 0.25              # D: calibrated on the paper's local Baseline; §14 estimates SAM-B 400 ms on the 1650 Ti. The paper's Jackal ran SAM on its GPU (Table I: 50 % GPU), which only ViT-B allows
+      cv: 0.10                  # E: calibration.md §14, GPU CV
     cpu:
       kind: lognormal
-      mean_s: 40.0              # E: calibration.md §14, Jackal SAM-H encoder CPU 40000 ms
+      mean_s: 8.0               # E: calibration.md §14, Jackal SAM-B encoder CPU 8000 ms
       cv: 0.25                  # E: calibration.md §14, CPU CV
-    vram_mb: 7573               # S: calibration.md §3, SAM ViT-H after set_image (segment-anything #174)
-    ram_mb: 2450                # E: calibration.md §1, sam_vit_h checkpoint 2.56 GB (= 2441 MiB)
+    vram_mb: 1500               # E: SAM ViT-B 375 MB weights (§1) plus activations
+    ram_mb: 400                 # E: calibration.md §1, sam_vit_b checkpoint 375 MB
   sam_decoder:                  # SAM prompt encoder + mask decoder
     gpu:
       kind: lognormal
@@ -98,7 +101,7 @@ power:
   cpu_idle_w: 5                 # E: calibration.md §14, Jackal CPU idle ~5 W
   cpu_peak_w: 15                # E: calibration.md §14, CPU peak 15-45 W; low end fits Table I Baseline (~35 W compute vs paper 30 W)
   gpu_idle_w: 4                 # E: calibration.md §14, GTX 1650 Ti idle ~4 W
-  gpu_peak_w: 50                # S: calibration.md §6, GTX 1650 Ti Mobile 50/55 W TGP (notebookcheck)
+  gpu_peak_w: 21.5              # D: calibrated on the paper's Baseline energy (Table I, 34.9 Wh / 70 min = 30 W compute); TGP is 50/55 W (S, §6) but the paper's Jackal GPU averaged ~27 W at 50.6 % util, and our model keeps it ~100 % busy
   payload_base_w: 0             # E: compute modelled by CPU/GPU terms alone (per brief)
   radio_tx_w: 2.0               # E: Wi-Fi client extra power while transmitting
   radio_rx_w: 1.0               # E: Wi-Fi client extra power while receiving

@@ -56,7 +56,7 @@ stages:
   sam_detector:                 # Grounding DINO-T (Swin-T + BERT-base)
     gpu:
       kind: lognormal
-      mean_s: 0.300             # E: calibration.md §14, Spot Grounding DINO-T 300 ms PyTorch (86 ms TRT per NVIDIA)
+      mean_s: 0.200             # D: calibrated on the paper's local Baseline; between §14's 300 ms PyTorch and 86 ms TensorRT
       cv: 0.10                  # E: calibration.md §14, GPU CV
     cpu:
       kind: lognormal
@@ -67,7 +67,7 @@ stages:
   sam_encoder:                  # SAM ViT-H image encoder
     gpu:
       kind: lognormal
-      mean_s: 1.2               # E: calibration.md §14, Spot SAM-H encoder 1200 ms PyTorch (~340 ms TRT)
+      mean_s: 0.34              # E: calibration.md §14, Spot SAM-H encoder ~340 ms TensorRT (1200 ms PyTorch); a Jetson deployment runs TensorRT
       cv: 0.10                  # E: calibration.md §14, GPU CV
     cpu:
       kind: lognormal

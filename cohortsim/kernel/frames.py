@@ -149,7 +149,8 @@ def run_frame(world: World, frame: Frame) -> Generator[simpy.Event, object, None
                 if not views:
                     outcome = "failed"
                     break
-                winner = views[scheduler.choose(req, views)].device
+                chosen = views[scheduler.choose(req, views)]
+                winner, place = chosen.device, chosen.placement
                 if wait > 0.0:
                     yield env.timeout(wait)
                     if not (winner.alive and winner.present):
@@ -158,13 +159,12 @@ def run_frame(world: World, frame: Frame) -> Generator[simpy.Event, object, None
                 if host.placement[stage] is None:
                     outcome = "failed"  # infeasible on the host and nobody else may run it
                     break
-                winner = host
+                winner, place = host, host.placement[stage]
             winner.users.add(frame)
             t_x = env.now
             if source is not winner:
                 if not (yield from net.transfer(source, winner, src.input_bytes[i])):
                     raise simpy.Interrupt(LINK_LOST)
-            place = winner.placement[stage]
             proc_name = place.processor
             t_q = env.now
             winner.queued += 1

@@ -73,18 +73,21 @@ class Placement:
         return self.sampler.mean_s
 
 
-def place_stage(profile: DeviceProfile, stage: str) -> Placement | None:
-    """GPU if the device has one and the model fits in free VRAM, else the CPU; None if neither.
+def place_stage(profile: DeviceProfile, stage: str) -> tuple[Placement, ...]:
+    """Where a stage can run here, default first: the GPU if the device has one and the model
+    fits in free VRAM, then the CPU. Empty when neither can run it (infeasible here).
 
-    Free VRAM is total minus the reserved share (drivers, desktop, other processes).
+    Free VRAM is total minus the reserved share (drivers, desktop, other processes). The local
+    Baseline always uses the default; a bidder may offer its CPU instead when that is quicker.
     """
     cost = profile.stages.get(stage)
     if cost is None or cost.ram_mb > profile.compute.ram_mb:
-        return None
+        return ()
     comp = profile.compute
     free_vram = comp.vram_mb - comp.vram_reserved_mb
+    out = []
     if cost.gpu is not None and comp.gpu_slots > 0 and cost.vram_mb <= free_vram:
-        return Placement("gpu", Sampler(cost.gpu), cost.ram_mb)
+        out.append(Placement("gpu", Sampler(cost.gpu), cost.ram_mb))
     if cost.cpu is not None:
-        return Placement("cpu", Sampler(cost.cpu), cost.ram_mb)
-    return None
+        out.append(Placement("cpu", Sampler(cost.cpu), cost.ram_mb))
+    return tuple(out)

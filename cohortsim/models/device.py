@@ -41,7 +41,9 @@ class Device:
         comp, pw = profile.compute, profile.power
         self.gpu = simpy.Resource(env, capacity=comp.gpu_slots) if comp.gpu_slots > 0 else None
         self.cpu = simpy.Resource(env, capacity=comp.cpu_slots)
-        self.placement: dict[str, Placement | None] = {s: place_stage(profile, s) for s in STAGES}
+        self.placements: dict[str, tuple[Placement, ...]] = {s: place_stage(profile, s) for s in STAGES}
+        self.placement: dict[str, Placement | None] = {
+            s: (p[0] if p else None) for s, p in self.placements.items()}
         self.battery = Battery(profile.battery, member.initial_soc)
         self.thermal = Thermal(profile.thermal)
         self.eirp_dbm = profile.radio.tx_power_dbm + profile.radio.antenna_gain_dbi

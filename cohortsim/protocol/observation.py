@@ -34,6 +34,8 @@ class BidderView:
 
     ``path`` is the route from the stage's input to this device (what an offload would pay);
     ``link`` is this device's own radio link (to the AP, or to the calling host when ad hoc).
+    ``placement`` is the processor the bidder offers (its default; a scheduler may switch it to
+    another entry of ``options`` before the winner is picked, e.g. an idle CPU).
     """
 
     __slots__ = ("device", "request", "placement", "path", "link")
@@ -116,6 +118,17 @@ class BidderView:
         proc = self.placement.processor
         d = self.device
         return d.backlog_s[proc] / d.slots(proc)
+
+    @property
+    def options(self):  # noqa: ANN201 - tuple[Placement, ...]
+        """Every processor this device could run the stage on, default first."""
+        return self.device.placements[self.request.stage]
+
+    def cost_on(self, placement) -> float:  # noqa: ANN001 - Placement
+        """Expected wait + service (with throttling) if the stage ran on ``placement``, s."""
+        d = self.device
+        proc = placement.processor
+        return d.backlog_s[proc] / d.slots(proc) + placement.mean_s * d.thermal.slowdown()
 
     @property
     def robot_type(self) -> str:

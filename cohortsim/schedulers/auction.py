@@ -21,24 +21,35 @@ class AuctionScheduler(Scheduler):
     """Lowest expected cost wins.
 
     Options: ``energy_weight`` (points per joule of the stage's compute energy, scaled by
-    1 / SoC), ``offload_penalty_s`` (a fixed cost of giving work away, s).
+    1 / SoC), ``offload_penalty_s`` (a fixed cost of giving work away, s), ``cpu_offers``
+    (a bidder may offer its CPU when that beats its GPU queue; default true).
     """
 
     name = "auction"
 
-    def __init__(self, energy_weight: float = 0.01, offload_penalty_s: float = 0.0) -> None:
+    def __init__(self, energy_weight: float = 0.01, offload_penalty_s: float = 0.0,
+                 cpu_offers: bool = True) -> None:
         if energy_weight < 0:
             raise ValueError("energy_weight must be >= 0")
         if offload_penalty_s < 0:
             raise ValueError("offload_penalty_s must be >= 0")
         self.energy_weight = energy_weight
         self.offload_penalty_s = offload_penalty_s
+        self.cpu_offers = cpu_offers
 
     def bid(self, req: StageRequest, v: BidderView) -> float:
         """The cost bid of one bidder, in points."""
         dev = v.device
-        service = v.expected_service_s
-        cost = v.expected_wait_s + service
+        # offer the quicker processor: an idle CPU can beat a long GPU queue for light stages
+        best = v.placement
+        cost = v.cost_on(best)
+        for alt in v.options if self.cpu_offers else ():
+            if alt is not best:
+                c = v.cost_on(alt)
+                if c < cost:
+                    best, cost = alt, c
+        v.placement = best
+        service = best.mean_s
         path = v.path
         if path.s_per_byte > 0.0 or path.rtt_s > 0.0:
             cost += 0.5 * path.rtt_s + req.input_bytes * path.s_per_byte
@@ -48,7 +59,7 @@ class AuctionScheduler(Scheduler):
             cost += self.offload_penalty_s
         # energy-aware: joules of dynamic compute power for this stage, dearer on a low battery
         pw = dev.profile.power
-        dyn_w = (pw.gpu_peak_w - pw.gpu_idle_w) if v.placement.processor == "gpu" else (pw.cpu_peak_w - pw.cpu_idle_w) / dev.slots("cpu")
+        dyn_w = (pw.gpu_peak_w - pw.gpu_idle_w) if best.processor == "gpu" else (pw.cpu_peak_w - pw.cpu_idle_w) / dev.slots("cpu")
         soc = max(v.soc, 0.01)
         return cost * POINTS_PER_S + self.energy_weight * dyn_w * service / soc
 
