@@ -65,7 +65,7 @@ stages:
   sam_encoder:                  # SAM ViT-H image encoder
     gpu:
       kind: lognormal
-      mean_s: 0.36              # D: calibrated on the paper's local Baseline (benchmarks/calibrate_baseline.py); between §14's fp16 220 ms and fp32 450 ms, i.e. mixed precision
+      mean_s: 0.38              # D: calibrated on the paper's local Baseline (benchmarks/calibrate_baseline.py); between §14's fp16 220 ms and fp32 450 ms, i.e. mixed precision
       cv: 0.10                  # E: calibration.md §14, GPU CV
     cpu:
       kind: lognormal
