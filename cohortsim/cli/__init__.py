@@ -15,7 +15,7 @@ try:  # typer >= 0.2x vendors click; older releases depend on it
 except ImportError:  # pragma: no cover - depends on the installed typer
     import click.exceptions as click_exc
 
-from cohortsim.config.errors import ConfigError
+from cohortsim.config.errors import ConfigError, one_line
 from cohortsim.schedulers.registry import SchedulerError
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
@@ -29,7 +29,7 @@ def _register() -> None:
 def fail(lines: list[str] | str) -> None:
     """Print problems to stderr and exit 2."""
     for line in [lines] if isinstance(lines, str) else lines:
-        print(f"error: {line}", file=sys.stderr)
+        print(f"error: {one_line(line)}", file=sys.stderr)
     raise SystemExit(2)
 
 
@@ -52,4 +52,7 @@ def main(argv: list[str] | None = None) -> None:
         raise SystemExit(getattr(exc, "exit_code", 1)) from None
     except BrokenPipeError:
         raise SystemExit(0) from None
+    except KeyboardInterrupt:
+        print("error: interrupted", file=sys.stderr)
+        raise SystemExit(130) from None
     raise SystemExit(rc if isinstance(rc, int) else 0)

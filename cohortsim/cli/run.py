@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import sys
 from pathlib import Path
 from typing import Annotated
@@ -25,25 +26,30 @@ def run(
     json_out: Annotated[bool, typer.Option("--json", help="Print the summary JSON to stdout and nothing else.")] = False,
 ) -> None:
     """Run a scenario and print its summary."""
-    if duration is not None and not duration > 0:
-        raise typer.BadParameter(f"--duration must be > 0 (got {duration:g})")
+    if duration is not None and not (duration > 0 and math.isfinite(duration)):
+        raise typer.BadParameter(f"--duration must be a finite number > 0 (got {duration:g})")
     sc = load_scenario(scenario)
     if duration is not None:
         sc = with_changes(sc, {"duration_s": duration})
     sched = make_scheduler(scheduler)
     if out is not None and out.exists() and not out.is_dir():
         raise typer.BadParameter(f"--out {out} exists and is not a folder")
-    if json_out or not sys.stderr.isatty():
-        summary = run_api(sc, sched, seed, out_dir=out)
-    else:
-        from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+    try:
+        if json_out or not sys.stderr.isatty():
+            summary = run_api(sc, sched, seed, out_dir=out)
+        else:
+            from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
-        with Progress(TextColumn("[bold]{task.description}"), BarColumn(),
-                      TextColumn("{task.completed:.0f}/{task.total:.0f} s"), TimeRemainingColumn(),
-                      transient=True) as bar:
-            task = bar.add_task(f"{sc.name} / {sched.name}", total=sc.duration_s)
-            summary = run_api(sc, sched, seed, out_dir=out,
-                              progress=lambda t: bar.update(task, completed=t))
+            with Progress(TextColumn("[bold]{task.description}"), BarColumn(),
+                          TextColumn("{task.completed:.0f}/{task.total:.0f} s"), TimeRemainingColumn(),
+                          transient=True) as bar:
+                task = bar.add_task(f"{sc.name} / {sched.name}", total=sc.duration_s)
+                summary = run_api(sc, sched, seed, out_dir=out,
+                                  progress=lambda t: bar.update(task, completed=t))
+    except OSError as exc:
+        if out is None:
+            raise
+        raise typer.BadParameter(f"--out {out}: cannot write there ({exc.strerror or exc})") from None
     if json_out:
         sys.stdout.write(summary.to_json() + "\n")
         return

@@ -9,8 +9,13 @@ import typer
 
 from cohortsim.cli import app
 from cohortsim.config.device import DeviceProfile
-from cohortsim.config.loading import load_device, load_scenario, read_yaml, resolve_scenario_path
+from cohortsim.config.loading import load_scenario, read_yaml, resolve_scenario_path, validate_device
 from cohortsim.config.scenario import Scenario
+
+_DEVICE_KEYS = {"compute", "stages", "power", "thermal", "radio"}
+"""Top-level keys that only a device profile has."""
+_SCENARIO_KEYS = {"fleet", "area", "duration_s", "network", "faults"}
+"""Top-level keys that only a scenario has."""
 
 
 @app.command()
@@ -20,8 +25,8 @@ def validate(
     """Check a scenario or device profile; print each problem with its YAML path (exit 2)."""
     path = resolve_scenario_path(file)
     data = read_yaml(path)
-    if isinstance(data, dict) and "compute" in data and "fleet" not in data:
-        profile = load_device(str(path))
+    if isinstance(data, dict) and _DEVICE_KEYS & data.keys() and not _SCENARIO_KEYS & data.keys():
+        profile = validate_device(data, source=str(path))
         typer.echo(f"ok: device profile {profile.name!r} ({path})")
         return
     sc = load_scenario(path)

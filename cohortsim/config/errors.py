@@ -2,68 +2,176 @@
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterable, Sequence
+from typing import Any
 
 from pydantic import ValidationError
+
+# Characters that ``str.splitlines`` breaks on: escaped so that one problem stays one line.
+_LINE_BREAKS = {c: repr(chr(c))[1:-1] for c in
+                (0x0A, 0x0B, 0x0C, 0x0D, 0x1C, 0x1D, 0x1E, 0x85, 0x2028, 0x2029)}
+
+
+def one_line(text: str) -> str:
+    """``text`` with line breaks escaped (``\\n``), so it prints as a single line."""
+    return str(text).translate(_LINE_BREAKS)
 
 
 class ConfigError(Exception):
     """Raised for any bad input; ``problems`` holds ``"path: message"`` lines."""
 
     def __init__(self, problems: Sequence[str], source: str | None = None) -> None:
-        self.problems = list(problems)
-        self.source = source
-        prefix = f"{source}: " if source else ""
+        self.problems = [one_line(p) for p in problems]
+        self.source = one_line(source) if source else source
+        prefix = f"{self.source}: " if self.source else ""
         super().__init__("\n".join(prefix + p for p in self.problems))
 
 
-def format_loc(loc: Iterable[object]) -> str:
-    """Render a pydantic location tuple as a YAML path: ``fleet[2].battery.capacity_wh``."""
+# Tags pydantic adds to the location of an error inside a discriminated union (mobility kinds,
+# service-time distributions) or a wrapped validator; they are not YAML keys.
+_TAGS = frozenset({"lognormal", "exponential", "deterministic", "empirical", "static",
+                   "waypoints", "random_waypoint"})
+_WRAPPERS = frozenset({"function-after", "function-before", "function-wrap", "function-plain"})
+_PLAIN_KEY = re.compile(r"^[A-Za-z0-9_-]+$")
+_NO_DATA = object()
+
+
+def _key(part: object, first: bool) -> str:
+    text = str(part)
+    if _PLAIN_KEY.match(text):
+        return text if first else "." + text
+    return f"[{text!r}]"  # odd keys (spaces, dots, line breaks) stay unambiguous
+
+
+def join_key(path: str, key: object) -> str:
+    """``path.key``, or ``path['odd key']`` for a key that is not a plain word."""
+    return path + _key(key, not path)
+
+
+def format_loc(loc: Iterable[object], data: Any = _NO_DATA) -> str:
+    """Render a pydantic location tuple as a YAML path: ``fleet[2].battery.capacity_wh``.
+
+    With ``data`` (the validated input) the path is resolved against it, so a union tag is only
+    dropped where it really is the tag of the mapping (a key literally named ``waypoints`` is
+    kept) and integer mapping keys are told apart from list indices.
+    """
     out = ""
+    node, known, tag_skipped = data, data is not _NO_DATA, False
     for part in loc:
+        if part == "[key]":  # pydantic's marker for an error in a mapping's key
+            continue
+        if known and isinstance(node, dict):
+            if (not tag_skipped and part in _TAGS and node.get("kind") == part) or (
+                    part in _WRAPPERS and part not in node):
+                tag_skipped = True
+                continue
+            out += _key(part, not out)
+            if part in node:
+                node, tag_skipped = node[part], False
+            else:
+                known = False
+            continue
+        if known and isinstance(node, list) and isinstance(part, int) and 0 <= part < len(node):
+            out += f"[{part}]"
+            node, tag_skipped = node[part], False
+            continue
+        known = False
         if isinstance(part, int):
             out += f"[{part}]"
+        elif part in _TAGS or part in _WRAPPERS:
+            continue
         else:
-            text = str(part)
-            # pydantic adds the tag of a discriminated union to the path; it is not a YAML key.
-            if text in {"lognormal", "exponential", "deterministic", "empirical", "static",
-                        "waypoints", "random_waypoint", "function-after", "function-before"}:
-                continue
-            out += ("." if out else "") + text
+            out += _key(part, not out)
     return out or "(top level)"
 
 
+def _num(value: object) -> str:
+    """A bound as written in YAML: ``0`` rather than ``0.0``."""
+    if isinstance(value, float) and value.is_integer():
+        return str(int(value))
+    return str(value)
+
+
+def _items(n: object) -> str:
+    return f"{n} item" if n == 1 else f"{n} items"
+
+
+def _chars(n: object) -> str:
+    return f"{n} character" if n == 1 else f"{n} characters"
+
+
 _MESSAGES = {
-    "greater_than": "must be > {gt}",
-    "greater_than_equal": "must be >= {ge}",
-    "less_than": "must be < {lt}",
-    "less_than_equal": "must be <= {le}",
-    "extra_forbidden": "unknown key",
-    "missing": "required field is missing",
-    "too_short": "must have at least {min_length} item(s)",
-    "too_long": "must have at most {max_length} item(s)",
+    "greater_than": lambda c: f"must be > {_num(c['gt'])}",
+    "greater_than_equal": lambda c: f"must be >= {_num(c['ge'])}",
+    "less_than": lambda c: f"must be < {_num(c['lt'])}",
+    "less_than_equal": lambda c: f"must be <= {_num(c['le'])}",
+    "finite_number": lambda c: "must be a finite number",
+    "extra_forbidden": lambda c: "unknown key",
+    "missing": lambda c: "required field is missing",
+    "too_short": lambda c: f"must have at least {_items(c['min_length'])}",
+    "too_long": lambda c: f"must have at most {_items(c['max_length'])}",
+    "string_too_short": lambda c: ("must not be empty" if c["min_length"] == 1
+                                   else f"must have at least {_chars(c['min_length'])}"),
+    "string_too_long": lambda c: f"must have at most {_chars(c['max_length'])}",
+    "string_pattern_mismatch": lambda c: f"must match the pattern {c['pattern']!r}",
+    "literal_error": lambda c: f"must be {c['expected']}",
+    "float_type": lambda c: "must be a number",
+    "float_parsing": lambda c: "must be a number",
+    "int_type": lambda c: "must be an integer",
+    "int_parsing": lambda c: "must be an integer",
+    "int_from_float": lambda c: "must be an integer",
+    "bool_type": lambda c: "must be true or false",
+    "bool_parsing": lambda c: "must be true or false",
+    "string_type": lambda c: "must be a string",
+    "list_type": lambda c: "must be a list",
+    "dict_type": lambda c: "must be a mapping",
+    "model_type": lambda c: "must be a mapping",
+    "model_attributes_type": lambda c: "must be a mapping",
+    "invalid_key": lambda c: "keys must be strings",
+    "recursion_loop": lambda c: "refers to itself (recursive YAML alias)",
 }
 
 
-def format_validation_error(exc: ValidationError) -> list[str]:
-    """Turn a pydantic ``ValidationError`` into one ``path: message`` line per problem."""
+def _discriminator(ctx: dict) -> str:
+    return str(ctx.get("discriminator", "kind")).strip("'\"")
+
+
+def format_validation_error(exc: ValidationError, data: Any = _NO_DATA) -> list[str]:
+    """Turn a pydantic ``ValidationError`` into one ``path: message`` line per problem.
+
+    ``data`` is the input that was validated; passing it makes the paths exact.
+    """
     lines = []
     for err in exc.errors():
-        template = _MESSAGES.get(err["type"])
+        kind = err["type"]
         ctx = err.get("ctx") or {}
-        if template is not None:
+        loc = format_loc(err["loc"], data)
+        show_input = kind not in ("missing", "extra_forbidden", "recursion_loop")
+        if kind == "union_tag_invalid":
+            loc = f"{loc}.{_discriminator(ctx)}" if loc != "(top level)" else _discriminator(ctx)
+            msg = f"unknown {_discriminator(ctx)} {ctx.get('tag')!r} (expected one of {ctx.get('expected_tags')})"
+            show_input = False
+        elif kind == "union_tag_not_found":
+            loc = f"{loc}.{_discriminator(ctx)}" if loc != "(top level)" else _discriminator(ctx)
+            msg = "required field is missing"
+            show_input = False
+        elif kind in _MESSAGES:
             try:
-                msg = template.format(**ctx)
-            except (KeyError, IndexError):
+                msg = _MESSAGES[kind](ctx)
+            except (KeyError, IndexError, TypeError):
                 msg = err["msg"]
         else:
             msg = err["msg"]
             if msg.startswith("Value error, "):
                 msg = msg[len("Value error, "):]
+                show_input = False  # a model check: the input is the whole mapping
             msg = msg[:1].lower() + msg[1:]
-        if err["type"] not in ("missing", "extra_forbidden") and "input" in err:
+        if "[key]" in err["loc"]:
+            msg = "key " + msg
+        if show_input and "input" in err:
             shown = repr(err["input"])
             if len(shown) <= 40:
                 msg += f" (got {shown})"
-        lines.append(f"{format_loc(err['loc'])}: {msg}")
+        lines.append(f"{loc}: {msg}")
     return lines

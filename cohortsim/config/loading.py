@@ -16,7 +16,7 @@ import yaml
 from pydantic import ValidationError
 
 from cohortsim.config.device import DeviceProfile
-from cohortsim.config.errors import ConfigError, format_validation_error
+from cohortsim.config.errors import ConfigError, format_validation_error, join_key
 from cohortsim.config.scenario import Scenario, WaypointMobility
 from cohortsim.models.workload import STAGES
 
@@ -52,15 +52,29 @@ def read_yaml(path: Path) -> Any:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise ConfigError([f"file not found: {path}"]) from None
-    except (IsADirectoryError, PermissionError, UnicodeDecodeError) as exc:
-        raise ConfigError([f"cannot read {path}: {exc.__class__.__name__}"]) from None
+    except UnicodeDecodeError:
+        raise ConfigError([f"cannot read {path}: not UTF-8 text"]) from None
+    except (OSError, ValueError) as exc:  # a folder, no permission, a NUL in the name, ...
+        reason = getattr(exc, "strerror", None) or exc.__class__.__name__
+        raise ConfigError([f"cannot read {path}: {reason}"]) from None
     try:
         return yaml.safe_load(text)
     except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
-        problem = getattr(exc, "problem", None) or "malformed YAML"
-        raise ConfigError([f"{where}malformed YAML ({problem})"], source=str(path)) from None
+        raise ConfigError([_yaml_problem(exc)], source=str(path)) from None
+    except RecursionError:
+        raise ConfigError(["(top level): malformed YAML (nested too deeply)"], source=str(path)) from None
+
+
+def _yaml_problem(exc: yaml.YAMLError) -> str:
+    """``line L, column C: malformed YAML (problem; context at line ...)``."""
+    mark = getattr(exc, "problem_mark", None)
+    where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else "(top level): "
+    problem = getattr(exc, "problem", None) or str(exc).strip() or "unreadable"
+    context = getattr(exc, "context", None)
+    cmark = getattr(exc, "context_mark", None)
+    if context and cmark is not None and (mark is None or (cmark.line, cmark.column) != (mark.line, mark.column)):
+        problem += f"; {context} at line {cmark.line + 1}, column {cmark.column + 1}"
+    return f"{where}malformed YAML ({problem})"
 
 
 def resolve_scenario_path(name_or_path: str | Path | None) -> Path:
@@ -68,8 +82,12 @@ def resolve_scenario_path(name_or_path: str | Path | None) -> Path:
     if name_or_path is None:
         name_or_path = DEFAULT_SCENARIO
     candidate = Path(name_or_path)
-    if candidate.suffix in (".yaml", ".yml") or candidate.exists():
-        if not candidate.exists():
+    try:
+        exists = candidate.exists()
+    except (OSError, ValueError):  # a NUL byte or an over-long name
+        exists = False
+    if candidate.suffix in (".yaml", ".yml") or exists:
+        if not exists:
             raise ConfigError([f"file not found: {candidate}"])
         return candidate
     bundled = bundled_scenarios()
@@ -100,8 +118,8 @@ def validate_device(data: Any, source: str | None = None) -> DeviceProfile:
     try:
         profile = DeviceProfile.model_validate(data)
     except ValidationError as exc:
-        raise ConfigError(format_validation_error(exc), source=source) from None
-    bad = [f"stages.{s}: unknown stage (known: {', '.join(STAGES)})" for s in profile.stages if s not in STAGES]
+        raise ConfigError(format_validation_error(exc, data), source=source) from None
+    bad = [f"{join_key('stages', s)}: unknown stage (known: {', '.join(STAGES)})" for s in profile.stages if s not in STAGES]
     if bad:
         raise ConfigError(bad, source=source)
     return profile
@@ -121,7 +139,7 @@ def validate_scenario(data: Any, source: str | None = None, base_dir: Path | Non
     try:
         scenario = Scenario.model_validate(data)
     except ValidationError as exc:
-        raise ConfigError(format_validation_error(exc), source=source) from None
+        raise ConfigError(format_validation_error(exc, data), source=source) from None
     if base_dir is None and source is not None:
         base_dir = Path(source).parent
     problems = cross_check(scenario, base_dir)
@@ -160,7 +178,8 @@ def cross_check(scenario: Scenario, base_dir: Path | None) -> list[str]:
         try:
             profile = load_device(m.profile, base_dir)
         except ConfigError as exc:
-            problems.append(f"{where}.profile: {exc.problems[0]}")
+            inner = f"{exc.source}: " if exc.source else ""
+            problems.extend(f"{where}.profile: {inner}{p}" for p in exc.problems)
             profile = None
         if not inside(m.position_m):
             problems.append(f"{where}.position_m: {m.position_m} is outside the area {w} x {h} m")
@@ -187,7 +206,8 @@ def cross_check(scenario: Scenario, base_dir: Path | None) -> list[str]:
                                     f"(known: {', '.join(STAGES)})")
             for s in p.input_bytes:
                 if s not in p.stages:
-                    problems.append(f"{where}.pipelines[{j}].input_bytes.{s}: not a stage of this pipeline")
+                    problems.append(f"{join_key(f'{where}.pipelines[{j}].input_bytes', s)}: "
+                                    f"not a stage of this pipeline")
     net = scenario.network
     if net.topology == "access_point":
         if net.access_point_position_m is None:
@@ -197,8 +217,6 @@ def cross_check(scenario: Scenario, base_dir: Path | None) -> list[str]:
     for i, f in enumerate(scenario.faults.scheduled):
         if f.device not in seen:
             problems.append(f"faults.scheduled[{i}].device: unknown device {f.device!r}")
-        if f.at_s > scenario.duration_s:
-            problems.append(f"faults.scheduled[{i}].at_s: {f.at_s} is after the end of the run ({scenario.duration_s} s)")
     for i, f in enumerate(scenario.faults.random):
         if f.device != "*" and f.device not in seen:
             problems.append(f"faults.random[{i}].device: unknown device {f.device!r}")

@@ -79,6 +79,8 @@ class FrameSource:
         yield env.timeout(arrivals.uniform(0.0, period))
         while True:
             z = tuple([quantiles.gauss(0.0, 1.0) for _ in range(n)])
+            if world.arrival_hook is not None:
+                world.arrival_hook(host.id, self.pipeline, env.now)
             if host.present and host.alive and host.accepting:
                 stats.generated += 1
                 if self.in_flight >= self.max_in_flight:
@@ -147,7 +149,12 @@ def run_frame(world: World, frame: Frame) -> Generator[simpy.Event, object, None
                 collector.control_messages += messages
                 collector.auctions += 1
                 if not views:
-                    outcome = "failed"
+                    if source is not host:
+                        # the input sits on a device nobody can reach: produce it again
+                        i -= 1
+                        backoff = detect_s
+                        continue
+                    outcome = "failed"  # nobody can run this stage
                     break
                 chosen = views[scheduler.choose(req, views)]
                 winner, place = chosen.device, chosen.placement

@@ -51,6 +51,7 @@ class Network:
         self._cache: dict[tuple[str, ...], tuple[float, LinkState]] = {}
         self.collector = collector
         self.overhead_s = cfg.per_message_overhead_s
+        self._refresh = cfg.link_refresh_s
 
     def _shadowing(self, key: tuple[str, ...]) -> ShadowingProcess:
         proc = self._shadow.get(key)
@@ -59,9 +60,15 @@ class Network:
             self._shadow[key] = proc
         return proc
 
+    def _tick(self, now: float) -> float:
+        """The link-refresh grid point at or before now (link state is held between points)."""
+        step = self._refresh
+        return now if step <= 0.0 else math.floor(now / step) * step
+
     def ap_link(self, dev: Device, now: float) -> LinkState:
         """The device's link to the access point (the weaker of uplink and downlink)."""
         key = (dev.id,)
+        now = self._tick(now)
         hit = self._cache.get(key)
         if hit is not None and hit[0] == now:
             return hit[1]
@@ -76,6 +83,7 @@ class Network:
     def direct_link(self, a: Device, b: Device, now: float) -> LinkState:
         """The ad-hoc link between two devices (symmetric: the weaker transmitter sets it)."""
         key = (a.id, b.id) if a.id < b.id else (b.id, a.id)
+        now = self._tick(now)
         hit = self._cache.get(key)
         if hit is not None and hit[0] == now:
             return hit[1]

@@ -50,6 +50,8 @@ class World:
         self.trace = trace
         self.stage_hook: Callable[..., None] | None = None
         self.frame_hook: Callable[..., None] | None = None
+        self.arrival_hook: Callable[[str, str, float], None] | None = None
+        """Optional observers (tests, RL): stage done, frame done, frame arrival."""
         self.events: list[tuple[float, str, str]] = []
         self._frame_ids = 0
         profiles = profiles if profiles is not None else resolve_profiles(scenario, base_dir)

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import math
 import random
-from dataclasses import dataclass
 
 from cohortsim.config.scenario import (
     RandomWaypointMobility,
@@ -17,26 +16,22 @@ from cohortsim.config.scenario import (
 )
 
 
-@dataclass(slots=True)
 class Leg:
     """Straight motion from p0 at t0 to p1 at t1 (p0 == p1 for a pause); d0 = distance before t0."""
 
-    t0: float
-    t1: float
-    x0: float
-    y0: float
-    x1: float
-    y1: float
-    d0: float
+    __slots__ = ("t0", "t1", "x0", "y0", "x1", "y1", "d0", "length", "_inv_span")
 
-    @property
-    def length(self) -> float:
-        return math.hypot(self.x1 - self.x0, self.y1 - self.y0)
+    def __init__(self, t0: float, t1: float, x0: float, y0: float, x1: float, y1: float,
+                 d0: float) -> None:
+        self.t0, self.t1, self.x0, self.y0, self.x1, self.y1, self.d0 = t0, t1, x0, y0, x1, y1, d0
+        self.length = math.hypot(x1 - x0, y1 - y0)
+        span = t1 - t0
+        self._inv_span = 1.0 / span if span > 0 else 0.0
 
     def at(self, t: float) -> tuple[float, float, float]:
         """Position (x, y) and cumulative distance at t, t0 <= t <= t1."""
-        span = self.t1 - self.t0
-        f = 0.0 if span <= 0 else min(1.0, max(0.0, (t - self.t0) / span))
+        f = (t - self.t0) * self._inv_span
+        f = 0.0 if f < 0.0 else 1.0 if f > 1.0 else f
         return (self.x0 + f * (self.x1 - self.x0), self.y0 + f * (self.y1 - self.y0),
                 self.d0 + f * self.length)
 
@@ -83,8 +78,17 @@ class WaypointPath(Mobility):
         self.cycle_m = d
         self._i = 0
         self._end = (pts[-1][0], pts[-1][1], d)
+        self._last_t = -1.0
+        self._last = self._end
 
     def state(self, t: float) -> tuple[float, float, float]:
+        if t == self._last_t:  # many questions arrive at one instant (bids, energy, telemetry)
+            return self._last
+        self._last_t = t
+        self._last = out = self._state(t)
+        return out
+
+    def _state(self, t: float) -> tuple[float, float, float]:
         if self.cycle_s <= 0:
             return self._end
         cycles = 0
@@ -94,8 +98,8 @@ class WaypointPath(Mobility):
             return self._end
         legs = self.legs
         i = self._i
-        if t < legs[i].t0:
-            i = 0
+        while i > 0 and t < legs[i].t0:  # a slightly earlier query (the link-refresh grid)
+            i -= 1
         while legs[i].t1 < t:
             i += 1
         self._i = i
@@ -104,17 +108,22 @@ class WaypointPath(Mobility):
 
 
 class RandomWaypoint(Mobility):
-    """Random waypoint: uniform destination in the area, uniform speed, then a pause."""
+    """Random waypoint: uniform destination in the area, uniform speed, then a pause.
+
+    Legs are drawn lazily as the clock passes them; only the current and the previous leg are
+    kept, so queries may lag the clock by at most one leg (the link-refresh grid does).
+    """
 
     def __init__(self, start: tuple[float, float], cfg: RandomWaypointMobility,
                  width_m: float, height_m: float, rng: random.Random) -> None:
         self.max_speed_mps = cfg.speed_max_mps
         self._cfg, self._w, self._h, self._rng = cfg, width_m, height_m, rng
         self._leg = Leg(0.0, 0.0, start[0], start[1], start[0], start[1], 0.0)
+        self._prev = self._leg  # kept for queries a little behind the clock (link-refresh grid)
         self._moving = False  # the zero-length first leg counts as a pause, so motion comes next
 
     def _next(self) -> None:
-        cur = self._leg
+        cur = self._prev = self._leg
         d = cur.d0 + cur.length
         if not self._moving:
             x1, y1 = self._rng.uniform(0, self._w), self._rng.uniform(0, self._h)
@@ -128,7 +137,8 @@ class RandomWaypoint(Mobility):
     def state(self, t: float) -> tuple[float, float, float]:
         while self._leg.t1 < t:
             self._next()
-        return self._leg.at(t)
+        leg = self._leg if t >= self._leg.t0 else self._prev
+        return leg.at(t)
 
 
 def build_mobility(cfg: StaticMobility | WaypointMobility | RandomWaypointMobility,

@@ -54,8 +54,12 @@ class BidWindow:
         views: list[BidderView] = []
         host_place = host.placement[stage] if host.available else None
         if host_place is not None:
-            views.append(BidderView(host, request, host_place, net.path(src, host, now),
-                                    net.link_of(host, None, now)))
+            from_src = net.path(src, host, now)
+            if from_src.up:
+                views.append(BidderView(host, request, host_place, from_src,
+                                        net.link_of(host, None, now)))
+            else:
+                host_place = None
         wait = 0.0
         missing = False
         for dev in self.devices:

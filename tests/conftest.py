@@ -1,0 +1,61 @@
+"""Shared builders: a tiny single-device scenario and a textbook device profile."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+
+from cohortsim.config.loading import validate_scenario
+from cohortsim.config.scenario import Scenario
+
+
+def textbook_profile(service: dict[str, Any], *, capacity_wh: float = 1000.0,
+                     mains: bool = True, cpu_service: dict[str, Any] | None = None) -> dict[str, Any]:
+    """A one-GPU device whose 'yolo' stage has the given service distribution; no throttling."""
+    return {
+        "name": "textbook",
+        "compute": {"gpu_slots": 1, "vram_mb": 8000, "cpu_slots": 1, "ram_mb": 16000},
+        "stages": {"yolo": {"gpu": service, "cpu": cpu_service, "vram_mb": 100, "ram_mb": 10}},
+        "power": {"cpu_idle_w": 5.0, "cpu_peak_w": 25.0, "gpu_idle_w": 10.0, "gpu_peak_w": 110.0,
+                  "payload_base_w": 3.0, "radio_tx_w": 2.0, "radio_rx_w": 1.0,
+                  "platform_base_w": 40.0, "motion_w_per_mps": 0.0},
+        "battery": {"capacity_wh": capacity_wh, "cutoff_soc": 0.05, "mains_powered": mains},
+        "thermal": {"r_th_k_per_w": 0.1, "tau_s": 60.0, "throttle_c": 500.0},
+        "radio": {"tx_power_dbm": 18.0},
+        "mobility": {"max_speed_mps": 0.0},
+    }
+
+
+def write_profile(tmp_path: Path, profile: dict[str, Any], name: str = "textbook") -> str:
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(profile))
+    return str(path)
+
+
+def single_queue_scenario(profile_path: str, *, fps: float, arrival: str, duration_s: float,
+                          seed: int = 0) -> Scenario:
+    """One host with one single-stage pipeline: an M/G/1 queue (local execution)."""
+    data = {
+        "name": "single-queue",
+        "duration_s": duration_s,
+        "seed": seed,
+        "telemetry_interval_s": 100.0,
+        "area": {"width_m": 10, "height_m": 10},
+        "network": {"topology": "access_point", "access_point_position_m": [5, 5],
+                    "shadowing": {"sigma_db": 0.0}},
+        "fleet": [{"id": "dev", "profile": profile_path, "role": "host", "position_m": [5, 5],
+                   "pipelines": [{"name": "p", "stages": ["yolo"], "fps": fps, "arrival": arrival,
+                                  "latency_budget_s": 1000.0, "max_in_flight": 1_000_000}]}],
+    }
+    return validate_scenario(data)
+
+
+@pytest.fixture
+def paper_dict() -> dict[str, Any]:
+    """The bundled paper scenario as a plain dict (for mutation)."""
+    from cohortsim.config.loading import bundled_scenarios
+
+    return yaml.safe_load(bundled_scenarios()["paper-3robots"].read_text())

@@ -1,0 +1,65 @@
+"""The Python API and the README's what-if script."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import pytest
+
+import cohortsim as cs
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+
+
+def test_readme_what_if_script_runs():
+    text = README.read_text()
+    block = re.search(r"```python\n(# what-if.*?)```", text, re.S)
+    assert block, "README lost its what-if script"
+    ns: dict = {}
+    exec(compile(block.group(1), "README-what-if", "exec"), ns)  # noqa: S102 - our own README
+    assert set(ns["results"]) == {"nominal", "half battery"}
+    for s in ns["results"].values():
+        assert isinstance(s, cs.Summary)
+
+
+def test_with_changes_validates_again_and_leaves_the_original_alone():
+    sc = cs.load_scenario("paper-3robots")
+    half = cs.with_changes(sc, {"fleet.jackal.battery.capacity_wh": 135.0})
+    assert half.member("jackal").battery.capacity_wh == 135.0
+    assert sc.member("jackal").battery is None
+    with pytest.raises(cs.ConfigError, match=r"fleet\[1\]\.battery\.capacity_wh: must be > 0"):
+        cs.with_changes(sc, {"fleet.jackal.battery.capacity_wh": 0})
+    with pytest.raises(cs.ConfigError, match="fleet.nosuch: no element"):
+        cs.with_changes(sc, {"fleet.nosuch.initial_soc": 0.5})
+
+
+def test_out_dir_holds_every_output(tmp_path):
+    out = tmp_path / "run1"
+    s = cs.run("paper-3robots", "auction", seed=0, duration_s=20, out_dir=out)
+    names = sorted(p.name for p in out.iterdir())
+    assert names == ["scenario.yaml", "summary.json", "telemetry.csv", "trace.csv"]
+    doc = json.loads((out / "summary.json").read_text())
+    assert doc["stages_executed"] == s.stages_executed
+    rows = (out / "trace.csv").read_text().splitlines()
+    assert rows[0].startswith("frame_id,host,pipeline,stage,executor,t_arrive,t_start,t_end")
+    assert len(rows) - 1 >= s.stages_executed
+    reloaded = cs.load_scenario(out / "scenario.yaml")
+    assert reloaded.duration_s == 20
+
+
+def test_summary_json_has_the_documented_keys():
+    d = cs.run("paper-3robots", "local", duration_s=10).to_dict()
+    for key in ("scenario", "scheduler", "seed", "sim_time_s", "wall_time_s", "stages_executed",
+                "hosts", "devices", "network"):
+        assert key in d
+    pipe = d["hosts"]["husky"]["pipelines"]["clip"]
+    for key in ("generated", "completed", "dropped", "failed", "deadline_misses", "success_rate",
+                "fps", "latency_p50_s", "latency_p95_s", "latency_p99_s"):
+        assert key in pipe
+    dev = d["devices"]["husky"]
+    for key in ("cpu_util", "gpu_util", "offload_share", "energy_wh", "soc_drop_pct",
+                "mean_power_w", "failed"):
+        assert key in dev
+    assert set(d["network"]) >= {"bytes_moved", "control_messages"}
