@@ -1,9 +1,11 @@
-"""Check the local Baseline against the paper's Baseline column (Fig. 8, Table I).
+"""Compare a scheduler on paper-3robots with the paper's column for it (Fig. 8, Table I).
 
-Calibration is done on the Baseline only (paper-results.md): device and workload parameters are
-set so that these numbers land near the paper's; the other schedulers are then predictions.
+Calibration is done on the local Baseline only (paper-results.md): device and workload
+parameters are set so that ``--scheduler local`` lands near the paper's Baseline. Every other
+scheduler's numbers are predictions to compare, not targets.
 
-    python benchmarks/calibrate_baseline.py [--duration 4200] [--seeds 0,1]
+    python benchmarks/calibrate_baseline.py [--scheduler local] [--duration 4200] [--seeds 0,1,2]
+    python benchmarks/calibrate_baseline.py --scheduler auction --option cpu_offers=false
 """
 
 from __future__ import annotations
@@ -12,24 +14,46 @@ import argparse
 
 import cohortsim as cs
 
-PAPER = {  # success %, CPU %, GPU %, energy Wh, SoC drop % (paper-results.md)
-    "husky": (21.21, 15.94, 22.84, 144.30, 25.00),
-    "jackal": (11.6, 23.54, 50.56, 34.89, 27.43),
-    "spot": (10.3, 33.00, 45.00, 216.00, 67.00),
+# success %, CPU %, GPU %, energy Wh, SoC drop % (paper-results.md, Fig. 8 and Table I)
+PAPER = {
+    "local": {"husky": (21.21, 15.94, 22.84, 144.30, 25.00),
+              "jackal": (11.6, 23.54, 50.56, 34.89, 27.43),
+              "spot": (10.3, 33.00, 45.00, 216.00, 67.00)},
+    "auction": {"husky": (30.1, 18.36, 28.60, 166.22, 26.30),
+                "jackal": (17.9, 28.65, 48.20, 30.55, 25.10),
+                "spot": (22.0, 34.60, 43.82, 210.60, 68.70)},
+    "ga": {"husky": (22.1, 10.94, 33.73, 147.80, 27.00),
+           "jackal": (19.9, 27.67, 55.20, 27.28, 25.60),
+           "spot": (16.2, 46.80, 47.67, 232.10, 64.80)},
 }
 
 
+def _value(text: str) -> object:
+    low = text.lower()
+    if low in ("true", "false"):
+        return low == "true"
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
 def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--duration", type=float, default=4200.0)
-    ap.add_argument("--seeds", default="0,1")
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--scheduler", default="local")
+    ap.add_argument("--option", action="append", default=[], help="scheduler option key=value")
+    ap.add_argument("--duration", type=float, default=4200.0)
+    ap.add_argument("--seeds", default="0,1,2")
     args = ap.parse_args()
     seeds = [int(s) for s in args.seeds.split(",")]
-    runs = [cs.run("paper-3robots", args.scheduler, seed=s, duration_s=args.duration) for s in seeds]
+    options = dict(kv.split("=", 1) for kv in args.option)
+    sched = cs.make_scheduler(args.scheduler, **{k: _value(v) for k, v in options.items()})
+    runs = [cs.run("paper-3robots", sched, seed=s, duration_s=args.duration) for s in seeds]
+    paper = PAPER.get(args.scheduler, PAPER["local"])
     scale = 4200.0 / args.duration  # energy and SoC drop scaled to the paper's 70-minute window
+    print(f"{args.scheduler} {options or ''}, {args.duration:g} s, seeds {args.seeds}")
     print(f"{'robot':8} {'success %':>16} {'CPU %':>14} {'GPU %':>14} {'energy Wh':>16} {'SoC drop %':>16}")
-    for robot, ref in PAPER.items():
+    for robot, ref in paper.items():
         succ = sum(r.success(robot) for r in runs) / len(runs) * 100
         dev = [r.devices[robot] for r in runs]
         cpu = sum(d["cpu_util"] for d in dev) / len(dev) * 100
@@ -38,7 +62,8 @@ def main() -> None:
         soc = sum(d["soc_drop_pct"] for d in dev) / len(dev) * scale
         print(f"{robot:8} {succ:7.1f} ({ref[0]:6.1f}) {cpu:5.1f} ({ref[1]:5.1f}) {gpu:5.1f} ({ref[2]:5.1f}) "
               f"{wh:7.1f} ({ref[3]:6.1f}) {soc:7.1f} ({ref[4]:6.1f})")
-    print("(paper Baseline in brackets; energy and SoC drop scaled to 70 min)")
+    which = "Baseline" if args.scheduler not in PAPER or args.scheduler == "local" else args.scheduler
+    print(f"(paper {which} in brackets; energy and SoC drop scaled to 70 min)")
 
 
 if __name__ == "__main__":

@@ -55,7 +55,7 @@ stages:
   sam_detector:                 # Grounding DINO-T (Swin-T + BERT-base)
     gpu:
       kind: lognormal
-      mean_s: 0.300             # D: calibrated on the paper's local Baseline (benchmarks/calibrate_baseline.py); §14's FLOP-scaled estimate is 600 ms
+      mean_s: 0.270             # D: calibrated on the paper's local Baseline (benchmarks/calibrate_baseline.py); §14's FLOP-scaled estimate is 600 ms
       cv: 0.10                  # E: calibration.md §14, GPU CV
     cpu:
       kind: lognormal

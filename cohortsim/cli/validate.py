@@ -9,7 +9,12 @@ import typer
 
 from cohortsim.cli import app
 from cohortsim.config.device import DeviceProfile
-from cohortsim.config.loading import load_scenario, read_yaml, resolve_scenario_path, validate_device
+from cohortsim.config.loading import (
+    load_scenario,
+    read_yaml,
+    resolve_scenario_path,
+    validate_device,
+)
 from cohortsim.config.scenario import Scenario
 
 _DEVICE_KEYS = {"compute", "stages", "power", "thermal", "radio"}

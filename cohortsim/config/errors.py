@@ -150,7 +150,11 @@ def format_validation_error(exc: ValidationError, data: Any = _NO_DATA) -> list[
         show_input = kind not in ("missing", "extra_forbidden", "recursion_loop")
         if kind == "union_tag_invalid":
             loc = f"{loc}.{_discriminator(ctx)}" if loc != "(top level)" else _discriminator(ctx)
-            msg = f"unknown {_discriminator(ctx)} {ctx.get('tag')!r} (expected one of {ctx.get('expected_tags')})"
+            given = err.get("input")
+            tag = given[_discriminator(ctx)] if isinstance(given, dict) and _discriminator(ctx) in given else ctx.get("tag")
+            shown = repr(tag)
+            shown = shown if len(shown) <= 40 else shown[:37] + "..."
+            msg = f"unknown {_discriminator(ctx)} {shown} (expected one of {ctx.get('expected_tags')})"
             show_input = False
         elif kind == "union_tag_not_found":
             loc = f"{loc}.{_discriminator(ctx)}" if loc != "(top level)" else _discriminator(ctx)

@@ -126,6 +126,12 @@ def run_frame(world: World, frame: Frame) -> Generator[simpy.Event, object, None
                     if not (last.alive and last.present and last.failures == epochs[n - 1]):
                         i -= 1  # the result died with its executor: run the last stage again
                         continue
+                    if not net.path(last, host, env.now).up:
+                        # the executor is out of range: give up on this copy and run it again
+                        i -= 1
+                        stats.reauctions += 1
+                        backoff = detect_s
+                        continue
                     winner = last
                     last.users.add(frame)
                     if not (yield from net.transfer(last, host, src.output_bytes)):

@@ -24,12 +24,16 @@ def sampler(world: World, interval_s: float,
             sink: Callable[[tuple], None] | None) -> Generator[simpy.Event, object, None]:
     env = world.env
     published = world.scheduler_ctx.telemetry
+    leave_after = world.scenario.faults.out_of_range_leave_s
+    down_since: dict[str, float] = {}
+    flagged: set[str] = set()
     while True:
         now = env.now
         for dev in world.devices:
             dev.advance(now)
-            peer = world.nearest_host(dev, now)
+            peer = world.nearest_peer(dev, now)
             link = world.network.link_of(dev, peer, now)
+            _track_range(world, dev, link.up and dev.present, now, leave_after, down_since, flagged)
             x, y = dev.position(now)
             rtt_ms = 1000.0 * link.rtt_s if link.up else 1e4
             row = {
@@ -44,3 +48,22 @@ def sampler(world: World, interval_s: float,
                 sink((round(now, 6), dev.id, dev.present, dev.alive, *[row[k] for k in TELEMETRY_COLUMNS[4:16]],
                       dev.compute_j / 3600.0))
         yield env.timeout(interval_s)
+
+
+def _track_range(world: World, dev, up: bool, now: float, leave_after: float,  # noqa: ANN001
+                 down_since: dict[str, float], flagged: set[str]) -> None:
+    """Record radio leaves: a present device whose link stays down ``leave_after`` seconds.
+
+    The protocol already masks an unreachable device out of every auction; this makes the
+    departure and the return visible as events (``leave:out-of-range`` / ``join:in-range``).
+    """
+    if up or not dev.present:
+        down_since.pop(dev.id, None)
+        if up and dev.id in flagged:
+            flagged.discard(dev.id)
+            world.event(dev, "join:in-range")
+        return
+    start = down_since.setdefault(dev.id, now)
+    if dev.id not in flagged and now - start >= leave_after:
+        flagged.add(dev.id)
+        world.event(dev, "leave:out-of-range")

@@ -146,8 +146,9 @@ class World:
         if self.frame_hook is not None:
             self.frame_hook(src, frame, outcome, latency, success)
 
-    def nearest_host(self, dev: Device, now: float) -> Device | None:
-        """The peer a device's n vector refers to in ad-hoc mode: the closest other present host."""
+    def nearest_peer(self, dev: Device, now: float) -> Device | None:
+        """The peer a device's telemetry n vector refers to in ad-hoc mode: the closest other
+        present device (in a call for bids, n is the link to the calling host instead)."""
         if self.network.ap:
             return None
         x, y = dev.position(now)

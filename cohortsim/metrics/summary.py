@@ -90,6 +90,7 @@ def summarize(world: World, wall_time_s: float = 0.0) -> Summary:
     for entry in hosts.values():
         entry["success_rate"] = _ratio(entry.pop("_ok"), entry.pop("_n"))
     devices: dict[str, dict[str, Any]] = {}
+    used = sorted({st for src in world.sources for st in src.stages})
     for d in world.devices:
         own = [src.stats for src in world.sources if src.host is d]
         total = sum(s.stages_total for s in own)
@@ -107,6 +108,8 @@ def summarize(world: World, wall_time_s: float = 0.0) -> Summary:
             "mean_power_w": _ratio(d.total_j, t),
             "failed": d.failures > 0,
             "failures": d.failures,
+            "placement": {st: (d.placement[st].processor if d.placement[st] else "infeasible")
+                          for st in used},
         }
     c = world.collector
     network = {"bytes_moved": c.bytes_moved, "control_messages": c.control_messages,

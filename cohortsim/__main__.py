@@ -1,0 +1,3 @@
+from cohortsim.cli import main
+
+main()
