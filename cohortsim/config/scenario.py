@@ -172,6 +172,7 @@ class Scenario(Strict):
     duration_s: float = Field(gt=0, description="Simulated time, s.")
     seed: int = Field(0, ge=0, description="Root seed of every random stream.")
     telemetry_interval_s: float = Field(1.0, gt=0, description="Telemetry sampling period, s.")
+    timeline_bin_s: float = Field(10.0, gt=0, description="Bin width of the summary's timelines (FPS, latency, SoC, positions), s.")
     area: Area = Field(description="Operating area.")
     fleet: list[FleetMember] = Field(min_length=1, description="Devices.")
     network: Network = Field(default_factory=Network, description="Wi-Fi model.")

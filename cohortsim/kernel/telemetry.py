@@ -44,6 +44,7 @@ def sampler(world: World, interval_s: float,
                 "x_m": x, "y_m": y,
             }
             published[dev.id] = row
+            row["up"] = dev.present and dev.alive
             if sink is not None:
                 sink((round(now, 6), dev.id, dev.present, dev.alive, *[row[k] for k in TELEMETRY_COLUMNS[4:16]],
                       dev.compute_j / 3600.0))
@@ -67,3 +68,26 @@ def _track_range(world: World, dev, up: bool, now: float, leave_after: float,  #
     if dev.id not in flagged and now - start >= leave_after:
         flagged.add(dev.id)
         world.event(dev, "leave:out-of-range")
+
+
+def timeline_sampler(world: World, bin_s: float) -> Generator[simpy.Event, object, None]:
+    """Coarse per-device series for the summary's timelines and the fleet map (one per bin)."""
+    env = world.env
+    series = world.device_timeline
+    for dev in world.devices:
+        series[dev.id] = {k: [] for k in ("t", "soc", "compute_wh", "x_m", "y_m", "rssi_dbm", "up")}
+    while True:
+        now = env.now
+        for dev in world.devices:
+            dev.advance(now)
+            s = series[dev.id]
+            x, y = dev.position(now)
+            link = world.network.link_of(dev, world.nearest_peer(dev, now), now)
+            s["t"].append(round(now, 6))
+            s["soc"].append(dev.battery.soc)
+            s["compute_wh"].append(dev.compute_j / 3600.0)
+            s["x_m"].append(x)
+            s["y_m"].append(y)
+            s["rssi_dbm"].append(link.rssi_dbm)
+            s["up"].append(dev.present and dev.alive)
+        yield env.timeout(bin_s)

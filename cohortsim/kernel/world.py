@@ -19,14 +19,20 @@ from cohortsim.config.scenario import Scenario
 from cohortsim.kernel import faults
 from cohortsim.kernel.frames import Frame, FrameSource
 from cohortsim.kernel.network import Network
-from cohortsim.kernel.telemetry import sampler
+from cohortsim.kernel.telemetry import sampler, timeline_sampler
 from cohortsim.metrics.collector import Collector
 from cohortsim.models.device import Device
 from cohortsim.models.mobility import build_mobility
 from cohortsim.models.workload import STAGES
 from cohortsim.protocol.auction import BidWindow
 from cohortsim.rng import Streams
-from cohortsim.schedulers.base import FleetEntry, Scheduler, SchedulerContext
+from cohortsim.schedulers.base import (
+    FleetEntry,
+    PipelineFacts,
+    Scheduler,
+    SchedulerContext,
+    StageFacts,
+)
 from cohortsim.schedulers.registry import make_scheduler
 
 
@@ -53,6 +59,7 @@ class World:
         self.arrival_hook: Callable[[str, str, float], None] | None = None
         """Optional observers (tests, RL): stage done, frame done, frame arrival."""
         self.events: list[tuple[float, str, str]] = []
+        self.device_timeline: dict[str, dict[str, list[float]]] = {}
         self._frame_ids = 0
         profiles = profiles if profiles is not None else resolve_profiles(scenario, base_dir)
         area = scenario.area
@@ -81,16 +88,20 @@ class World:
         from_host = tuple(i == 0 or s.input_source == "host" for i, s in enumerate(specs))
         out_bytes = p.output_bytes if p.output_bytes is not None else specs[-1].output_bytes
         goal = p.fps_goal if p.fps_goal is not None else p.fps
-        stats = self.collector.add_pipeline(host.id, p.name, goal, p.fps_window_s)
+        stats = self.collector.add_pipeline(host.id, p.name, goal, p.fps_window_s,
+                                            self.scenario.timeline_bin_s)
         return FrameSource(self, host, p.name, tuple(p.stages), p.fps, p.arrival,
                            p.latency_budget_s, p.max_in_flight, in_bytes, from_host, out_bytes, stats)
 
     def _start_processes(self, telemetry: Callable[[tuple], None] | None) -> None:
         env, sc = self.env, self.scenario
-        fleet = tuple(FleetEntry(d.id, d.index, d.role, d.profile.name) for d in self.devices)
         self.scheduler_ctx = SchedulerContext(
-            rng=self.streams.py("scheduler", self.scheduler.name), fleet=fleet,
-            now=lambda: env.now, every=self._every)
+            rng=self.streams.py("scheduler", self.scheduler.name), fleet=self._fleet_facts(),
+            now=lambda: env.now, every=self._every,
+            np_rng=self.streams.numpy("scheduler", self.scheduler.name),
+            network=sc.network, pipelines=tuple(
+                PipelineFacts(s.host.id, s.pipeline, s.stages, s.fps, s.budget_s, s.input_bytes,
+                              s.from_host, s.output_bytes) for s in self.sources))
         # devices whose first scheduled event is a join start outside the fleet
         first: dict[str, str] = {}
         for f in sorted(sc.faults.scheduled, key=lambda f: f.at_s):
@@ -107,10 +118,28 @@ class World:
         for dev in self.devices:
             if not dev.battery.mains:
                 env.process(faults.battery_watchdog(self, dev))
-        self.scheduler.start(self.scheduler_ctx)
+        # telemetry first: processes started at one instant run in creation order, so a planner
+        # scheduled at t = 0 already sees the first broadcast
         env.process(sampler(self, sc.telemetry_interval_s, telemetry))
+        env.process(timeline_sampler(self, sc.timeline_bin_s))
+        self.scheduler.start(self.scheduler_ctx)
         for s in self.sources:
             env.process(s.run())
+
+    def _fleet_facts(self) -> tuple[FleetEntry, ...]:
+        out = []
+        for d in self.devices:
+            pw = d.profile.power
+            facts = {}
+            for stage, place in d.placement.items():
+                if place is None:
+                    continue
+                dyn = (pw.gpu_peak_w - pw.gpu_idle_w) if place.processor == "gpu" else \
+                    (pw.cpu_peak_w - pw.cpu_idle_w) / d.slots("cpu")
+                facts[stage] = StageFacts(place.processor, place.mean_s, d.slots(place.processor), dyn)
+            out.append(FleetEntry(d.id, d.index, d.role, d.profile.name, facts, d.eirp_dbm,
+                                  d.rx_gain_dbi))
+        return tuple(out)
 
     def _every(self, interval_s: float, fn: Callable[[], None]) -> None:
         """Call fn at t = 0 and every interval_s after (for planning schedulers)."""

@@ -18,10 +18,14 @@ class PipelineStats:
     __slots__ = ("host", "name", "fps_goal", "window_s", "generated", "completed", "dropped",
                  "failed", "deadline_misses", "successes", "latency", "recent",
                  "stages_total", "stages_offloaded", "queue_wait_s", "service_s", "transfer_s",
-                 "stage_records", "reauctions")
+                 "stage_records", "reauctions", "bin_s", "bins")
 
-    def __init__(self, host: str, name: str, fps_goal: float, window_s: float) -> None:
+    def __init__(self, host: str, name: str, fps_goal: float, window_s: float,
+                 bin_s: float = 10.0) -> None:
         self.host, self.name, self.fps_goal, self.window_s = host, name, fps_goal, window_s
+        self.bin_s = bin_s
+        # timeline: per bin [completions, successes, latency sum, latency max] (fixed per bin_s)
+        self.bins: list[list[float]] = []
         self.generated = self.completed = self.dropped = self.failed = 0
         self.deadline_misses = self.successes = 0
         self.latency = QuantileSketch()
@@ -52,6 +56,16 @@ class PipelineStats:
         ok = on_time and self.trailing_fps(now) >= self.fps_goal - 1e-9
         if ok:
             self.successes += 1
+        b = int(now / self.bin_s)
+        bins = self.bins
+        while len(bins) <= b:
+            bins.append([0, 0, 0.0, 0.0])
+        row = bins[b]
+        row[0] += 1
+        row[1] += ok
+        row[2] += latency_s
+        if latency_s > row[3]:
+            row[3] = latency_s
         return ok
 
 
@@ -65,7 +79,8 @@ class Collector:
         self.stages_executed = 0
         self.auctions = 0
 
-    def add_pipeline(self, host: str, name: str, fps_goal: float, window_s: float) -> PipelineStats:
-        stats = PipelineStats(host, name, fps_goal, window_s)
+    def add_pipeline(self, host: str, name: str, fps_goal: float, window_s: float,
+                     bin_s: float = 10.0) -> PipelineStats:
+        stats = PipelineStats(host, name, fps_goal, window_s, bin_s)
         self.pipelines[(host, name)] = stats
         return stats

@@ -30,6 +30,8 @@ class Summary:
     devices: dict[str, dict[str, Any]]
     network: dict[str, Any]
     events: list[list[Any]] = field(default_factory=list)
+    timeline: dict[str, Any] = field(default_factory=dict)
+    """Binned series: per pipeline FPS / latency / success, per device SoC / energy / position."""
     trace: list[dict[str, Any]] | None = None
     """Per-stage records when the run was asked to keep them (not part of the JSON)."""
 
@@ -46,6 +48,7 @@ class Summary:
             "devices": self.devices,
             "network": self.network,
             "events": self.events,
+            "timeline": self.timeline,
         }
 
     def to_json(self, indent: int | None = 2) -> str:
@@ -112,6 +115,17 @@ def summarize(world: World, wall_time_s: float = 0.0) -> Summary:
                           for st in used},
         }
     c = world.collector
+    timeline = {"bin_s": world.scenario.timeline_bin_s, "pipelines": {}, "devices": world.device_timeline}
+    nbins = int(t / world.scenario.timeline_bin_s + 1e-9)
+    for src in world.sources:
+        s = src.stats
+        rows = (s.bins + [[0, 0, 0.0, 0.0]] * nbins)[:max(nbins, len(s.bins))]
+        timeline["pipelines"].setdefault(s.host, {})[s.name] = {
+            "fps": [r[0] / s.bin_s for r in rows],
+            "success": [_ratio(r[1], r[0]) for r in rows],
+            "latency_mean_s": [_ratio(r[2], r[0]) for r in rows],
+            "latency_max_s": [r[3] for r in rows],
+        }
     network = {"bytes_moved": c.bytes_moved, "control_messages": c.control_messages,
                "auctions": c.auctions}
     return Summary(
@@ -119,4 +133,5 @@ def summarize(world: World, wall_time_s: float = 0.0) -> Summary:
         sim_time_s=t, wall_time_s=wall_time_s, stages_executed=c.stages_executed,
         hosts=hosts, devices=devices, network=network,
         events=[[round(ev[0], 6), ev[1], ev[2]] for ev in world.events],
+        timeline=timeline,
     )

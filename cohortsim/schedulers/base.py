@@ -25,13 +25,27 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, ClassVar
 
+import numpy as np
+
 from cohortsim.protocol.auction import winner_index
 
 if TYPE_CHECKING:
     import random
 
+    from cohortsim.config.scenario import Network as NetworkConfig
+
     from cohortsim.protocol.observation import BidderView
     from cohortsim.protocol.request import StageRequest
+
+
+@dataclass(frozen=True)
+class StageFacts:
+    """A device's published capability for one stage (from its profile, known by discovery)."""
+
+    processor: str
+    mean_s: float
+    slots: int
+    dyn_power_w: float
 
 
 @dataclass(frozen=True)
@@ -42,6 +56,10 @@ class FleetEntry:
     index: int
     role: str
     profile: str
+    stages: dict[str, StageFacts] = field(default_factory=dict)
+    """Default placement per stage the device can run (absent: infeasible there)."""
+    eirp_dbm: float = 0.0
+    rx_gain_dbi: float = 0.0
 
 
 @dataclass
@@ -54,6 +72,26 @@ class SchedulerContext:
     every: Callable[[float, Callable[[], None]], None]
     telemetry: dict[str, dict[str, float]] = field(default_factory=dict)
     """Latest telemetry broadcast per device id (r and n fields), refreshed at the telemetry rate."""
+    np_rng: np.random.Generator | None = None
+    """The scheduler's own NumPy stream (vectorised draws, e.g. GA populations)."""
+    network: NetworkConfig | None = None
+    """The scenario's radio configuration (for link estimates from broadcast positions)."""
+    pipelines: tuple[PipelineFacts, ...] = ()
+    """Every (host, pipeline) of the scenario: its stages, rate and budget (public workload)."""
+
+
+@dataclass(frozen=True)
+class PipelineFacts:
+    """A host's pipeline as announced to the fleet."""
+
+    host: str
+    name: str
+    stages: tuple[str, ...]
+    fps: float
+    budget_s: float
+    input_bytes: tuple[int, ...]
+    from_host: tuple[bool, ...]
+    output_bytes: int
 
 
 class Scheduler:

@@ -13,6 +13,7 @@ from cohortsim.schedulers.base import Scheduler
 BUILTINS: dict[str, str] = {
     "local": "cohortsim.schedulers.local:LocalScheduler",
     "auction": "cohortsim.schedulers.auction:AuctionScheduler",
+    "ga": "cohortsim.schedulers.ga:GAScheduler",
 }
 """Built-in schedulers, imported only when asked for."""
 

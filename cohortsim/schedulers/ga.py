@@ -1,0 +1,236 @@
+"""The paper's genetic-algorithm baseline (section VI): periodic planning, no adaptation between.
+
+Every ``interval_s`` the GA plans the stages expected in the next ``horizon_s`` across all
+hosts. Each (host, pipeline) gets ``slots_per_pipeline`` frame slots (frame id modulo slots);
+a gene assigns one stage of one slot to a device. The fitness is a predicted cost built only
+from what is public at planning time: the devices' published per-stage service times, the last
+telemetry broadcast (queue, up/down, position -> link estimate), and the announced workload:
+
+    cost = sum over slots of w * (latency / budget + miss_weight * [latency > budget])
+           + energy_weight * predicted dynamic compute energy (J)
+
+with latency = sum over stages of (queue wait + service + input transfer) + result return,
+queue wait from each device's predicted utilisation rho (M/D/1: rho S / (2 (1 - rho)), growing
+linearly past rho = 0.95), the shared channel's airtime queued the same way, and w = frames per
+slot. Between planning points stages follow the
+plan; a stage whose planned device did not answer the call for bids falls back to the host.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from cohortsim.config.errors import format_validation_error
+from cohortsim.models.radio import RadioModel
+from cohortsim.protocol.observation import BidderView
+from cohortsim.protocol.request import StageRequest
+from cohortsim.schedulers.base import Scheduler, SchedulerContext
+from cohortsim.schedulers.genetic import GAOperators, evolve
+
+RHO_KNEE = 0.95
+
+
+class GAParams(BaseModel):
+    """Options of the ``ga`` scheduler (defaults documented here and in the README)."""
+
+    model_config = ConfigDict(extra="forbid", strict=True)
+
+    population: int = Field(32, ge=4, description="Individuals per generation.")
+    generations: int = Field(20, ge=1, description="Generations per planning point.")
+    interval_s: float = Field(10.0, gt=0, description="Time between planning points, s.")
+    horizon_s: float = Field(10.0, gt=0, description="Span of work each plan covers, s.")
+    slots_per_pipeline: int = Field(4, ge=1, description="Frame slots per (host, pipeline): frame id modulo slots picks the slot.")
+    tournament: int = Field(3, ge=2, description="Tournament size for selection.")
+    crossover_rate: float = Field(0.9, ge=0, le=1, description="Share of children made by uniform crossover.")
+    mutation_rate: float = Field(0.05, ge=0, le=1, description="Per-gene mutation probability.")
+    elite: int = Field(2, ge=0, description="Best individuals copied unchanged.")
+    miss_weight: float = Field(2.0, ge=0, description="Cost of a predicted deadline miss, in budgets.")
+    energy_weight: float = Field(1e-4, ge=0, description="Cost per predicted joule of dynamic compute energy.")
+
+
+class GAScheduler(Scheduler):
+    """Genetic-algorithm planner over stage-to-device assignments."""
+
+    name = "ga"
+
+    def __init__(self, **options: object) -> None:
+        try:
+            self.params = GAParams(**options)
+        except ValidationError as exc:
+            raise ValueError("; ".join(format_validation_error(exc))) from None
+        p = self.params
+        if p.elite >= p.population:
+            raise ValueError("elite must be smaller than population")
+        self.ops = GAOperators(p.population, p.generations, p.tournament, p.crossover_rate,
+                               p.mutation_rate, p.elite)
+        self.plan: dict[tuple[str, str, int, int], str] = {}
+        self.plans_made = 0
+        self.last_cost = math.nan
+
+    # ------------------------------------------------------------------ contract
+    def start(self, ctx: SchedulerContext) -> None:
+        super().start(ctx)
+        self._ids = [f.id for f in ctx.fleet]
+        self._radio = RadioModel(ctx.network) if ctx.network is not None else None
+        self._genes = [(pi, slot, k) for pi, p in enumerate(ctx.pipelines)
+                       for slot in range(self.params.slots_per_pipeline) for k in range(len(p.stages))]
+        ctx.every(self.params.interval_s, self.replan)
+
+    def choose(self, request: StageRequest, bidders: Sequence[BidderView]) -> int:
+        key = (request.host.id, request.pipeline, request.frame_id % self.params.slots_per_pipeline,
+               request.stage_index)
+        planned = self.plan.get(key)
+        host_i = 0
+        for i, b in enumerate(bidders):
+            if b.device.id == planned:
+                return i
+            if b.is_host:
+                host_i = i
+        return host_i  # the planned device is gone (or nothing planned): the host keeps it
+
+    # ------------------------------------------------------------------ planning
+    def replan(self) -> None:
+        ctx = self.ctx
+        if not self._genes:
+            return
+        tables = self._tables()
+        if tables is None:
+            return
+        allowed, seed = tables[0], tables[1]
+        best, cost = evolve(lambda pop: self._cost(pop, tables), allowed, self.ops, ctx.np_rng,
+                            seeds=seed[None, :])
+        self.plan = {}
+        for g, (pi, slot, k) in enumerate(self._genes):
+            p = ctx.pipelines[pi]
+            self.plan[(p.host, p.name, slot, k)] = self._ids[int(best[g])]
+        self.plans_made += 1
+        self.last_cost = cost
+
+    def _links(self) -> tuple[np.ndarray, np.ndarray]:
+        """Estimated airtime per byte and RTT between every pair, from broadcast positions."""
+        ctx, n = self.ctx, len(self._ids)
+        spb = np.zeros((n, n))
+        rtt = np.zeros((n, n))
+        tel = ctx.telemetry
+        if self._radio is None:
+            return spb, rtt
+        pos = [(tel.get(i, {}).get("x_m", 0.0), tel.get(i, {}).get("y_m", 0.0)) for i in self._ids]
+        net = ctx.network
+        fleet = ctx.fleet
+        if net.topology == "access_point":
+            ax, ay = net.access_point_position_m
+            states = []
+            for f, (x, y) in zip(fleet, pos, strict=True):
+                eirp = min(f.eirp_dbm, net.access_point_tx_power_dbm)
+                states.append(self._radio.state(self._radio.rssi_dbm(eirp, f.rx_gain_dbi, math.hypot(x - ax, y - ay), 0.0)))
+            for a in range(n):
+                for b in range(n):
+                    if a != b:
+                        la, lb = states[a], states[b]
+                        ok = la.up and lb.up
+                        spb[a, b] = 8 / la.rate_bps + 8 / lb.rate_bps if ok else math.inf
+                        rtt[a, b] = la.rtt_s + lb.rtt_s if ok else math.inf
+        else:
+            for a in range(n):
+                for b in range(a + 1, n):
+                    d = math.hypot(pos[a][0] - pos[b][0], pos[a][1] - pos[b][1])
+                    eirp = min(fleet[a].eirp_dbm, fleet[b].eirp_dbm)
+                    st = self._radio.state(self._radio.rssi_dbm(eirp, min(fleet[a].rx_gain_dbi, fleet[b].rx_gain_dbi), d, 0.0))
+                    spb[a, b] = spb[b, a] = 8 / st.rate_bps if st.up else math.inf
+                    rtt[a, b] = rtt[b, a] = st.rtt_s if st.up else math.inf
+        return spb, rtt
+
+    def _tables(self):  # noqa: ANN202 - a tuple of arrays used only by _cost
+        """Per-gene service, bytes and host tables, and the allowed-device mask."""
+        ctx, ids = self.ctx, self._ids
+        n, genes = len(ids), len(self._genes)
+        tel = ctx.telemetry
+        up = np.array([bool(tel.get(i, {}).get("up", True)) for i in ids])
+        service = np.full((genes, n), math.inf)
+        dyn = np.zeros((genes, n))
+        slots = np.ones((genes, n))
+        host = np.zeros(genes, dtype=np.int64)
+        in_bytes = np.zeros(genes)
+        from_host = np.zeros(genes, dtype=bool)
+        out_bytes = np.zeros(genes)
+        budget = np.zeros(genes)
+        weight = np.zeros(genes)
+        for g, (pi, _slot, k) in enumerate(self._genes):
+            p = ctx.pipelines[pi]
+            host[g] = ids.index(p.host)
+            stage = p.stages[k]
+            for d, f in enumerate(ctx.fleet):
+                facts = f.stages.get(stage)
+                if facts is not None and (up[d] or d == host[g]):
+                    service[g, d] = facts.mean_s
+                    dyn[g, d] = facts.dyn_power_w
+                    slots[g, d] = facts.slots
+            in_bytes[g] = p.input_bytes[k]
+            from_host[g] = p.from_host[k]
+            out_bytes[g] = p.output_bytes if k == len(p.stages) - 1 else 0.0
+            budget[g] = p.budget_s
+            weight[g] = p.fps * self.params.horizon_s / self.params.slots_per_pipeline
+        spb, rtt = self._links()
+        reach = np.isfinite(spb[host, :]) | (np.arange(n)[None, :] == host[:, None])
+        allowed = np.isfinite(service) & reach
+        for g in np.flatnonzero(~allowed.any(axis=1)):
+            allowed[g, host[g]] = True  # infeasible everywhere: leave it on the host (it fails there)
+        service = np.where(np.isfinite(service), service, 1e3)
+        backlog = np.array([float(tel.get(i, {}).get("queue", 0.0)) for i in ids])
+        seed = host.copy()
+        return allowed, seed, service, dyn, slots, host, in_bytes, from_host, out_bytes, budget, weight, spb, rtt, backlog
+
+    def _cost(self, pop: np.ndarray, tables) -> np.ndarray:  # noqa: ANN001 - see _tables
+        """Predicted cost of each individual (rows of ``pop``)."""
+        (_, _, service, dyn, slots, host, in_bytes, from_host, out_bytes, _budget, weight,
+         spb, rtt, backlog) = tables
+        m, genes = pop.shape
+        n = service.shape[1]
+        horizon = self.params.horizon_s
+        gi = np.arange(genes)
+        rows, cols = np.repeat(np.arange(m), genes), pop.ravel()
+        s = service[gi, pop]  # (m, genes): each gene's service time where it is placed
+        busy = np.zeros((m, n))  # predicted busy seconds per unit of processor capacity
+        np.add.at(busy, (rows, cols), (weight * s / slots[gi, pop]).ravel())
+        jobs = np.zeros((m, n))
+        np.add.at(jobs, (rows, cols), np.broadcast_to(weight, (m, genes)).ravel())
+        mean_job = np.divide(busy * 1.0, jobs, out=np.zeros_like(busy), where=jobs > 0)
+        rho = busy / horizon
+        # M/D/1 wait below the knee; past it a backlog builds linearly over the horizon
+        below = rho * mean_job / np.maximum(2.0 * (1.0 - rho), 1e-9)
+        at_knee = RHO_KNEE * mean_job / (2.0 * (1.0 - RHO_KNEE))
+        wq = np.where(rho < RHO_KNEE, below, at_knee + (rho - RHO_KNEE) * horizon / 2.0)
+        wq = wq + backlog[None, :] * mean_job  # work already queued at planning time
+        wait = np.take_along_axis(wq, pop, axis=1)
+        # input transfer: from the host, or from wherever the previous stage of the chain ran
+        prev = np.concatenate([pop[:, :1], pop[:, :-1]], axis=1)
+        src = np.where(from_host[None, :], host[None, :], prev)
+        hosts = np.broadcast_to(host, (m, genes))
+        air_in = np.where(src != pop, spb[src, pop] * in_bytes, 0.0)
+        air_out = np.where(pop != hosts, spb[pop, hosts] * out_bytes, 0.0)
+        airtime = np.nan_to_num(air_in + air_out, nan=horizon, posinf=horizon)
+        n_moves = (src != pop).astype(float) + (pop != hosts)
+        # the one shared channel: transfers queue for airtime like jobs for a processor
+        ch_busy = (weight * airtime).sum(axis=1, keepdims=True)
+        ch_jobs = np.maximum((weight * n_moves).sum(axis=1, keepdims=True), 1e-9)
+        ch_rho = ch_busy / horizon
+        ch_mean = ch_busy / ch_jobs
+        ch_wait = np.where(ch_rho < RHO_KNEE, ch_rho * ch_mean / np.maximum(2.0 * (1.0 - ch_rho), 1e-9),
+                           RHO_KNEE * ch_mean / (2.0 * (1.0 - RHO_KNEE)) + (ch_rho - RHO_KNEE) * horizon / 2.0)
+        t_in = np.where(src != pop, air_in + 0.5 * rtt[src, pop], 0.0)
+        t_out = np.where(pop != hosts, air_out + 0.5 * rtt[pop, hosts], 0.0)
+        per_gene = np.nan_to_num(wait + s + t_in + t_out + n_moves * ch_wait, nan=1e3, posinf=1e3)
+        # a frame's latency is the sum over its stages; genes of one (pipeline, slot) are contiguous
+        cost = np.zeros(m)
+        start, k = 0, self.params.slots_per_pipeline
+        for p in self.ctx.pipelines:
+            span = k * len(p.stages)
+            lat = per_gene[:, start:start + span].reshape(m, k, len(p.stages)).sum(axis=2)
+            cost += weight[start] * (lat / p.budget_s + self.params.miss_weight * (lat > p.budget_s)).sum(axis=1)
+            start += span
+        energy = (weight * s * dyn[gi, pop]).sum(axis=1)
+        return cost + self.params.energy_weight * energy
