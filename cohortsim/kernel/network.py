@@ -52,6 +52,7 @@ class Network:
         self.collector = collector
         self.overhead_s = cfg.per_message_overhead_s
         self._refresh = cfg.link_refresh_s
+        self._queued_s = 0.0
 
     def _shadowing(self, key: tuple[str, ...]) -> ShadowingProcess:
         proc = self._shadow.get(key)
@@ -123,22 +124,36 @@ class Network:
         """Uncontended time to move nbytes along a path: overhead + RTT/2 + bytes x airtime."""
         return self.overhead_s + 0.5 * path.rtt_s + nbytes * path.s_per_byte
 
+    @property
+    def channel_wait_s(self) -> float:
+        """Airtime already queued or in progress on the channel, s (what a new transfer waits).
+
+        Every radio senses it (carrier sense); it shows up in measured RTT, which is how bidders
+        see a congested channel.
+        """
+        return self._queued_s
+
     def transfer(self, src: Device, dst: Device, nbytes: int) -> Generator[simpy.Event, object, bool]:
         """Move nbytes from src to dst over the shared channel; False if there is no route."""
         env = self.env
         path = self.path(src, dst, env.now)
         if not path.up:
             return False
-        with self.channel.request() as req:
-            yield req
-            now = env.now
-            src.radio(now, 1, 0)
-            dst.radio(now, 0, 1)
-            try:
-                yield env.timeout(self.transfer_time_s(path, nbytes))
-            finally:
+        duration = self.transfer_time_s(path, nbytes)
+        self._queued_s += duration
+        try:
+            with self.channel.request() as req:
+                yield req
                 now = env.now
-                src.radio(now, -1, 0)
-                dst.radio(now, 0, -1)
+                src.radio(now, 1, 0)
+                dst.radio(now, 0, 1)
+                try:
+                    yield env.timeout(duration)
+                finally:
+                    now = env.now
+                    src.radio(now, -1, 0)
+                    dst.radio(now, 0, -1)
+        finally:
+            self._queued_s -= duration
         self.collector.bytes_moved += nbytes
         return True

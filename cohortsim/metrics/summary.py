@@ -115,7 +115,10 @@ def summarize(world: World, wall_time_s: float = 0.0) -> Summary:
                           for st in used},
         }
     c = world.collector
-    timeline = {"bin_s": world.scenario.timeline_bin_s, "pipelines": {}, "devices": world.device_timeline}
+    net = world.scenario.network
+    timeline = {"bin_s": world.scenario.timeline_bin_s, "pipelines": {}, "devices": world.device_timeline,
+                "area_m": [world.scenario.area.width_m, world.scenario.area.height_m],
+                "access_point_m": net.access_point_position_m if net.topology == "access_point" else None}
     nbins = int(t / world.scenario.timeline_bin_s + 1e-9)
     for src in world.sources:
         s = src.stats

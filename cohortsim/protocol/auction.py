@@ -52,12 +52,13 @@ class BidWindow:
         net = self.network
         host, src, now, stage = request.host, request.source, request.now, request.stage
         views: list[BidderView] = []
+        busy = net.channel_wait_s
         host_place = host.placement[stage] if host.available else None
         if host_place is not None:
             from_src = net.path(src, host, now)
             if from_src.up:
                 views.append(BidderView(host, request, host_place, from_src,
-                                        net.link_of(host, None, now)))
+                                        net.link_of(host, None, now), busy))
             else:
                 host_place = None
         wait = 0.0
@@ -77,7 +78,7 @@ class BidWindow:
                 wait = to_host.rtt_s
             from_src = to_host if src is host else net.path(src, dev, now)
             if from_src.up:  # a bidder the input cannot reach is of no use this round
-                views.append(BidderView(dev, request, place, from_src, link))
+                views.append(BidderView(dev, request, place, from_src, link, busy))
         # the host knows the membership; a silent member keeps it waiting for the whole window
         if missing:
             wait = self.window_s

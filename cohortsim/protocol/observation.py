@@ -38,15 +38,16 @@ class BidderView:
     another entry of ``options`` before the winner is picked, e.g. an idle CPU).
     """
 
-    __slots__ = ("device", "request", "placement", "path", "link")
+    __slots__ = ("device", "request", "placement", "path", "link", "channel_wait_s")
 
     def __init__(self, device: Device, request: StageRequest, placement: Placement,
-                 path: Path, link: LinkState) -> None:
+                 path: Path, link: LinkState, channel_wait_s: float = 0.0) -> None:
         self.device = device
         self.request = request
         self.placement = placement
         self.path = path
         self.link = link
+        self.channel_wait_s = channel_wait_s  # sensed channel occupancy; part of measured RTT
 
     # r: resources (the bidder's own telemetry)
     @property
@@ -90,8 +91,9 @@ class BidderView:
 
     @property
     def rtt_ms(self) -> float:
+        """Measured RTT: the link's RTT plus the airtime queued ahead on the shared channel."""
         rtt = self.link.rtt_s
-        return 1000.0 * rtt if rtt != float("inf") else 1e4
+        return 1000.0 * (rtt + self.channel_wait_s) if rtt != float("inf") else 1e4
 
     # c: the stage context, shared by all bidders
     @property

@@ -2,7 +2,8 @@
 
 Each bidder bids its expected completion cost for the stage, from its own observation:
 expected queue wait + service time (with thermal slowdown) + the transfer of the stage input
-(and of the result, for the last stage), in points of 10 ms, plus an energy term that grows as the
+(and of the result, for the last stage) behind the airtime already queued on the channel (which
+the bidder senses in its measured RTT), in points of 10 ms, plus an energy term that grows as the
 bidder's battery runs low. Bids above 400 points (4 s) saturate, as the protocol clips them.
 """
 
@@ -51,10 +52,14 @@ class AuctionScheduler(Scheduler):
         v.placement = best
         service = best.mean_s
         path = v.path
+        moves = 0
         if path.s_per_byte > 0.0 or path.rtt_s > 0.0:
             cost += 0.5 * path.rtt_s + req.input_bytes * path.s_per_byte
+            moves += 1
         if req.is_last and not v.is_host:
             cost += 0.5 * v.link.rtt_s + req.output_bytes * 8.0 / max(v.link.rate_bps, 1.0)
+            moves += 1
+        cost += moves * v.channel_wait_s  # each transfer queues behind the sensed channel load
         if not v.is_host:
             cost += self.offload_penalty_s
         # energy-aware: joules of dynamic compute power for this stage, dearer on a low battery

@@ -1,0 +1,130 @@
+"""``cohortsim compare`` and ``cohortsim plot``."""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from cohortsim.cli import app
+from cohortsim.compare import compare as run_compare
+from cohortsim.config.loading import load_scenario
+from cohortsim.schedulers.registry import available_schedulers, resolve_scheduler
+
+
+def parse_seeds(text: str) -> list[int]:
+    """``N`` means seeds 0..N-1; a comma list names them."""
+    try:
+        if "," in text:
+            seeds = [int(s) for s in text.split(",") if s.strip()]
+        else:
+            n = int(text)
+            if n < 1:
+                raise ValueError
+            seeds = list(range(n))
+    except ValueError:
+        raise typer.BadParameter(f"--seeds must be a count >= 1 or a comma list of seeds (got {text!r})") from None
+    if not seeds or any(s < 0 for s in seeds) or len(set(seeds)) != len(seeds):
+        raise typer.BadParameter(f"--seeds must name distinct seeds >= 0 (got {text!r})")
+    return seeds
+
+
+def table_of(data: dict) -> Table:
+    t = Table(title=f"{data['scenario']}: {len(data['seeds'])} seed(s) {data['seeds']}")
+    for col in ("robot", "scheduler", "success % (95% CI)", "FPS", "latency p50/p95 s",
+                "offload %", "CPU %", "GPU %", "energy Wh", "SoC drop %"):
+        t.add_column(col, justify="left" if col in ("robot", "scheduler") else "right")
+    for r in data["table"]:
+        ci = "" if r["success_ci95_pct"] != r["success_ci95_pct"] else f" ± {r['success_ci95_pct']:.1f}"
+        fps = " · ".join(f"{n} {p['fps']:.2f}" for n, p in r["pipelines"].items())
+        lat = " · ".join(f"{n} {p['latency_p50_s']:.2f}/{p['latency_p95_s']:.2f}" for n, p in r["pipelines"].items())
+        t.add_row(r["host"], r["scheduler"], f"{r['success_pct']:.1f}{ci}", fps, lat,
+                  f"{r['offload_pct']:.1f}", f"{r['cpu_pct']:.1f}", f"{r['gpu_pct']:.1f}",
+                  f"{r['energy_wh']:.1f}", f"{r['soc_drop_pct']:.1f}")
+    return t
+
+
+@app.command()
+def compare(
+    scenario: Annotated[str | None, typer.Argument(help="Scenario YAML or bundled name (default: paper-3robots).")] = None,
+    schedulers: Annotated[str, typer.Option(help="Comma list of schedulers.")] = "local,auction,ga,rl",
+    seeds: Annotated[str, typer.Option(help="N (seeds 0..N-1) or a comma list, e.g. 5,6,7.")] = "3",
+    jobs: Annotated[int | None, typer.Option(help="Worker processes (default: the core count).", min=1)] = None,
+    duration: Annotated[float | None, typer.Option(help="Simulated seconds (default: the scenario's).")] = None,
+    out: Annotated[Path | None, typer.Option(help="Folder for results.json and the figures (PNG + SVG).")] = None,
+    json_out: Annotated[bool, typer.Option("--json", help="Print the comparison JSON and nothing else.")] = False,
+) -> None:
+    """Run every scheduler x seed in parallel and print the paper-shaped table."""
+    if duration is not None and not (0 < duration < float("inf")):
+        raise typer.BadParameter(f"--duration must be a finite number > 0 (got {duration:g})")
+    seed_list = parse_seeds(seeds)
+    names = [s.strip() for s in schedulers.split(",") if s.strip()]
+    if not names:
+        raise typer.BadParameter("--schedulers is empty")
+    chosen = []
+    for name in names:
+        if name == "rl" and "rl" not in available_schedulers():
+            print("notice: rl skipped: no compatible policy is available yet", file=sys.stderr)
+            continue
+        resolve_scheduler(name)  # unknown names fail here, before anything runs
+        chosen.append(name)
+    if not chosen:
+        raise typer.BadParameter("no scheduler left to run")
+    if out is not None and out.exists() and not out.is_dir():
+        raise typer.BadParameter(f"--out {out} exists and is not a folder")
+    sc = load_scenario(scenario)
+    err = Console(stderr=True)
+    show = not json_out and sys.stderr.isatty()
+    status = err.status("running") if show else None
+    if status:
+        status.start()
+    try:
+        result = run_compare(sc, chosen, seed_list, jobs=jobs or os.cpu_count(), duration_s=duration,
+                             progress=(lambda k, n: status.update(f"runs done: {k}/{n}")) if status else None)
+    finally:
+        if status:
+            status.stop()
+    data = result.to_dict()
+    if out is not None:
+        _write(data, out)
+    if json_out:
+        sys.stdout.write(json.dumps(data) + "\n")
+        return
+    Console(width=None if sys.stdout.isatty() else 180).print(table_of(data))
+    if out is not None:
+        typer.echo(f"wrote {out}/results.json and figures")
+
+
+def _write(data: dict, out: Path) -> None:
+    """results.json (atomically) and every figure."""
+    from cohortsim.plots import write_all
+
+    out.mkdir(parents=True, exist_ok=True)
+    tmp = out / ".results.json.tmp"
+    tmp.write_text(json.dumps(data), encoding="utf-8")
+    os.replace(tmp, out / "results.json")
+    write_all(data, out)
+
+
+@app.command()
+def plot(
+    results_dir: Annotated[Path, typer.Argument(help="A folder written by `cohortsim compare --out`.")],
+) -> None:
+    """Redraw every figure from a compare results folder."""
+    from cohortsim.plots import write_all
+
+    path = results_dir / "results.json"
+    if not path.is_file():
+        raise typer.BadParameter(f"{path} not found (run `cohortsim compare --out {results_dir}` first)")
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+        files = write_all(data, results_dir)
+    except (json.JSONDecodeError, KeyError, TypeError, IndexError) as exc:
+        raise typer.BadParameter(f"{path} is not a compare results file ({exc.__class__.__name__}: {exc})") from None
+    typer.echo(f"wrote {len(files)} files to {results_dir}")

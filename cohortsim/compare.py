@@ -1,0 +1,105 @@
+"""Run several schedulers over several seeds on one scenario, in parallel, and tabulate.
+
+Each (scheduler, seed) run is independent and deterministic, and results are collected in
+(scheduler, seed) order, so the outcome is identical for any number of worker processes.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from typing import Any
+
+from cohortsim.api import run
+from cohortsim.config.loading import with_changes
+from cohortsim.config.scenario import Scenario
+
+# two-sided 95 % Student t critical values by degrees of freedom (1..30); normal beyond
+_T95 = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179,
+        2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064,
+        2.060, 2.056, 2.052, 2.048, 2.045, 2.042]
+
+
+def mean_ci95(values: Sequence[float]) -> tuple[float, float]:
+    """Mean and the half-width of its 95 % t confidence interval (nan for one value)."""
+    n = len(values)
+    if n == 0:
+        return math.nan, math.nan
+    mean = sum(values) / n
+    if n == 1:
+        return mean, math.nan
+    var = sum((v - mean) ** 2 for v in values) / (n - 1)
+    t = _T95[n - 2] if n - 2 < len(_T95) else 1.96
+    return mean, t * math.sqrt(var / n)
+
+
+def _one(args: tuple[Scenario, str, int]) -> dict[str, Any]:
+    scenario, scheduler, seed = args
+    return run(scenario, scheduler, seed).to_dict()
+
+
+@dataclass
+class Comparison:
+    """Summaries per scheduler (one per seed, in seed order) and the table built from them."""
+
+    scenario: str
+    seeds: list[int]
+    results: dict[str, list[dict[str, Any]]]
+
+    def table(self) -> list[dict[str, Any]]:
+        """One row per (host, scheduler): the paper's per-robot columns, averaged over seeds."""
+        rows = []
+        first = next(iter(self.results.values()))[0]
+        for host in first["hosts"]:
+            for sched, runs in self.results.items():
+                succ, ci = mean_ci95([100 * r["hosts"][host]["success_rate"] for r in runs])
+                pipes = {}
+                for name in first["hosts"][host]["pipelines"]:
+                    per = [r["hosts"][host]["pipelines"][name] for r in runs]
+                    pipes[name] = {k: sum(p[k] for p in per) / len(per)
+                                   for k in ("fps", "latency_p50_s", "latency_p95_s", "success_rate")}
+                dev = [r["devices"][host] for r in runs]
+
+                def avg(key: str, scale: float = 1.0, dev: list = dev) -> float:
+                    return scale * sum(d[key] for d in dev) / len(dev)
+
+                rows.append({
+                    "host": host, "scheduler": sched, "success_pct": succ, "success_ci95_pct": ci,
+                    "pipelines": pipes, "offload_pct": avg("offload_share", 100),
+                    "cpu_pct": avg("cpu_util", 100), "gpu_pct": avg("gpu_util", 100),
+                    "energy_wh": avg("energy_wh"), "soc_drop_pct": avg("soc_drop_pct"),
+                })
+        return rows
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"scenario": self.scenario, "seeds": self.seeds, "results": self.results,
+                "table": self.table()}
+
+
+def compare(scenario: Scenario, schedulers: Sequence[str], seeds: Sequence[int], *,
+            jobs: int | None = None, duration_s: float | None = None,
+            progress: Callable[[int, int], None] | None = None) -> Comparison:
+    """Run every scheduler x seed; ``jobs`` worker processes (default: the core count)."""
+    if duration_s is not None:
+        scenario = with_changes(scenario, {"duration_s": float(duration_s)})
+    tasks = [(scenario, s, seed) for s in schedulers for seed in seeds]
+    jobs = max(1, min(jobs or os.cpu_count() or 1, len(tasks)))
+    out: list[dict[str, Any]] = []
+    if jobs == 1:
+        for k, t in enumerate(tasks, 1):
+            out.append(_one(t))
+            if progress:
+                progress(k, len(tasks))
+    else:
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            for k, res in enumerate(pool.map(_one, tasks), 1):
+                out.append(res)
+                if progress:
+                    progress(k, len(tasks))
+    results: dict[str, list[dict[str, Any]]] = {s: [] for s in schedulers}
+    for (_, sched, _), res in zip(tasks, out, strict=True):
+        results[sched].append(res)
+    return Comparison(scenario.name, list(seeds), results)

@@ -1,0 +1,48 @@
+"""Figures: functions that take comparison data and return matplotlib Figures (never show).
+
+``write_all(data, out_dir)`` renders every figure of a ``compare`` result as PNG and SVG.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")  # headless: figures are files
+
+from matplotlib.figure import Figure  # noqa: E402
+
+from cohortsim.plots.bars import energy_figure, offload_figure, success_figure  # noqa: E402
+from cohortsim.plots.fleet_map import fleet_map_figure  # noqa: E402
+from cohortsim.plots.timeline import timeline_figure  # noqa: E402
+
+__all__ = ["energy_figure", "fleet_map_figure", "offload_figure", "success_figure",
+           "timeline_figure", "write_all"]
+
+
+def _save(fig: Figure, out: Path, stem: str) -> list[Path]:
+    paths = []
+    for ext in ("png", "svg"):
+        p = out / f"{stem}.{ext}"
+        fig.savefig(p, dpi=120, bbox_inches="tight")
+        paths.append(p)
+    return paths
+
+
+def write_all(data: dict[str, Any], out_dir: Path) -> list[Path]:
+    """Every figure of a comparison (``Comparison.to_dict()``), as PNG and SVG files."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    results = data["results"]
+    paths: list[Path] = []
+    paths += _save(success_figure(data), out_dir, "success")
+    paths += _save(offload_figure(data), out_dir, "offload")
+    paths += _save(energy_figure(data), out_dir, "energy")
+    others = [s for s in results if s != "local"]
+    base = "local" if "local" in results else None
+    for other in others or list(results)[:1]:
+        paths += _save(timeline_figure(data, base, other), out_dir, f"timeline-{other}")
+    for sched in results:
+        paths += _save(fleet_map_figure(results[sched][0]), out_dir, f"fleet-map-{sched}")
+    return paths

@@ -1,0 +1,53 @@
+"""FPS and latency over time per robot and pipeline, Baseline against another scheduler
+(the paper's Fig. 6), with the FPS goals and the latency bound drawn."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from cohortsim.plots.style import color, label
+
+PIPE_STYLE = {"clip": "-", "sam": "--", "yolo": ":"}
+
+
+def timeline_figure(data: dict[str, Any], base: str | None, other: str) -> Figure:
+    scheds = [s for s in (base, other) if s is not None]
+    first = data["results"][other][0]
+    hosts = list(first["hosts"])
+    fig = Figure(figsize=(4.2 * len(hosts), 6.5))
+    axes = fig.subplots(2, len(hosts), squeeze=False, sharex=True)
+    for col, host in enumerate(hosts):
+        ax_f, ax_l = axes[0][col], axes[1][col]
+        for j, s in enumerate(scheds):
+            run = data["results"][s][0]
+            bin_s = run["timeline"]["bin_s"]
+            for name, series in run["timeline"]["pipelines"][host].items():
+                t = (np.arange(len(series["fps"])) + 0.5) * bin_s / 60
+                style = PIPE_STYLE.get(name, "-.")
+                ax_f.plot(t, series["fps"], style, color=color(s, j), lw=1.2, label=f"{name} / {label(s)}")
+                lat = np.where(np.array(series["fps"]) > 0, series["latency_mean_s"], np.nan)
+                ax_l.plot(t, lat, style, color=color(s, j), lw=1.2)
+        goals = {p["fps_goal"] for p in first["hosts"][host]["pipelines"].values()}
+        for g in sorted(goals):
+            ax_f.axhline(g, color="grey", lw=0.8, ls=(0, (4, 3)))
+            ax_f.text(1.0, g, f"goal {g:g} FPS ", va="bottom", ha="right", fontsize=7, color="grey",
+                      transform=ax_f.get_yaxis_transform())
+        ax_l.axhline(1.8, color="black", lw=0.8, ls=(0, (4, 3)))
+        ax_l.text(1.0, 1.8, "1.8 s bound ", va="bottom", ha="right", fontsize=7,
+                  transform=ax_l.get_yaxis_transform())
+        ax_f.set_title(host.capitalize())
+        ax_f.set_ylim(0, 1.3 * max(goals))
+        ax_l.set_ylim(bottom=0)
+        ax_l.set_xlabel("time (min)")
+        if col == 0:
+            ax_f.set_ylabel("achieved FPS (per %g s bin)" % first["timeline"]["bin_s"])
+            ax_l.set_ylabel("mean end-to-end latency (s)")
+        for ax in (ax_f, ax_l):
+            ax.grid(alpha=0.3)
+    axes[0][0].legend(fontsize=7, loc="lower left")
+    fig.suptitle(f"{data['scenario']}: {' vs '.join(label(s) for s in scheds)} "
+                 f"(seed {data['seeds'][0]}); solid CLIP, dashed SAM")
+    return fig

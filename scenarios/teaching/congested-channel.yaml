@@ -1,0 +1,42 @@
+# TEACHING: when does offloading stop paying? On a congested, slow channel.
+#
+# The same three robots as paper-3robots, but the Wi-Fi is poor: a 20 MHz channel with one
+# spatial stream, walls (path-loss exponent 3.5) and only 30 % of the PHY rate left after
+# contention from other networks (phy.efficiency). A raw 640x480 frame (921,600 B) then takes
+# hundreds of milliseconds per hop, and every transfer queues for the one shared channel.
+#     goodput = PHY rate(MCS) x spatial streams x efficiency
+# Compare:  cohortsim run congested-channel -s local   and   -s auction
+#   - network.bytes_moved falls to about 1/250 of paper-3robots' and the offload shares drop:
+#     moving a frame now costs more than running it at home, so only the tiny CLIP tensors
+#     (tokens, embeddings) still travel; bidders away from the input lose;
+#   - Spot, which needs its peers most, loses the most success; what gain remains over local
+#     comes from each robot's own idle CPU (the auction's CPU offers), not from its peers.
+#   Try phy.efficiency: 0.6 or channel_width_mhz: 80 to bring offloading back.
+name: congested-channel
+description: paper-3robots on a slow, contended 20 MHz channel where offloading rarely pays.
+duration_s: 600
+seed: 0
+area: {width_m: 60.0, height_m: 40.0}
+network:
+  topology: access_point
+  access_point_position_m: [30.0, 20.0]
+  path_loss: {exponent: 3.5}
+  phy: {channel_width_mhz: 20, spatial_streams: 1, efficiency: 0.3}
+fleet:
+  - id: husky
+    profile: husky
+    role: host
+    position_m: [20.0, 15.0]
+    pipelines: &pipelines
+      - {name: clip, stages: [clip_text, clip_vision, clip_classify], fps: 4.0, latency_budget_s: 1.8}
+      - {name: sam, stages: [sam_detector, sam_encoder, sam_decoder], fps: 2.0, latency_budget_s: 1.8}
+  - id: jackal
+    profile: jackal
+    role: host
+    position_m: [25.0, 25.0]
+    pipelines: *pipelines
+  - id: spot
+    profile: spot
+    role: host
+    position_m: [38.0, 12.0]
+    pipelines: *pipelines

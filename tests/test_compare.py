@@ -1,0 +1,82 @@
+"""``cohortsim compare`` and ``cohortsim plot``: JSON, figures, and independence from --jobs."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+import cohortsim as cs
+from cohortsim.compare import compare, mean_ci95
+
+FIGURES = ["success", "offload", "energy", "timeline-auction", "timeline-ga", "fleet-map-local",
+           "fleet-map-auction", "fleet-map-ga"]
+
+
+def _cli(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "cohortsim", *args], capture_output=True, text=True)
+
+
+def _strip(data: dict) -> dict:
+    for runs in data["results"].values():
+        for r in runs:
+            r.pop("wall_time_s")
+    return data
+
+
+def test_compare_writes_json_and_every_figure(tmp_path):
+    out = tmp_path / "cmp"
+    p = _cli("compare", "paper-3robots", "--schedulers", "local,auction,ga,rl", "--seeds", "2",
+             "--duration", "30", "--jobs", "2", "--out", str(out), "--json")
+    assert p.returncode == 0, p.stderr
+    assert "rl skipped" in p.stderr
+    data = json.loads(p.stdout)
+    assert data["scenario"] == "paper-3robots" and data["seeds"] == [0, 1]
+    assert list(data["results"]) == ["local", "auction", "ga"]
+    assert all(len(runs) == 2 for runs in data["results"].values())
+    assert data["results"]["auction"][1]["seed"] == 1
+    rows = data["table"]
+    assert {(r["host"], r["scheduler"]) for r in rows} == {
+        (h, s) for h in ("husky", "jackal", "spot") for s in ("local", "auction", "ga")}
+    for stem in FIGURES:
+        for ext in ("png", "svg"):
+            f = out / f"{stem}.{ext}"
+            assert f.is_file() and f.stat().st_size > 5_000, f
+    assert (out / "success.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert json.loads((out / "results.json").read_text())["seeds"] == [0, 1]
+    (out / "success.png").unlink()
+    p = _cli("plot", str(out))
+    assert p.returncode == 0, p.stderr
+    assert (out / "success.png").is_file()
+
+
+def test_results_are_identical_for_any_number_of_jobs():
+    sc = cs.load_scenario("paper-3robots")
+    one = compare(sc, ["local", "auction"], [3, 4], jobs=1, duration_s=40).to_dict()
+    two = compare(sc, ["local", "auction"], [3, 4], jobs=2, duration_s=40).to_dict()
+    assert _strip(one) == _strip(two)
+
+
+@pytest.mark.parametrize("args,msg", [
+    (["--seeds", "0"], "--seeds"),
+    (["--seeds", "1,1"], "distinct"),
+    (["--schedulers", "local,nosuch"], "unknown scheduler 'nosuch'"),
+    (["--duration", "-1"], "--duration"),
+])
+def test_bad_compare_flags_exit_2(args, msg, tmp_path):
+    p = _cli("compare", "paper-3robots", *args, "--out", str(tmp_path / "o"))
+    assert p.returncode == 2 and msg in p.stderr and "Traceback" not in p.stderr
+    assert not (tmp_path / "o").exists()
+
+
+def test_plot_refuses_a_folder_without_results(tmp_path):
+    p = _cli("plot", str(tmp_path))
+    assert p.returncode == 2 and "results.json" in p.stderr
+
+
+def test_confidence_interval_matches_student_t():
+    mean, half = mean_ci95([10.0, 12.0, 14.0])
+    assert mean == 12.0
+    assert half == pytest.approx(4.303 * 2.0 / 3**0.5)
