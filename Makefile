@@ -4,7 +4,7 @@ VENV := .venv
 PIP := $(VENV)/bin/pip
 BIN := $(VENV)/bin
 
-.PHONY: demo test test-slow bench lint clean
+.PHONY: demo paper test test-slow bench lint clean
 
 $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PY) -m venv $(VENV)
@@ -13,9 +13,13 @@ $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PIP) install -q -c constraints.txt -e '.[dev]'
 	touch $@
 
-demo: $(VENV)/.installed  ## install, then run the bundled paper scenario (local vs auction)
-	$(BIN)/cohortsim run paper-3robots --scheduler local --out results/demo-local
-	$(BIN)/cohortsim run paper-3robots --scheduler auction --out results/demo-auction
+demo: $(VENV)/.installed  ## install, then compare the schedulers on the paper scenario (table + figures)
+	$(BIN)/cohortsim compare paper-3robots --seeds 3 --out results/paper-3robots
+
+paper: $(VENV)/.installed  ## the paper's whole evaluation: four scenarios, three seeds, all figures
+	for s in paper-3robots paper-4devices paper-spot-offline paper-yolo-stress; do \
+	  $(BIN)/cohortsim compare $$s --seeds 3 --out results/$$s || exit 1; done
+	$(BIN)/python benchmarks/paper_tables.py results
 
 test: $(VENV)/.installed  ## install, then run the default test suite (slow runs excluded)
 	$(BIN)/python -m pytest -q

@@ -16,6 +16,27 @@ from cohortsim.metrics.report import print_summary
 from cohortsim.schedulers.registry import make_scheduler
 
 
+def parse_options(pairs: list[str]) -> dict[str, object]:
+    """KEY=VALUE strings to scheduler options (true/false, numbers, else text)."""
+    out: dict[str, object] = {}
+    for pair in pairs:
+        key, sep, text = pair.partition("=")
+        if not sep or not key:
+            raise typer.BadParameter(f"--option must be KEY=VALUE (got {pair!r})")
+        low = text.lower()
+        if low in ("true", "false"):
+            out[key] = low == "true"
+            continue
+        try:
+            out[key] = int(text)
+        except ValueError:
+            try:
+                out[key] = float(text)
+            except ValueError:
+                out[key] = text
+    return out
+
+
 @app.command()
 def run(
     scenario: Annotated[str | None, typer.Argument(help="Scenario YAML or bundled name (default: paper-3robots).")] = None,
@@ -24,6 +45,7 @@ def run(
     duration: Annotated[float | None, typer.Option(help="Simulated seconds (default: the scenario's).")] = None,
     out: Annotated[Path | None, typer.Option(help="Folder for summary.json, trace.csv, telemetry.csv and scenario.yaml.")] = None,
     json_out: Annotated[bool, typer.Option("--json", help="Print the summary JSON to stdout and nothing else.")] = False,
+    option: Annotated[list[str] | None, typer.Option("--option", "-o", help="Scheduler option KEY=VALUE (repeatable), e.g. -o cpu_offers=false.")] = None,
 ) -> None:
     """Run a scenario and print its summary."""
     if duration is not None and not (duration > 0 and math.isfinite(duration)):
@@ -31,7 +53,7 @@ def run(
     sc = load_scenario(scenario)
     if duration is not None:
         sc = with_changes(sc, {"duration_s": duration})
-    sched = make_scheduler(scheduler)
+    sched = make_scheduler(scheduler, **parse_options(option or []))
     if out is not None and out.exists() and not out.is_dir():
         raise typer.BadParameter(f"--out {out} exists and is not a folder")
     try:

@@ -1,13 +1,14 @@
 # The paper's stress row of Table II: every host adds a YOLOv8-L detection stage to the six
-# CLIP and SAM stages. It is modelled as a third pipeline on the SAM camera cadence (2 FPS,
-# 1.8 s budget), so success rates also count YOLO frames. The original header follows.
+# CLIP and SAM stages. It is modelled as a fourth stage of the SAM chain (it reads the camera
+# frame from the host, like the detector), so each SAM frame now needs detector, encoder,
+# decoder and YOLO within the same 1.8 s budget. The original header follows.
 #
 # The COHORT paper's main experiment (sections V-VI): three hosts, each running the CLIP chain
 # at 4 FPS and the Grounded-SAM chain at 2 FPS with a 1.8 s end-to-end budget, over 70 minutes,
 # sharing one 5 GHz Wi-Fi access point. Robots patrol slowly with long stops (the paper's data
 # mixes static and in-motion runs).
 name: paper-yolo-stress
-description: paper-3robots plus a YOLOv8-L pipeline (2 FPS, 1.8 s) on every host.
+description: paper-3robots with a YOLOv8-L stage added to every host's SAM chain.
 duration_s: 4200          # 70 min (paper Table I window)
 seed: 0
 telemetry_interval_s: 1.0
@@ -24,8 +25,8 @@ fleet:
     mobility: {kind: waypoints, points_m: [[40.0, 15.0], [40.0, 25.0], [20.0, 25.0]], speed_mps: 1.0, pause_s: 120.0, loop: true}
     pipelines: &pipelines
       - {name: clip, stages: [clip_text, clip_vision, clip_classify], fps: 4.0, latency_budget_s: 1.8}
-      - {name: sam, stages: [sam_detector, sam_encoder, sam_decoder], fps: 2.0, latency_budget_s: 1.8}
-      - {name: yolo, stages: [yolo], fps: 2.0, latency_budget_s: 1.8}
+      # the result returned is the SAM mask (307,200 B) plus the YOLO detections (1,024 B)
+      - {name: sam, stages: [sam_detector, sam_encoder, sam_decoder, yolo], fps: 2.0, latency_budget_s: 1.8, output_bytes: 308224}
   - id: jackal
     profile: jackal
     role: host
