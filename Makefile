@@ -10,7 +10,7 @@ $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PY) -m venv $(VENV)
 	$(PIP) install -q --upgrade pip
 	$(PIP) install -q -c constraints.txt torch==2.13.0
-	$(PIP) install -q -c constraints.txt -e '.[dev]'
+	$(PIP) install -q -c constraints.txt -e '.[dev,env,sb3]'
 	touch $@
 
 demo: $(VENV)/.installed  ## install, then compare the schedulers on the paper scenario (table + figures)
@@ -27,8 +27,9 @@ test: $(VENV)/.installed  ## install, then run the default test suite (slow runs
 test-slow: $(VENV)/.installed  ## the long paper-length checks
 	$(BIN)/python -m pytest -q -m slow
 
-bench: $(VENV)/.installed  ## stages per wall second vs a bare SimPy loop
-	$(BIN)/python benchmarks/bench_kernel.py
+bench: $(VENV)/.installed  ## stages per wall second vs a bare SimPy loop; env steps per second
+	$(BIN)/python benchmarks/bench_kernel.py --memory
+	$(BIN)/python benchmarks/bench_env.py
 
 lint: $(VENV)/.installed
 	$(BIN)/ruff check .

@@ -162,7 +162,10 @@ def run_frame(world: World, frame: Frame) -> Generator[simpy.Event, object, None
                         continue
                     outcome = "failed"  # nobody can run this stage
                     break
-                chosen = views[scheduler.choose(req, views)]
+                pick = scheduler.choose(req, views)
+                if type(pick) is not int:  # a deferred decision (an external agent decides)
+                    pick = yield pick
+                chosen = views[pick]
                 winner, place = chosen.device, chosen.placement
                 if wait > 0.0:
                     yield env.timeout(wait)

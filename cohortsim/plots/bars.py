@@ -77,7 +77,7 @@ def energy_figure(data: dict[str, Any]) -> Figure:
                         label=f"{h.capitalize()} / {label(s)}")
     ax_soc.set_xlabel("time (min)")
     ax_soc.set_ylabel("state of charge (%)")
-    ax_soc.set_title("battery SoC over the mission (seed %d)" % data["seeds"][0])
+    ax_soc.set_title(f"battery SoC over the mission (seed {data['seeds'][0]})")
     ax_soc.grid(alpha=0.3)
     ax_soc.legend(fontsize=7, ncol=2)
     _grouped(ax_e, rows, hosts, scheds, "energy_wh")

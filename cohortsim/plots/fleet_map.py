@@ -27,13 +27,21 @@ def fleet_map_figure(summary: dict[str, Any]) -> Figure:
         down = ~np.array(d["up"], dtype=bool)
         if down.any():
             ax.scatter(x[down], y[down], facecolor="none", edgecolor="black", s=40, lw=0.6, zorder=3)
+    labelled = 0
     for t, dev_id, kind in summary["events"]:
-        if kind.startswith(("fail", "leave")) and dev_id in devs:
-            d = devs[dev_id]
-            i = min(range(len(d["t"])), key=lambda j: abs(d["t"][j] - t))
-            ax.scatter([d["x_m"][i]], [d["y_m"][i]], marker="x", color="red", s=80, zorder=4)
-            ax.annotate(f"{kind} @ {t / 60:.0f} min", (d["x_m"][i], d["y_m"][i]), fontsize=7,
-                        color="red", textcoords="offset points", xytext=(5, -10))
+        if dev_id not in devs or not kind.startswith(("fail", "leave")):
+            continue
+        d = devs[dev_id]
+        i = min(range(len(d["t"])), key=lambda j: abs(d["t"][j] - t))
+        xy = (d["x_m"][i], d["y_m"][i])
+        if kind == "leave:out-of-range":  # radio leaves: many, so small and unlabelled
+            ax.scatter(*xy, marker="|", color="darkorange", s=60, zorder=4)
+            continue
+        ax.scatter(*xy, marker="x", color="red", s=80, zorder=4)
+        if labelled < 8:  # label the first few; the rest are in summary.json "events"
+            ax.annotate(f"{dev_id} {kind} @ {t / 60:.1f} min", xy, fontsize=7, color="red",
+                        textcoords="offset points", xytext=(5, -10 - 9 * (labelled % 3)))
+            labelled += 1
     tl = summary["timeline"]
     if tl.get("access_point_m"):
         ax.scatter(*tl["access_point_m"], marker="^", s=160, color="black", zorder=5)
@@ -47,8 +55,11 @@ def fleet_map_figure(summary: dict[str, Any]) -> Figure:
         cb.set_label("RSSI of the device's link (dBm); grey = no link")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.set_aspect("equal", adjustable="datalim")
+    w, h = tl.get("area_m") or (1.0, 1.0)
+    if max(w, h) / min(w, h) <= 3:  # equal axes unless the area is a long corridor
+        ax.set_aspect("equal", adjustable="datalim")
     ax.grid(alpha=0.3)
     ax.set_title(f"{summary['scenario']} / {summary['scheduler']}: positions every "
-                 f"{summary['timeline']['bin_s']:g} s; open circles = device down; x = fail/leave")
+                 f"{summary['timeline']['bin_s']:g} s\nopen circle = device down, red x = crash or leave, "
+                 "orange bar = out of radio range", fontsize=10)
     return fig

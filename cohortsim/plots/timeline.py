@@ -43,7 +43,7 @@ def timeline_figure(data: dict[str, Any], base: str | None, other: str) -> Figur
         ax_l.set_ylim(bottom=0)
         ax_l.set_xlabel("time (min)")
         if col == 0:
-            ax_f.set_ylabel("achieved FPS (per %g s bin)" % first["timeline"]["bin_s"])
+            ax_f.set_ylabel(f"achieved FPS (per {first['timeline']['bin_s']:g} s bin)")
             ax_l.set_ylabel("mean end-to-end latency (s)")
         for ax in (ax_f, ax_l):
             ax.grid(alpha=0.3)

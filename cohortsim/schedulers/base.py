@@ -9,7 +9,10 @@ A scheduler decides which bidder runs each stage. The kernel calls, in order:
     for every stage, with the bidders that answered inside the bid window (the availability mask
     m_t; the host first when it can run the stage). Return an index into ``bidders``. The default
     computes ``bids(request, bidders)`` and applies the paper's rule: argmin of bids clipped to
-    [0, 400]. A bid-based scheduler (auction, RL) only implements ``bids``.
+    [0, 400]. A bid-based scheduler (auction, RL) only implements ``bids``. A scheduler may
+    instead return a ``simpy.Event`` and succeed it later with the index: the frame waits, and
+    the clock does not move on its account (this is how the Gym / PettingZoo environments hand
+    each decision to an outside agent).
 ``on_stage_done(record)`` / ``on_frame_done(outcome)``
     optional feedback (rewards for learning schedulers).
 
@@ -33,7 +36,6 @@ if TYPE_CHECKING:
     import random
 
     from cohortsim.config.scenario import Network as NetworkConfig
-
     from cohortsim.protocol.observation import BidderView
     from cohortsim.protocol.request import StageRequest
 

@@ -1,0 +1,44 @@
+"""Environment speed: PettingZoo steps (stage auctions) per second with random bids, one core.
+
+    python benchmarks/bench_env.py [--duration 600] [--scenario paper-3robots]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from cohortsim.env import FleetEnv, FleetParallelEnv
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--scenario", default="paper-3robots")
+    ap.add_argument("--duration", type=float, default=600.0)
+    args = ap.parse_args()
+    rng = np.random.default_rng(0)
+    env = FleetParallelEnv(args.scenario, duration_s=args.duration)
+    env.reset(seed=0)
+    bids = rng.uniform(0, 400, size=(1 << 16, 1)).astype(np.float32)  # drawn up front
+    n, t0 = 0, time.perf_counter()
+    while env.agents:
+        env.step({a: bids[(n + i) & 0xFFFF] for i, a in enumerate(env.agents)})
+        n += 1
+    dt = time.perf_counter() - t0
+    print(f"FleetParallelEnv {args.scenario}: {n} steps in {dt:.2f} s = {n / dt:,.0f} steps/s")
+    genv = FleetEnv(args.scenario, duration_s=args.duration)
+    genv.reset(seed=0)
+    vec = rng.uniform(0, 400, size=(1 << 12, genv.slots)).astype(np.float32)
+    n, t0, done = 0, time.perf_counter(), False
+    while not done:
+        _, _, term, trunc, _ = genv.step(vec[n & 0xFFF])
+        done = term or trunc
+        n += 1
+    dt = time.perf_counter() - t0
+    print(f"FleetEnv (Gymnasium) {args.scenario}: {n} steps in {dt:.2f} s = {n / dt:,.0f} steps/s")
+
+
+if __name__ == "__main__":
+    main()

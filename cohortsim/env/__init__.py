@@ -1,0 +1,21 @@
+"""Standard RL interfaces to the simulator (needs the ``env`` extra: gymnasium, pettingzoo).
+
+- :class:`FleetParallelEnv` (PettingZoo ``ParallelEnv``): one agent per device, bids as actions.
+- :class:`FleetEnv` (Gymnasium): centralised bids over a fixed number of slots, registered as
+  ``cohortsim/Fleet-v0``: ``gymnasium.make("cohortsim/Fleet-v0", scenario="paper-3robots")``
+  after ``import cohortsim.env``.
+"""
+
+from __future__ import annotations
+
+import gymnasium
+
+from cohortsim.env.gym_env import FleetEnv
+from cohortsim.env.parallel import FleetParallelEnv
+
+ENV_ID = "cohortsim/Fleet-v0"
+
+if ENV_ID not in gymnasium.envs.registry:
+    gymnasium.register(id=ENV_ID, entry_point="cohortsim.env.gym_env:FleetEnv")
+
+__all__ = ["ENV_ID", "FleetEnv", "FleetParallelEnv"]
