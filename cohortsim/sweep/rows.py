@@ -1,0 +1,109 @@
+"""The sweep's row file: CSV appended one complete line at a time, resumable after a kill.
+
+Each row is written with a single ``write`` of a whole line, then flushed and fsynced, so a kill
+can at worst leave one partial last line. ``RowFile.open`` drops such a line, checks that the
+header is this sweep's, and reports which (point, scheduler, seed) keys are already done.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+from pathlib import Path
+from typing import Any
+
+from cohortsim.config.errors import ConfigError
+
+KEY_COLUMNS = ("point", "scheduler", "seed")
+
+
+def flatten(summary: dict[str, Any]) -> dict[str, Any]:
+    """The summary's metrics as flat ``host.metric`` / ``host.pipeline.metric`` / ``device.metric``."""
+    row: dict[str, Any] = {"sim_time_s": summary["sim_time_s"], "stages_executed": summary["stages_executed"]}
+    for host, h in summary["hosts"].items():
+        row[f"{host}.success_rate"] = h["success_rate"]
+        for name, p in h["pipelines"].items():
+            for k in ("success_rate", "fps", "latency_p50_s", "latency_p95_s", "dropped", "failed"):
+                row[f"{host}.{name}.{k}"] = p[k]
+    for dev, d in summary["devices"].items():
+        for k in ("energy_wh", "soc_drop_pct", "offload_share", "cpu_util", "gpu_util", "failed"):
+            row[f"{dev}.{k}"] = d[k]
+    for k, v in summary["network"].items():
+        row[f"network.{k}"] = v
+    return row
+
+
+def metric_columns(scenario: Any) -> list[str]:
+    """Metric column names for a scenario's hosts, pipelines and devices (the fixed header)."""
+    cols = ["sim_time_s", "stages_executed"]
+    for m in scenario.fleet:
+        if m.pipelines:
+            cols.append(f"{m.id}.success_rate")
+            for p in m.pipelines:
+                cols += [f"{m.id}.{p.name}.{k}" for k in
+                         ("success_rate", "fps", "latency_p50_s", "latency_p95_s", "dropped", "failed")]
+    for m in scenario.fleet:
+        cols += [f"{m.id}.{k}" for k in ("energy_wh", "soc_drop_pct", "offload_share", "cpu_util", "gpu_util", "failed")]
+    cols += ["network.bytes_moved", "network.control_messages", "network.auctions"]
+    return cols
+
+
+class RowFile:
+    """Append-only CSV of sweep rows with a fixed header."""
+
+    def __init__(self, path: Path, columns: list[str]) -> None:
+        self.path = path
+        self.columns = columns
+        self.done: set[tuple[int, str, int]] = set()
+
+    def open(self) -> RowFile:
+        """Create the file, or resume it: drop a torn last line and collect finished keys."""
+        header = ",".join(self.columns) + "\n"
+        if not self.path.exists() or self.path.stat().st_size == 0:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self._atomic_write(header)
+            return self
+        text = self.path.read_text(encoding="utf-8")
+        lines = text.splitlines(keepends=True)
+        if not lines or lines[0] != header:
+            raise ConfigError([f"{self.path}: rows file belongs to another sweep (header differs); "
+                               "use another --out or delete it"])
+        good = [lines[0]]
+        for line in lines[1:]:
+            if not line.endswith("\n"):
+                break  # torn by a kill mid-write
+            fields = next(csv.reader([line]))
+            if len(fields) != len(self.columns):
+                break
+            good.append(line)
+            self.done.add((int(fields[0]), fields[1], int(fields[2])))
+        if len(good) != len(lines):
+            self._atomic_write("".join(good))
+        return self
+
+    def _atomic_write(self, text: str) -> None:
+        tmp = self.path.with_name(self.path.name + ".tmp")
+        tmp.write_text(text, encoding="utf-8")
+        os.replace(tmp, self.path)
+
+    def append(self, row: dict[str, Any]) -> None:
+        buf = io.StringIO()
+        csv.writer(buf, lineterminator="\n").writerow([_cell(row.get(c, "")) for c in self.columns])
+        with self.path.open("a", encoding="utf-8") as fh:
+            fh.write(buf.getvalue())
+            fh.flush()
+            os.fsync(fh.fileno())
+        self.done.add((int(row["point"]), str(row["scheduler"]), int(row["seed"])))
+
+
+def _cell(v: Any) -> Any:
+    if isinstance(v, float):
+        return repr(v)  # shortest exact round-trip text: rows compare equal across backends
+    return v
+
+
+def read_rows(path: Path) -> list[dict[str, str]]:
+    """All complete rows of a rows file."""
+    with path.open(encoding="utf-8", newline="") as fh:
+        return list(csv.DictReader(fh))

@@ -1,0 +1,113 @@
+"""Run a sweep: every point x scheduler x seed, on a local process pool or on Ray.
+
+Rows are appended as runs finish, so a kill loses at most the runs in flight; a rerun skips
+finished keys. A run is a pure function of (scenario, scheduler, seed), so the rows are the
+same whichever backend or number of jobs produced them (only their order differs).
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+from typing import Any
+
+from cohortsim.api import run
+from cohortsim.config.scenario import Scenario
+from cohortsim.sweep.rows import KEY_COLUMNS, RowFile, flatten, metric_columns
+from cohortsim.sweep.spec import SweepSpec
+
+Task = tuple[int, dict[str, Any], Scenario, str, int]
+
+
+def _execute(task: Task) -> dict[str, Any]:
+    from cohortsim import __version__
+
+    point, params, scenario, scheduler, seed = task
+    summary = run(scenario, scheduler, seed).to_dict()
+    row: dict[str, Any] = {"point": point, "scheduler": scheduler, "seed": seed,
+                           "cohortsim_version": __version__}
+    row.update(params)
+    row.update(flatten(summary))
+    return row
+
+
+def columns_for(spec: SweepSpec, base: Scenario) -> list[str]:
+    return [*KEY_COLUMNS, "cohortsim_version", *[p.path for p in spec.parameters], *metric_columns(base)]
+
+
+def plan(spec: SweepSpec, resolved: list[tuple[dict[str, Any], Scenario]]) -> list[Task]:
+    return [(i, params, sc, sched, seed) for i, (params, sc) in enumerate(resolved)
+            for sched in spec.schedulers for seed in spec.seed_list()]
+
+
+def run_sweep(spec: SweepSpec, base: Scenario, resolved: list[tuple[dict[str, Any], Scenario]],
+              out: Path, *, jobs: int | None = None, backend: str = "local",
+              ray_address: str | None = None,
+              progress: Callable[[int, int], None] | None = None) -> tuple[int, int]:
+    """Run what is not yet in ``out``; returns (runs done now, runs skipped as finished)."""
+    rows = RowFile(out, columns_for(spec, base)).open()
+    tasks = plan(spec, resolved)
+    todo = [t for t in tasks if (t[0], t[3], t[4]) not in rows.done]
+    skipped = len(tasks) - len(todo)
+    total = len(tasks)
+    if progress:
+        progress(skipped, total)
+    if not todo:
+        return 0, skipped
+    if backend == "ray":
+        _run_ray(todo, rows, ray_address, jobs, progress, skipped, total)
+    elif backend == "local":
+        _run_local(todo, rows, jobs, progress, skipped, total)
+    else:
+        raise ValueError(f"backend must be local or ray (got {backend!r})")
+    return len(todo), skipped
+
+
+def _run_local(todo: list[Task], rows: RowFile, jobs: int | None, progress, done0: int, total: int) -> None:  # noqa: ANN001
+    jobs = max(1, min(jobs or os.cpu_count() or 1, len(todo)))
+    done = done0
+    if jobs == 1:
+        for t in todo:
+            rows.append(_execute(t))
+            done += 1
+            if progress:
+                progress(done, total)
+        return
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        for fut in as_completed([pool.submit(_execute, t) for t in todo]):
+            rows.append(fut.result())
+            done += 1
+            if progress:
+                progress(done, total)
+
+
+def _run_ray(todo: list[Task], rows: RowFile, address: str | None, jobs: int | None,
+             progress, done0: int, total: int) -> None:  # noqa: ANN001
+    try:
+        import ray
+    except ImportError:
+        raise ValueError("--backend ray needs the ray extra: pip install 'cohortsim[ray]'") from None
+    started = False
+    if not ray.is_initialized():
+        kwargs: dict[str, Any] = {"log_to_driver": False, "include_dashboard": False}
+        if address:
+            kwargs["address"] = address
+        elif jobs:
+            kwargs["num_cpus"] = jobs
+        ray.init(**kwargs)
+        started = True
+    try:
+        remote = ray.remote(_execute)
+        pending = [remote.remote(t) for t in todo]
+        done = done0
+        while pending:
+            ready, pending = ray.wait(pending, num_returns=1)
+            rows.append(ray.get(ready[0]))
+            done += 1
+            if progress:
+                progress(done, total)
+    finally:
+        if started:
+            ray.shutdown()

@@ -1,0 +1,115 @@
+"""Sweeps: validated up front, identical rows for any backend, resumable after a kill."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from cohortsim.config.errors import ConfigError
+from cohortsim.sweep.rows import read_rows
+from cohortsim.sweep.runner import run_sweep
+from cohortsim.sweep.spec import load_sweep
+
+GRID = {
+    "name": "grid",
+    "base": "paper-3robots",
+    "duration_s": 20.0,
+    "schedulers": ["local", "auction"],
+    "seeds": 2,
+    "parameters": [
+        {"path": "fleet.jackal.battery.capacity_wh", "values": [50.0, 270.0]},
+        {"path": "network.path_loss.exponent", "random": {"low": 2.8, "high": 3.4, "count": 2}},
+    ],
+}
+
+
+def _write(tmp_path: Path, spec: dict, name: str = "sweep.yaml") -> Path:
+    p = tmp_path / name
+    p.write_text(yaml.safe_dump(spec))
+    return p
+
+
+def _key_rows(path: Path) -> list[tuple]:
+    return sorted(tuple(r.items()) for r in read_rows(path))
+
+
+def test_same_rows_for_jobs_1_jobs_2_and_ray(tmp_path):
+    spec, base, resolved = load_sweep(_write(tmp_path, GRID))
+    assert len(resolved) == 4
+    run_sweep(spec, base, resolved, tmp_path / "j1.csv", jobs=1)
+    run_sweep(spec, base, resolved, tmp_path / "j2.csv", jobs=2)
+    one, two = _key_rows(tmp_path / "j1.csv"), _key_rows(tmp_path / "j2.csv")
+    assert len(one) == 16 and one == two
+    pytest.importorskip("ray")
+    run_sweep(spec, base, resolved, tmp_path / "ray.csv", jobs=2, backend="ray")
+    assert _key_rows(tmp_path / "ray.csv") == one
+
+
+def test_random_values_are_seeded(tmp_path):
+    a = load_sweep(_write(tmp_path, GRID, "a.yaml"))[2]
+    b = load_sweep(_write(tmp_path, GRID, "b.yaml"))[2]
+    c = load_sweep(_write(tmp_path, {**GRID, "seed": 9}, "c.yaml"))[2]
+    assert [p for p, _ in a] == [p for p, _ in b] != [p for p, _ in c]
+
+
+def test_killed_sweep_resumes_without_duplicates_or_gaps(tmp_path):
+    spec_path = _write(tmp_path, {**GRID, "duration_s": 60.0})
+    rows = tmp_path / "rows.csv"
+    cmd = [sys.executable, "-m", "cohortsim", "sweep", str(spec_path), "--jobs", "1", "--out", str(rows)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 120
+    while time.time() < deadline:
+        if rows.exists() and len(rows.read_text().splitlines()) >= 4:  # header + 3 rows
+            break
+        time.sleep(0.1)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    partial = len(read_rows(rows))
+    assert 3 <= partial < 16
+    with rows.open("a") as fh:  # a row torn in half by the kill
+        fh.write("3,auction,1,0.1.0,50.0")
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    keys = [(r["point"], r["scheduler"], r["seed"]) for r in read_rows(rows)]
+    assert len(keys) == 16 and len(set(keys)) == 16
+    assert f"{16 - partial} runs done, {partial} already" in p.stdout
+
+
+@pytest.mark.parametrize("change,needle", [
+    ({"parameters": [{"path": "fleet.jackal.battery.capacity_kwh", "values": [1.0]}]},
+     "(fleet.jackal.battery.capacity_kwh=1.0): fleet[1].battery.capacity_kwh: unknown key"),
+    ({"parameters": [{"path": "fleet.nosuch.initial_soc", "values": [0.5]}]},
+     "fleet.nosuch: no element with id or name 'nosuch'"),
+    ({"parameters": [{"path": "fleet.jackal.battery.capacity_wh", "values": [100.0, -5.0]}]},
+     "fleet[1].battery.capacity_wh: must be > 0"),
+    ({"schedulers": ["local", "aucton"]}, "did you mean 'auction'"),
+    ({"parameters": [{"path": "network.path_loss.exponent"}]}, "exactly one of values or random"),
+])
+def test_bad_paths_and_values_are_reported_before_anything_runs(tmp_path, change, needle):
+    path = _write(tmp_path, {**GRID, **change})
+    with pytest.raises(ConfigError) as err:
+        load_sweep(path)
+    assert needle in str(err.value)
+    p = subprocess.run([sys.executable, "-m", "cohortsim", "sweep", str(path), "--out",
+                        str(tmp_path / "rows.csv")], capture_output=True, text=True)
+    assert p.returncode == 2 and needle in p.stderr and "Traceback" not in p.stderr
+    assert not (tmp_path / "rows.csv").exists()
+
+
+def test_plot_sweep_draws_the_metric(tmp_path):
+    spec, base, resolved = load_sweep(_write(tmp_path, GRID))
+    run_sweep(spec, base, resolved, tmp_path / "rows.csv", jobs=2)
+    p = subprocess.run([sys.executable, "-m", "cohortsim", "plot-sweep", str(tmp_path / "rows.csv"),
+                        "--metric", "jackal.clip.fps", "--param", "fleet.jackal.battery.capacity_wh"],
+                       capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert (tmp_path / "rows.png").stat().st_size > 5_000
+    p = subprocess.run([sys.executable, "-m", "cohortsim", "plot-sweep", str(tmp_path / "rows.csv"),
+                        "--metric", "nosuch", "--param", "x"], capture_output=True, text=True)
+    assert p.returncode == 2 and "not a column" in p.stderr
