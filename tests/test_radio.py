@@ -51,8 +51,8 @@ def test_rtt_grows_as_rssi_falls():
 class _Dev:
     """Minimal device stand-in for the network: an id, a position, radio counters."""
 
-    def __init__(self, dev_id, x):
-        self.id, self.x = dev_id, x
+    def __init__(self, dev_id, x, index=0):
+        self.id, self.x, self.index = dev_id, x, index
         self.eirp_dbm, self.rx_gain_dbi = 20.0, 2.0
         self.tx = self.rx = 0
 
@@ -67,7 +67,7 @@ class _Dev:
 def test_transfer_takes_rtt_half_plus_bytes_over_rate_and_channel_is_shared():
     env = simpy.Environment()
     net = Network(env, CFG, Streams(0), Collector())
-    a, b = _Dev("a", 0.0), _Dev("b", 20.0)
+    a, b = _Dev("a", 0.0, 0), _Dev("b", 20.0, 1)
     link = net.direct_link(a, b, 0.0)
     nbytes = 921_600
     expected = CFG.per_message_overhead_s + link.rtt_s / 2 + nbytes * 8 / link.rate_bps

@@ -74,3 +74,39 @@ def plot_sweep(
     stem.parent.mkdir(parents=True, exist_ok=True)
     paths = _save(sweep_figure(rows, metric, param), stem.parent, stem.name)
     typer.echo("wrote " + ", ".join(str(p) for p in paths))
+
+
+@app.command()
+def fleet(
+    robots: Annotated[int, typer.Option(help="Robots (hosts), cycling husky, jackal, spot.", min=1)],
+    out: Annotated[Path, typer.Option(help="Scenario YAML to write.")],
+    executors: Annotated[int | None, typer.Option(help="Executor-only laptops (default robots // 10).", min=0)] = None,
+    area: Annotated[str | None, typer.Option(help="WIDTHxHEIGHT in metres (default: ~25 m spacing).")] = None,
+    seed: Annotated[int, typer.Option(help="Seed of placement and of the scenario.", min=0)] = 0,
+    duration: Annotated[float, typer.Option(help="Simulated seconds.")] = 1800.0,
+    max_bidders: Annotated[int, typer.Option(help="Radio neighbours called per auction.", min=1)] = 6,
+) -> None:
+    """Write a synthetic fleet scenario (random-waypoint robots, neighbour-limited auctions)."""
+    import yaml
+
+    from cohortsim.config.loading import validate_scenario
+    from cohortsim.fleetgen import generate_fleet
+
+    size = None
+    if area is not None:
+        try:
+            w, h = (float(v) for v in area.lower().split("x"))
+            size = (w, h)
+        except ValueError:
+            raise typer.BadParameter(f"--area must be WIDTHxHEIGHT in metres, e.g. 200x150 (got {area!r})") from None
+        if not (w > 0 and h > 0):
+            raise typer.BadParameter("--area sides must be > 0")
+    if not (0 < duration < float("inf")):
+        raise typer.BadParameter("--duration must be a finite number > 0")
+    data = generate_fleet(robots, executors=executors, area=size, seed=seed, duration_s=duration,
+                          max_bidders=max_bidders)
+    validate_scenario(data)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(yaml.safe_dump(data, sort_keys=False), encoding="utf-8")
+    typer.echo(f"wrote {out}: {robots} robots + {len(data['fleet']) - robots} executors in "
+               f"{data['area']['width_m']:g} x {data['area']['height_m']:g} m")

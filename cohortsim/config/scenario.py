@@ -135,6 +135,8 @@ class Network(Strict):
     phy: Phy = Field(default_factory=Phy, description="PHY and rate adaptation.")
     rtt: Rtt = Field(default_factory=Rtt, description="RTT model.")
     link_refresh_s: float = Field(0.1, ge=0, description="Link state (RSSI, MCS, RTT) is re-evaluated on this time grid, like a driver's rate-control interval, s (0 = at every query).")
+    max_bidders: int | None = Field(None, ge=1, description="Call only the nearest N other devices for bids (radio neighbours); null = the whole fleet.")
+    channels: int = Field(1, ge=1, description="Independent Wi-Fi channels (frequency reuse); device i transmits on channel i mod channels.")
     bid_window_s: float = Field(0.02, gt=0, description="How long the host waits for bids, s; bidders whose RTT exceeds it are masked out.")
     per_message_overhead_s: float = Field(0.001, ge=0, description="Middleware (serialise + executor) cost per data message, s.")
     failure_detect_timeout_s: float = Field(0.5, gt=0, description="Heartbeat timeout after which a host notices lost work and re-auctions it, s.")

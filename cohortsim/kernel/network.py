@@ -42,7 +42,8 @@ class Network:
         self.env = env
         self.cfg = cfg
         self.model = RadioModel(cfg)
-        self.channel = simpy.Resource(env, capacity=1)
+        self.channels = [simpy.Resource(env, capacity=1) for _ in range(cfg.channels)]
+        self.channel = self.channels[0]
         self.ap = cfg.topology == "access_point"
         self.ap_pos = tuple(cfg.access_point_position_m) if cfg.access_point_position_m else (0.0, 0.0)
         self.ap_eirp = cfg.access_point_tx_power_dbm
@@ -126,12 +127,13 @@ class Network:
 
     @property
     def channel_wait_s(self) -> float:
-        """Airtime already queued or in progress on the channel, s (what a new transfer waits).
+        """Airtime already queued or in progress, s (what a new transfer waits; with several
+        channels, the average load per channel).
 
         Every radio senses it (carrier sense); it shows up in measured RTT, which is how bidders
         see a congested channel.
         """
-        return self._queued_s
+        return self._queued_s / len(self.channels)
 
     def transfer(self, src: Device, dst: Device, nbytes: int) -> Generator[simpy.Event, object, bool]:
         """Move nbytes from src to dst over the shared channel; False if there is no route."""
@@ -141,8 +143,9 @@ class Network:
             return False
         duration = self.transfer_time_s(path, nbytes)
         self._queued_s += duration
+        channel = self.channels[src.index % len(self.channels)]
         try:
-            with self.channel.request() as req:
+            with channel.request() as req:
                 yield req
                 now = env.now
                 src.radio(now, 1, 0)

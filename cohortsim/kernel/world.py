@@ -71,7 +71,8 @@ class World:
         self.by_id = {d.id: d for d in self.devices}
         self.hosts = [d for d in self.devices if d.role == "host"]
         self.network = Network(self.env, scenario.network, self.streams, self.collector)
-        self.bid_window = BidWindow(self.network, self.devices, scenario.network.bid_window_s)
+        self.bid_window = BidWindow(self.network, self.devices, scenario.network.bid_window_s,
+                                    scenario.network.max_bidders)
         self.detect_timeout_s = scenario.network.failure_detect_timeout_s
         self.scheduler = make_scheduler(scheduler)
         self.sources: list[FrameSource] = []

@@ -7,6 +7,7 @@ argmin of the bids clipped to [0, 400]; ties go to the host, then to the lowest 
 
 from __future__ import annotations
 
+import heapq
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
@@ -41,10 +42,39 @@ def winner_index(bids: Sequence[float]) -> int:
 class BidWindow:
     """Collects the bidders of one stage and the time the host waits for them."""
 
-    def __init__(self, network: Network, devices: Sequence[Device], window_s: float) -> None:
+    def __init__(self, network: Network, devices: Sequence[Device], window_s: float,
+                 max_bidders: int | None = None) -> None:
         self.network = network
         self.devices = list(devices)
         self.window_s = window_s
+        self.max_bidders = max_bidders
+        self._tick = -1.0
+        self._positions: list[tuple[float, float, Device]] = []
+        self._near: dict[int, list[Device]] = {}
+
+    def _candidates(self, host: Device, now: float) -> list[Device]:
+        """The whole fleet, or only the host's nearest ``max_bidders`` radio neighbours.
+
+        Limiting the call to neighbours keeps the per-stage cost bounded as the fleet grows
+        (the scaling benchmark's fleets use it). Neighbour lists follow the link-refresh grid:
+        positions are read once per tick and each host's list is built once per tick."""
+        k = self.max_bidders
+        if k is None or len(self.devices) <= k + 1:
+            return self.devices
+        step = self.network.cfg.link_refresh_s
+        tick = now if step <= 0.0 else (now // step) * step
+        if tick != self._tick:
+            self._tick = tick
+            self._positions = [(*d.position(tick), d) for d in self.devices]
+            self._near = {}
+        near = self._near.get(host.index)
+        if near is None:
+            hx, hy = host.position(tick)
+            up = [((x - hx) ** 2 + (y - hy) ** 2, d.index, d) for x, y, d in self._positions
+                  if d is not host and d.present and d.alive]
+            near = [t[2] for t in heapq.nsmallest(k, up, key=lambda t: (t[0], t[1]))]
+            self._near[host.index] = near
+        return near
 
     def call(self, request: StageRequest) -> tuple[list[BidderView], float, int]:
         """Bidders (host first, then fleet order), the wait until the window closes, and the
@@ -63,7 +93,7 @@ class BidWindow:
                 host_place = None
         wait = 0.0
         missing = False
-        for dev in self.devices:
+        for dev in self._candidates(host, now):
             if dev is host or not (dev.present and dev.alive):
                 continue
             place = dev.placement[stage]

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
@@ -32,6 +33,25 @@ from cohortsim.schedulers.base import Scheduler, SchedulerContext
 from cohortsim.schedulers.genetic import GAOperators, evolve
 
 RHO_KNEE = 0.95
+
+
+@dataclass(frozen=True)
+class PlanTables:
+    """What the fitness needs, per gene (g) and device (d), frozen at a planning point."""
+
+    allowed: np.ndarray  # (g, d) bool: feasible, up and reachable from the host
+    seed: np.ndarray  # (g,) the all-local assignment
+    service: np.ndarray  # (g, d) mean service time, s
+    dyn_w: np.ndarray  # (g, d) dynamic power of the processor it runs on, W
+    slots: np.ndarray  # (g, d) capacity of that processor
+    host: np.ndarray  # (g,) host device index
+    in_bytes: np.ndarray  # (g,) input tensor size
+    from_host: np.ndarray  # (g,) input lives on the host (else: previous stage's executor)
+    out_bytes: np.ndarray  # (g,) result size for a chain's last stage, else 0
+    weight: np.ndarray  # (g,) frames per slot over the horizon
+    spb: np.ndarray  # (d, d) estimated airtime per byte
+    rtt: np.ndarray  # (d, d) estimated RTT, s
+    backlog: np.ndarray  # (d,) queue length at the last broadcast
 
 
 class GAParams(BaseModel):
@@ -97,12 +117,9 @@ class GAScheduler(Scheduler):
         ctx = self.ctx
         if not self._genes:
             return
-        tables = self._tables()
-        if tables is None:
-            return
-        allowed, seed = tables[0], tables[1]
-        best, cost = evolve(lambda pop: self._cost(pop, tables), allowed, self.ops, ctx.np_rng,
-                            seeds=seed[None, :])
+        t = self._tables()
+        best, cost = evolve(lambda pop: self._cost(pop, t), t.allowed, self.ops, ctx.np_rng,
+                            seeds=t.seed[None, :])
         self.plan = {}
         for g, (pi, slot, k) in enumerate(self._genes):
             p = ctx.pipelines[pi]
@@ -144,7 +161,7 @@ class GAScheduler(Scheduler):
                     rtt[a, b] = rtt[b, a] = st.rtt_s if st.up else math.inf
         return spb, rtt
 
-    def _tables(self):  # noqa: ANN202 - a tuple of arrays used only by _cost
+    def _tables(self) -> PlanTables:
         """Per-gene service, bytes and host tables, and the allowed-device mask."""
         ctx, ids = self.ctx, self._ids
         n, genes = len(ids), len(self._genes)
@@ -157,7 +174,6 @@ class GAScheduler(Scheduler):
         in_bytes = np.zeros(genes)
         from_host = np.zeros(genes, dtype=bool)
         out_bytes = np.zeros(genes)
-        budget = np.zeros(genes)
         weight = np.zeros(genes)
         for g, (pi, _slot, k) in enumerate(self._genes):
             p = ctx.pipelines[pi]
@@ -172,7 +188,6 @@ class GAScheduler(Scheduler):
             in_bytes[g] = p.input_bytes[k]
             from_host[g] = p.from_host[k]
             out_bytes[g] = p.output_bytes if k == len(p.stages) - 1 else 0.0
-            budget[g] = p.budget_s
             weight[g] = p.fps * self.params.horizon_s / self.params.slots_per_pipeline
         spb, rtt = self._links()
         reach = np.isfinite(spb[host, :]) | (np.arange(n)[None, :] == host[:, None])
@@ -181,13 +196,13 @@ class GAScheduler(Scheduler):
             allowed[g, host[g]] = True  # infeasible everywhere: leave it on the host (it fails there)
         service = np.where(np.isfinite(service), service, 1e3)
         backlog = np.array([float(tel.get(i, {}).get("queue", 0.0)) for i in ids])
-        seed = host.copy()
-        return allowed, seed, service, dyn, slots, host, in_bytes, from_host, out_bytes, budget, weight, spb, rtt, backlog
+        return PlanTables(allowed, host.copy(), service, dyn, slots, host, in_bytes, from_host,
+                          out_bytes, weight, spb, rtt, backlog)
 
-    def _cost(self, pop: np.ndarray, tables) -> np.ndarray:  # noqa: ANN001 - see _tables
+    def _cost(self, pop: np.ndarray, t: PlanTables) -> np.ndarray:
         """Predicted cost of each individual (rows of ``pop``)."""
-        (_, _, service, dyn, slots, host, in_bytes, from_host, out_bytes, _budget, weight,
-         spb, rtt, backlog) = tables
+        service, dyn, slots, host, weight, spb, rtt = t.service, t.dyn_w, t.slots, t.host, t.weight, t.spb, t.rtt
+        in_bytes, from_host, out_bytes, backlog = t.in_bytes, t.from_host, t.out_bytes, t.backlog
         m, genes = pop.shape
         n = service.shape[1]
         horizon = self.params.horizon_s
