@@ -59,7 +59,8 @@ def check_scheduler(scheduler: str | type[Scheduler], scenario: str = "paper-3ro
         inner.choose = choose  # type: ignore[method-assign]
         return inner
 
-    py_state, np_state = random.getstate(), np.random.get_state()
+    # reading the global states is the point here: a conforming plugin leaves them untouched
+    py_state, np_state = random.getstate(), np.random.get_state()  # noqa: NPY002
     try:
         first = run(scenario, guarded(), seed, duration_s=duration_s)
         second = run(scenario, guarded(), seed, duration_s=duration_s)
@@ -67,7 +68,7 @@ def check_scheduler(scheduler: str | type[Scheduler], scenario: str = "paper-3ro
         return [*problems, f"frames not conserved: {exc}"]
     if random.getstate() != py_state:
         problems.append("it drew from the global `random` module; use ctx.rng")
-    if not _np_states_equal(np.random.get_state(), np_state):
+    if not _np_states_equal(np.random.get_state(), np_state):  # noqa: NPY002
         problems.append("it drew from the global numpy.random state; use ctx.np_rng")
     if _summary_doc(first) != _summary_doc(second):
         problems.append("two runs with the same seed differ: the scheduler is not deterministic")
