@@ -36,9 +36,12 @@ class FleetSimulation:
         """Advance the simulation to the next call for bids; None once the horizon is reached."""
         env, pending = self.world.env, self.scheduler.pending
         while not pending:
-            if env.peek() > self.end_s:
+            if env.peek() >= self.end_s:  # like World.run: nothing happens at the horizon itself
                 if env.now < self.end_s:
-                    env.run(until=self.end_s)  # settle the clock at the horizon
+                    env.run(until=self.end_s)
+                for dev in self.devices:
+                    dev.advance(env.now)
+                self.world.check_conservation()
                 self.decision = None
                 return None
             env.step()

@@ -73,10 +73,11 @@ class FleetParallelEnv(ParallelEnv):
         self.sim = FleetSimulation(self.scenario, episode_seed, self.weights)
         self._lives = dict.fromkeys(self.device_ids, 0)
         self._agent_of: dict[int, str | None] = {}
+        self._born: dict[int, int] = {}  # the device's failure count when its agent was born
         self.agents = []
         self._sync_agents()
         self._advance()
-        obs, infos = self._outputs(set(self.agents))
+        obs, infos = self._outputs(list(self.agents))
         return obs, infos
 
     def step(self, actions: dict[str, Any]):
@@ -95,7 +96,7 @@ class FleetParallelEnv(ParallelEnv):
         reward, terms = sim.reward.take()
         ended = sim.decision is None
         gone = self._sync_agents()
-        keys = set(before) | set(self.agents)
+        keys = before + [a for a in self.agents if a not in before]  # a stable dict order
         obs, infos = self._outputs(keys)
         rewards = dict.fromkeys(keys, reward)
         terminations = {a: a in gone for a in keys}
@@ -123,7 +124,8 @@ class FleetParallelEnv(ParallelEnv):
         for dev in self.sim.devices:
             up = dev.present and dev.alive
             agent = self._agent_of.get(dev.index)
-            if agent is not None and not up:
+            # down, or crashed and already repaired between two decisions: this life is over
+            if agent is not None and (not up or dev.failures != self._born[dev.index]):
                 gone.add(agent)
                 self._agent_of[dev.index] = None
                 self._lives[dev.id] += 1
@@ -131,12 +133,13 @@ class FleetParallelEnv(ParallelEnv):
             if agent is None and up and self._lives[dev.id] < self.max_lives:
                 agent = self._name(dev.id, self._lives[dev.id])
                 self._agent_of[dev.index] = agent
+                self._born[dev.index] = dev.failures
             if agent is not None:
                 live.append(agent)
         self.agents = live
         return gone
 
-    def _outputs(self, keys: set[str]) -> tuple[dict, dict]:
+    def _outputs(self, keys: list[str]) -> tuple[dict, dict]:
         sim = self.sim
         d = sim.decision
         obs_by_slot, mask = sim.observe(d) if d is not None else ([None] * len(sim.devices), [False] * len(sim.devices))

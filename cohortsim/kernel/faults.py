@@ -24,22 +24,31 @@ DRAIN_POLL_S = 0.05
 
 def crash(world: World, dev: Device, cause: str) -> None:
     """The device stops now; its work is lost. ``cause``: fail, random, battery."""
+    if cause == "fail":
+        dev.hold_down = True  # a scheduled crash keeps it down until a join, whatever repairs
     if not (dev.present and dev.alive):
         return
     now = world.env.now
     dev.failures += 1
     dev.set_state(now, alive=False, dead_battery=True if cause == "battery" else None)
     world.event(dev, f"fail:{cause}")
-    for frame in list(dev.hosted):
+    # IMPORTANT: interrupt in frame-id order. The sets are keyed by object identity, whose
+    # iteration order follows memory layout; the order of interrupts decides re-auction order.
+    for frame in sorted(dev.hosted, key=_frame_id):
         frame.interrupt(HOST_DOWN)
-    for frame in list(dev.users):
+    for frame in sorted(dev.users, key=_frame_id):
         frame.interrupt(dev)
+
+
+def _frame_id(frame) -> int:  # noqa: ANN001
+    return frame.id
 
 
 def join(world: World, dev: Device) -> None:
     """The device (re)enters the fleet, unless its battery is flat."""
     if dev.dead_battery or (dev.present and dev.alive and dev.accepting):
         return
+    dev.hold_down = False
     dev.set_state(world.env.now, present=True, alive=True, accepting=True)
     world.event(dev, "join")
 
@@ -77,7 +86,7 @@ def random_failures(world: World, dev: Device, mtbf_s: float, mttr_s: float,
         crash(world, dev, "random")
         repair = rng.expovariate(1.0 / mttr_s)
         yield env.timeout(repair)
-        if was_up and dev.present and not dev.alive and not dev.dead_battery:
+        if was_up and dev.present and not dev.alive and not dev.dead_battery and not dev.hold_down:
             dev.set_state(env.now, alive=True)
             world.event(dev, "repair")
 
@@ -94,10 +103,9 @@ def battery_watchdog(world: World, dev: Device, tolerance_s: float = 1e-3) -> Ge
     while True:
         dev.advance(env.now)
         if dev.battery.depleted(tol_j):
-            if dev.present:
-                if dev.alive:
-                    crash(world, dev, "battery")
-                else:
-                    dev.set_state(env.now, dead_battery=True)
-                return
+            if dev.present and dev.alive:
+                crash(world, dev, "battery")
+            else:  # already down or not yet joined: it stays flat and cannot join
+                dev.set_state(env.now, dead_battery=True)
+            return
         yield env.timeout(max(dev.battery.usable_j / dev.max_power_w, tolerance_s))

@@ -11,6 +11,7 @@ fails). No frame vanishes: every one ends completed, dropped or failed, or is st
 
 from __future__ import annotations
 
+import operator
 from collections.abc import Generator
 from typing import TYPE_CHECKING
 
@@ -114,6 +115,8 @@ def run_frame(world: World, frame: Frame) -> Generator[simpy.Event, object, None
     i = 0
     backoff = 0.0
     outcome = "completed"
+    sender: Device | None = None  # the holder of the input while it is being sent
+    feedback = world.stage_feedback
     while True:
         winner: Device | None = None
         try:
@@ -163,14 +166,20 @@ def run_frame(world: World, frame: Frame) -> Generator[simpy.Event, object, None
                     outcome = "failed"  # nobody can run this stage
                     break
                 pick = scheduler.choose(req, views)
-                if type(pick) is not int:  # a deferred decision (an external agent decides)
+                if isinstance(pick, simpy.Event):  # a deferred decision (an external agent decides)
                     pick = yield pick
+                pick = operator.index(pick)
+                if not 0 <= pick < len(views):
+                    raise IndexError(f"scheduler {scheduler.name!r} chose bidder {pick} of {len(views)}")
                 chosen = views[pick]
                 winner, place = chosen.device, chosen.placement
                 if wait > 0.0:
                     yield env.timeout(wait)
                     if not (winner.alive and winner.present):
                         raise simpy.Interrupt(winner)
+                if source is not host and source.failures != epochs[i - 1]:
+                    i -= 1  # the input died with its holder during the bid window
+                    continue
             else:
                 if host.placement[stage] is None:
                     outcome = "failed"  # infeasible on the host and nobody else may run it
@@ -179,8 +188,14 @@ def run_frame(world: World, frame: Frame) -> Generator[simpy.Event, object, None
             winner.users.add(frame)
             t_x = env.now
             if source is not winner:
+                if source is not host:
+                    sender = source  # a crash of the holder mid-transfer loses the input too
+                    source.users.add(frame)
                 if not (yield from net.transfer(source, winner, src.input_bytes[i])):
                     raise simpy.Interrupt(LINK_LOST)
+                if sender is not None:
+                    sender.users.discard(frame)
+                    sender = None
             proc_name = place.processor
             t_q = env.now
             winner.queued += 1
@@ -190,6 +205,7 @@ def run_frame(world: World, frame: Frame) -> Generator[simpy.Event, object, None
                 with winner.resource(proc_name).request() as slot:
                     yield slot
                     t_s = env.now
+                    winner.advance(t_s)  # the temperature now, not at the last event
                     service = place.sampler(frame.z[i]) * winner.thermal.slowdown()
                     winner.busy(t_s, proc_name, 1, place.ram_mb)
                     started = True
@@ -216,11 +232,20 @@ def run_frame(world: World, frame: Frame) -> Generator[simpy.Event, object, None
                        t_s - t_q, t_e - t_s, t_q - t_x, t_e <= frame.deadline_s, "done"))
             if on_stage is not None:
                 on_stage(frame, i, winner, t_req, t_e)
+            if feedback:
+                scheduler.on_stage_done({
+                    "frame_id": frame.id, "host": host.id, "pipeline": src.pipeline, "stage": stage,
+                    "stage_index": i, "executor": winner.id, "t_request": t_req, "t_start": t_s,
+                    "t_end": t_e, "queue_wait_s": t_s - t_q, "service_s": t_e - t_s,
+                    "transfer_s": t_q - t_x, "deadline_met": t_e <= frame.deadline_s})
             i += 1
         except simpy.Interrupt as intr:
             frame.pending = False
             if winner is not None:
                 winner.users.discard(frame)
+            if sender is not None:
+                sender.users.discard(frame)
+                sender = None
             cause = intr.cause
             if cause == HOST_DOWN:
                 outcome = "failed"

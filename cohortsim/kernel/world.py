@@ -75,6 +75,10 @@ class World:
                                     scenario.network.max_bidders)
         self.detect_timeout_s = scenario.network.failure_detect_timeout_s
         self.scheduler = make_scheduler(scheduler)
+        # feedback hooks cost a call per stage: only schedulers that override them get them
+        kind = type(self.scheduler)
+        self.stage_feedback = kind.on_stage_done is not Scheduler.on_stage_done
+        self.frame_feedback = kind.on_frame_done is not Scheduler.on_frame_done
         self.sources: list[FrameSource] = []
         for m in scenario.fleet:
             for p in m.pipelines:
@@ -175,6 +179,11 @@ class World:
             stats.failed += 1
         if self.frame_hook is not None:
             self.frame_hook(src, frame, outcome, latency, success)
+        if self.frame_feedback:
+            self.scheduler.on_frame_done({
+                "frame_id": frame.id if frame is not None else None, "host": src.host.id,
+                "pipeline": src.pipeline, "outcome": outcome, "latency_s": latency,
+                "success": success, "t": now})
 
     def nearest_peer(self, dev: Device, now: float) -> Device | None:
         """The peer a device's telemetry n vector refers to in ad-hoc mode: the closest other

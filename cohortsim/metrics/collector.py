@@ -42,7 +42,9 @@ class PipelineStats:
         recent, edge = self.recent, now - self.window_s
         while recent and recent[0] <= edge:
             recent.popleft()
-        return len(recent) / self.window_s
+        # before a full window has passed, rate over the time there has been
+        span = self.window_s if now >= self.window_s else max(now, 1e-9)
+        return len(recent) / span
 
     def complete(self, now: float, latency_s: float, budget_s: float) -> bool:
         """Record a completed frame; returns whether it counts as a success."""

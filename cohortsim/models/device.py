@@ -54,6 +54,7 @@ class Device:
         self.alive = True
         self.accepting = True
         self.dead_battery = False
+        self.hold_down = False  # a scheduled fail: no random repair brings it back, only a join
         self.failures = 0
         self.users: set[Frame] = set()  # frames whose work sits on this device
         self.hosted: set[Frame] = set()  # frames of this host's pipelines in flight

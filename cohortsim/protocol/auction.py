@@ -85,6 +85,7 @@ class BidWindow:
         busy = net.channel_wait_s
         host_place = host.placement[stage] if host.available else None
         if host_place is not None:
+            host.advance(now)
             from_src = net.path(src, host, now)
             if from_src.up:
                 views.append(BidderView(host, request, host_place, from_src,
@@ -99,6 +100,7 @@ class BidWindow:
             place = dev.placement[stage]
             if place is None or not dev.accepting:
                 continue  # it hears the call but cannot or will not bid: it stays silent
+            dev.advance(now)  # its SoC, power and temperature as of now, not its last event
             link = net.link_of(dev, host, now)
             to_host = net.path(host, dev, now)
             if not to_host.up or to_host.rtt_s > self.window_s:
