@@ -8,7 +8,6 @@
 
 from __future__ import annotations
 
-import json
 import os
 import shutil
 import tempfile
@@ -92,7 +91,3 @@ def _publish(tmp: Path, out: Path) -> None:
         os.replace(f, out / f.name)
     tmp.rmdir()
 
-
-def summary_json(summary: Summary) -> dict:
-    """The summary as the JSON document (a plain dict)."""
-    return json.loads(summary.to_json())

@@ -7,8 +7,6 @@ Time never moves while a decision waits, so an agent sees exactly the state the 
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from cohortsim.config.scenario import Scenario
@@ -84,6 +82,3 @@ class FleetSimulation:
 def zero_obs() -> np.ndarray:
     return np.zeros(AGENT_DIM, dtype=np.float32)
 
-
-def finite(x: float) -> float:
-    return x if math.isfinite(x) else 0.0

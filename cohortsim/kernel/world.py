@@ -61,7 +61,8 @@ class World:
         self.events: list[tuple[float, str, str]] = []
         self.device_timeline: dict[str, dict[str, list[float]]] = {}
         self._frame_ids = 0
-        profiles = profiles if profiles is not None else resolve_profiles(scenario, base_dir)
+        if profiles is None:
+            profiles = resolve_profiles(scenario, base_dir if base_dir is not None else scenario.base_dir)
         area = scenario.area
         self.devices: list[Device] = []
         for i, m in enumerate(scenario.fleet):

@@ -18,7 +18,7 @@ class PipelineStats:
     __slots__ = ("host", "name", "fps_goal", "window_s", "generated", "completed", "dropped",
                  "failed", "deadline_misses", "successes", "latency", "recent",
                  "stages_total", "stages_offloaded", "queue_wait_s", "service_s", "transfer_s",
-                 "stage_records", "reauctions", "bin_s", "bins")
+                 "reauctions", "bin_s", "bins")
 
     def __init__(self, host: str, name: str, fps_goal: float, window_s: float,
                  bin_s: float = 10.0) -> None:
@@ -30,12 +30,8 @@ class PipelineStats:
         self.deadline_misses = self.successes = 0
         self.latency = QuantileSketch()
         self.recent: deque[float] = deque()
-        self.stages_total = self.stages_offloaded = self.stage_records = self.reauctions = 0
+        self.stages_total = self.stages_offloaded = self.reauctions = 0
         self.queue_wait_s = self.service_s = self.transfer_s = 0.0
-
-    @property
-    def in_flight(self) -> int:
-        return self.generated - self.completed - self.dropped - self.failed
 
     def trailing_fps(self, now: float) -> float:
         """Completions in (now - window, now] per second."""
