@@ -36,6 +36,9 @@ def test_gymnasium_checker_and_registration(scenario):
     env = gymnasium.make(ENV_ID, scenario=scenario, duration_s=30.0)
     check_env(env.unwrapped, skip_render_check=True)
     assert isinstance(env.unwrapped, FleetEnv)
+    # the module-qualified id works without importing cohortsim.env first
+    other = gymnasium.make("cohortsim.env:" + ENV_ID, scenario=scenario, duration_s=5.0)
+    assert isinstance(other.unwrapped, FleetEnv)
 
 
 def _rollout(env, seed, steps=300):
