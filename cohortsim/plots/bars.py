@@ -33,12 +33,15 @@ def success_figure(data: dict[str, Any]) -> Figure:
     ax = fig.subplots()
     _grouped(ax, rows, hosts, scheds, "success_pct", "success_ci95_pct")
     width = 0.8 / max(1, len(scheds))
-    for j, s in enumerate(scheds):  # the paper's numbers, where it reports them, as markers
-        ref = PAPER_SUCCESS.get(s, {})
+    # the paper's Fig. 8 numbers, as markers, only where they apply: its 3-host experiment
+    paper = PAPER_SUCCESS if data["scenario"] == "paper-3robots" else {}
+    for j, s in enumerate(scheds):
+        ref = paper.get(s, {})
         xs = [i + (j - (len(scheds) - 1) / 2) * width for i, h in enumerate(hosts) if h in ref]
         ys = [ref[h] for h in hosts if h in ref]
-        ax.scatter(xs, ys, marker="D", facecolor="white", edgecolor="black", zorder=3,
-                   label="paper (Fig. 8)" if j == 0 else None)
+        if xs:
+            ax.scatter(xs, ys, marker="D", facecolor="white", edgecolor="black", zorder=3,
+                       label="paper (Fig. 8)" if j == 0 else None)
     n = len(data["seeds"])
     ax.set_ylabel("success rate (%)")
     ax.set_ylim(0, 100)
