@@ -1,0 +1,47 @@
+"""``cohortsim collect``: log every stage decision of a bid-based scheduler for offline RL."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from cohortsim.cli import app
+from cohortsim.cli.compare import parse_seeds
+
+
+@app.command()
+def collect(
+    scenario: Annotated[str | None, typer.Argument(help="Scenario YAML or bundled name (default: paper-3robots).")] = None,
+    scheduler: Annotated[str, typer.Option(help="A bid-based scheduler whose bids are logged as actions.")] = "auction",
+    seeds: Annotated[str, typer.Option(help="N (seeds 0..N-1) or a comma list.")] = "1",
+    duration: Annotated[float | None, typer.Option(help="Simulated seconds (default: the scenario's).")] = None,
+    out: Annotated[Path, typer.Option(help="Dataset file (.npz) to write.")] = Path("dataset.npz"),
+) -> None:
+    """Run the scheduler and write D = {(o, a, m, robot_id, c, winner, reward terms, done)}."""
+    from cohortsim.config.loading import load_scenario, with_changes
+    from cohortsim.kernel.world import World
+    from cohortsim.rl.dataset import RecordingScheduler, header, save
+    from cohortsim.schedulers.base import Scheduler
+    from cohortsim.schedulers.registry import make_scheduler
+
+    if duration is not None and not (0 < duration < float("inf")):
+        raise typer.BadParameter(f"--duration must be a finite number > 0 (got {duration:g})")
+    if out.suffix != ".npz":
+        raise typer.BadParameter(f"--out must end in .npz (got {out.name!r})")
+    sc = load_scenario(scenario)
+    if duration is not None:
+        sc = with_changes(sc, {"duration_s": duration})
+    inner = make_scheduler(scheduler)
+    if type(inner).bids is Scheduler.bids:
+        raise typer.BadParameter(f"--scheduler {scheduler!r} does not bid; collect needs a bid-based scheduler")
+    parts = []
+    for seed in parse_seeds(seeds):
+        rec = RecordingScheduler(make_scheduler(scheduler))
+        world = World(sc, rec, seed)
+        world.run()
+        parts.append((header(world, scheduler, seed), rec.arrays()))
+    head = save(out, parts)
+    rows = sum(len(a["winner"]) for _, a in parts)
+    typer.echo(f"wrote {out}: {rows} decisions from seeds {head['seeds']} of {sc.name} ({scheduler})")
