@@ -69,7 +69,7 @@ def train_bc(actor: SharedActor, data: dict[str, np.ndarray], train: np.ndarray,
             opt.zero_grad()
             loss.backward()
             opt.step()
-            total += float(loss) * len(idx)
+            total += float(loss.detach()) * len(idx)
         log.append({"epoch": epoch, "loss": total / max(n, 1),
                     "train_agreement": agreement(actor, obs, mask, winner)})
     return log
