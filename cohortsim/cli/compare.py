@@ -15,7 +15,7 @@ from rich.table import Table
 from cohortsim.cli import app
 from cohortsim.compare import compare as run_compare
 from cohortsim.config.loading import load_scenario
-from cohortsim.schedulers.registry import available_schedulers, resolve_scheduler
+from cohortsim.schedulers.registry import SchedulerError, make_scheduler, resolve_scheduler
 
 
 def parse_seeds(text: str) -> list[int]:
@@ -69,10 +69,13 @@ def compare(
         raise typer.BadParameter("--schedulers is empty")
     chosen = []
     for name in names:
-        if name == "rl" and "rl" not in available_schedulers():
-            print("notice: rl skipped: no compatible policy is available yet", file=sys.stderr)
-            continue
         resolve_scheduler(name)  # unknown names fail here, before anything runs
+        if name == "rl":
+            try:
+                make_scheduler("rl")
+            except SchedulerError as exc:
+                print(f"notice: rl skipped: {exc}", file=sys.stderr)
+                continue
         chosen.append(name)
     if not chosen:
         raise typer.BadParameter("no scheduler left to run")

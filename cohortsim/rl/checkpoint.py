@@ -1,0 +1,73 @@
+"""Policy checkpoints: plain state dicts plus a JSON card, written atomically.
+
+A policy folder holds ``actor.pt`` (and ``critic.pt`` when present) and ``card.json``: schema
+version, observation spec, the profiles the policy was trained with, the scenario, phases,
+updates, seed, held-out metrics and the command that made it. Loading refuses, with one line
+naming the field, a card whose schema version or observation spec does not fit this cohortsim.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import torch
+
+from cohortsim.config.errors import ConfigError
+from cohortsim.rl.networks import Critic, SharedActor
+from cohortsim.rl.spec import AGENT_DIM, AGENT_FIELDS
+
+CARD_SCHEMA_VERSION = 1
+
+
+def save_policy(folder: Path, actor: SharedActor, card: dict[str, Any],
+                critic: Critic | None = None) -> Path:
+    """Write the policy to ``folder`` (replacing it only once everything is written)."""
+    folder = Path(folder)
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{folder.name}-", dir=folder.parent))
+    full = dict(card, schema_version=CARD_SCHEMA_VERSION, observation_fields=list(AGENT_FIELDS),
+                hidden=actor.mu[0].out_features)
+    torch.save(actor.state_dict(), tmp / "actor.pt")
+    if critic is not None:
+        torch.save(critic.state_dict(), tmp / "critic.pt")
+    (tmp / "card.json").write_text(json.dumps(full, indent=2) + "\n", encoding="utf-8")
+    if folder.exists():
+        old = folder.with_name(folder.name + ".old")
+        shutil.rmtree(old, ignore_errors=True)
+        os.replace(folder, old)
+        os.replace(tmp, folder)
+        shutil.rmtree(old, ignore_errors=True)
+    else:
+        os.replace(tmp, folder)
+    return folder
+
+
+def load_policy(folder: Path) -> tuple[SharedActor, dict[str, Any]]:
+    """The actor and its card; ConfigError (exit 2 in the CLI) when it does not fit."""
+    folder = Path(folder)
+    card_path = folder / "card.json"
+    if not card_path.is_file():
+        raise ConfigError([f"policy {folder}: no card.json (not a cohortsim policy folder)"])
+    try:
+        card = json.loads(card_path.read_text(encoding="utf-8"))
+    except (json.JSONDecodeError, UnicodeDecodeError):
+        raise ConfigError([f"{card_path}: not JSON"]) from None
+    if card.get("schema_version") != CARD_SCHEMA_VERSION:
+        raise ConfigError([f"{card_path}: schema_version {card.get('schema_version')!r} is not "
+                           f"{CARD_SCHEMA_VERSION}"])
+    if card.get("observation_fields") != list(AGENT_FIELDS):
+        raise ConfigError([f"{card_path}: observation_fields do not match this cohortsim's "
+                           f"observation spec ({AGENT_DIM} fields)"])
+    actor = SharedActor(AGENT_DIM, hidden=int(card.get("hidden", 64)))
+    try:
+        state = torch.load(folder / "actor.pt", map_location="cpu", weights_only=True)
+        actor.load_state_dict(state)
+    except (FileNotFoundError, RuntimeError, KeyError) as exc:
+        raise ConfigError([f"policy {folder}: actor.pt does not fit ({exc.__class__.__name__})"]) from None
+    actor.eval()
+    return actor, card

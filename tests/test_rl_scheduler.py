@@ -1,0 +1,73 @@
+"""The rl scheduler: loads a policy folder, refuses ones that do not fit, masks joiners."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+torch = pytest.importorskip("torch")
+
+import cohortsim as cs  # noqa: E402
+from cohortsim.rl.bc import BCConfig, train_bc  # noqa: E402
+from cohortsim.rl.checkpoint import load_policy, save_policy  # noqa: E402
+from cohortsim.rl.dataset import valid_rows, winner_weights  # noqa: E402
+from cohortsim.rl.networks import SharedActor  # noqa: E402
+from cohortsim.rl.spec import AGENT_DIM  # noqa: E402
+from cohortsim.schedulers.registry import SchedulerError, make_scheduler  # noqa: E402
+from cohortsim.schedulers.rl import RLScheduler  # noqa: E402
+from tests.test_bc import _data  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def policy(tmp_path_factory):
+    a = _data(duration=40.0)
+    torch.manual_seed(0)
+    actor = SharedActor(AGENT_DIM)
+    train_bc(actor, a, valid_rows(a), winner_weights(a["winner"], 3), BCConfig(epochs=3),
+             torch.Generator().manual_seed(0))
+    folder = tmp_path_factory.mktemp("pol") / "bc"
+    save_policy(folder, actor, {"profiles": ["husky", "jackal", "spot"], "phases": ["A"],
+                                "scenario": "paper-3robots", "seed": 0})
+    return folder
+
+
+def test_policy_round_trip_and_deterministic_runs(policy):
+    actor, card = load_policy(policy)
+    assert card["phases"] == ["A"] and card["schema_version"] == 1
+    a = cs.run("paper-3robots", RLScheduler(policy=str(policy)), seed=1, duration_s=30).to_dict()
+    b = cs.run("paper-3robots", RLScheduler(policy=str(policy)), seed=1, duration_s=30).to_dict()
+    a.pop("wall_time_s"), b.pop("wall_time_s")
+    assert a == b and a["stages_executed"] > 0 and a["network"]["control_messages"] > 0
+
+
+def test_a_joining_laptop_takes_the_most_similar_profile(policy):
+    rl = RLScheduler(policy=str(policy))
+    cs.World(cs.load_scenario("paper-4devices"), rl, seed=0)
+    assert rl.masked == {"laptop": "husky"}  # as in the paper: similar compute to Husky
+
+
+def test_checkpoints_that_do_not_fit_are_refused(policy, tmp_path):
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    (bad / "actor.pt").write_bytes((policy / "actor.pt").read_bytes())
+    card = json.loads((policy / "card.json").read_text())
+    card["observation_fields"] = card["observation_fields"][:-1]
+    (bad / "card.json").write_text(json.dumps(card))
+    with pytest.raises(SchedulerError, match="observation_fields do not match"):
+        make_scheduler("rl", policy=str(bad))
+    p = subprocess.run([sys.executable, "-m", "cohortsim", "run", "-s", "rl", "-o", f"policy={bad}",
+                        "--duration", "5"], capture_output=True, text=True)
+    assert p.returncode == 2 and "observation_fields" in p.stderr and "Traceback" not in p.stderr
+    card["observation_fields"] = json.loads((policy / "card.json").read_text())["observation_fields"]
+    card["schema_version"] = 99
+    (bad / "card.json").write_text(json.dumps(card))
+    with pytest.raises(SchedulerError, match="schema_version 99"):
+        make_scheduler("rl", policy=str(bad))
+
+
+def test_no_shipped_policy_yet_is_a_clear_error():
+    with pytest.raises(SchedulerError, match="no policy at"):
+        make_scheduler("rl")
