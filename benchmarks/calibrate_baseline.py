@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 
 import cohortsim as cs
+from cohortsim.cli.run import parse_options
 
 # success %, CPU %, GPU %, energy Wh, SoC drop % (paper-results.md, Fig. 8 and Table I)
 PAPER = {
@@ -28,16 +29,6 @@ PAPER = {
 }
 
 
-def _value(text: str) -> object:
-    low = text.lower()
-    if low in ("true", "false"):
-        return low == "true"
-    try:
-        return float(text)
-    except ValueError:
-        return text
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--scheduler", default="local")
@@ -46,8 +37,8 @@ def main() -> None:
     ap.add_argument("--seeds", default="0,1,2")
     args = ap.parse_args()
     seeds = [int(s) for s in args.seeds.split(",")]
-    options = dict(kv.split("=", 1) for kv in args.option)
-    sched = cs.make_scheduler(args.scheduler, **{k: _value(v) for k, v in options.items()})
+    options = parse_options(args.option)
+    sched = cs.make_scheduler(args.scheduler, **options)
     runs = [cs.run("paper-3robots", sched, seed=s, duration_s=args.duration) for s in seeds]
     paper = PAPER.get(args.scheduler, PAPER["local"])
     scale = 4200.0 / args.duration  # energy and SoC drop scaled to the paper's 70-minute window

@@ -26,6 +26,12 @@ def _register() -> None:
     from cohortsim.cli import collect, compare, gate, run, sweep, validate  # noqa: F401 - commands register on import
 
 
+def check_duration(duration: float | None) -> None:
+    """``--duration`` must be a finite number > 0 when given."""
+    if duration is not None and not (0 < duration < float("inf")):
+        raise typer.BadParameter(f"--duration must be a finite number > 0 (got {duration:g})")
+
+
 def fail(lines: list[str] | str) -> None:
     """Print problems to stderr and exit 2."""
     for line in [lines] if isinstance(lines, str) else lines:

@@ -7,7 +7,7 @@ from typing import Annotated
 
 import typer
 
-from cohortsim.cli import app
+from cohortsim.cli import app, check_duration
 from cohortsim.cli.compare import parse_seeds
 
 
@@ -26,8 +26,7 @@ def collect(
     from cohortsim.schedulers.base import Scheduler
     from cohortsim.schedulers.registry import make_scheduler
 
-    if duration is not None and not (0 < duration < float("inf")):
-        raise typer.BadParameter(f"--duration must be a finite number > 0 (got {duration:g})")
+    check_duration(duration)
     if out.suffix != ".npz":
         raise typer.BadParameter(f"--out must end in .npz (got {out.name!r})")
     sc = load_scenario(scenario)

@@ -12,7 +12,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from cohortsim.cli import app
+from cohortsim.cli import app, check_duration
 from cohortsim.compare import compare as run_compare
 from cohortsim.config.loading import load_scenario
 from cohortsim.schedulers.registry import SchedulerError, make_scheduler, resolve_scheduler
@@ -61,8 +61,7 @@ def compare(
     json_out: Annotated[bool, typer.Option("--json", help="Print the comparison JSON and nothing else.")] = False,
 ) -> None:
     """Run every scheduler x seed in parallel and print the paper-shaped table."""
-    if duration is not None and not (0 < duration < float("inf")):
-        raise typer.BadParameter(f"--duration must be a finite number > 0 (got {duration:g})")
+    check_duration(duration)
     seed_list = parse_seeds(seeds)
     names = [s.strip() for s in schedulers.split(",") if s.strip()]
     if not names:

@@ -12,7 +12,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from cohortsim.cli import app
+from cohortsim.cli import app, check_duration
 from cohortsim.cli.compare import parse_seeds
 from cohortsim.config.errors import ConfigError
 from cohortsim.config.loading import load_scenario, with_changes
@@ -55,8 +55,7 @@ def _tolerance(text: str | None) -> dict[str, float]:
 
 
 def _scenario(scenario: str | None, duration: float | None):
-    if duration is not None and not (0 < duration < float("inf")):
-        raise typer.BadParameter(f"--duration must be a finite number > 0 (got {duration:g})")
+    check_duration(duration)
     sc = load_scenario(scenario)
     return with_changes(sc, {"duration_s": duration}) if duration is not None else sc
 

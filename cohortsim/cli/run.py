@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 import sys
 from pathlib import Path
 from typing import Annotated
@@ -10,7 +9,7 @@ from typing import Annotated
 import typer
 
 from cohortsim.api import run as run_api
-from cohortsim.cli import app
+from cohortsim.cli import app, check_duration
 from cohortsim.config.loading import load_scenario, with_changes
 from cohortsim.metrics.report import print_summary
 from cohortsim.schedulers.registry import make_scheduler
@@ -48,8 +47,7 @@ def run(
     option: Annotated[list[str] | None, typer.Option("--option", "-o", help="Scheduler option KEY=VALUE (repeatable), e.g. -o cpu_offers=false.")] = None,
 ) -> None:
     """Run a scenario and print its summary."""
-    if duration is not None and not (duration > 0 and math.isfinite(duration)):
-        raise typer.BadParameter(f"--duration must be a finite number > 0 (got {duration:g})")
+    check_duration(duration)
     sc = load_scenario(scenario)
     if duration is not None:
         sc = with_changes(sc, {"duration_s": duration})

@@ -7,7 +7,7 @@ from typing import Annotated
 
 import typer
 
-from cohortsim.cli import app
+from cohortsim.cli import app, check_duration
 
 
 @app.command()
@@ -101,8 +101,7 @@ def fleet(
             raise typer.BadParameter(f"--area must be WIDTHxHEIGHT in metres, e.g. 200x150 (got {area!r})") from None
         if not (w > 0 and h > 0):
             raise typer.BadParameter("--area sides must be > 0")
-    if not (0 < duration < float("inf")):
-        raise typer.BadParameter("--duration must be a finite number > 0")
+    check_duration(duration)
     data = generate_fleet(robots, executors=executors, area=size, seed=seed, duration_s=duration,
                           max_bidders=max_bidders)
     validate_scenario(data)

@@ -43,7 +43,6 @@ class Network:
         self.cfg = cfg
         self.model = RadioModel(cfg)
         self.channels = [simpy.Resource(env, capacity=1) for _ in range(cfg.channels)]
-        self.channel = self.channels[0]
         self.ap = cfg.topology == "access_point"
         self.ap_pos = tuple(cfg.access_point_position_m) if cfg.access_point_position_m else (0.0, 0.0)
         self.ap_eirp = cfg.access_point_tx_power_dbm

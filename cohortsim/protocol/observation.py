@@ -110,18 +110,6 @@ class BidderView:
         return self.device is self.request.host
 
     @property
-    def expected_service_s(self) -> float:
-        """Mean service time of this stage here, slowed by the current thermal throttling."""
-        return self.placement.mean_s * self.device.thermal.slowdown()
-
-    @property
-    def expected_wait_s(self) -> float:
-        """Expected queue wait: outstanding work on the stage's processor / its slots."""
-        proc = self.placement.processor
-        d = self.device
-        return d.backlog_s[proc] / d.slots(proc)
-
-    @property
     def options(self):  # noqa: ANN201 - tuple[Placement, ...]
         """Every processor this device could run the stage on, default first."""
         return self.device.placements[self.request.stage]
