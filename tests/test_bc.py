@@ -43,13 +43,12 @@ def _fit(a, seed):
 
 def test_bc_learns_the_auctions_winner_and_is_deterministic():
     a = _data()
-    torch.manual_seed(0)
-    fresh = SharedActor(AGENT_DIM)
-    before = agreement(fresh, torch.as_tensor(a["obs"]), torch.as_tensor(a["mask"]),
-                       torch.as_tensor(a["winner"].astype(np.int64)))
+    _, val = split_by_chain(a, seed=0)
+    rows = val & valid_rows(a)
+    host_always = float(np.mean(a["winner"][rows] == a["host"][rows]))  # the simplest rule
     actor, log, val_agreement = _fit(a, 0)
     assert log[-1]["loss"] < log[0]["loss"]
-    assert val_agreement > before + 0.05 and val_agreement > 0.6
+    assert val_agreement > host_always + 0.08 and val_agreement > 0.75
     _, log2, val2 = _fit(a, 0)
     assert [e["loss"] for e in log] == [e["loss"] for e in log2] and val2 == val_agreement
 

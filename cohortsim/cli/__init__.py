@@ -23,7 +23,7 @@ app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_
 
 
 def _register() -> None:
-    from cohortsim.cli import collect, compare, gate, run, sweep, validate  # noqa: F401 - commands register on import
+    from cohortsim.cli import collect, compare, gate, run, sweep, train, validate  # noqa: F401 - commands register on import
 
 
 def check_duration(duration: float | None) -> None:

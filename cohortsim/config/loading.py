@@ -220,6 +220,9 @@ def cross_check(scenario: Scenario, base_dir: Path | None) -> list[str]:
     for i, f in enumerate(scenario.faults.random):
         if f.device != "*" and f.device not in seen:
             problems.append(f"faults.random[{i}].device: unknown device {f.device!r}")
+    for dev in scenario.constraints.energy_w:
+        if dev not in seen:
+            problems.append(f"constraints.energy_w.{dev}: unknown device {dev!r}")
     if not any(m.role == "host" for m in scenario.fleet):
         problems.append("fleet: needs at least one host")
     return problems

@@ -166,6 +166,13 @@ class Faults(Strict):
     out_of_range_leave_s: float = Field(5.0, gt=0, description="A device whose link stays down this long is counted as a radio leave (telemetry), s.")
 
 
+class Constraints(Strict):
+    """Limits the RL trainer's Lagrangian duals enforce (paper section IV-B, Phase C)."""
+
+    energy_w: dict[str, Annotated[float, Field(gt=0)]] = Field(default_factory=dict, description="Per device id: the most mean compute power its dual allows, W (absent: unconstrained).")
+    deadline_miss_rate: float | None = Field(None, ge=0, le=1, description="Largest share of frames that may miss their deadline (late, dropped or failed); null: unconstrained.")
+
+
 class Scenario(Strict):
     """A complete simulation experiment."""
 
@@ -179,6 +186,7 @@ class Scenario(Strict):
     fleet: list[FleetMember] = Field(min_length=1, description="Devices.")
     network: Network = Field(default_factory=Network, description="Wi-Fi model.")
     faults: Faults = Field(default_factory=Faults, description="Failures and joins.")
+    constraints: Constraints = Field(default_factory=Constraints, description="Energy and deadline limits for RL training (Lagrangian duals); the simulation itself ignores them.")
     _base_dir: Path | None = PrivateAttr(None)
     """Folder that relative profile paths resolve against (the scenario file's folder)."""
 

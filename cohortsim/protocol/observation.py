@@ -1,7 +1,10 @@
 """A bidder's local view: o_t^i = [r_t^i, n_t^i, c_t] (paper section IV-A).
 
 r = [battery_horizon, SoC, power, temp, cpu, gpu, ram, queue], n = [RSSI, RTT],
-c = [onehot(stage), deadline_ms, tensor_bytes]. The auction's cost bid, the RL actor and the
+c = [onehot(stage), deadline_ms, tensor_bytes]. In a call for bids n is what the bidder
+measures towards the stage's input: the weakest hop's RSSI and the round trip to the input's
+holder, plus the sensed channel backlog (0 ms when the input is already on the bidder). A
+bidder's own AP link alone cannot tell it what moving the input costs over a two-hop route. The auction's cost bid, the RL actor and the
 Gym environments all read these same properties, so the heuristic and the learned policy see
 exactly the same information. Nothing here reads another device's state.
 """
@@ -84,15 +87,26 @@ class BidderView:
         """Stages waiting or running on this device."""
         return self.device.queued
 
-    # n: network
+    # n: network, as the bidder measures it towards the stage's input (answering the call)
+    @property
+    def moves_input(self) -> bool:
+        """Whether running here means moving the stage input over the radio."""
+        p = self.path
+        return p.s_per_byte > 0.0 or p.rtt_s > 0.0
+
     @property
     def rssi_dbm(self) -> float:
-        return self.link.rssi_dbm
+        """RSSI of the weakest hop between the input and this bidder (its own link when the
+        input is already here)."""
+        return self.path.rssi_dbm if self.moves_input else self.link.rssi_dbm
 
     @property
     def rtt_ms(self) -> float:
-        """Measured RTT: the link's RTT plus the airtime queued ahead on the shared channel."""
-        rtt = self.link.rtt_s
+        """Measured RTT to the input's holder plus the airtime queued ahead on the shared
+        channel; 0 when the input is already here."""
+        if not self.moves_input:
+            return 0.0
+        rtt = self.path.rtt_s
         return 1000.0 * (rtt + self.channel_wait_s) if rtt != float("inf") else 1e4
 
     # c: the stage context, shared by all bidders
@@ -119,6 +133,19 @@ class BidderView:
         d = self.device
         proc = placement.processor
         return d.backlog_s[proc] / d.slots(proc) + placement.mean_s * d.thermal.slowdown()
+
+    def offer_quickest(self) -> float:
+        """Switch ``placement`` to the option with the lowest ``cost_on`` (e.g. an idle CPU
+        beating a long GPU queue) and return that cost, s. The default wins ties."""
+        best = self.placement
+        cost = self.cost_on(best)
+        for alt in self.options:
+            if alt is not best:
+                c = self.cost_on(alt)
+                if c < cost:
+                    best, cost = alt, c
+        self.placement = best
+        return cost
 
     @property
     def robot_type(self) -> str:

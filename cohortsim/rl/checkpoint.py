@@ -25,8 +25,11 @@ CARD_SCHEMA_VERSION = 1
 
 
 def save_policy(folder: Path, actor: SharedActor, card: dict[str, Any],
-                critic: Critic | None = None) -> Path:
-    """Write the policy to ``folder`` (replacing it only once everything is written)."""
+                critic: Critic | None = None, extra: dict[str, bytes] | None = None) -> Path:
+    """Write the policy to ``folder`` (replacing it only once everything is written).
+
+    ``extra`` maps file names to contents written alongside (training state, logs, figures),
+    so a checkpoint is swapped in as a whole or not at all."""
     folder = Path(folder)
     folder.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{folder.name}-", dir=folder.parent))
@@ -35,6 +38,8 @@ def save_policy(folder: Path, actor: SharedActor, card: dict[str, Any],
     torch.save(actor.state_dict(), tmp / "actor.pt")
     if critic is not None:
         torch.save(critic.state_dict(), tmp / "critic.pt")
+    for name, data in (extra or {}).items():
+        (tmp / name).write_bytes(data)
     (tmp / "card.json").write_text(json.dumps(full, indent=2) + "\n", encoding="utf-8")
     if folder.exists():
         old = folder.with_name(folder.name + ".old")

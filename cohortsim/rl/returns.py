@@ -45,17 +45,19 @@ def chain_order(a: dict[str, np.ndarray]) -> np.ndarray:
 
 
 def gae(rewards: np.ndarray, values: np.ndarray, chains: np.ndarray, gamma: float = 0.99,
-        lam: float = 0.95) -> tuple[np.ndarray, np.ndarray]:
+        lam: float = 0.95, bootstrap: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """GAE(gamma, lambda) advantages and returns for rows already in chain order.
 
-    A chain's last row bootstraps from 0: the trajectory ends with the frame.
+    After a chain's last row the return continues with ``bootstrap`` at that row: 0 when the
+    chain terminated (the frame finished: the default for every row), V(s') of the state that
+    would have come next when it was truncated (cut off by the episode's end).
     """
     n = len(rewards)
     adv = np.zeros(n)
     last = 0.0
     for t in range(n - 1, -1, -1):
         same = t + 1 < n and chains[t + 1] == chains[t]
-        next_v = values[t + 1] if same else 0.0
+        next_v = values[t + 1] if same else (0.0 if bootstrap is None else bootstrap[t])
         delta = rewards[t] + gamma * next_v - values[t]
         last = delta + gamma * lam * (last if same else 0.0)
         adv[t] = last

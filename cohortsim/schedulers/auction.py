@@ -42,14 +42,8 @@ class AuctionScheduler(Scheduler):
         """The cost bid of one bidder, in points."""
         dev = v.device
         # offer the quicker processor: an idle CPU can beat a long GPU queue for light stages
+        cost = v.offer_quickest() if self.cpu_offers else v.cost_on(v.placement)
         best = v.placement
-        cost = v.cost_on(best)
-        for alt in v.options if self.cpu_offers else ():
-            if alt is not best:
-                c = v.cost_on(alt)
-                if c < cost:
-                    best, cost = alt, c
-        v.placement = best
         service = best.mean_s
         path = v.path
         moves = 0

@@ -1,0 +1,162 @@
+"""``cohortsim train``: the hybrid-RL trainer (Phase A BC, Phase B AWR, Phase C MAPPO-Lagrangian)."""
+
+from __future__ import annotations
+
+import shlex
+import sys
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from cohortsim.cli import app
+
+
+def parse_limits(text: str | None) -> dict[str, float]:
+    """``husky=125,spot=200`` -> {"husky": 125.0, "spot": 200.0}."""
+    out: dict[str, float] = {}
+    for part in (text or "").split(","):
+        if not part.strip():
+            continue
+        key, sep, val = part.partition("=")
+        try:
+            w = float(val)
+        except ValueError:
+            w = float("nan")
+        if not sep or not key.strip() or not (0 < w < float("inf")):
+            raise typer.BadParameter(f"--energy-limit-w: {part.strip()!r} is not DEVICE=WATTS with WATTS > 0")
+        out[key.strip()] = w
+    return out
+
+
+def parse_eval_seeds(text: str) -> tuple[int, ...]:
+    if text.strip().lower() in ("", "none"):
+        return ()
+    try:
+        seeds = tuple(int(x) for x in text.split(","))
+    except ValueError:
+        raise typer.BadParameter(f"--eval-seeds must be a comma list of integers or 'none' (got {text!r})") from None
+    if any(s < 0 for s in seeds):
+        raise typer.BadParameter("--eval-seeds must be >= 0")
+    return seeds
+
+
+class _Progress:
+    """Rich progress: one bar per phase, a line per milestone."""
+
+    def __init__(self, updates: int, quiet: bool) -> None:
+        from rich.console import Console
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            TextColumn,
+            TimeElapsedColumn,
+        )
+
+        self.console = Console(stderr=True, quiet=quiet)
+        self.bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                            TextColumn("{task.fields[info]}"), TimeElapsedColumn(), console=self.console,
+                            transient=False)
+        self.updates = updates
+        self.task: Any = None
+
+    def __enter__(self) -> _Progress:
+        self.bar.__enter__()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.bar.__exit__(*exc)
+
+    def __call__(self, kind: str, info: dict[str, Any]) -> None:
+        log = self.bar.console.print
+        if kind == "collect":
+            log(f"collecting auction decisions: seed {info['seed']} ({info['k'] + 1}/{info['of']})")
+        elif kind == "phase":
+            log(f"Phase {info['phase']} on {info['rows']} decisions")
+        elif kind == "done":
+            extra = ", ".join(f"{k} {v:.3f}" for k, v in info.items() if isinstance(v, float))
+            log(f"Phase {info['phase']} done: {extra}")
+        elif kind == "eval":
+            who = info.pop("who")
+            log(f"held-out success ({who}): " + ", ".join(f"{h} {v:.1f} %" for h, v in info.items()))
+        elif kind == "resume":
+            log(f"resuming at update {info['update']} (episode {info['episode']}; done: {info['done'] or 'none'})")
+        elif kind == "update":
+            if self.task is None:
+                self.task = self.bar.add_task("Phase C", total=self.updates, completed=info["update"] - 1, info="")
+            self.bar.update(self.task, completed=info["update"],
+                            info=f"reward {info['mean_reward']:+.2f}  success {info['success_rate']:.2f}")
+
+
+@app.command()
+def train(
+    scenario: Annotated[str | None, typer.Argument(help="Scenario YAML or bundled name (default: paper-3robots).")] = None,
+    out: Annotated[Path, typer.Option(help="Policy folder to write (e.g. policies/NAME).")] = ...,  # type: ignore[assignment]
+    phases: Annotated[str, typer.Option(help="Comma list of phases to run, in order: A (BC), B (AWR), C (MAPPO).")] = "A,B,C",
+    dataset: Annotated[Path | None, typer.Option(help="Offline dataset from `cohortsim collect` (default: collect one on training seeds).")] = None,
+    updates: Annotated[int, typer.Option(help="Phase C updates (one per 32 finished chains).")] = 300,
+    seed: Annotated[int, typer.Option(help="Root seed of the whole run (networks, data, episodes).")] = 0,
+    resume: Annotated[bool, typer.Option("--resume", help="Continue the run in --out exactly where its last checkpoint left it.")] = False,
+    force: Annotated[bool, typer.Option("--force", help="Replace an existing policy in --out.")] = False,
+    episode_s: Annotated[float, typer.Option(help="Simulated seconds per Phase C episode (a fresh world each).")] = 600.0,
+    collect_seeds: Annotated[int, typer.Option(help="Auction runs to collect when no --dataset is given.")] = 2,
+    collect_duration: Annotated[float, typer.Option(help="Simulated seconds per collected run.")] = 600.0,
+    energy_limit_w: Annotated[str | None, typer.Option(help="Per-device mean compute power limits, DEVICE=W,... (default: the scenario's constraints).")] = None,
+    miss_limit: Annotated[float | None, typer.Option(help="Largest deadline-miss share (default: the scenario's constraints).")] = None,
+    eval_seeds: Annotated[str, typer.Option(help="Held-out seeds for the card's success metrics, comma list or 'none'.")] = "0,1,2",
+    eval_duration: Annotated[float, typer.Option(help="Simulated seconds per held-out evaluation run.")] = 600.0,
+    bc_epochs: Annotated[int, typer.Option(help="Phase A epochs.")] = 30,
+    awr_epochs: Annotated[int, typer.Option(help="Phase B critic and actor epochs.")] = 10,
+    quiet: Annotated[bool, typer.Option("--quiet", help="No progress output.")] = False,
+) -> None:
+    """Train the hybrid-RL policy: behaviour cloning, AWR, then MAPPO with Lagrangian duals."""
+    from cohortsim.config.loading import load_scenario
+    from cohortsim.rl.awr import AWRConfig
+    from cohortsim.rl.bc import BCConfig
+    from cohortsim.rl.trainer import PHASES, Trainer, TrainSettings
+
+    for name, dur in (("--episode-s", episode_s), ("--collect-duration", collect_duration),
+                      ("--eval-duration", eval_duration)):
+        if not (0 < dur < float("inf")):
+            raise typer.BadParameter(f"{name} must be a finite number > 0 (got {dur:g})")
+    wanted = tuple(p.strip().upper() for p in phases.split(",") if p.strip())
+    if not wanted or any(p not in PHASES for p in wanted) or len(set(wanted)) != len(wanted):
+        raise typer.BadParameter(f"--phases must be a comma list of distinct A, B, C (got {phases!r})")
+    wanted = tuple(p for p in PHASES if p in wanted)
+    for name, n, low in (("--updates", updates, 0), ("--seed", seed, 0), ("--collect-seeds", collect_seeds, 1),
+                         ("--bc-epochs", bc_epochs, 1), ("--awr-epochs", awr_epochs, 1)):
+        if n < low:
+            raise typer.BadParameter(f"{name} must be >= {low} (got {n})")
+    if miss_limit is not None and not (0 <= miss_limit <= 1):
+        raise typer.BadParameter(f"--miss-limit must be in [0, 1] (got {miss_limit:g})")
+    if dataset is not None and not dataset.is_file():
+        raise typer.BadParameter(f"--dataset: no file {dataset}")
+    if resume and not (out / "train_state.pt").is_file():
+        raise typer.BadParameter(f"--resume: {out} holds no training state (train_state.pt)")
+    if not resume and out.exists() and any(out.iterdir()) and not force:
+        raise typer.BadParameter(f"--out {out} exists and is not empty; pass --resume to continue it or --force to replace it")
+    sc = load_scenario(scenario)
+    limits = dict(sc.constraints.energy_w)
+    limits.update(parse_limits(energy_limit_w))
+    ids = [m.id for m in sc.fleet]
+    unknown = [k for k in limits if k not in ids]
+    if unknown:
+        raise typer.BadParameter(f"--energy-limit-w: unknown device {unknown[0]!r} (fleet: {', '.join(ids)})")
+    settings = TrainSettings(
+        scenario=sc, seed=seed, phases=wanted, dataset=str(dataset) if dataset else None,
+        collect_seeds=collect_seeds, collect_duration_s=collect_duration, updates=updates,
+        episode_s=episode_s, energy_limit_w=limits,
+        miss_limit=miss_limit if miss_limit is not None else sc.constraints.deadline_miss_rate,
+        eval_seeds=parse_eval_seeds(eval_seeds), eval_duration_s=eval_duration,
+        bc=BCConfig(epochs=bc_epochs), awr=AWRConfig(critic_epochs=awr_epochs, actor_epochs=awr_epochs),
+        command=shlex.join(["cohortsim", *sys.argv[1:]]))
+    with _Progress(updates, quiet) as progress:
+        trainer = Trainer(settings, out, progress)
+        trainer.run(resume=resume)
+    m = trainer.metrics
+    typer.echo(f"wrote {out}: phases {','.join(trainer.card()['phases'])}, {trainer.update} updates")
+    for who in ("A", "B", "C", "auction"):
+        ev = m.get(who, {}).get("eval")
+        if ev:
+            typer.echo(f"  {who:>7} held-out success %: " + "  ".join(f"{h} {v:.1f}" for h, v in ev.items()))

@@ -1,0 +1,115 @@
+"""Training curves of Phase C (the paper's Figs. 4 and 5) and of the offline phases.
+
+- ``fig4-losses.png``: per robot, the actor loss and the critic loss against the update.
+- ``fig5-reward-duals.png``: per robot, the mean reward per chain it hosts, and the dual
+  variables (energy per robot, deadline) against the update.
+- ``offline.png``: Phase A / B loss and agreement per epoch.
+
+Curves are drawn raw (faint) and as a moving average over 1/20 of the run (solid).
+"""
+
+from __future__ import annotations
+
+import io
+from typing import Any
+
+import numpy as np
+from matplotlib.figure import Figure
+
+
+def _smooth(y: np.ndarray) -> np.ndarray:
+    k = max(1, len(y) // 20)
+    if k == 1 or len(y) < 3:
+        return y
+    y = np.nan_to_num(y, nan=np.nanmean(y) if np.isfinite(y).any() else 0.0)
+    c = np.cumsum(np.insert(y, 0, 0.0))
+    out = (c[k:] - c[:-k]) / k
+    return np.concatenate([np.full(k - 1, np.nan), out])
+
+
+def _curve(ax, x: np.ndarray, y: np.ndarray, color: str, name: str) -> None:  # noqa: ANN001
+    ax.plot(x, y, color=color, alpha=0.25, lw=0.8)
+    ax.plot(x, _smooth(y), color=color, lw=1.6, label=name)
+
+
+def _png(fig: Figure) -> bytes:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=120)
+    return buf.getvalue()
+
+
+def _col(log: list[dict[str, Any]], key: str) -> np.ndarray:
+    return np.array([float(r.get(key, np.nan)) for r in log], dtype=float)
+
+
+def loss_figure(log: list[dict[str, Any]], robots: list[str]) -> Figure:
+    fig = Figure(figsize=(4 * len(robots), 5.5), layout="constrained")
+    axes = fig.subplots(2, len(robots), squeeze=False)
+    x = _col(log, "update")
+    critic = _col(log, "critic_loss")
+    for j, rb in enumerate(robots):
+        a, c = axes[0][j], axes[1][j]
+        _curve(a, x, _col(log, f"actor_loss_{rb}"), "#2166ac", "actor loss")
+        a.set_title(f"{rb.capitalize()}: actor loss")
+        _curve(c, x, critic, "#b2182b", "critic loss")
+        c.set_title("critic loss (shared critic)")
+        c.set_xlabel("update")
+        for ax in (a, c):
+            ax.grid(alpha=0.3)
+    fig.suptitle("Phase C training losses (paper Fig. 4)")
+    return fig
+
+
+def reward_figure(log: list[dict[str, Any]], robots: list[str]) -> Figure:
+    fig = Figure(figsize=(4 * (len(robots) + 1), 3.4), layout="constrained")
+    axes = fig.subplots(1, len(robots) + 1, squeeze=False)[0]
+    x = _col(log, "update")
+    for j, rb in enumerate(robots):
+        _curve(axes[j], x, _col(log, f"mean_reward_{rb}"), "#1b7837", "mean reward")
+        axes[j].set_title(f"{rb.capitalize()}: mean reward per chain")
+        axes[j].set_xlabel("update")
+        axes[j].grid(alpha=0.3)
+    ax = axes[-1]
+    keys = [k for k in (log[0] if log else {}) if k.startswith("lambda_")]
+    for i, k in enumerate(keys):
+        ax.plot(x, _col(log, k), lw=1.4, color=f"C{i}", label=k.removeprefix("lambda_"))
+    ax.set_title("dual variables")
+    ax.set_xlabel("update")
+    ax.grid(alpha=0.3)
+    if keys:
+        ax.legend(fontsize=8)
+    fig.suptitle("Phase C mean reward and Lagrangian duals (paper Fig. 5)")
+    return fig
+
+
+def offline_figure(log: list[dict[str, Any]]) -> Figure:
+    fig = Figure(figsize=(9, 3.4), layout="constrained")
+    ax1, ax2 = fig.subplots(1, 2)
+    for i, phase in enumerate(("A", "B")):
+        rows = [r for r in log if r.get("phase") == phase]
+        if rows:
+            ax1.plot(_col(rows, "epoch"), _col(rows, "loss"), marker="o", ms=3, color=f"C{i}",
+                     label=f"Phase {phase} actor loss")
+    a_rows = [r for r in log if r.get("phase") == "A"]
+    if a_rows:
+        ax2.plot(_col(a_rows, "epoch"), 100 * _col(a_rows, "train_agreement"), marker="o", ms=3)
+    ax1.set_xlabel("epoch")
+    ax1.set_title("offline losses")
+    ax1.legend(fontsize=8)
+    ax2.set_xlabel("epoch")
+    ax2.set_title("Phase A: agreement with the auction (train, %)")
+    for ax in (ax1, ax2):
+        ax.grid(alpha=0.3)
+    return fig
+
+
+def training_figures(log: list[dict[str, Any]], offline: list[dict[str, Any]],
+                     robots: list[str]) -> dict[str, bytes]:
+    """PNG bytes by file name (only the figures that have data)."""
+    out = {}
+    if log:
+        out["fig4-losses.png"] = _png(loss_figure(log, robots))
+        out["fig5-reward-duals.png"] = _png(reward_figure(log, robots))
+    if offline:
+        out["offline.png"] = _png(offline_figure(offline))
+    return out

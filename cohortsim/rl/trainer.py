@@ -1,0 +1,455 @@
+"""The trainer behind ``cohortsim train``: Phases A, B and C, checkpoints, resume and logs.
+
+- Phase A (behaviour cloning) and Phase B (AWR) learn from an offline dataset of auction
+  decisions (``--dataset``, or one collected here on training seeds).
+- Phase C (MAPPO-Lagrangian) trains in live episodes: episode ``e`` is a fresh world of
+  ``episode_s`` simulated seconds on seed ``phase_c_seed(seed, e)``; its action sampling and
+  minibatch order come from generators seeded by (seed, e). An update runs every 32 finished
+  chains, inside the episode.
+- Checkpoints go to the output folder whole or not at all: the policy (actor, critic, card)
+  plus ``train_state.pt`` (plain state dicts: actor, critic, value and observation normalisers,
+  optimiser, duals, RNG states, phase, update, episode) and the CSV logs. In Phase C the
+  training state is the one at the start of the current episode: ``--resume`` replays that
+  episode from its start, which is what makes a resumed run equal an uninterrupted one bit for
+  bit (a SimPy world cannot be pickled mid-run; re-simulating at most one episode is cheap).
+
+Training seeds never overlap the evaluation seeds: collection uses 10000 (seed + 1) + k and
+Phase C 10000 (seed + 1) + 5000 + e; held-out evaluation uses ``eval_seeds`` (default 0, 1, 2).
+"""
+
+from __future__ import annotations
+
+import copy
+import csv
+import io
+import json
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from cohortsim.config.errors import ConfigError
+from cohortsim.config.loading import with_changes
+from cohortsim.config.scenario import Scenario
+from cohortsim.rl.awr import AWRConfig, states, train_awr
+from cohortsim.rl.bc import BCConfig, agreement, train_bc
+from cohortsim.rl.checkpoint import save_policy
+from cohortsim.rl.dataset import chain_ids, split_by_chain, valid_rows, winner_weights
+from cohortsim.rl.mappo import Duals, PPOConfig, advantages, ppo_update
+from cohortsim.rl.networks import Critic, RunningNorm, SharedActor
+from cohortsim.rl.returns import POWER, ShapedReward, decision_rewards
+from cohortsim.rl.spec import AGENT_DIM, AGENT_FIELDS, state_dim
+
+STATE_VERSION = 1
+PHASES = ("A", "B", "C")
+STATE_FILE = "train_state.pt"
+
+
+def collect_seed(seed: int, k: int) -> int:
+    return 10_000 * (seed + 1) + k
+
+
+def phase_c_seed(seed: int, episode: int) -> int:
+    return 10_000 * (seed + 1) + 5_000 + episode
+
+
+@dataclass(frozen=True)
+class TrainSettings:
+    """Everything that determines a training run (``updates`` and evaluation may change on resume)."""
+
+    scenario: Scenario
+    seed: int = 0
+    phases: tuple[str, ...] = PHASES
+    dataset: str | None = None
+    collect_seeds: int = 2
+    collect_duration_s: float = 600.0
+    updates: int = 300
+    episode_s: float = 600.0
+    energy_limit_w: dict[str, float] = field(default_factory=dict)
+    miss_limit: float | None = None
+    eval_seeds: tuple[int, ...] = (0, 1, 2)
+    eval_duration_s: float = 600.0
+    hidden: int = 64
+    bc: BCConfig = BCConfig()
+    awr: AWRConfig = AWRConfig()
+    ppo: PPOConfig = PPOConfig()
+    reward: ShapedReward = ShapedReward()
+    command: str = ""
+
+    def identity(self) -> dict[str, Any]:
+        """What a resumed run must share with the run it continues."""
+        from cohortsim.gate import fingerprint
+
+        d = {k: v for k, v in asdict(self).items()
+             if k not in ("scenario", "updates", "eval_seeds", "eval_duration_s", "command")}
+        d["scenario"] = fingerprint(self.scenario)
+        return json.loads(json.dumps(d, default=list))
+
+
+def _csv(rows: list[dict[str, Any]]) -> bytes:
+    cols: list[str] = []
+    for r in rows:
+        cols += [k for k in r if k not in cols]
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=cols, lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: (f"{v:.9g}" if isinstance(v, float) else v) for k, v in r.items()})
+    return buf.getvalue().encode()
+
+
+class Trainer:
+    """One training run writing to ``out``; ``progress(kind, info)`` reports as it goes."""
+
+    def __init__(self, settings: TrainSettings, out: Path,
+                 progress: Callable[[str, dict[str, Any]], None] | None = None) -> None:
+        bad = [p for p in settings.phases if p not in PHASES]
+        if bad or not settings.phases:
+            raise ConfigError([f"--phases: {','.join(bad) or 'nothing'} is not a subset of A,B,C"])
+        overlap = set(settings.eval_seeds) & (
+            {collect_seed(settings.seed, k) for k in range(settings.collect_seeds)}
+            | {phase_c_seed(settings.seed, e) for e in range(5_000)})
+        if overlap:
+            raise ConfigError([f"--eval-seeds: {sorted(overlap)} are training seeds"])
+        torch.set_num_threads(1)  # tiny networks; one thread is faster and reproducible
+        self.s = settings
+        self.out = Path(out)
+        self.progress = progress or (lambda kind, info: None)
+        self.slot_ids = [m.id for m in settings.scenario.fleet]
+        from cohortsim.kernel.world import World
+
+        probe = World(with_changes(settings.scenario, {"duration_s": 1.0}), "local", 0,
+                      base_dir=settings.scenario.base_dir)
+        self.profiles = sorted({d.profile.name for d in probe.devices})
+        torch.manual_seed(settings.seed)
+        self.actor = SharedActor(AGENT_DIM, settings.hidden)
+        self.critic = Critic(state_dim(len(self.slot_ids)), settings.hidden)
+        self.vnorm = RunningNorm(1)
+        self.opt = torch.optim.Adam(list(self.actor.parameters()) + list(self.critic.parameters()),
+                                    lr=settings.ppo.lr)
+        self.duals = Duals(dict(settings.energy_limit_w), settings.miss_limit)
+        self.done: list[str] = []
+        self.update = 0
+        self.episode = 0
+        self.log: list[dict[str, Any]] = []
+        self.offline_log: list[dict[str, Any]] = []
+        self.metrics: dict[str, Any] = {}
+        self._data: tuple[dict, dict[str, np.ndarray]] | None = None
+        self._target = settings.updates
+
+    # ---------------------------------------------------------------- driving
+    def run(self, resume: bool = False) -> Path:
+        """Train the phases not done yet; returns the policy folder."""
+        if resume:
+            self._resume()
+        for phase in ("A", "B"):
+            if phase in self.s.phases and phase not in self.done:
+                (self.phase_a if phase == "A" else self.phase_b)()
+                self.done.append(phase)
+                self.metrics[phase]["eval"] = self.evaluate()
+                self._save(self._snapshot())
+        if "C" in self.s.phases:
+            self.phase_c()
+            self.metrics["C"] = {"updates": self.update, "eval": self.evaluate(),
+                                 "final_mean_reward": self._tail_mean("mean_reward")}
+        if self.s.eval_seeds and "auction" not in self.metrics:
+            self.metrics["auction"] = {"eval": self.evaluate(auction=True)}
+        self._save(self._snapshot() if "C" not in self.s.phases else self._c_start, final=True)
+        return self.out
+
+    def _tail_mean(self, key: str, n: int = 20) -> float:
+        vals = [r[key] for r in self.log[-n:]]
+        return float(np.mean(vals)) if vals else float("nan")
+
+    # ---------------------------------------------------------------- offline phases
+    def dataset(self) -> tuple[dict, dict[str, np.ndarray]]:
+        """The offline dataset: ``--dataset`` or auction decisions collected on training seeds."""
+        if self._data is None:
+            from cohortsim.rl import dataset as ds
+
+            if self.s.dataset:
+                try:
+                    head, a = ds.load(Path(self.s.dataset))
+                except (OSError, ValueError, KeyError) as exc:
+                    raise ConfigError([f"--dataset: cannot read {self.s.dataset} ({exc})"]) from None
+                if head.get("observation_fields") != list(AGENT_FIELDS):
+                    raise ConfigError(["--dataset: observation_fields do not match this cohortsim's spec"])
+                if [x["id"] for x in head["slots"]] != self.slot_ids:
+                    raise ConfigError([f"--dataset: its device slots {[x['id'] for x in head['slots']]} "
+                                       f"are not the scenario's {self.slot_ids}"])
+            else:
+                from cohortsim.kernel.world import World
+                from cohortsim.schedulers.registry import make_scheduler
+
+                sc = with_changes(self.s.scenario, {"duration_s": self.s.collect_duration_s})
+                parts = []
+                for k in range(self.s.collect_seeds):
+                    seed = collect_seed(self.s.seed, k)
+                    self.progress("collect", {"seed": seed, "k": k, "of": self.s.collect_seeds})
+                    rec = ds.RecordingScheduler(make_scheduler("auction"))
+                    world = World(sc, rec, seed, base_dir=sc.base_dir)
+                    world.run()
+                    parts.append((ds.header(world, "auction", seed), rec.arrays()))
+                buf = self.out.with_name(f".{self.out.name}-collect.npz")
+                head = ds.save(buf, parts)
+                head, a = ds.load(buf)
+                buf.unlink()
+            self._data = (head, a)
+        return self._data
+
+    def _split(self) -> tuple[dict[str, np.ndarray], np.ndarray, np.ndarray]:
+        _, a = self.dataset()
+        v = valid_rows(a)
+        train, val = split_by_chain(a, validation=0.2, seed=self.s.seed)
+        return a, train & v, val & v
+
+    def _agreement(self, a: dict[str, np.ndarray], rows: np.ndarray) -> float:
+        return agreement(self.actor, torch.as_tensor(a["obs"][rows]), torch.as_tensor(a["mask"][rows]),
+                         torch.as_tensor(a["winner"][rows].astype(np.int64)))
+
+    def phase_a(self) -> None:
+        a, train, val = self._split()
+        self.progress("phase", {"phase": "A", "rows": int(train.sum())})
+        gen = torch.Generator().manual_seed(self.s.seed)
+        log = train_bc(self.actor, a, train, winner_weights(a["winner"], len(self.slot_ids)), self.s.bc, gen)
+        for e in log:
+            self.offline_log.append({"phase": "A", **e})
+        self.metrics["A"] = {"held_out_agreement": self._agreement(a, val),
+                             "train_agreement": log[-1]["train_agreement"] if log else float("nan"),
+                             "train_rows": int(train.sum()), "held_out_rows": int(val.sum())}
+        self.progress("done", {"phase": "A", **self.metrics["A"]})
+
+    def phase_b(self) -> None:
+        a, train, val = self._split()
+        self.progress("phase", {"phase": "B", "rows": int(train.sum())})
+        if "A" not in self.done:  # AWR alone still needs observation statistics
+            self.actor.norm.update(torch.as_tensor(a["obs"][train][a["mask"][train]]))
+        gen = torch.Generator().manual_seed(self.s.seed + 1)
+        log = train_awr(self.actor, self.critic, a, train, self.s.awr, self.s.reward, gen)
+        for i, (c, p) in enumerate(zip(log["critic_loss"], log["actor_loss"], strict=False)):
+            self.offline_log.append({"phase": "B", "epoch": i, "critic_loss": c, "loss": p})
+        self.metrics["B"] = {"held_out_agreement": self._agreement(a, val),
+                             "critic_r2": log["critic_r2"][0], "weight_min": log["weight_min"][0],
+                             "weight_max": log["weight_max"][0]}
+        self.progress("done", {"phase": "B", **self.metrics["B"]})
+
+    # ---------------------------------------------------------------- Phase C
+    def phase_c(self) -> None:
+        while True:
+            self._c_start = self._snapshot()  # the state a resume replays this episode from
+            if self.update >= self._target:
+                return
+            self._save(self._c_start)
+            if not self._episode():
+                return  # the target update was reached inside the episode
+
+    def _episode(self) -> bool:
+        """Run episode ``self.episode``; True when it reached its horizon."""
+
+        from cohortsim.kernel.world import World
+        from cohortsim.rl.rollout import RolloutScheduler
+
+        e = self.episode
+        act_gen = torch.Generator().manual_seed(phase_c_seed(self.s.seed, e))
+        self._shuffle = torch.Generator().manual_seed(phase_c_seed(self.s.seed, e) + 1)
+        sc = with_changes(self.s.scenario, {"duration_s": self.s.episode_s})
+        holder: dict[str, Any] = {}
+
+        def on_batch(rows: dict[str, np.ndarray]) -> None:
+            if self.update < self._target:
+                self._ppo(rows, holder["world"])
+                if self.update >= self._target and not holder["stop"].triggered:
+                    holder["stop"].succeed(False)
+
+        sched = RolloutScheduler(self.actor, act_gen, self.s.ppo.chains_per_update, on_batch)
+        world = World(sc, sched, phase_c_seed(self.s.seed, e), base_dir=sc.base_dir)
+        env = world.env
+        stop = env.event()
+        holder.update(world=world, stop=stop)
+
+        def horizon():  # noqa: ANN202 - a SimPy process
+            yield env.timeout(self.s.episode_s)
+            if not stop.triggered:
+                stop.succeed(True)
+
+        env.process(horizon())
+        self._mark = (0.0, {d.id: 0.0 for d in world.devices})
+        self.progress("episode", {"episode": e, "seed": phase_c_seed(self.s.seed, e)})
+        env.run(until=stop)
+        if stop.value:
+            self.episode += 1
+        return bool(stop.value)
+
+    def _ppo(self, rows: dict[str, np.ndarray], world: Any) -> None:
+        """One PPO update on a batch of finished chains, then one dual step."""
+        cfg = self.s.ppo
+        r = decision_rewards(rows, self.s.reward)
+        n = len(r)
+        idx = np.arange(n)
+        energy_j = np.nan_to_num(rows["service_s"], nan=0.0) * rows["obs"][idx, rows["winner"], POWER]
+        for k, lam in self.duals.energy.items():  # Lagrangian prices (0 while a dual is 0)
+            slot = self.slot_ids.index(k)
+            on = rows["winner"] == slot
+            r[on] -= lam * energy_j[on] / self.duals.energy_limit_w[k]
+        done = rows["done"]
+        r[done & ~rows["success"]] -= self.duals.deadline
+        s = torch.as_tensor(states(rows))
+        self.critic.norm.update(s)
+        chains = chain_ids(rows)
+        with torch.no_grad():
+            v = self.critic(s).numpy().astype(np.float64)
+        adv, ret = advantages(r, v, chains, self.vnorm, cfg)
+        self.vnorm.update(torch.as_tensor(ret).unsqueeze(-1))
+        batch = {"obs": torch.as_tensor(rows["obs"]), "u": torch.as_tensor(rows["u"]),
+                 "logp": torch.as_tensor(rows["logp"]), "mask": torch.as_tensor(rows["mask"]),
+                 "adv": torch.as_tensor(adv, dtype=torch.float32),
+                 "ret": torch.as_tensor(ret, dtype=torch.float64), "state": s}
+        logs = ppo_update(self.actor, self.critic, self.vnorm, self.opt, batch, cfg, self._shuffle,
+                          self.slot_ids)
+        # constraint values over the window since the last update
+        now = world.env.now
+        t0, marks = self._mark
+        energy_w = {}
+        for d in world.devices:
+            d.advance(now)
+            energy_w[d.id] = (d.compute_j - marks[d.id]) / max(now - t0, 1e-9)
+        self._mark = (now, {d.id: d.compute_j for d in world.devices})
+        n_chains = int(done.sum())
+        success = float(rows["success"][done].mean()) if n_chains else float("nan")
+        row: dict[str, Any] = {"update": self.update + 1, "episode": self.episode, "sim_time_s": now,
+                               "chains": n_chains, "decisions": n,
+                               "mean_reward": float(r.sum() / max(n_chains, 1)),
+                               "success_rate": success, "miss_rate": 1.0 - success}
+        for i, k in enumerate(self.slot_ids):  # the paper's per-robot reward: chains it hosts
+            mine = rows["host"] == i
+            row[f"mean_reward_{k}"] = float(r[mine].sum() / max(int((mine & done).sum()), 1))
+        row.update(logs)
+        for k in self.slot_ids:
+            row[f"energy_w_{k}"] = energy_w[k]
+        for k, lam in self.duals.energy.items():
+            row[f"lambda_energy_{k}"] = lam
+        row["lambda_deadline"] = self.duals.deadline
+        self.duals.step(cfg.dual_lr, energy_w, 1.0 - success if n_chains else 0.0)
+        self.update += 1
+        self.log.append(row)
+        self.progress("update", row)
+
+    # ---------------------------------------------------------------- evaluation
+    def evaluate(self, auction: bool = False) -> dict[str, float]:
+        """Mean success rate (%) per host over the held-out seeds, deterministic bids."""
+        from cohortsim.kernel.world import World
+        from cohortsim.metrics.summary import summarize
+        from cohortsim.schedulers.registry import make_scheduler
+        from cohortsim.schedulers.rl import RLScheduler
+
+        if not self.s.eval_seeds:
+            return {}
+        sc = with_changes(self.s.scenario, {"duration_s": self.s.eval_duration_s})
+        per: dict[str, list[float]] = {}
+        was = self.actor.training
+        self.actor.eval()
+        rng = torch.get_rng_state()
+        for seed in self.s.eval_seeds:
+            sched = make_scheduler("auction") if auction else RLScheduler.from_actor(
+                self.actor, {"profiles": self.profiles})
+            world = World(sc, sched, seed, base_dir=sc.base_dir)
+            world.run()
+            for host, h in summarize(world).hosts.items():
+                per.setdefault(host, []).append(100.0 * h["success_rate"])
+        torch.set_rng_state(rng)
+        self.actor.train(was)
+        out = {h: float(np.mean(v)) for h, v in per.items()}
+        self.progress("eval", {"who": "auction" if auction else "policy", **out})
+        return out
+
+    # ---------------------------------------------------------------- checkpoints
+    def _snapshot(self) -> dict[str, Any]:
+        return copy.deepcopy({
+            "state_version": STATE_VERSION, "identity": self.s.identity(), "done": list(self.done),
+            "update": self.update, "episode": self.episode, "log_len": len(self.log),
+            "offline_log": self.offline_log, "metrics": self.metrics,
+            "actor": self.actor.state_dict(), "critic": self.critic.state_dict(),
+            "value_norm": self.vnorm.state_dict(), "optimizer": self.opt.state_dict(),
+            "duals": self.duals.state(), "torch_rng": torch.get_rng_state()})
+
+    def _restore(self, st: dict[str, Any]) -> None:
+        self.done = list(st["done"])
+        self.update, self.episode = int(st["update"]), int(st["episode"])
+        self.offline_log = list(st["offline_log"])
+        self.metrics = dict(st["metrics"])
+        self.actor.load_state_dict(st["actor"])
+        self.critic.load_state_dict(st["critic"])
+        self.vnorm.load_state_dict(st["value_norm"])
+        self.opt.load_state_dict(st["optimizer"])
+        self.duals.load(st["duals"])
+        torch.set_rng_state(st["torch_rng"])
+
+    def _resume(self) -> None:
+        path = self.out / STATE_FILE
+        if not path.is_file():
+            raise ConfigError([f"--resume: no {STATE_FILE} in {self.out}"])
+        try:
+            st = torch.load(path, map_location="cpu", weights_only=True)
+        except Exception as exc:  # noqa: BLE001 - any unreadable file is the same user error
+            raise ConfigError([f"--resume: {path} is not a training state ({exc.__class__.__name__})"]) from None
+        if st.get("state_version") != STATE_VERSION:
+            raise ConfigError([f"--resume: {path}: state_version {st.get('state_version')!r} is not {STATE_VERSION}"])
+        if st["identity"] != self.s.identity():
+            diff = sorted(k for k in set(st["identity"]) | set(self.s.identity())
+                          if st["identity"].get(k) != self.s.identity().get(k))
+            raise ConfigError([f"--resume: the run in {self.out} was made with different settings ({', '.join(diff)})"])
+        self._restore(st)
+        log_path = self.out / "log.csv"
+        if log_path.is_file():
+            with log_path.open(newline="") as f:
+                rows = list(csv.DictReader(f))[: int(st["log_len"])]
+            self.log = [{k: _num(v) for k, v in r.items()} for r in rows]
+        if len(self.log) != int(st["log_len"]):
+            raise ConfigError([f"--resume: {log_path} has fewer rows than the training state"])
+        self.progress("resume", {"update": self.update, "episode": self.episode, "done": self.done})
+
+    def card(self) -> dict[str, Any]:
+        from cohortsim import __version__
+        from cohortsim.gate import fingerprint
+
+        s = self.s
+        return {"cohortsim_version": __version__, "scenario": s.scenario.name,
+                "scenario_fingerprint": fingerprint(s.scenario), "profiles": self.profiles,
+                "slots": self.slot_ids, "phases": [p for p in PHASES if p in self.done or
+                                                    (p == "C" and self.update > 0)],
+                "updates": self.update, "episodes": self.episode, "seed": s.seed,
+                "settings": {k: v for k, v in s.identity().items() if k != "scenario"},
+                "eval_seeds": list(s.eval_seeds), "eval_duration_s": s.eval_duration_s,
+                "held_out": self.metrics, "command": s.command,
+                "written": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
+
+    def _save(self, state: dict[str, Any], final: bool = False) -> None:
+        buf = io.BytesIO()
+        torch.save(state, buf)
+        extra = {STATE_FILE: buf.getvalue(), "log.csv": _csv(self.log),
+                 "offline.csv": _csv(self.offline_log)}
+        if final:
+            from cohortsim.plots.training import training_figures
+
+            extra.update(training_figures(self.log, self.offline_log, self.slot_ids))
+        card = self.card()
+        if not final:  # the card of an interrupted run says so
+            card["in_progress"] = True
+        save_policy(self.out, self.actor, card, self.critic, extra)
+        self.progress("checkpoint", {"update": self.update, "final": final})
+
+
+def _num(v: str) -> Any:
+    try:
+        f = float(v)
+    except ValueError:
+        return v
+    return int(f) if f.is_integer() and "." not in v and "e" not in v.lower() else f
+
+
+def settings_with(settings: TrainSettings, **changes: Any) -> TrainSettings:
+    return replace(settings, **changes)
