@@ -78,8 +78,8 @@ class _Progress:
             extra = ", ".join(f"{k} {v:.3f}" for k, v in info.items() if isinstance(v, float))
             log(f"Phase {info['phase']} done: {extra}")
         elif kind == "eval":
-            who = info.pop("who")
-            log(f"held-out success ({who}): " + ", ".join(f"{h} {v:.1f} %" for h, v in info.items()))
+            log(f"held-out ({info['who']}): success " + ", ".join(f"{h} {v:.1f} %" for h, v in info["success"].items())
+                + "; compute " + ", ".join(f"{d} {w:.0f} W" for d, w in info["compute_w"].items()))
         elif kind == "resume":
             log(f"resuming at update {info['update']} (episode {info['episode']}; done: {info['done'] or 'none'})")
         elif kind == "update":
@@ -159,4 +159,5 @@ def train(
     for who in ("A", "B", "C", "auction"):
         ev = m.get(who, {}).get("eval")
         if ev:
-            typer.echo(f"  {who:>7} held-out success %: " + "  ".join(f"{h} {v:.1f}" for h, v in ev.items()))
+            typer.echo(f"  {who:>7} held-out success %: " + "  ".join(f"{h} {v:.1f}" for h, v in ev["success"].items())
+                       + "   compute W: " + "  ".join(f"{d} {w:.0f}" for d, w in ev["compute_w"].items()))

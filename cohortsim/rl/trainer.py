@@ -339,8 +339,9 @@ class Trainer:
         self.progress("update", row)
 
     # ---------------------------------------------------------------- evaluation
-    def evaluate(self, auction: bool = False) -> dict[str, float]:
-        """Mean success rate (%) per host over the held-out seeds, deterministic bids."""
+    def evaluate(self, auction: bool = False) -> dict[str, dict[str, float]]:
+        """Held-out evaluation with deterministic bids: per host the mean success rate (%) and
+        per device the mean compute power (W, the energy constraints' measure) over the seeds."""
         from cohortsim.kernel.world import World
         from cohortsim.metrics.summary import summarize
         from cohortsim.schedulers.registry import make_scheduler
@@ -349,9 +350,8 @@ class Trainer:
         if not self.s.eval_seeds:
             return {}
         sc = with_changes(self.s.scenario, {"duration_s": self.s.eval_duration_s})
-        per: dict[str, list[float]] = {}
-        was = self.actor.training
-        self.actor.eval()
+        success: dict[str, list[float]] = {}
+        power: dict[str, list[float]] = {}
         rng = torch.get_rng_state()
         for seed in self.s.eval_seeds:
             sched = make_scheduler("auction") if auction else RLScheduler.from_actor(
@@ -359,10 +359,12 @@ class Trainer:
             world = World(sc, sched, seed, base_dir=sc.base_dir)
             world.run()
             for host, h in summarize(world).hosts.items():
-                per.setdefault(host, []).append(100.0 * h["success_rate"])
+                success.setdefault(host, []).append(100.0 * h["success_rate"])
+            for d in world.devices:
+                power.setdefault(d.id, []).append(d.compute_j / self.s.eval_duration_s)
         torch.set_rng_state(rng)
-        self.actor.train(was)
-        out = {h: float(np.mean(v)) for h, v in per.items()}
+        out = {"success": {h: float(np.mean(v)) for h, v in success.items()},
+               "compute_w": {d: float(np.mean(v)) for d, v in power.items()}}
         self.progress("eval", {"who": "auction" if auction else "policy", **out})
         return out
 

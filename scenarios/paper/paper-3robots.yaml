@@ -33,3 +33,9 @@ fleet:
     position_m: [35.0, 12.0]
     mobility: {kind: waypoints, points_m: [[25.0, 10.0], [30.0, 28.0]], speed_mps: 0.8, pause_s: 120.0, loop: true}
     pipelines: *pipelines
+# Limits for RL training (Phase C's Lagrangian duals; the simulation ignores them): no robot may
+# draw more mean compute power than under the local Baseline (144.8 / 35.0 / 233.1 Wh over 70 min,
+# benchmarks/calibrate_baseline.py), and at most 10 % of frames may miss their deadline.
+constraints:
+  energy_w: {husky: 125.0, jackal: 30.0, spot: 200.0}
+  deadline_miss_rate: 0.1

@@ -1,0 +1,165 @@
+"""Phase C and ``cohortsim train``: learning, duals, bit-for-bit resume, the CLI and its errors."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+
+import cohortsim as cs  # noqa: E402
+from cohortsim.config.errors import ConfigError  # noqa: E402
+from cohortsim.rl.awr import AWRConfig  # noqa: E402
+from cohortsim.rl.bc import BCConfig  # noqa: E402
+from cohortsim.rl.trainer import Trainer, TrainSettings  # noqa: E402
+from tests.test_bad_input import assert_bad, cli  # noqa: E402
+
+TWO_ROBOTS = """
+name: two-robots
+description: Jackal hosts SAM at 4 FPS, far beyond its GPU; an idle Husky nearby can take it.
+duration_s: 600
+area: {width_m: 20.0, height_m: 20.0}
+network: {topology: access_point, access_point_position_m: [10.0, 10.0]}
+fleet:
+  - id: jackal
+    profile: jackal
+    role: host
+    position_m: [8.0, 10.0]
+    pipelines:
+      - {name: sam, stages: [sam_detector, sam_encoder, sam_decoder], fps: 4.0, latency_budget_s: 1.8}
+  - id: husky
+    profile: husky
+    role: executor
+    position_m: [12.0, 10.0]
+"""
+
+
+@pytest.fixture(scope="module")
+def two_robots(tmp_path_factory):
+    p = tmp_path_factory.mktemp("sc") / "two-robots.yaml"
+    p.write_text(TWO_ROBOTS)
+    return cs.load_scenario(p)
+
+
+def _settings(sc, **kw) -> TrainSettings:
+    base = dict(scenario=sc, phases=("C",), updates=6, episode_s=15.0, eval_seeds=())
+    base.update(kw)
+    return TrainSettings(**base)
+
+
+def test_ppo_improves_the_return_of_a_two_robot_scenario(two_robots, tmp_path):
+    # Baselines on this scenario (jackal success, seed 0, 300 s): local 0 %, auction 81 %.
+    # Measured: mean reward per chain -1.23 over the first 40 updates, -0.60 over the last 40;
+    # held-out success 50 % after 160 updates.
+    tr = Trainer(_settings(two_robots, updates=160, episode_s=120.0, eval_seeds=(0,),
+                           eval_duration_s=300.0), tmp_path / "p")
+    tr.run()
+    r = np.array([x["mean_reward"] for x in tr.log])
+    assert len(r) == 160
+    assert r[-40:].mean() > r[:40].mean() + 0.3
+    assert tr.metrics["C"]["eval"]["success"]["jackal"] > 25.0  # local: 0 %
+
+
+def test_satisfied_constraints_leave_training_identical_to_unconstrained(two_robots, tmp_path):
+    free = Trainer(_settings(two_robots), tmp_path / "free")
+    free.run()
+    loose = Trainer(_settings(two_robots, energy_limit_w={"husky": 1e6, "jackal": 1e6}, miss_limit=1.0),
+                    tmp_path / "loose")
+    loose.run()
+    assert all(r["lambda_energy_husky"] == 0.0 and r["lambda_deadline"] == 0.0 for r in loose.log)
+    for k, v in free.actor.state_dict().items():
+        assert torch.equal(v, loose.actor.state_dict()[k]), k
+    tight = Trainer(_settings(two_robots, energy_limit_w={"husky": 1.0}, miss_limit=0.0), tmp_path / "tight")
+    tight.run()
+    lam = [r["lambda_energy_husky"] for r in tight.log]
+    assert lam[0] == 0.0 and all(b > a for a, b in zip(lam, lam[1:], strict=False))
+    assert not torch.equal(free.actor.state_dict()["mu.0.weight"], tight.actor.state_dict()["mu.0.weight"])
+
+
+def _files(folder):
+    state = torch.load(folder / "train_state.pt", weights_only=True)
+    actor = torch.load(folder / "actor.pt", weights_only=True)
+    return actor, (folder / "log.csv").read_text(), state
+
+
+def test_resume_continues_bit_for_bit(two_robots, tmp_path):
+    # 15 s episodes hold about 4 updates: stopping at 6 cuts the second episode in the middle
+    whole = Trainer(_settings(two_robots, updates=12), tmp_path / "whole")
+    whole.run()
+    part = tmp_path / "part"
+    first = Trainer(_settings(two_robots, updates=6), part)
+    first.run()
+    assert first.episode >= 1 and first.update == 6
+    again = Trainer(_settings(two_robots, updates=12), part)
+    again.run(resume=True)
+    a1, log1, s1 = _files(tmp_path / "whole")
+    a2, log2, s2 = _files(part)
+    assert log1 == log2
+    for k in a1:
+        assert torch.equal(a1[k], a2[k]), k
+    for k in ("optimizer", "value_norm", "critic"):
+        assert repr(s1[k]) == repr(s2[k])
+    with pytest.raises(ConfigError, match="different settings"):
+        Trainer(_settings(two_robots, updates=12, seed=3), part).run(resume=True)
+
+
+def test_train_cli_smoke_of_all_three_phases(tmp_path):
+    out = tmp_path / "pol"
+    args = ["train", "paper-3robots", "--out", out, "--updates", "3", "--collect-seeds", "1",
+            "--collect-duration", "30", "--episode-s", "10", "--eval-seeds", "0", "--eval-duration", "20",
+            "--bc-epochs", "2", "--awr-epochs", "2", "--quiet"]
+    res = cli(*args)
+    assert res.returncode == 0, res.stderr
+    card = json.loads((out / "card.json").read_text())
+    assert card["phases"] == ["A", "B", "C"] and card["updates"] == 3 and card["seed"] == 0
+    assert card["schema_version"] == 1 and card["command"].startswith("cohortsim train")
+    assert set(card["held_out"]) == {"A", "B", "C", "auction"}
+    assert 0.0 <= card["held_out"]["A"]["held_out_agreement"] <= 1.0
+    assert "in_progress" not in card
+    for f in ("actor.pt", "critic.pt", "train_state.pt", "log.csv", "offline.csv",
+              "fig4-losses.png", "fig5-reward-duals.png", "offline.png"):
+        assert (out / f).is_file(), f
+    header = (out / "log.csv").read_text().splitlines()[0].split(",")
+    for col in ("actor_loss_husky", "actor_loss_spot", "critic_loss", "mean_reward", "lambda_deadline",
+                "lambda_energy_husky"):
+        assert col in header
+    run = cli("run", "paper-3robots", "--scheduler", "rl", "-o", f"policy={out}", "--duration", "10", "--json")
+    assert run.returncode == 0, run.stderr
+    assert_bad(cli(*args), "exists and is not empty", located=False)
+    assert_bad(cli(*args[:-1], "--resume", "--seed", "4", "--quiet"), "different settings", located=False)
+
+
+@pytest.mark.parametrize("extra, needle", [
+    (["--phases", "A,X"], "--phases"),
+    (["--phases", "C,C"], "--phases"),
+    (["--updates", "-1"], "--updates"),
+    (["--energy-limit-w", "husky=abc"], "--energy-limit-w"),
+    (["--energy-limit-w", "rover=10"], "unknown device 'rover'"),
+    (["--miss-limit", "2"], "--miss-limit"),
+    (["--episode-s", "0"], "--episode-s"),
+    (["--eval-seeds", "1,x"], "--eval-seeds"),
+    (["--eval-seeds", "15000"], "training seeds"),
+    (["--dataset", "nope.npz"], "--dataset"),
+    (["--resume"], "no training state"),
+])
+def test_train_cli_rejects_bad_flags(tmp_path, extra, needle):
+    res = cli("train", "paper-3robots", "--out", tmp_path / "p", "--quiet", "--updates", "1", *extra)
+    assert_bad(res, needle, located=False)
+    assert not (tmp_path / "p").exists()
+
+
+def test_offline_phases_honour_the_given_dataset(tmp_path):
+    data = tmp_path / "d.npz"
+    assert cli("collect", "paper-3robots", "--duration", "20", "--out", data).returncode == 0
+    sc = cs.load_scenario("paper-3robots")
+    tr = Trainer(TrainSettings(scenario=sc, phases=("A", "B"), dataset=str(data), eval_seeds=(),
+                               bc=BCConfig(epochs=2), awr=AWRConfig(critic_epochs=1, actor_epochs=1)),
+                 tmp_path / "p")
+    tr.run()
+    assert tr.metrics["A"]["train_rows"] > 100
+    other = cs.with_changes(sc, {"fleet": sc.model_dump()["fleet"][:2], "constraints": {}})
+    with pytest.raises(ConfigError, match="device slots"):
+        Trainer(TrainSettings(scenario=other, phases=("A",), dataset=str(data), eval_seeds=()),
+                tmp_path / "q").run()
