@@ -4,7 +4,7 @@ VENV := .venv
 PIP := $(VENV)/bin/pip
 BIN := $(VENV)/bin
 
-.PHONY: demo paper test test-slow bench lint clean
+.PHONY: demo paper policy test test-slow bench lint clean
 
 $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PY) -m venv $(VENV)
@@ -20,6 +20,9 @@ paper: $(VENV)/.installed  ## the paper's whole evaluation: four scenarios, thre
 	for s in paper-3robots paper-4devices paper-spot-offline paper-yolo-stress; do \
 	  $(BIN)/cohortsim compare $$s --seeds 3 --out results/$$s || exit 1; done
 	$(BIN)/python benchmarks/paper_tables.py results
+
+policy: $(VENV)/.installed  ## retrain the shipped RL policy (Phases A, B, C; about 6 min on 2 cores)
+	$(BIN)/cohortsim train paper-3robots --updates 3000 --seed 0 --out policies/cohort-paper --force
 
 test: $(VENV)/.installed  ## install, then run the default test suite (slow runs excluded)
 	$(BIN)/python -m pytest -q

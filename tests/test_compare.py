@@ -31,15 +31,15 @@ def test_compare_writes_json_and_every_figure(tmp_path):
     p = _cli("compare", "paper-3robots", "--schedulers", "local,auction,ga,rl", "--seeds", "2",
              "--duration", "30", "--jobs", "2", "--out", str(out), "--json")
     assert p.returncode == 0, p.stderr
-    assert "rl skipped" in p.stderr
+    assert "rl skipped" not in p.stderr  # the shipped policy is found
     data = json.loads(p.stdout)
     assert data["scenario"] == "paper-3robots" and data["seeds"] == [0, 1]
-    assert list(data["results"]) == ["local", "auction", "ga"]
+    assert list(data["results"]) == ["local", "auction", "ga", "rl"]
     assert all(len(runs) == 2 for runs in data["results"].values())
     assert data["results"]["auction"][1]["seed"] == 1
     rows = data["table"]
     assert {(r["host"], r["scheduler"]) for r in rows} == {
-        (h, s) for h in ("husky", "jackal", "spot") for s in ("local", "auction", "ga")}
+        (h, s) for h in ("husky", "jackal", "spot") for s in ("local", "auction", "ga", "rl")}
     for stem in FIGURES:
         for ext in ("png", "svg"):
             f = out / f"{stem}.{ext}"

@@ -68,6 +68,16 @@ def test_checkpoints_that_do_not_fit_are_refused(policy, tmp_path):
         make_scheduler("rl", policy=str(bad))
 
 
-def test_no_shipped_policy_yet_is_a_clear_error():
+def test_a_missing_policy_is_a_clear_error(tmp_path):
     with pytest.raises(SchedulerError, match="no policy at"):
-        make_scheduler("rl")
+        make_scheduler("rl", policy=str(tmp_path / "nothing"))
+
+
+def test_the_shipped_policy_loads_and_its_card_tells_how_it_was_made():
+    rl = make_scheduler("rl")
+    card = rl.card
+    assert card["scenario"] == "paper-3robots" and card["phases"] == ["A", "B", "C"]
+    assert card["command"].startswith("cohortsim train paper-3robots") and f"--seed {card['seed']}" in card["command"]
+    assert card["held_out"]["A"]["held_out_agreement"] >= 0.9
+    assert "in_progress" not in card
+    assert set(card["eval_seeds"]).isdisjoint(range(10_000, 20_000))

@@ -287,7 +287,8 @@ class Trainer:
     def _ppo(self, rows: dict[str, np.ndarray], world: Any) -> None:
         """One PPO update on a batch of finished chains, then one dual step."""
         cfg = self.s.ppo
-        r = decision_rewards(rows, self.s.reward)
+        team = decision_rewards(rows, self.s.reward)  # the team reward, shaped
+        r = team.copy()  # what PPO maximises: the team reward minus the Lagrangian prices
         n = len(r)
         idx = np.arange(n)
         energy_j = np.nan_to_num(rows["service_s"], nan=0.0) * rows["obs"][idx, rows["winner"], POWER]
@@ -322,11 +323,12 @@ class Trainer:
         success = float(rows["success"][done].mean()) if n_chains else float("nan")
         row: dict[str, Any] = {"update": self.update + 1, "episode": self.episode, "sim_time_s": now,
                                "chains": n_chains, "decisions": n,
-                               "mean_reward": float(r.sum() / max(n_chains, 1)),
+                               "mean_reward": float(team.sum() / max(n_chains, 1)),
+                               "mean_penalty": float((team - r).sum() / max(n_chains, 1)),
                                "success_rate": success, "miss_rate": 1.0 - success}
         for i, k in enumerate(self.slot_ids):  # the paper's per-robot reward: chains it hosts
             mine = rows["host"] == i
-            row[f"mean_reward_{k}"] = float(r[mine].sum() / max(int((mine & done).sum()), 1))
+            row[f"mean_reward_{k}"] = float(team[mine].sum() / max(int((mine & done).sum()), 1))
         row.update(logs)
         for k in self.slot_ids:
             row[f"energy_w_{k}"] = energy_w[k]

@@ -33,9 +33,12 @@ fleet:
     position_m: [35.0, 12.0]
     mobility: {kind: waypoints, points_m: [[25.0, 10.0], [30.0, 28.0]], speed_mps: 0.8, pause_s: 120.0, loop: true}
     pipelines: *pipelines
-# Limits for RL training (Phase C's Lagrangian duals; the simulation ignores them): no robot may
-# draw more mean compute power than under the local Baseline (144.8 / 35.0 / 233.1 Wh over 70 min,
-# benchmarks/calibrate_baseline.py), and at most 10 % of frames may miss their deadline.
+# Limits for RL training (Phase C's Lagrangian duals; the simulation ignores them): sharing work
+# may cost a robot at most 10 % more mean compute power than running everything alone (local
+# Baseline: 124 / 30 / 200 W, i.e. 144.8 / 35.0 / 233.1 Wh over 70 min, from
+# benchmarks/calibrate_baseline.py), and at most 10 % of frames may miss their deadline. A limit
+# at the Baseline itself is infeasible for any policy that completes more frames: the Baseline
+# keeps its power low by dropping them.
 constraints:
-  energy_w: {husky: 125.0, jackal: 30.0, spot: 200.0}
+  energy_w: {husky: 137.0, jackal: 33.0, spot: 220.0}
   deadline_miss_rate: 0.1
