@@ -46,14 +46,16 @@ def main(root: Path) -> None:
     d3 = load(root, "paper-3robots")
     scheds = list(d3["results"])
     print(f"Success rate (%), paper-3robots, mean ± 95 % CI over seeds {d3['seeds']} (paper in brackets)\n")
-    print("| robot | " + " | ".join(NAMES.get(s, s) for s in scheds) + " | RL |")
-    print("|---" * (len(scheds) + 2) + "|")
+    missing_rl = "rl" not in scheds  # compare skips rl when no policy is found
+    print("| robot | " + " | ".join(NAMES.get(s, s) for s in scheds) + (" | RL |" if missing_rl else " |"))
+    print("|---" * (len(scheds) + 1 + missing_rl) + "|")
     for host in ("husky", "jackal", "spot"):
         cells = []
         for s in scheds:
             r = row(d3, host, s)
             cells.append(f"{r['success_pct']:.1f} ± {r['success_ci95_pct']:.1f} ({PAPER_SUCCESS[s][host]:g})")
-        cells.append(f"not yet ({PAPER_SUCCESS['rl'][host]:g})")
+        if missing_rl:
+            cells.append(f"no policy ({PAPER_SUCCESS['rl'][host]:g})")
         print(f"| {host.capitalize()} | " + " | ".join(cells) + " |")
     print("\nTable I, paper-3robots, 70 minutes (paper in brackets)\n")
     print("| robot | method | CPU % | GPU % | energy Wh | SoC drop % |")
@@ -65,7 +67,7 @@ def main(root: Path) -> None:
             print(f"| {host.capitalize()} | {NAMES.get(s, s)} | {r['cpu_pct']:.1f} ({p[0]:g}) | "
                   f"{r['gpu_pct']:.1f} ({p[1]:g}) | {r['energy_wh']:.1f} ({p[2]:g}) | "
                   f"{r['soc_drop_pct']:.1f} ({p[3]:g}) |")
-    print("\nTable II settings: success % per scheduler here; the paper reports RL only (in brackets)\n")
+    print("\nTable II settings: success % per scheduler here; the paper reports RL only (last column)\n")
     print("| setting | robot | " + " | ".join(NAMES.get(s, s) for s in scheds) + " | paper RL |")
     print("|---|---|" + "---|" * len(scheds) + "---|")
     for name, ref in PAPER_TABLE2.items():

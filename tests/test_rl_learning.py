@@ -108,7 +108,7 @@ def test_masked_slots_change_neither_losses_nor_gradients():
         loss, _ = bc_loss(actor, batch["obs"], batch["bids"], batch["mask"],
                           torch.as_tensor(a["winner"].astype(np.int64)), torch.ones(64), cfg)
         loss.backward()
-        results.append((float(loss), _grads(actor)))
+        results.append((float(loss.detach()), _grads(actor)))
     assert results[0][0] == results[1][0]
     assert all(torch.equal(x, y) for x, y in zip(results[0][1], results[1][1], strict=True))
 
