@@ -81,3 +81,7 @@ def test_the_shipped_policy_loads_and_its_card_tells_how_it_was_made():
     assert card["held_out"]["A"]["held_out_agreement"] >= 0.9
     assert "in_progress" not in card
     assert set(card["eval_seeds"]).isdisjoint(range(10_000, 20_000))
+    world = cs.World(cs.with_changes(cs.load_scenario("paper-4devices"), {"duration_s": 5.0}), rl, seed=0)
+    world.run()
+    devices = cs.summarize(world).to_dict()["devices"]
+    assert devices["laptop"]["policy_profile"] == "husky" and "policy_profile" not in devices["spot"]

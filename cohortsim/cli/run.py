@@ -74,5 +74,8 @@ def run(
         sys.stdout.write(summary.to_json() + "\n")
         return
     print_summary(summary)
+    for dev, entry in summary.devices.items():
+        if "policy_profile" in entry:
+            typer.echo(f"policy masking: {dev} ({entry['profile']}) bids with the {entry['policy_profile']} policy")
     if out is not None:
         typer.echo(f"wrote {out}/summary.json, trace.csv, telemetry.csv, scenario.yaml")

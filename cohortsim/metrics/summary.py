@@ -114,6 +114,9 @@ def summarize(world: World, wall_time_s: float = 0.0) -> Summary:
             "placement": {st: (d.placement[st].processor if d.placement[st] else "infeasible")
                           for st in used},
         }
+        masked = getattr(world.scheduler, "masked", None)  # rl: policy masking of unseen profiles
+        if masked and d.id in masked:
+            devices[d.id]["policy_profile"] = masked[d.id]
     c = world.collector
     net = world.scenario.network
     timeline = {"bin_s": world.scenario.timeline_bin_s, "pipelines": {}, "devices": world.device_timeline,
