@@ -25,7 +25,7 @@ import io
 import json
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -454,6 +454,3 @@ def _num(v: str) -> Any:
         return v
     return int(f) if f.is_integer() and "." not in v and "e" not in v.lower() else f
 
-
-def settings_with(settings: TrainSettings, **changes: Any) -> TrainSettings:
-    return replace(settings, **changes)
