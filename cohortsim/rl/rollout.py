@@ -18,7 +18,7 @@ import numpy as np
 import torch
 
 from cohortsim.protocol.auction import winner_index
-from cohortsim.protocol.observation import OBS_DIM
+from cohortsim.protocol.observation import OBS_DIM, BidderView
 from cohortsim.protocol.request import StageRequest
 from cohortsim.rl.networks import SharedActor, u_to_bid
 from cohortsim.rl.spec import AGENT_DIM, LOCAL_DIM
@@ -48,7 +48,7 @@ class RolloutScheduler(RLScheduler):
         self._gen = gen
         self.slots = len(ctx.fleet)
 
-    def choose(self, request: StageRequest, bidders: Sequence[BidderView]) -> int:  # noqa: F821
+    def choose(self, request: StageRequest, bidders: Sequence[BidderView]) -> int:
         obs_b = self.observe(bidders)
         with torch.no_grad():
             mean, std = self.actor(torch.from_numpy(obs_b))
