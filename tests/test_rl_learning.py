@@ -1,4 +1,4 @@
-"""Cheap proofs that the RL pieces learn: synthetic BC and AWR, masking, duals, GAE."""
+"""Cheap proofs that the RL pieces learn: synthetic BC and AWR, masking, duals, the numpy actor."""
 
 from __future__ import annotations
 
@@ -9,9 +9,9 @@ torch = pytest.importorskip("torch")
 
 from cohortsim.rl.awr import AWRConfig, train_awr  # noqa: E402
 from cohortsim.rl.bc import BCConfig, agreement, bc_loss, train_bc  # noqa: E402
-from cohortsim.rl.mappo import Duals, PPOConfig, ppo_losses  # noqa: E402
-from cohortsim.rl.networks import Critic, RunningNorm, SharedActor, bid_to_u  # noqa: E402
-from cohortsim.rl.returns import ShapedReward, gae  # noqa: E402
+from cohortsim.rl.mappo import Duals, PPOConfig, actor_loss  # noqa: E402
+from cohortsim.rl.networks import Critic, NumpyActor, RunningNorm, SharedActor  # noqa: E402
+from cohortsim.rl.reward import RewardWeights  # noqa: E402
 from cohortsim.rl.spec import AGENT_DIM, C_DIM, LOCAL_DIM, state_dim  # noqa: E402
 
 SLOTS = 3
@@ -21,8 +21,8 @@ def synthetic(n: int, seed: int, noise_share: float = 0.0) -> tuple[dict[str, np
     """One-decision chains whose expert bid is a fixed function of the bidder's observation.
 
     With ``noise_share`` > 0 that share of rows has uniformly random bids instead, and those
-    chains fail (reward -1) while the expert's succeed (+1). Returns the dataset and the
-    expert's bids.
+    decisions are followed by a miss (reward -1) while the expert's are followed by a success
+    (+1). Returns the dataset and the expert's bids.
     """
     rng = np.random.default_rng(seed)
     obs = rng.normal(size=(n, SLOTS, AGENT_DIM)).astype(np.float32)
@@ -38,7 +38,8 @@ def synthetic(n: int, seed: int, noise_share: float = 0.0) -> tuple[dict[str, np
             "c": obs[np.arange(n), winner, LOCAL_DIM:LOCAL_DIM + C_DIM],
             "host": np.zeros(n, np.int16), "frame_id": np.arange(n), "seed": np.zeros(n, np.int64),
             "time_s": np.zeros(n), "t_end": np.zeros(n), "service_s": np.zeros(n),
-            "done": np.ones(n, bool), "success": ~noisy}
+            "done": np.ones(n, bool), "success": ~noisy, "successes": (~noisy).astype(float),
+            "misses": noisy.astype(float), "energy_j": np.zeros((n, SLOTS))}
     return data, expert
 
 
@@ -58,36 +59,32 @@ def test_bc_reaches_near_complete_agreement_on_a_synthetic_expert():
 
 
 def test_awr_beats_bc_on_noisy_demonstrations():
-    a, expert = synthetic(3000, seed=2, noise_share=0.5)
+    a, _ = synthetic(3000, seed=2, noise_share=0.5)
+    clean, _ = synthetic(1000, seed=5)
     rows = np.ones(3000, bool)
-    reward = ShapedReward(deadline=1.0, energy_per_j=0.0, time=0.0)
-
-    def error(actor: SharedActor) -> float:  # distance of the mean bid from the expert's, in u
-        with torch.no_grad():
-            mean, _ = actor(torch.as_tensor(a["obs"]))
-        target = bid_to_u(torch.as_tensor(expert))
-        return float(((mean - target) ** 2)[torch.as_tensor(a["mask"])].mean())
+    t = {k: torch.as_tensor(clean[k]) for k in ("obs", "mask")}
+    win = torch.as_tensor(clean["winner"].astype(np.int64))
 
     torch.manual_seed(3)
     bc = SharedActor(AGENT_DIM)
-    train_bc(bc, a, rows, np.ones(3000), BCConfig(epochs=15, temperature=1.0, nll_weight=1.0),
-             torch.Generator().manual_seed(3))
+    train_bc(bc, a, rows, np.ones(3000), BCConfig(epochs=15), torch.Generator().manual_seed(3))
     torch.manual_seed(3)
     awr = SharedActor(AGENT_DIM)
     awr.norm.update(torch.as_tensor(a["obs"][a["mask"]]))
-    train_awr(awr, Critic(state_dim(SLOTS)), a, rows,
-              AWRConfig(beta=1.0, critic_epochs=5, actor_epochs=15, lr=1e-3), reward,
-              torch.Generator().manual_seed(3))
-    assert error(awr) < 0.5 * error(bc)  # measured: 0.013 against 0.059
+    # gamma 0: each decision's own reward is its return (the rows are unrelated auctions)
+    train_awr(awr, Critic(state_dim(SLOTS)), RunningNorm(1), a, rows,
+              AWRConfig(gamma=0.0, beta=1.0, critic_epochs=5, actor_epochs=15, lr=1e-3),
+              RewardWeights(energy_per_j=0.0), torch.Generator().manual_seed(3))
+    bc_ok, awr_ok = agreement(bc, t["obs"], t["mask"], win), agreement(awr, t["obs"], t["mask"], win)
+    assert awr_ok > bc_ok + 0.05, (awr_ok, bc_ok)
 
 
 def _garbage_in_masked_slots(b: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
     g = {k: v.clone() for k, v in b.items()}
     off = ~g["mask"]
     g["obs"][off] = 1e3
-    for k in ("u", "logp", "bids"):
-        if k in g:
-            g[k][off] = 77.0
+    if "bids" in g:  # per-slot actions (BC); PPO's winner and logp are per decision
+        g["bids"][off] = 77.0
     return g
 
 
@@ -112,21 +109,19 @@ def test_masked_slots_change_neither_losses_nor_gradients():
     assert results[0][0] == results[1][0]
     assert all(torch.equal(x, y) for x, y in zip(results[0][1], results[1][1], strict=True))
 
-    critic, vnorm = Critic(state_dim(SLOTS)), RunningNorm(1)
     with torch.no_grad():
-        mean, std = actor(b["obs"])
-        u = mean + 0.1 * torch.randn(mean.shape, generator=torch.Generator().manual_seed(1))
-        logp = torch.distributions.Normal(mean, std).log_prob(u) - 0.05
-    p = {"obs": b["obs"], "u": u, "logp": logp, "mask": b["mask"], "adv": torch.randn(64),
-         "ret": torch.randn(64, dtype=torch.float64), "state": torch.randn(64, state_dim(SLOTS))}
+        dist = actor.winner_dist(b["obs"], b["mask"])
+        winner = dist.probs.argmax(-1)
+        logp = dist.log_prob(winner) - 0.05
+    p = {"obs": b["obs"], "mask": b["mask"], "winner": winner, "logp": logp, "adv": torch.randn(64)}
     out = []
     for batch in (p, _garbage_in_masked_slots(p)):
         actor.zero_grad()
-        per_slot, v_loss, ent, _ = ppo_losses(actor, critic, vnorm, batch, PPOConfig())
-        (per_slot.sum() - 0.01 * ent).backward()
-        out.append((float(per_slot.sum()), float(ent), _grads(actor)))
-    assert out[0][:2] == out[1][:2]
-    assert all(torch.equal(x, y) for x, y in zip(out[0][2], out[1][2], strict=True))
+        surr, ent, pen, _ = actor_loss(actor, batch, PPOConfig())
+        (surr.sum() - 0.01 * ent + pen).backward()
+        out.append((float(surr.sum()), float(ent), float(pen), _grads(actor)))
+    assert out[0][:3] == out[1][:3]
+    assert all(torch.equal(x, y) for x, y in zip(out[0][3], out[1][3], strict=True))
 
 
 def test_dual_rises_while_violated_and_stays_zero_otherwise():
@@ -147,18 +142,28 @@ def test_dual_rises_while_violated_and_stays_zero_otherwise():
     assert none.energy == {} and none.deadline == 0.0
 
 
-def test_gae_truncation_bootstraps_and_termination_does_not():
-    r = np.array([1.0, 2.0, 0.5])
-    v = np.array([0.3, 0.6, 0.4])
-    chains = np.array([1, 1, 2])
-    g, lam = 0.9, 0.5
-    adv_t, _ = gae(r, v, chains, g, lam)  # both chains terminated
-    boot = np.array([0.0, 5.0, 0.0])  # chain 1 truncated after row 1 with V(s') = 5
-    adv_tr, ret_tr = gae(r, v, chains, g, lam, bootstrap=boot)
-    d1_term, d1_trunc = 2.0 - 0.6, 2.0 + g * 5.0 - 0.6
-    d0 = 1.0 + g * 0.6 - 0.3
-    assert adv_t[1] == pytest.approx(d1_term) and adv_tr[1] == pytest.approx(d1_trunc)
-    assert adv_t[0] == pytest.approx(d0 + g * lam * d1_term)
-    assert adv_tr[0] == pytest.approx(d0 + g * lam * d1_trunc)
-    assert adv_t[2] == adv_tr[2] == pytest.approx(0.5 - 0.4)
-    assert np.allclose(ret_tr, adv_tr + v)
+def test_pipeline_duals_price_only_their_pipelines_misses():
+    d = Duals(pipeline_miss_limit={"sam": 0.5})
+    d.step(1.0, {}, miss_rate=0.9, pipeline_miss={"sam": 0.8, "clip": 0.99})
+    assert d.pipeline == {"sam": pytest.approx(0.3)}
+    d.step(1.0, {}, miss_rate=0.9, pipeline_miss={"sam": float("nan")})  # nothing resolved
+    assert d.pipeline == {"sam": pytest.approx(0.3)}
+    b = {"misses": np.array([2.0, 0.0]), "pipe_miss": np.array([[1.0, 1.0], [0.0, 0.0]]),
+         "energy_j": np.zeros((2, 1))}
+    assert d.prices(b, ["husky"], ["clip", "sam"]) == pytest.approx([0.3, 0.0])
+
+
+def test_numpy_actor_matches_the_torch_actor():
+    torch.manual_seed(0)
+    actor = SharedActor(AGENT_DIM)
+    obs = torch.as_tensor(np.random.default_rng(0).normal(3.0, 50.0, (500, AGENT_DIM)).astype(np.float32))
+    actor.norm.update(obs[:300])
+    with torch.no_grad():
+        for p in actor.mu.parameters():
+            p.mul_(3.0)  # saturate some tanh units too
+        mean, tau = actor(obs)
+    fast = NumpyActor(actor)
+    got = fast(obs.numpy())
+    assert np.max(np.abs(got - mean.numpy())) < 1e-5
+    assert fast.tau == pytest.approx(float(tau[0]))
+    assert np.std(got) > 0.1  # not a constant network

@@ -13,6 +13,7 @@ import cohortsim as cs  # noqa: E402
 from cohortsim.config.errors import ConfigError  # noqa: E402
 from cohortsim.rl.awr import AWRConfig  # noqa: E402
 from cohortsim.rl.bc import BCConfig  # noqa: E402
+from cohortsim.rl.mappo import PPOConfig  # noqa: E402
 from cohortsim.rl.trainer import Trainer, TrainSettings  # noqa: E402
 from tests.test_bad_input import assert_bad, cli  # noqa: E402
 
@@ -44,22 +45,28 @@ def two_robots(tmp_path_factory):
 
 
 def _settings(sc, **kw) -> TrainSettings:
-    base = dict(scenario=sc, phases=("C",), updates=6, episode_s=15.0, eval_seeds=())
+    base = dict(scenario=sc, phases=("C",), updates=6, episode_s=15.0, eval_seeds=(),
+                ppo=PPOConfig(decisions_per_update=40))
     base.update(kw)
     return TrainSettings(**base)
 
 
-def test_ppo_improves_the_return_of_a_two_robot_scenario(two_robots, tmp_path):
-    # Baselines on this scenario (jackal success, seed 0, 300 s): local 0 %, auction 81 %.
-    # Measured: mean reward per chain -1.23 over the first 40 updates, -0.60 over the last 40;
-    # held-out success 50 % after 160 updates.
-    tr = Trainer(_settings(two_robots, updates=160, episode_s=120.0, eval_seeds=(0,),
-                           eval_duration_s=300.0), tmp_path / "p")
+def test_phase_c_learns_beyond_its_phase_a_clone(tmp_path):
+    """Seeded and small: 300 s of auction data, 5 BC epochs, 30 updates of 1024 decisions."""
+    sc = cs.load_scenario("paper-3robots")
+    tr = Trainer(TrainSettings(scenario=sc, phases=("A", "C"), collect_seeds=1, collect_duration_s=300.0,
+                               bc=BCConfig(epochs=5), updates=30, episode_s=300.0,
+                               ppo=PPOConfig(decisions_per_update=1024), eval_seeds=(0,),
+                               eval_duration_s=300.0), tmp_path / "p")
     tr.run()
+    a, c = tr.metrics["A"]["eval"]["success"], tr.metrics["C"]["eval"]["success"]
+    auction = tr.metrics["auction"]["eval"]["success"]
+    # measured (seed 0): Phase A 28 / 22 / 38 %, Phase C 61 / 59 / 63 %, auction 30 / 22 / 28 %
+    for robot in ("husky", "jackal", "spot"):
+        assert c[robot] > a[robot] + 10.0, (robot, a, c)
+        assert c[robot] > auction[robot] + 10.0, (robot, auction, c)
     r = np.array([x["mean_reward"] for x in tr.log])
-    assert len(r) == 160
-    assert r[-40:].mean() > r[:40].mean() + 0.3
-    assert tr.metrics["C"]["eval"]["success"]["jackal"] > 25.0  # local: 0 %
+    assert r[-10:].mean() > r[:10].mean() + 3.0  # team reward per simulated second
 
 
 def test_satisfied_constraints_leave_training_identical_to_unconstrained(two_robots, tmp_path):
@@ -85,7 +92,7 @@ def _files(folder):
 
 
 def test_resume_continues_bit_for_bit(two_robots, tmp_path):
-    # 15 s episodes hold about 4 updates: stopping at 6 cuts the second episode in the middle
+    # 15 s episodes hold about 4 updates of 40 decisions: stopping at 6 cuts the second episode
     whole = Trainer(_settings(two_robots, updates=12), tmp_path / "whole")
     whole.run()
     part = tmp_path / "part"
@@ -99,7 +106,7 @@ def test_resume_continues_bit_for_bit(two_robots, tmp_path):
     assert log1 == log2
     for k in a1:
         assert torch.equal(a1[k], a2[k]), k
-    for k in ("optimizer", "value_norm", "critic"):
+    for k in ("optimizers", "value_norm", "critic"):
         assert repr(s1[k]) == repr(s2[k])
     with pytest.raises(ConfigError, match="different settings"):
         Trainer(_settings(two_robots, updates=12, seed=3), part).run(resume=True)
@@ -109,12 +116,13 @@ def test_train_cli_smoke_of_all_three_phases(tmp_path):
     out = tmp_path / "pol"
     args = ["train", "paper-3robots", "--out", out, "--updates", "3", "--collect-seeds", "1",
             "--collect-duration", "30", "--episode-s", "10", "--eval-seeds", "0", "--eval-duration", "20",
-            "--bc-epochs", "2", "--awr-epochs", "2", "--quiet"]
+            "--bc-epochs", "2", "--awr-epochs", "2", "--decisions-per-update", "128", "--quiet"]
     res = cli(*args)
     assert res.returncode == 0, res.stderr
     card = json.loads((out / "card.json").read_text())
     assert card["phases"] == ["A", "B", "C"] and card["updates"] == 3 and card["seed"] == 0
     assert card["schema_version"] == 1 and card["command"].startswith("cohortsim train")
+    assert card["protocol_offer"] == "device"
     assert set(card["held_out"]) == {"A", "B", "C", "auction"}
     assert 0.0 <= card["held_out"]["A"]["held_out_agreement"] <= 1.0
     assert "in_progress" not in card
@@ -123,7 +131,7 @@ def test_train_cli_smoke_of_all_three_phases(tmp_path):
         assert (out / f).is_file(), f
     header = (out / "log.csv").read_text().splitlines()[0].split(",")
     for col in ("actor_loss_husky", "actor_loss_spot", "critic_loss", "mean_reward", "lambda_deadline",
-                "lambda_energy_husky"):
+                "lambda_energy_husky", "mean_reward_jackal", "success_rate_sam", "tau", "entropy"):
         assert col in header
     run = cli("run", "paper-3robots", "--scheduler", "rl", "-o", f"policy={out}", "--duration", "10", "--json")
     assert run.returncode == 0, run.stderr
@@ -143,6 +151,8 @@ def test_train_cli_smoke_of_all_three_phases(tmp_path):
     (["--eval-seeds", "15000"], "training seeds"),
     (["--dataset", "nope.npz"], "--dataset"),
     (["--resume"], "no training state"),
+    (["--decisions-per-update", "0"], "--decisions-per-update"),
+    (["--episode-s", "2", "--phases", "C"], "fewer than one update's 2048"),
 ])
 def test_train_cli_rejects_bad_flags(tmp_path, extra, needle):
     res = cli("train", "paper-3robots", "--out", tmp_path / "p", "--quiet", "--updates", "1", *extra)

@@ -32,6 +32,34 @@ def check_duration(duration: float | None) -> None:
         raise typer.BadParameter(f"--duration must be a finite number > 0 (got {duration:g})")
 
 
+SET_HELP = ("Change a scenario field, PATH=VALUE (repeatable), e.g. --set protocol.offer=processor "
+            "or --set fleet.jackal.battery.capacity_wh=135. VALUE is read as YAML.")
+
+
+def apply_sets(scenario, sets: list[str] | None):  # noqa: ANN001, ANN201 - Scenario in and out
+    """The scenario with every ``--set PATH=VALUE`` applied through ``with_changes`` (validated
+    again as a whole); a bad path or value is a ConfigError naming it."""
+    if not sets:
+        return scenario
+    import yaml
+
+    from cohortsim.config.loading import with_changes
+
+    changes = {}
+    for item in sets:
+        path, sep, text = item.partition("=")
+        if not sep or not path.strip():
+            raise typer.BadParameter(f"--set must be PATH=VALUE (got {item!r})")
+        try:
+            changes[path.strip()] = yaml.safe_load(text)
+        except yaml.YAMLError:
+            raise typer.BadParameter(f"--set {path}: {text!r} is not a YAML value") from None
+    try:
+        return with_changes(scenario, changes)
+    except ConfigError as exc:
+        raise ConfigError([f"--set: {p}" for p in exc.problems]) from None
+
+
 def fail(lines: list[str] | str) -> None:
     """Print problems to stderr and exit 2."""
     for line in [lines] if isinstance(lines, str) else lines:

@@ -7,7 +7,7 @@ from typing import Annotated
 
 import typer
 
-from cohortsim.cli import app, check_duration
+from cohortsim.cli import SET_HELP, app, apply_sets, check_duration
 from cohortsim.cli.compare import parse_seeds
 
 
@@ -18,18 +18,18 @@ def collect(
     seeds: Annotated[str, typer.Option(help="N (seeds 0..N-1) or a comma list.")] = "1",
     duration: Annotated[float | None, typer.Option(help="Simulated seconds (default: the scenario's).")] = None,
     out: Annotated[Path, typer.Option(help="Dataset file (.npz) to write.")] = Path("dataset.npz"),
+    set_: Annotated[list[str] | None, typer.Option("--set", help=SET_HELP)] = None,
 ) -> None:
     """Run the scheduler and write D = {(o, a, m, robot_id, c, winner, reward terms, done)}."""
     from cohortsim.config.loading import load_scenario, with_changes
-    from cohortsim.kernel.world import World
-    from cohortsim.rl.dataset import RecordingScheduler, header, save
+    from cohortsim.rl.dataset import collect_run, save
     from cohortsim.schedulers.base import Scheduler
     from cohortsim.schedulers.registry import make_scheduler
 
     check_duration(duration)
     if out.suffix != ".npz":
         raise typer.BadParameter(f"--out must end in .npz (got {out.name!r})")
-    sc = load_scenario(scenario)
+    sc = apply_sets(load_scenario(scenario), set_)
     if duration is not None:
         sc = with_changes(sc, {"duration_s": duration})
     inner = make_scheduler(scheduler)
@@ -37,10 +37,7 @@ def collect(
         raise typer.BadParameter(f"--scheduler {scheduler!r} does not bid; collect needs a bid-based scheduler")
     parts = []
     for seed in parse_seeds(seeds):
-        rec = RecordingScheduler(make_scheduler(scheduler))
-        world = World(sc, rec, seed)
-        world.run()
-        parts.append((header(world, scheduler, seed), rec.arrays()))
+        parts.append(collect_run(sc, scheduler, seed))
     head = save(out, parts)
     rows = sum(len(a["winner"]) for _, a in parts)
     typer.echo(f"wrote {out}: {rows} decisions from seeds {head['seeds']} of {sc.name} ({scheduler})")

@@ -12,7 +12,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from cohortsim.cli import app, check_duration
+from cohortsim.cli import SET_HELP, app, apply_sets, check_duration
 from cohortsim.compare import compare as run_compare
 from cohortsim.config.loading import load_scenario
 from cohortsim.schedulers.registry import SchedulerError, make_scheduler, resolve_scheduler
@@ -59,6 +59,7 @@ def compare(
     duration: Annotated[float | None, typer.Option(help="Simulated seconds (default: the scenario's).")] = None,
     out: Annotated[Path | None, typer.Option(help="Folder for results.json and the figures (PNG + SVG).")] = None,
     json_out: Annotated[bool, typer.Option("--json", help="Print the comparison JSON and nothing else.")] = False,
+    set_: Annotated[list[str] | None, typer.Option("--set", help=SET_HELP)] = None,
 ) -> None:
     """Run every scheduler x seed in parallel and print the paper-shaped table."""
     check_duration(duration)
@@ -80,7 +81,7 @@ def compare(
         raise typer.BadParameter("no scheduler left to run")
     if out is not None and out.exists() and not out.is_dir():
         raise typer.BadParameter(f"--out {out} exists and is not a folder")
-    sc = load_scenario(scenario)
+    sc = apply_sets(load_scenario(scenario), set_)
     err = Console(stderr=True)
     show = not json_out and sys.stderr.isatty()
     status = err.status("running") if show else None
@@ -93,6 +94,8 @@ def compare(
         if status:
             status.stop()
     data = result.to_dict()
+    if set_:
+        data["set"] = list(set_)  # the scenario changes, for the record
     if out is not None:
         _write(data, out)
     if json_out:

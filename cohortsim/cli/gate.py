@@ -12,7 +12,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from cohortsim.cli import app, check_duration
+from cohortsim.cli import SET_HELP, app, apply_sets, check_duration
 from cohortsim.cli.compare import parse_seeds
 from cohortsim.config.errors import ConfigError
 from cohortsim.config.loading import load_scenario, with_changes
@@ -54,9 +54,9 @@ def _tolerance(text: str | None) -> dict[str, float]:
     return tol
 
 
-def _scenario(scenario: str | None, duration: float | None):
+def _scenario(scenario: str | None, duration: float | None, sets: list[str] | None = None):
     check_duration(duration)
-    sc = load_scenario(scenario)
+    sc = apply_sets(load_scenario(scenario), sets)
     return with_changes(sc, {"duration_s": duration}) if duration is not None else sc
 
 
@@ -68,9 +68,10 @@ def baseline(
     duration: Annotated[float | None, typer.Option(help="Simulated seconds (default: the scenario's).")] = None,
     jobs: Annotated[int | None, typer.Option(help="Worker processes.", min=1)] = None,
     out: Annotated[Path, typer.Option(help="Baseline file to write.")] = Path("qos.json"),
+    set_: Annotated[list[str] | None, typer.Option("--set", help=SET_HELP)] = None,
 ) -> None:
     """Record per-robot success, p95 latency, energy and SoC drop (with their spread)."""
-    sc = _scenario(scenario, duration)
+    sc = _scenario(scenario, duration, set_)
     data = make_baseline(sc, _labels(schedulers), parse_seeds(seeds), jobs=jobs or os.cpu_count())
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(out.name + ".tmp")
@@ -88,6 +89,7 @@ def check_cmd(
     duration: Annotated[float | None, typer.Option(help="Must match the baseline's duration.")] = None,
     jobs: Annotated[int | None, typer.Option(help="Worker processes.", min=1)] = None,
     junit: Annotated[Path | None, typer.Option(help="Also write JUnit XML here.")] = None,
+    set_: Annotated[list[str] | None, typer.Option("--set", help=SET_HELP)] = None,
 ) -> None:
     """Rerun with the baseline's seeds; exit 0 (pass), 1 (regression), 2 (bad input)."""
     tol = _tolerance(tolerance)
@@ -98,7 +100,7 @@ def check_cmd(
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise ConfigError([f"{baseline_file}: not JSON ({exc.__class__.__name__})"]) from None
     sc = _scenario(scenario, duration if duration is not None else
-                   (data.get("duration_s") if isinstance(data, dict) else None))
+                   (data.get("duration_s") if isinstance(data, dict) else None), set_)
     validate_baseline(data, sc, str(baseline_file))
     findings = check(data, sc, tol, _labels(schedulers) if schedulers else None,
                      jobs=jobs or os.cpu_count())

@@ -9,7 +9,7 @@ from typing import Annotated
 import typer
 
 from cohortsim.api import run as run_api
-from cohortsim.cli import app, check_duration
+from cohortsim.cli import SET_HELP, app, apply_sets, check_duration
 from cohortsim.config.loading import load_scenario, with_changes
 from cohortsim.metrics.report import print_summary
 from cohortsim.schedulers.registry import make_scheduler
@@ -44,11 +44,12 @@ def run(
     duration: Annotated[float | None, typer.Option(help="Simulated seconds (default: the scenario's).")] = None,
     out: Annotated[Path | None, typer.Option(help="Folder for summary.json, trace.csv, telemetry.csv and scenario.yaml.")] = None,
     json_out: Annotated[bool, typer.Option("--json", help="Print the summary JSON to stdout and nothing else.")] = False,
-    option: Annotated[list[str] | None, typer.Option("--option", "-o", help="Scheduler option KEY=VALUE (repeatable), e.g. -o cpu_offers=false.")] = None,
+    option: Annotated[list[str] | None, typer.Option("--option", "-o", help="Scheduler option KEY=VALUE (repeatable), e.g. -o offload_penalty_s=0.05.")] = None,
+    set_: Annotated[list[str] | None, typer.Option("--set", help=SET_HELP)] = None,
 ) -> None:
     """Run a scenario and print its summary."""
     check_duration(duration)
-    sc = load_scenario(scenario)
+    sc = apply_sets(load_scenario(scenario), set_)
     if duration is not None:
         sc = with_changes(sc, {"duration_s": duration})
     sched = make_scheduler(scheduler, **parse_options(option or []))

@@ -9,7 +9,7 @@ from typing import Annotated, Any
 
 import typer
 
-from cohortsim.cli import app
+from cohortsim.cli import SET_HELP, app, apply_sets
 
 
 def parse_limits(text: str | None) -> dict[str, float]:
@@ -79,14 +79,15 @@ class _Progress:
             log(f"Phase {info['phase']} done: {extra}")
         elif kind == "eval":
             log(f"held-out ({info['who']}): success " + ", ".join(f"{h} {v:.1f} %" for h, v in info["success"].items())
-                + "; compute " + ", ".join(f"{d} {w:.0f} W" for d, w in info["compute_w"].items()))
+                + " (" + ", ".join(f"{p} {v:.1f} %" for p, v in info.get("pipeline_success", {}).items())
+                + "); compute " + ", ".join(f"{d} {w:.0f} W" for d, w in info["compute_w"].items()))
         elif kind == "resume":
             log(f"resuming at update {info['update']} (episode {info['episode']}; done: {info['done'] or 'none'})")
         elif kind == "update":
             if self.task is None:
                 self.task = self.bar.add_task("Phase C", total=self.updates, completed=info["update"] - 1, info="")
             self.bar.update(self.task, completed=info["update"],
-                            info=f"reward {info['mean_reward']:+.2f}  success {info['success_rate']:.2f}")
+                            info=f"team reward {info['mean_reward']:+.2f}/s  success {info['success_rate']:.2f}")
 
 
 @app.command()
@@ -95,7 +96,8 @@ def train(
     out: Annotated[Path, typer.Option(help="Policy folder to write (e.g. policies/NAME).")] = ...,  # type: ignore[assignment]
     phases: Annotated[str, typer.Option(help="Comma list of phases to run, in order: A (BC), B (AWR), C (MAPPO).")] = "A,B,C",
     dataset: Annotated[Path | None, typer.Option(help="Offline dataset from `cohortsim collect` (default: collect one on training seeds).")] = None,
-    updates: Annotated[int, typer.Option(help="Phase C updates (one per 32 finished chains).")] = 300,
+    updates: Annotated[int, typer.Option(help="Phase C updates (one per --decisions-per-update decisions of the fleet).")] = 300,
+    decisions_per_update: Annotated[int, typer.Option(help="Phase C batch: the fleet's stage decisions per PPO update.")] = 2048,
     seed: Annotated[int, typer.Option(help="Root seed of the whole run (networks, data, episodes).")] = 0,
     resume: Annotated[bool, typer.Option("--resume", help="Continue the run in --out exactly where its last checkpoint left it.")] = False,
     force: Annotated[bool, typer.Option("--force", help="Replace an existing policy in --out.")] = False,
@@ -109,11 +111,13 @@ def train(
     bc_epochs: Annotated[int, typer.Option(help="Phase A epochs.")] = 30,
     awr_epochs: Annotated[int, typer.Option(help="Phase B critic and actor epochs.")] = 10,
     quiet: Annotated[bool, typer.Option("--quiet", help="No progress output.")] = False,
+    set_: Annotated[list[str] | None, typer.Option("--set", help=SET_HELP)] = None,
 ) -> None:
     """Train the hybrid-RL policy: behaviour cloning, AWR, then MAPPO with Lagrangian duals."""
     from cohortsim.config.loading import load_scenario
     from cohortsim.rl.awr import AWRConfig
     from cohortsim.rl.bc import BCConfig
+    from cohortsim.rl.mappo import PPOConfig
     from cohortsim.rl.trainer import PHASES, Trainer, TrainSettings
 
     for name, dur in (("--episode-s", episode_s), ("--collect-duration", collect_duration),
@@ -125,7 +129,8 @@ def train(
         raise typer.BadParameter(f"--phases must be a comma list of distinct A, B, C (got {phases!r})")
     wanted = tuple(p for p in PHASES if p in wanted)
     for name, n, low in (("--updates", updates, 0), ("--seed", seed, 0), ("--collect-seeds", collect_seeds, 1),
-                         ("--bc-epochs", bc_epochs, 1), ("--awr-epochs", awr_epochs, 1)):
+                         ("--bc-epochs", bc_epochs, 1), ("--awr-epochs", awr_epochs, 1),
+                         ("--decisions-per-update", decisions_per_update, 8)):
         if n < low:
             raise typer.BadParameter(f"{name} must be >= {low} (got {n})")
     if miss_limit is not None and not (0 <= miss_limit <= 1):
@@ -136,7 +141,7 @@ def train(
         raise typer.BadParameter(f"--resume: {out} holds no training state (train_state.pt)")
     if not resume and out.exists() and any(out.iterdir()) and not force:
         raise typer.BadParameter(f"--out {out} exists and is not empty; pass --resume to continue it or --force to replace it")
-    sc = load_scenario(scenario)
+    sc = apply_sets(load_scenario(scenario), set_)
     limits = dict(sc.constraints.energy_w)
     limits.update(parse_limits(energy_limit_w))
     ids = [m.id for m in sc.fleet]
@@ -148,8 +153,10 @@ def train(
         collect_seeds=collect_seeds, collect_duration_s=collect_duration, updates=updates,
         episode_s=episode_s, energy_limit_w=limits,
         miss_limit=miss_limit if miss_limit is not None else sc.constraints.deadline_miss_rate,
+        pipeline_miss_limit=dict(sc.constraints.pipeline_miss_rate),
         eval_seeds=parse_eval_seeds(eval_seeds), eval_duration_s=eval_duration,
         bc=BCConfig(epochs=bc_epochs), awr=AWRConfig(critic_epochs=awr_epochs, actor_epochs=awr_epochs),
+        ppo=PPOConfig(decisions_per_update=decisions_per_update),
         command=shlex.join(["cohortsim", *sys.argv[1:]]))
     with _Progress(updates, quiet) as progress:
         trainer = Trainer(settings, out, progress)

@@ -223,6 +223,11 @@ def cross_check(scenario: Scenario, base_dir: Path | None) -> list[str]:
     for dev in scenario.constraints.energy_w:
         if dev not in seen:
             problems.append(f"constraints.energy_w.{dev}: unknown device {dev!r}")
+    pipes = {p.name for m in scenario.fleet for p in m.pipelines}
+    for name in scenario.constraints.pipeline_miss_rate:
+        if name not in pipes:
+            problems.append(f"constraints.pipeline_miss_rate.{name}: no pipeline named {name!r} "
+                            f"(the scenario's: {', '.join(sorted(pipes)) or 'none'})")
     if not any(m.role == "host" for m in scenario.fleet):
         problems.append("fleet: needs at least one host")
     return problems

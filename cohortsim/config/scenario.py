@@ -170,7 +170,14 @@ class Constraints(Strict):
     """Limits the RL trainer's Lagrangian duals enforce (paper section IV-B, Phase C)."""
 
     energy_w: dict[str, Annotated[float, Field(gt=0)]] = Field(default_factory=dict, description="Per device id: the most mean compute power its dual allows, W (absent: unconstrained).")
-    deadline_miss_rate: float | None = Field(None, ge=0, le=1, description="Largest share of frames that may miss their deadline (late, dropped or failed); null: unconstrained.")
+    deadline_miss_rate: float | None = Field(None, ge=0, le=1, description="Largest share of all frames that may miss (late, below the goal FPS, dropped or failed); null: unconstrained.")
+    pipeline_miss_rate: dict[str, Annotated[float, Field(ge=0, le=1)]] = Field(default_factory=dict, description="Per pipeline name (over every host that runs it): the largest share of its frames that may miss. The paper's application-specific deadline constraints; absent: unconstrained.")
+
+
+class Protocol(Strict):
+    """Rules of the call for bids that every scheduler sees the same way (paper section IV-A)."""
+
+    offer: Literal["device", "processor"] = Field("device", description="What a bidder offers to run a stage on. device: its default processor for the stage, where it always runs it (the paper's rule). processor: the quicker of its processors at bid time, e.g. an idle CPU beating a long GPU queue (a what-if the paper does not make).")
 
 
 class Scenario(Strict):
@@ -186,6 +193,7 @@ class Scenario(Strict):
     fleet: list[FleetMember] = Field(min_length=1, description="Devices.")
     network: Network = Field(default_factory=Network, description="Wi-Fi model.")
     faults: Faults = Field(default_factory=Faults, description="Failures and joins.")
+    protocol: Protocol = Field(default_factory=Protocol, description="Offloading protocol rules shared by every scheduler.")
     constraints: Constraints = Field(default_factory=Constraints, description="Energy and deadline limits for RL training (Lagrangian duals); the simulation itself ignores them.")
     _base_dir: Path | None = PrivateAttr(None)
     """Folder that relative profile paths resolve against (the scenario file's folder)."""

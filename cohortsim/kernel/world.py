@@ -14,6 +14,7 @@ from pathlib import Path
 import simpy
 
 from cohortsim.config.device import DeviceProfile
+from cohortsim.config.errors import ConfigError
 from cohortsim.config.loading import resolve_profiles
 from cohortsim.config.scenario import Scenario
 from cohortsim.kernel import faults
@@ -73,9 +74,12 @@ class World:
         self.hosts = [d for d in self.devices if d.role == "host"]
         self.network = Network(self.env, scenario.network, self.streams, self.collector)
         self.bid_window = BidWindow(self.network, self.devices, scenario.network.bid_window_s,
-                                    scenario.network.max_bidders)
+                                    scenario.network.max_bidders, scenario.protocol.offer)
         self.detect_timeout_s = scenario.network.failure_detect_timeout_s
         self.scheduler = make_scheduler(scheduler)
+        conflict = self.scheduler.protocol_conflict(scenario.protocol.offer)
+        if conflict:
+            raise ConfigError([f"protocol.offer: {conflict}"])
         # feedback hooks cost a call per stage: only schedulers that override them get them
         kind = type(self.scheduler)
         self.stage_feedback = kind.on_stage_done is not Scheduler.on_stage_done
@@ -105,7 +109,7 @@ class World:
             rng=self.streams.py("scheduler", self.scheduler.name), fleet=self._fleet_facts(),
             now=lambda: env.now, every=self._every,
             np_rng=self.streams.numpy("scheduler", self.scheduler.name),
-            network=sc.network, pipelines=tuple(
+            network=sc.network, offer=sc.protocol.offer, pipelines=tuple(
                 PipelineFacts(s.host.id, s.pipeline, s.stages, s.fps, s.budget_s, s.input_bytes,
                               s.from_host, s.output_bytes) for s in self.sources))
         # devices whose first scheduled event is a join start outside the fleet

@@ -3,6 +3,11 @@
 For each stage the host calls for bids. Devices that are up, can run the stage, are reachable by
 radio and whose reply arrives within the bid window form the availability mask m_t. The winner is
 argmin of the bids clipped to [0, 400]; ties go to the host, then to the lowest fleet index.
+
+What each bidder offers is the scenario's ``protocol.offer`` rule, applied here, before any
+scheduler sees the bidders: its default processor for the stage (``device``, the paper's rule) or
+the quicker of its processors at that moment (``processor``). Auction, GA, RL, the dataset
+collector, the environments and third-party plugins therefore all see the same offers.
 """
 
 from __future__ import annotations
@@ -17,6 +22,9 @@ if TYPE_CHECKING:
     from cohortsim.kernel.network import Network
     from cohortsim.models.device import Device
     from cohortsim.protocol.request import StageRequest
+
+OFFER_RULES = ("device", "processor")
+"""Values of the scenario's ``protocol.offer``: the default processor, or the quicker one."""
 
 BID_MIN = 0.0
 BID_MAX = 400.0
@@ -43,8 +51,11 @@ class BidWindow:
     """Collects the bidders of one stage and the time the host waits for them."""
 
     def __init__(self, network: Network, devices: Sequence[Device], window_s: float,
-                 max_bidders: int | None = None) -> None:
+                 max_bidders: int | None = None, offer: str = "device") -> None:
+        if offer not in OFFER_RULES:
+            raise ValueError(f"protocol.offer must be one of {', '.join(OFFER_RULES)} (got {offer!r})")
         self.network = network
+        self.quickest = offer == "processor"
         self.devices = list(devices)
         self.window_s = window_s
         self.max_bidders = max_bidders
@@ -88,8 +99,10 @@ class BidWindow:
             host.advance(now)
             from_src = net.path(src, host, now)
             if from_src.up:
-                views.append(BidderView(host, request, host_place, from_src,
-                                        net.link_of(host, None, now), busy))
+                view = BidderView(host, request, host_place, from_src, net.link_of(host, None, now), busy)
+                if self.quickest:
+                    view.offer_quickest()
+                views.append(view)
             else:
                 host_place = None
         wait = 0.0
@@ -110,7 +123,10 @@ class BidWindow:
                 wait = to_host.rtt_s
             from_src = to_host if src is host else net.path(src, dev, now)
             if from_src.up:  # a bidder the input cannot reach is of no use this round
-                views.append(BidderView(dev, request, place, from_src, link, busy))
+                view = BidderView(dev, request, place, from_src, link, busy)
+                if self.quickest:
+                    view.offer_quickest()
+                views.append(view)
         # the host knows the membership; a silent member keeps it waiting for the whole window
         if missing:
             wait = self.window_s

@@ -1,9 +1,14 @@
 """Phase B: offline policy improvement by advantage-weighted regression (paper "Phase B").
 
-1. Fit the critic V_phi(s_CT) on the chains' discounted returns.
-2. GAE(gamma, lambda) advantages from that critic, normalised over the valid rows.
-3. Weights w = exp(clip(A, -beta, beta) / beta).
-4. Weighted Gaussian NLL of the logged bids of every available bidder.
+The logged decisions of each collected run form one stream in time order, rewarded by the team
+reward (``rl.reward``) of the interval up to the next decision, as in Phase C:
+
+1. fit the critic V_phi(s_CT) on the stream's discounted returns, normalised by the running
+   return statistics that Phase C goes on with (so Phase C starts from this critic);
+2. GAE(gamma, lambda) advantages from that critic, normalised over the rows;
+3. weights w = exp(clip(A, -beta, beta) / beta);
+4. weighted log-probability of the logged winner under the actor's softmin, on the training
+   rows (tau stays fixed, as in Phase A).
 """
 
 from __future__ import annotations
@@ -13,9 +18,9 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from cohortsim.rl.dataset import chain_ids
-from cohortsim.rl.networks import BID_SCALE, Critic, SharedActor, bid_to_u
-from cohortsim.rl.returns import ShapedReward, chain_order, decision_rewards, gae
+from cohortsim.rl.networks import Critic, RunningNorm, SharedActor
+from cohortsim.rl.returns import gae_stream
+from cohortsim.rl.reward import RewardWeights
 from cohortsim.rl.spec import global_state
 
 
@@ -25,7 +30,7 @@ class AWRConfig:
     lam: float = 0.95
     beta: float = 1.0
     critic_epochs: int = 10
-    actor_epochs: int = 10
+    actor_epochs: int = 5
     batch: int = 256
     lr: float = 3e-4
 
@@ -35,21 +40,31 @@ def states(a: dict[str, np.ndarray]) -> np.ndarray:
     return np.stack([global_state(list(o), list(m)) for o, m in zip(a["obs"], a["mask"], strict=True)])
 
 
-def train_awr(actor: SharedActor, critic: Critic, a: dict[str, np.ndarray], rows: np.ndarray,
-              cfg: AWRConfig, reward: ShapedReward, generator: torch.Generator) -> dict[str, list[float]]:
-    """Run Phase B on the rows selected by ``rows``; returns the loss curves and weight stats."""
-    sel = {k: v[rows] for k, v in a.items()}
-    order = chain_order(sel)
-    sel = {k: v[order] for k, v in sel.items()}
-    chains = chain_ids(sel)
-    s = torch.as_tensor(states(sel))
-    r = decision_rewards(sel, reward)
-    ret = gae(r, np.zeros_like(r), chains, cfg.gamma, 1.0)[1]  # Monte-Carlo returns for the fit
+def stream_returns(a: dict[str, np.ndarray], values: np.ndarray, reward: RewardWeights,
+                   gamma: float, lam: float) -> tuple[np.ndarray, np.ndarray]:
+    """GAE advantages and returns of every row, each run's stream taken in time order (rows are
+    stored that way); a run's last row bootstraps with its own value (truncation)."""
+    r = reward.value(a["successes"], a["misses"], a["energy_j"].sum(-1))
+    adv = np.zeros(len(r))
+    ret = np.zeros(len(r))
+    for seed in np.unique(a["seed"]):
+        rows = np.flatnonzero(a["seed"] == seed)
+        adv[rows], ret[rows] = gae_stream(r[rows], values[rows], float(values[rows[-1]]), gamma, lam)
+    return adv, ret
+
+
+def train_awr(actor: SharedActor, critic: Critic, vnorm: RunningNorm, a: dict[str, np.ndarray],
+              rows: np.ndarray, cfg: AWRConfig, reward: RewardWeights,
+              generator: torch.Generator) -> dict[str, list[float]]:
+    """Run Phase B: the critic on every row's stream, the actor on the rows in ``rows``."""
+    s = torch.as_tensor(states(a))
+    n = len(s)
+    ret = stream_returns(a, np.zeros(n), reward, cfg.gamma, 1.0)[1]  # Monte-Carlo returns
     critic.norm.update(s)
+    vnorm.update(torch.as_tensor(ret).unsqueeze(-1))
+    target = ((torch.as_tensor(ret) - vnorm.mean) / torch.sqrt(vnorm.var + 1e-8)).to(torch.float32)
     log: dict[str, list[float]] = {"critic_loss": [], "actor_loss": []}
     c_opt = torch.optim.Adam(critic.parameters(), lr=cfg.lr * 3)
-    target = torch.as_tensor(ret, dtype=torch.float32)
-    n = len(r)
     for _ in range(cfg.critic_epochs):
         total = 0.0
         for idx in torch.randperm(n, generator=generator).split(cfg.batch):
@@ -60,25 +75,27 @@ def train_awr(actor: SharedActor, critic: Critic, a: dict[str, np.ndarray], rows
             total += float(loss.detach()) * len(idx)
         log["critic_loss"].append(total / n)
     with torch.no_grad():
-        v = critic(s).numpy().astype(np.float64)
-    adv, _ = gae(r, v, chains, cfg.gamma, cfg.lam)
+        v_norm = critic(s).numpy().astype(np.float64)
+    v = v_norm * float(torch.sqrt(vnorm.var + 1e-8)) + float(vnorm.mean)
+    adv, _ = stream_returns(a, v, reward, cfg.gamma, cfg.lam)
+    adv = adv[rows]
     adv = (adv - adv.mean()) / (adv.std() + 1e-8)
     weights = torch.as_tensor(np.exp(np.clip(adv, -cfg.beta, cfg.beta) / cfg.beta), dtype=torch.float32)
-    obs = torch.as_tensor(sel["obs"])
-    mask = torch.as_tensor(sel["mask"])
-    u = bid_to_u(torch.as_tensor(np.nan_to_num(sel["bids"], nan=BID_SCALE)))
-    a_opt = torch.optim.Adam(actor.parameters(), lr=cfg.lr)
+    obs = torch.as_tensor(a["obs"][rows])
+    mask = torch.as_tensor(a["mask"][rows])
+    winner = torch.as_tensor(a["winner"][rows].astype(np.int64))
+    a_opt = torch.optim.Adam(actor.mu.parameters(), lr=cfg.lr)
+    m = len(winner)
     for _ in range(cfg.actor_epochs):
         total = 0.0
-        for idx in torch.randperm(n, generator=generator).split(cfg.batch):
-            logp = actor.log_prob(obs[idx], u[idx])
-            nll = -(logp * mask[idx]).sum(-1) / mask[idx].sum(-1).clamp_min(1)
-            loss = (weights[idx] * nll).mean()
+        for idx in torch.randperm(m, generator=generator).split(cfg.batch):
+            logp = actor.winner_dist(obs[idx], mask[idx]).log_prob(winner[idx])
+            loss = -(weights[idx] * logp).mean()
             a_opt.zero_grad()
             loss.backward()
             a_opt.step()
             total += float(loss.detach()) * len(idx)
-        log["actor_loss"].append(total / n)
+        log["actor_loss"].append(total / max(m, 1))
     log["weight_min"] = [float(weights.min())]
     log["weight_max"] = [float(weights.max())]
     log["critic_r2"] = [float(1 - np.var(ret - v) / max(np.var(ret), 1e-12))]

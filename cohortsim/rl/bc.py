@@ -1,9 +1,11 @@
 """Phase A: behaviour cloning of the auction (paper section IV-B, "Phase A").
 
 The shared actor's bids of all available bidders define a softmin over them; a masked
-cross-entropy makes that distribution pick the heuristic's winner, and a Gaussian NLL pulls the
-actor's bid of every available bidder towards the heuristic's logged bid. Masks are respected
-everywhere: unavailable slots take no part in either term.
+cross-entropy makes that distribution pick the heuristic's winner, and a squared error pulls the
+actor's mean bid of every available bidder towards the heuristic's logged bid (in units of u),
+which anchors the bids' scale inside [0, 400]. Masks are respected everywhere: unavailable slots
+take no part in either term. The actor's exploration scale tau is not fitted here: imitating a
+deterministic heuristic would shrink it to nothing.
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from cohortsim.rl.networks import BID_SCALE, SharedActor, bid_to_u
+from cohortsim.rl.networks import BID_SCALE, SharedActor, bid_to_u, winner_logits
 
 
 @dataclass(frozen=True)
@@ -22,20 +24,19 @@ class BCConfig:
     batch: int = 256
     lr: float = 1e-3
     temperature: float = 0.05  # softmin temperature on normalised bids u
-    nll_weight: float = 1.0
+    bid_weight: float = 1.0
 
 
 def bc_loss(actor: SharedActor, obs: torch.Tensor, bids: torch.Tensor, mask: torch.Tensor,
             winner: torch.Tensor, weight: torch.Tensor, cfg: BCConfig) -> tuple[torch.Tensor, dict]:
-    """Masked cross-entropy on the winner plus Gaussian NLL of the logged bids."""
-    mean, std = actor(obs)  # (batch, slots)
-    logits = (-mean / cfg.temperature).masked_fill(~mask, float("-inf"))
+    """Masked cross-entropy on the winner plus the squared error of the logged bids."""
+    mean, _ = actor(obs)  # (batch, slots)
+    logits = winner_logits(mean, torch.tensor(cfg.temperature), mask)
     ce = torch.nn.functional.cross_entropy(logits, winner, reduction="none")
     target = bid_to_u(torch.nan_to_num(bids, nan=BID_SCALE))
-    nll = -torch.distributions.Normal(mean, std).log_prob(target)
-    nll = (nll * mask).sum(-1) / mask.sum(-1).clamp_min(1)
-    loss = (weight * (ce + cfg.nll_weight * nll)).mean()
-    return loss, {"ce": float(ce.detach().mean()), "nll": float(nll.detach().mean())}
+    sq = ((mean - target) ** 2 * mask).sum(-1) / mask.sum(-1).clamp_min(1)
+    loss = (weight * (ce + cfg.bid_weight * sq)).mean()
+    return loss, {"ce": float(ce.detach().mean()), "bid_mse": float(sq.detach().mean())}
 
 
 @torch.no_grad()
@@ -57,7 +58,7 @@ def train_bc(actor: SharedActor, data: dict[str, np.ndarray], train: np.ndarray,
     winner = torch.as_tensor(data["winner"][train].astype(np.int64))
     w = torch.as_tensor(weight[train], dtype=torch.float32)
     actor.norm.update(obs[mask])
-    opt = torch.optim.Adam(actor.parameters(), lr=cfg.lr)
+    opt = torch.optim.Adam(actor.mu.parameters(), lr=cfg.lr)
     log = []
     n = len(winner)
     for epoch in range(cfg.epochs):

@@ -4,7 +4,10 @@ A :class:`RecordingScheduler` wraps a bid-based scheduler (the auction) and logs
 decision as D = {(o_t^i, a_t^i, m_t, robot_id, c_t, winner, reward terms, done)}: the
 observation and bid of every device slot, the availability mask, the winner, the stage
 context, and, once the stage and the frame finish, the stage's timings and the chain's outcome.
-A trajectory is one frame's chain of stages (``frame_id``).
+Rows are in the fleet's decision order; once attached to its world (``attach``) each row also
+carries the team reward's terms (``rl.reward``) of the interval up to the next decision:
+successes, misses (drops included) and compute energy per device slot. Behaviour cloning reads
+a frame's chain (``frame_id``); the value fit of Phase B reads the stream.
 
 Files are ``.npz`` with a JSON ``header`` entry (observation spec, slots, scenario, seed,
 scheduler, cohortsim version). Preprocessing (``split_by_chain``, ``winner_weights``,
@@ -25,10 +28,12 @@ import numpy as np
 from cohortsim.protocol.auction import BID_MAX, clip_bid, winner_index
 from cohortsim.protocol.observation import C_FIELDS, OBS_DIM, BidderView
 from cohortsim.protocol.request import StageRequest
+from cohortsim.rl.reward import TeamReward
 from cohortsim.rl.spec import AGENT_DIM, AGENT_FIELDS, LOCAL_DIM, agent_vector
 from cohortsim.schedulers.base import Scheduler, SchedulerContext
 
-DATASET_VERSION = 1
+DATASET_VERSION = 2
+REWARD_COLUMNS = ("successes", "misses", "energy_j")
 STAGE_COLUMNS = ("t_end", "queue_wait_s", "service_s", "transfer_s", "deadline_met")
 
 
@@ -43,6 +48,16 @@ class RecordingScheduler(Scheduler):
         self.rows: list[dict[str, Any]] = []
         self._open: dict[tuple[int, int], int] = {}  # (frame, stage) -> last decision row
         self._chains: dict[int, list[int]] = {}
+        self.reward: TeamReward | None = None
+
+    def attach(self, world: Any) -> None:
+        """Record the team reward's terms of ``world`` (call once the world is built)."""
+        self.reward = TeamReward(world)
+
+    def _credit(self) -> None:
+        if self.reward is not None and self.rows:
+            ok, miss, per_dev, _, _ = self.reward.drain()
+            self.rows[-1].update(successes=ok, misses=miss, energy_j=np.array(per_dev))
 
     def start(self, ctx: SchedulerContext) -> None:
         super().start(ctx)
@@ -50,6 +65,7 @@ class RecordingScheduler(Scheduler):
         self.slots = len(ctx.fleet)
 
     def choose(self, request: StageRequest, bidders: Sequence[BidderView]) -> int:
+        self._credit()
         bids = list(self.inner.bids(request, bidders))
         win = winner_index(bids)
         n = self.slots
@@ -87,7 +103,9 @@ class RecordingScheduler(Scheduler):
         self.rows[rows[-1]]["done"] = True
 
     def arrays(self) -> dict[str, np.ndarray]:
-        """The log as column arrays (rows of chains that never finished are kept, done=False)."""
+        """The log as column arrays (rows of chains that never finished are kept, done=False).
+        Call it once the run is over: the last row's reward terms are taken then."""
+        self._credit()
         r = self.rows
         def col(key: str, default: Any, dtype: Any) -> np.ndarray:
             return np.array([x.get(key, default) for x in r], dtype=dtype)
@@ -105,7 +123,21 @@ class RecordingScheduler(Scheduler):
             "service_s": col("service_s", np.nan, np.float64), "transfer_s": col("transfer_s", np.nan, np.float64),
             "deadline_met": col("deadline_met", False, bool), "success": col("success", False, bool),
             "done": col("done", False, bool),
+            "successes": col("successes", 0, np.float64), "misses": col("misses", 0, np.float64),
+            "energy_j": np.stack([x.get("energy_j", np.zeros(self.slots)) for x in r]),
         }
+
+
+def collect_run(scenario: Any, scheduler: str, seed: int) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """One recorded run of ``scheduler`` (a bid-based one) on ``scenario``: (header, arrays)."""
+    from cohortsim.kernel.world import World
+    from cohortsim.schedulers.registry import make_scheduler
+
+    rec = RecordingScheduler(make_scheduler(scheduler))
+    world = World(scenario, rec, seed, base_dir=scenario.base_dir)
+    rec.attach(world)
+    world.run()
+    return header(world, scheduler, seed), rec.arrays()
 
 
 def header(world: Any, scheduler: str, seed: int) -> dict[str, Any]:
@@ -116,7 +148,8 @@ def header(world: Any, scheduler: str, seed: int) -> dict[str, Any]:
             "observation_fields": list(AGENT_FIELDS), "context_fields": list(C_FIELDS),
             "slots": [{"id": d.id, "profile": d.profile.name, "role": d.role} for d in world.devices],
             "scenario": world.scenario.name, "scenario_fingerprint": fingerprint(world.scenario),
-            "seed": seed, "scheduler": scheduler, "bid_max": BID_MAX}
+            "seed": seed, "scheduler": scheduler, "bid_max": BID_MAX,
+            "protocol_offer": world.scenario.protocol.offer}
 
 
 def save(path: Path, parts: list[tuple[dict[str, Any], dict[str, np.ndarray]]]) -> dict[str, Any]:

@@ -1,19 +1,29 @@
 """Networks of the hybrid-RL scheduler (paper section IV-B): a shared actor and a critic.
 
 - :class:`RunningNorm`: running mean / variance of observations, saved in checkpoints.
-- :class:`SharedActor`: one network for every robot, o_t^i -> a Gaussian over a normalised bid
-  u; the bid is 200 (u + 1) clipped to [0, 400]. Log-probabilities are taken on the unclipped
-  sample. ``views`` derives the paper's multi-head reading of one auction (mode: local or
-  offload; target: which peer) from the bids of all bidders.
+- :class:`SharedActor`: one network for every robot, o_t^i -> a normalised bid u; the bid is
+  200 (u + 1) clipped to [0, 400]. Exploration is a Gumbel perturbation of scale ``tau`` on each
+  bidder's u: the argmin of perturbed bids is then a sample of the softmin
+  P(winner = i) = softmax_i(-u_i / tau) over the available bidders, so the policy's probability
+  of an auction's outcome is a categorical one and PPO credits the decision that mattered (who
+  won), not each loser's bid. The paper draws Gaussian bids; a Gaussian argmin has no closed-form
+  probability, and crediting every bidder with the team advantage on its own draw is mostly
+  noise (only the argmin acts). Deployment bids the mean u, i.e. the mode of that softmin.
+- :class:`NumpyActor`: the same forward pass in NumPy for the deployed scheduler, where a torch
+  call per auction would cost more than the rest of the stage.
 - :class:`Critic`: V(s_CT) on the masked global state over a fixed number of slots.
 """
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
 import torch
 from torch import nn
 
 BID_SCALE = 200.0  # u = bid / 200 - 1 maps [0, 400] onto [-1, 1]
+TAU_INIT = 0.05  # Gumbel scale of the bid noise at the start of training, in units of u
 
 
 def bid_to_u(bid: torch.Tensor) -> torch.Tensor:
@@ -56,34 +66,66 @@ def mlp(inp: int, hidden: int, out: int) -> nn.Sequential:
                          nn.Linear(hidden, out))
 
 
+def winner_logits(mean: torch.Tensor, tau: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+    """Logits of the softmin over the available bidders (batch, slots); -inf where masked."""
+    return (-mean / tau).masked_fill(~mask, float("-inf"))
+
+
 class SharedActor(nn.Module):
-    """pi_theta(u | o_i): a state-dependent mean and a learned, state-independent log std."""
+    """pi_theta(bid | o_i): a state-dependent mean bid u and a learned Gumbel scale tau."""
 
     def __init__(self, obs_dim: int, hidden: int = 64) -> None:
         super().__init__()
         self.norm = RunningNorm(obs_dim)
         self.mu = mlp(obs_dim, hidden, 1)
-        self.log_std = nn.Parameter(torch.full((1,), -0.5))
+        self.log_tau = nn.Parameter(torch.full((1,), math.log(TAU_INIT)))
 
     def forward(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """Mean and std of u for observations of shape (..., obs_dim)."""
+        """Mean u and the Gumbel scale tau, for observations of shape (..., obs_dim)."""
         mean = self.mu(self.norm(obs)).squeeze(-1)
-        return mean, self.log_std.exp().expand_as(mean)
+        return mean, self.log_tau.exp().expand_as(mean)
 
-    def log_prob(self, obs: torch.Tensor, u: torch.Tensor) -> torch.Tensor:
-        mean, std = self(obs)
-        return torch.distributions.Normal(mean, std).log_prob(u)
+    def winner_dist(self, obs: torch.Tensor, mask: torch.Tensor) -> torch.distributions.Categorical:
+        """The softmin over each auction's available bidders (obs: batch, slots, obs_dim)."""
+        mean, tau = self(obs)
+        return torch.distributions.Categorical(logits=winner_logits(mean, tau, mask))
 
     @staticmethod
     def views(bids: torch.Tensor, mask: torch.Tensor, host_slot: torch.Tensor,
               temperature: float = 10.0) -> tuple[torch.Tensor, torch.Tensor]:
-        """The multi-head view of auctions (batch, slots): P(local), P(target | offload)."""
+        """The paper's multi-head view of auctions (batch, slots): P(local), P(target | offload)."""
         logits = (-bids / temperature).masked_fill(~mask, float("-inf"))
         p = torch.softmax(logits, dim=-1)
         local = p.gather(-1, host_slot.unsqueeze(-1)).squeeze(-1)
         peers = p.scatter(-1, host_slot.unsqueeze(-1), 0.0)
         target = peers / peers.sum(-1, keepdim=True).clamp_min(1e-12)
         return local, target
+
+
+class NumpyActor:
+    """The actor's mean bid and tau as a NumPy forward pass (float64), from a SharedActor.
+
+    Take a fresh one after every optimiser step: it copies the weights."""
+
+    def __init__(self, actor: SharedActor) -> None:
+        with torch.no_grad():
+            norm = actor.norm
+            self.mean = norm.mean.numpy().copy()
+            self.inv_std = 1.0 / np.sqrt(norm.var.numpy() + 1e-8)
+            self.clip = norm.clip
+            lin = [m for m in actor.mu if isinstance(m, nn.Linear)]
+            self.w = [m.weight.detach().to(torch.float64).numpy().T.copy() for m in lin]
+            self.b = [m.bias.detach().to(torch.float64).numpy().copy() for m in lin]
+            self.tau = float(actor.log_tau.exp())
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        """Mean u for observations of shape (n, obs_dim)."""
+        z = np.clip((obs - self.mean) * self.inv_std, -self.clip, self.clip)
+        z = z.astype(np.float32).astype(np.float64)  # the torch actor feeds float32 to its MLP
+        w, b = self.w, self.b
+        h = np.tanh(z @ w[0] + b[0])
+        h = np.tanh(h @ w[1] + b[1])
+        return (h @ w[2] + b[2])[:, 0]
 
 
 class Critic(nn.Module):

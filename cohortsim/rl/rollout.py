@@ -1,102 +1,129 @@
-"""Live rollouts for Phase C: the ``rl`` scheduler sampling bids inside the SimPy auction.
+"""Live rollouts for Phase C: the shared actor bidding inside the SimPy auction.
 
-:class:`RolloutScheduler` is the ``rl`` scheduler with ``sample=True`` that also records, per
-decision, what PPO needs: every slot's o_t^i, the sampled normalised bid u, its log-probability
-under the behaviour policy, the availability mask, the winner and the stage context. Stage and
-frame feedback fill in the timings and the chain's outcome, as in offline collection, so the
-rows have the dataset's columns and the same reward code prices them. Whenever
-``chains_per_update`` chains have finished, ``on_batch`` is called with their rows (a chain's
-rows travel together; chains still running wait for a later batch).
+:class:`RolloutScheduler` draws every bidder's bid as its mean u plus Gumbel noise of scale tau
+(its own NumPy stream), so the argmin is a sample of the actor's softmin over the bidders. Per
+decision it records what PPO needs, in the fleet's time order: every slot's o_t^i, the mask, the
+winner and its log-probability under the behaviour policy. The team reward of the interval up
+to the next decision (``rl.reward``: successes, misses including drops, compute energy per
+device) is filled in when that next decision comes. Whenever ``decisions_per_update`` rows have
+their reward, ``on_batch(rows, next_obs, next_mask)`` is called: the next decision's observation
+bootstraps the value of the truncated stream.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from typing import Any
 
 import numpy as np
-import torch
 
-from cohortsim.protocol.auction import winner_index
-from cohortsim.protocol.observation import OBS_DIM, BidderView
+from cohortsim.protocol.observation import BidderView
 from cohortsim.protocol.request import StageRequest
-from cohortsim.rl.networks import SharedActor, u_to_bid
-from cohortsim.rl.spec import AGENT_DIM, LOCAL_DIM
+from cohortsim.rl.networks import NumpyActor, SharedActor
+from cohortsim.rl.reward import TeamReward
+from cohortsim.rl.spec import AGENT_DIM
 from cohortsim.schedulers.base import SchedulerContext
 from cohortsim.schedulers.rl import RLScheduler
 
-ROW_KEYS = ("obs", "u", "logp", "mask", "winner", "host", "frame_id", "stage_index", "c", "time_s",
-            "t_end", "service_s", "done", "success")
+Batch = dict[str, np.ndarray]
+
+
+class DecisionStream:
+    """Fixed-size column buffers of decisions and the team-reward terms that followed each."""
+
+    KEYS = ("obs", "mask", "winner", "host", "logp", "time_s", "successes", "misses", "energy_j",
+            "host_ok", "host_miss", "pipe_ok", "pipe_miss")
+
+    def __init__(self, capacity: int, slots: int, hosts: int, pipelines: int) -> None:
+        self.n = 0
+        self.obs = np.zeros((capacity, slots, AGENT_DIM), np.float32)
+        self.mask = np.zeros((capacity, slots), bool)
+        self.winner = np.zeros(capacity, np.int64)
+        self.host = np.zeros(capacity, np.int64)
+        self.logp = np.zeros(capacity, np.float64)
+        self.time_s = np.zeros(capacity, np.float64)
+        self.successes = np.zeros(capacity, np.float64)
+        self.misses = np.zeros(capacity, np.float64)
+        self.energy_j = np.zeros((capacity, slots), np.float64)
+        self.host_ok = np.zeros((capacity, hosts), np.float64)
+        self.host_miss = np.zeros((capacity, hosts), np.float64)
+        self.pipe_ok = np.zeros((capacity, pipelines), np.float64)
+        self.pipe_miss = np.zeros((capacity, pipelines), np.float64)
+
+    def credit(self, k: int, reward: TeamReward) -> None:
+        """Row k gets the reward terms accumulated since it was decided."""
+        ok, miss, per_dev, by_host, by_pipe = reward.drain()
+        self.successes[k], self.misses[k] = ok, miss
+        self.energy_j[k] = per_dev
+        for j, (h_ok, h_miss) in enumerate(by_host.values()):
+            self.host_ok[k, j], self.host_miss[k, j] = h_ok, h_miss
+        for j, (p_ok, p_miss) in enumerate(by_pipe.values()):
+            self.pipe_ok[k, j], self.pipe_miss[k, j] = p_ok, p_miss
+
+    def columns(self, stop: int) -> Batch:
+        return {k: getattr(self, k)[:stop].copy() for k in self.KEYS}
+
+    def shift(self, start: int) -> None:
+        """Keep rows from ``start`` on at the front."""
+        m = self.n - start
+        for k in self.KEYS:
+            a = getattr(self, k)
+            a[:m] = a[start:self.n]
+        self.n = m
 
 
 class RolloutScheduler(RLScheduler):
-    """Samples bids with ``generator`` and hands finished chains to ``on_batch``."""
+    """Samples softmin winners with ``rng`` and hands full batches to ``on_batch``."""
 
-    def __init__(self, actor: SharedActor, generator: torch.Generator, chains_per_update: int,
-                 on_batch: Callable[[dict[str, np.ndarray]], None]) -> None:
-        self._setup(actor, {}, sample=True, cpu_offers=True)
-        self._gen = generator
-        self.chains_per_update = chains_per_update
+    def __init__(self, actor: SharedActor, rng: np.random.Generator, decisions_per_update: int,
+                 on_batch: Callable[[Batch, np.ndarray, np.ndarray], None]) -> None:
+        self._setup(actor, {}, sample=True)
+        self._act_rng = rng  # training owns its action stream (seeded per episode)
+        self.per_update = decisions_per_update
         self.on_batch = on_batch
-        self._rows: dict[tuple[int, int], dict[str, Any]] = {}  # open stages
-        self._chains: dict[int, list[dict[str, Any]]] = {}  # frame -> its decisions so far
-        self._finished: list[list[dict[str, Any]]] = []
+        self.reward: TeamReward | None = None
+
+    def attach(self, reward: TeamReward) -> None:
+        """The world's team reward (built once the world exists)."""
+        self.reward = reward
 
     def start(self, ctx: SchedulerContext) -> None:
-        gen = self._gen
-        super().start(ctx)  # seeds self._gen from the scheduler stream; training owns its generator
-        self._gen = gen
-        self.slots = len(ctx.fleet)
+        super().start(ctx)
+        hosts = sum(1 for f in ctx.fleet if f.role == "host")
+        pipes = len({p.name for p in ctx.pipelines})
+        self.stream = DecisionStream(self.per_update + 1, len(ctx.fleet), hosts, pipes)
+
+    def refresh(self) -> None:
+        """Take the actor's weights again (after an optimiser step)."""
+        self.fast = NumpyActor(self.actor)
 
     def choose(self, request: StageRequest, bidders: Sequence[BidderView]) -> int:
+        st = self.stream
+        k = st.n
+        if k:
+            st.credit(k - 1, self.reward)
         obs_b = self.observe(bidders)
-        with torch.no_grad():
-            mean, std = self.actor(torch.from_numpy(obs_b))
-            u = mean + std * torch.randn(mean.shape, generator=self._gen)
-            logp = torch.distributions.Normal(mean, std).log_prob(u)
-        win = winner_index(u_to_bid(u).tolist())
-        n = self.slots
-        obs = np.zeros((n, AGENT_DIM), dtype=np.float32)
-        us = np.zeros(n, dtype=np.float32)
-        lp = np.zeros(n, dtype=np.float32)
-        mask = np.zeros(n, dtype=bool)
-        for k, b in enumerate(bidders):
+        mean = self.fast(obs_b)
+        tau = self.fast.tau
+        # Gumbel-max: argmin(u - tau g) samples softmax(-u / tau) over the bidders
+        g = -np.log(-np.log(self._act_rng.random(len(mean))))
+        win = int(np.argmin(mean - tau * g))
+        logits = -mean / tau
+        top = logits.max()
+        logp = logits[win] - top - np.log(np.exp(logits - top).sum())
+        st.obs[k] = 0.0
+        st.mask[k] = False
+        for j, b in enumerate(bidders):
             i = b.device.index
-            obs[i] = obs_b[k]
-            us[i] = float(u[k])
-            lp[i] = float(logp[k])
-            mask[i] = True
-        w = bidders[win].device.index
-        row = {"obs": obs, "u": us, "logp": lp, "mask": mask, "winner": w, "host": request.host.index,
-               "frame_id": request.frame_id, "stage_index": request.stage_index,
-               "c": obs[w, LOCAL_DIM:OBS_DIM].copy(), "time_s": request.now, "t_end": np.nan,
-               "service_s": np.nan, "done": False, "success": False}
-        self._rows[(request.frame_id, request.stage_index)] = row
-        self._chains.setdefault(request.frame_id, []).append(row)
+            st.obs[k, i] = obs_b[j]
+            st.mask[k, i] = True
+        st.winner[k] = bidders[win].device.index
+        st.host[k] = request.host.index
+        st.logp[k] = logp
+        st.time_s[k] = request.now
+        st.n = k + 1
+        if st.n > self.per_update:  # every earlier row has its reward; row k bootstraps
+            batch = st.columns(self.per_update)
+            nxt_obs, nxt_mask = st.obs[k].copy(), st.mask[k].copy()
+            st.shift(self.per_update)
+            self.on_batch(batch, nxt_obs, nxt_mask)
         return win
-
-    def on_stage_done(self, record: dict[str, Any]) -> None:
-        row = self._rows.pop((record["frame_id"], record["stage_index"]), None)
-        if row is not None:
-            row["t_end"] = record["t_end"]
-            row["service_s"] = record["service_s"]
-
-    def on_frame_done(self, outcome: dict[str, Any]) -> None:
-        rows = self._chains.pop(outcome["frame_id"], None)
-        if not rows:
-            return  # dropped before its first decision: nothing was decided
-        for r in rows:
-            r["success"] = bool(outcome["success"])
-            self._rows.pop((outcome["frame_id"], r["stage_index"]), None)
-        rows[-1]["done"] = True
-        self._finished.append(rows)
-        if len(self._finished) >= self.chains_per_update:
-            chains, self._finished = self._finished, []
-            self.on_batch(stack([r for c in chains for r in c]))
-
-
-def stack(rows: list[dict[str, Any]]) -> dict[str, np.ndarray]:
-    """Rows (grouped by chain, each chain in time order) as column arrays."""
-    out = {k: np.array([r[k] for r in rows]) for k in ROW_KEYS}
-    out["seed"] = np.zeros(len(rows), dtype=np.int64)  # one world: the frame id names the chain
-    return out

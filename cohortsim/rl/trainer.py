@@ -4,8 +4,9 @@
   decisions (``--dataset``, or one collected here on training seeds).
 - Phase C (MAPPO-Lagrangian) trains in live episodes: episode ``e`` is a fresh world of
   ``episode_s`` simulated seconds on seed ``phase_c_seed(seed, e)``; its action sampling and
-  minibatch order come from generators seeded by (seed, e). An update runs every 32 finished
-  chains, inside the episode.
+  minibatch order come from generators seeded by (seed, e). An update runs every
+  ``decisions_per_update`` decisions of the fleet, inside the episode (a tail shorter than a
+  batch at the episode's end is not used).
 - Checkpoints go to the output folder whole or not at all: the policy (actor, critic, card)
   plus ``train_state.pt`` (plain state dicts: actor, critic, value and observation normalisers,
   optimiser, duals, RNG states, phase, update, episode) and the CSV logs. In Phase C the
@@ -23,6 +24,7 @@ import copy
 import csv
 import io
 import json
+import shutil
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
@@ -38,13 +40,14 @@ from cohortsim.config.scenario import Scenario
 from cohortsim.rl.awr import AWRConfig, states, train_awr
 from cohortsim.rl.bc import BCConfig, agreement, train_bc
 from cohortsim.rl.checkpoint import save_policy
-from cohortsim.rl.dataset import chain_ids, split_by_chain, valid_rows, winner_weights
-from cohortsim.rl.mappo import Duals, PPOConfig, advantages, ppo_update
+from cohortsim.rl.dataset import split_by_chain, valid_rows, winner_weights
+from cohortsim.rl.mappo import Duals, PPOConfig, ppo_update
 from cohortsim.rl.networks import Critic, RunningNorm, SharedActor
-from cohortsim.rl.returns import POWER, ShapedReward, decision_rewards
-from cohortsim.rl.spec import AGENT_DIM, AGENT_FIELDS, state_dim
+from cohortsim.rl.returns import gae_stream
+from cohortsim.rl.reward import RewardWeights
+from cohortsim.rl.spec import AGENT_DIM, AGENT_FIELDS, global_state, state_dim
 
-STATE_VERSION = 1
+STATE_VERSION = 2
 PHASES = ("A", "B", "C")
 STATE_FILE = "train_state.pt"
 
@@ -71,13 +74,14 @@ class TrainSettings:
     episode_s: float = 600.0
     energy_limit_w: dict[str, float] = field(default_factory=dict)
     miss_limit: float | None = None
+    pipeline_miss_limit: dict[str, float] = field(default_factory=dict)
     eval_seeds: tuple[int, ...] = (0, 1, 2)
     eval_duration_s: float = 600.0
     hidden: int = 64
     bc: BCConfig = BCConfig()
     awr: AWRConfig = AWRConfig()
     ppo: PPOConfig = PPOConfig()
-    reward: ShapedReward = ShapedReward()
+    reward: RewardWeights = RewardWeights()
     command: str = ""
 
     def identity(self) -> dict[str, Any]:
@@ -120,6 +124,8 @@ class Trainer:
         self.out = Path(out)
         self.progress = progress or (lambda kind, info: None)
         self.slot_ids = [m.id for m in settings.scenario.fleet]
+        self.host_ids = [m.id for m in settings.scenario.fleet if m.role == "host"]
+        self.pipeline_names = sorted({p.name for m in settings.scenario.fleet for p in m.pipelines})
         from cohortsim.kernel.world import World
 
         probe = World(with_changes(settings.scenario, {"duration_s": 1.0}), "local", 0,
@@ -129,9 +135,10 @@ class Trainer:
         self.actor = SharedActor(AGENT_DIM, settings.hidden)
         self.critic = Critic(state_dim(len(self.slot_ids)), settings.hidden)
         self.vnorm = RunningNorm(1)
-        self.opt = torch.optim.Adam(list(self.actor.parameters()) + list(self.critic.parameters()),
-                                    lr=settings.ppo.lr)
-        self.duals = Duals(dict(settings.energy_limit_w), settings.miss_limit)
+        self.opts = (torch.optim.Adam(self.actor.parameters(), lr=settings.ppo.actor_lr),
+                     torch.optim.Adam(self.critic.parameters(), lr=settings.ppo.critic_lr))
+        self.duals = Duals(dict(settings.energy_limit_w), settings.miss_limit,
+                           dict(settings.pipeline_miss_limit))
         self.done: list[str] = []
         self.update = 0
         self.episode = 0
@@ -143,7 +150,17 @@ class Trainer:
 
     # ---------------------------------------------------------------- driving
     def run(self, resume: bool = False) -> Path:
-        """Train the phases not done yet; returns the policy folder."""
+        """Train the phases not done yet; returns the policy folder. A fresh run that stops on
+        bad input removes the folder it began, so nothing half-written is left."""
+        fresh = not resume and not self.out.exists()
+        try:
+            return self._run(resume)
+        except ConfigError:
+            if fresh:
+                shutil.rmtree(self.out, ignore_errors=True)
+            raise
+
+    def _run(self, resume: bool) -> Path:
         if resume:
             self._resume()
         for phase in ("A", "B"):
@@ -182,18 +199,12 @@ class Trainer:
                     raise ConfigError([f"--dataset: its device slots {[x['id'] for x in head['slots']]} "
                                        f"are not the scenario's {self.slot_ids}"])
             else:
-                from cohortsim.kernel.world import World
-                from cohortsim.schedulers.registry import make_scheduler
-
                 sc = with_changes(self.s.scenario, {"duration_s": self.s.collect_duration_s})
                 parts = []
                 for k in range(self.s.collect_seeds):
                     seed = collect_seed(self.s.seed, k)
                     self.progress("collect", {"seed": seed, "k": k, "of": self.s.collect_seeds})
-                    rec = ds.RecordingScheduler(make_scheduler("auction"))
-                    world = World(sc, rec, seed, base_dir=sc.base_dir)
-                    world.run()
-                    parts.append((ds.header(world, "auction", seed), rec.arrays()))
+                    parts.append(ds.collect_run(sc, "auction", seed))
                 buf = self.out.with_name(f".{self.out.name}-collect.npz")
                 head = ds.save(buf, parts)
                 head, a = ds.load(buf)
@@ -229,7 +240,7 @@ class Trainer:
         if "A" not in self.done:  # AWR alone still needs observation statistics
             self.actor.norm.update(torch.as_tensor(a["obs"][train][a["mask"][train]]))
         gen = torch.Generator().manual_seed(self.s.seed + 1)
-        log = train_awr(self.actor, self.critic, a, train, self.s.awr, self.s.reward, gen)
+        log = train_awr(self.actor, self.critic, self.vnorm, a, train, self.s.awr, self.s.reward, gen)
         for i, (c, p) in enumerate(zip(log["critic_loss"], log["actor_loss"], strict=False)):
             self.offline_log.append({"phase": "B", "epoch": i, "critic_loss": c, "loss": p})
         self.metrics["B"] = {"held_out_agreement": self._agreement(a, val),
@@ -251,25 +262,28 @@ class Trainer:
         """Run episode ``self.episode``; True when it reached its horizon."""
 
         from cohortsim.kernel.world import World
+        from cohortsim.rl.reward import TeamReward
         from cohortsim.rl.rollout import RolloutScheduler
 
         e = self.episode
-        act_gen = torch.Generator().manual_seed(phase_c_seed(self.s.seed, e))
+        act_rng = np.random.default_rng(phase_c_seed(self.s.seed, e))
         self._shuffle = torch.Generator().manual_seed(phase_c_seed(self.s.seed, e) + 1)
         sc = with_changes(self.s.scenario, {"duration_s": self.s.episode_s})
         holder: dict[str, Any] = {}
 
-        def on_batch(rows: dict[str, np.ndarray]) -> None:
+        def on_batch(rows: dict[str, np.ndarray], nxt_obs: np.ndarray, nxt_mask: np.ndarray) -> None:
             if self.update < self._target:
-                self._ppo(rows, holder["world"])
+                self._ppo(rows, nxt_obs, nxt_mask)
+                holder["sched"].refresh()
                 if self.update >= self._target and not holder["stop"].triggered:
                     holder["stop"].succeed(False)
 
-        sched = RolloutScheduler(self.actor, act_gen, self.s.ppo.chains_per_update, on_batch)
+        sched = RolloutScheduler(self.actor, act_rng, self.s.ppo.decisions_per_update, on_batch)
         world = World(sc, sched, phase_c_seed(self.s.seed, e), base_dir=sc.base_dir)
+        sched.attach(TeamReward(world, self.s.reward))
         env = world.env
         stop = env.event()
-        holder.update(world=world, stop=stop)
+        holder.update(sched=sched, stop=stop)
 
         def horizon():  # noqa: ANN202 - a SimPy process
             yield env.timeout(self.s.episode_s)
@@ -277,73 +291,78 @@ class Trainer:
                 stop.succeed(True)
 
         env.process(horizon())
-        self._mark = (0.0, {d.id: 0.0 for d in world.devices})
         self.progress("episode", {"episode": e, "seed": phase_c_seed(self.s.seed, e)})
+        before = self.update
         env.run(until=stop)
+        if stop.value and self.update == before:
+            # the decision buffer starts empty in every episode: this would loop for ever
+            raise ConfigError([f"--episode-s: an episode of {self.s.episode_s:g} s held "
+                               f"{sched.stream.n} decisions, fewer than one update's "
+                               f"{self.s.ppo.decisions_per_update} (--decisions-per-update)"])
         if stop.value:
             self.episode += 1
         return bool(stop.value)
 
-    def _ppo(self, rows: dict[str, np.ndarray], world: Any) -> None:
-        """One PPO update on a batch of finished chains, then one dual step."""
-        cfg = self.s.ppo
-        team = decision_rewards(rows, self.s.reward)  # the team reward, shaped
-        r = team.copy()  # what PPO maximises: the team reward minus the Lagrangian prices
-        n = len(r)
-        idx = np.arange(n)
-        energy_j = np.nan_to_num(rows["service_s"], nan=0.0) * rows["obs"][idx, rows["winner"], POWER]
-        for k, lam in self.duals.energy.items():  # Lagrangian prices (0 while a dual is 0)
-            slot = self.slot_ids.index(k)
-            on = rows["winner"] == slot
-            r[on] -= lam * energy_j[on] / self.duals.energy_limit_w[k]
-        done = rows["done"]
-        r[done & ~rows["success"]] -= self.duals.deadline
+    def _ppo(self, rows: dict[str, np.ndarray], nxt_obs: np.ndarray, nxt_mask: np.ndarray) -> None:
+        """One PPO update on a batch of the fleet's decisions, then one dual step."""
+        cfg, w = self.s.ppo, self.s.reward
+        team = w.value(rows["successes"], rows["misses"], rows["energy_j"].sum(-1))
+        r = team - self.duals.prices(rows, self.slot_ids, self.pipeline_names)  # team reward - prices
         s = torch.as_tensor(states(rows))
+        s_next = torch.as_tensor(global_state(list(nxt_obs), list(nxt_mask))).unsqueeze(0)
         self.critic.norm.update(s)
-        chains = chain_ids(rows)
+        scale = float(torch.sqrt(self.vnorm.var + 1e-8))
         with torch.no_grad():
-            v = self.critic(s).numpy().astype(np.float64)
-        adv, ret = advantages(r, v, chains, self.vnorm, cfg)
+            v = self.critic(torch.cat([s, s_next])).numpy().astype(np.float64) * scale + float(self.vnorm.mean)
+        adv, ret = gae_stream(r, v[:-1], float(v[-1]), cfg.gamma, cfg.lam)
+        adv = (adv - adv.mean()) / (adv.std() + 1e-8)
         self.vnorm.update(torch.as_tensor(ret).unsqueeze(-1))
-        batch = {"obs": torch.as_tensor(rows["obs"]), "u": torch.as_tensor(rows["u"]),
-                 "logp": torch.as_tensor(rows["logp"]), "mask": torch.as_tensor(rows["mask"]),
+        batch = {"obs": torch.as_tensor(rows["obs"]), "mask": torch.as_tensor(rows["mask"]),
+                 "winner": torch.as_tensor(rows["winner"]), "logp": torch.as_tensor(rows["logp"], dtype=torch.float32),
+                 "host": torch.as_tensor(rows["host"]),
                  "adv": torch.as_tensor(adv, dtype=torch.float32),
                  "ret": torch.as_tensor(ret, dtype=torch.float64), "state": s}
-        logs = ppo_update(self.actor, self.critic, self.vnorm, self.opt, batch, cfg, self._shuffle,
+        logs = ppo_update(self.actor, self.critic, self.vnorm, self.opts, batch, cfg, self._shuffle,
                           self.slot_ids)
-        # constraint values over the window since the last update
-        now = world.env.now
-        t0, marks = self._mark
-        energy_w = {}
-        for d in world.devices:
-            d.advance(now)
-            energy_w[d.id] = (d.compute_j - marks[d.id]) / max(now - t0, 1e-9)
-        self._mark = (now, {d.id: d.compute_j for d in world.devices})
-        n_chains = int(done.sum())
-        success = float(rows["success"][done].mean()) if n_chains else float("nan")
-        row: dict[str, Any] = {"update": self.update + 1, "episode": self.episode, "sim_time_s": now,
-                               "chains": n_chains, "decisions": n,
-                               "mean_reward": float(team.sum() / max(n_chains, 1)),
-                               "mean_penalty": float((team - r).sum() / max(n_chains, 1)),
+        # constraint values over the batch's window
+        t = rows["time_s"]
+        span = max(float(t[-1] - t[0]), 1e-9)
+        energy_w = {k: float(rows["energy_j"][:, i].sum()) / span for i, k in enumerate(self.slot_ids)}
+        ok, miss = float(rows["successes"].sum()), float(rows["misses"].sum())
+        resolved = ok + miss
+        success = ok / resolved if resolved else float("nan")
+        row: dict[str, Any] = {"update": self.update + 1, "episode": self.episode, "sim_time_s": float(t[-1]),
+                               "decisions": len(r), "frames": int(resolved),
+                               "mean_reward": float(team.sum()) / span,
+                               "mean_penalty": float((team - r).sum()) / span,
                                "success_rate": success, "miss_rate": 1.0 - success}
-        for i, k in enumerate(self.slot_ids):  # the paper's per-robot reward: chains it hosts
-            mine = rows["host"] == i
-            row[f"mean_reward_{k}"] = float(team[mine].sum() / max(int((mine & done).sum()), 1))
+        for j, k in enumerate(self.host_ids):  # the paper's per-robot reward: the frames it hosts
+            h_ok, h_miss = rows["host_ok"][:, j].sum(), rows["host_miss"][:, j].sum()
+            row[f"mean_reward_{k}"] = float(h_ok - w.deadline * h_miss) / span
+            row[f"success_rate_{k}"] = float(h_ok / max(h_ok + h_miss, 1.0))
+        pipe_miss = {}
+        for j, k in enumerate(self.pipeline_names):
+            p_ok, p_miss = rows["pipe_ok"][:, j].sum(), rows["pipe_miss"][:, j].sum()
+            pipe_miss[k] = float(p_miss / (p_ok + p_miss)) if p_ok + p_miss else float("nan")
+            row[f"success_rate_{k}"] = 1.0 - pipe_miss[k]
         row.update(logs)
         for k in self.slot_ids:
             row[f"energy_w_{k}"] = energy_w[k]
         for k, lam in self.duals.energy.items():
             row[f"lambda_energy_{k}"] = lam
         row["lambda_deadline"] = self.duals.deadline
-        self.duals.step(cfg.dual_lr, energy_w, 1.0 - success if n_chains else 0.0)
+        for k, lam in self.duals.pipeline.items():
+            row[f"lambda_miss_{k}"] = lam
+        self.duals.step(cfg.dual_lr, energy_w, 1.0 - success if resolved else float("nan"), pipe_miss)
         self.update += 1
         self.log.append(row)
         self.progress("update", row)
 
     # ---------------------------------------------------------------- evaluation
     def evaluate(self, auction: bool = False) -> dict[str, dict[str, float]]:
-        """Held-out evaluation with deterministic bids: per host the mean success rate (%) and
-        per device the mean compute power (W, the energy constraints' measure) over the seeds."""
+        """Held-out evaluation with deterministic bids: per host the mean success rate (%), per
+        pipeline name the success rate of its frames over every host (%), and per device the
+        mean compute power (W, the energy constraints' measure), over the seeds."""
         from cohortsim.kernel.world import World
         from cohortsim.metrics.summary import summarize
         from cohortsim.schedulers.registry import make_scheduler
@@ -353,6 +372,7 @@ class Trainer:
             return {}
         sc = with_changes(self.s.scenario, {"duration_s": self.s.eval_duration_s})
         success: dict[str, list[float]] = {}
+        pipes: dict[str, list[float]] = {}
         power: dict[str, list[float]] = {}
         rng = torch.get_rng_state()
         for seed in self.s.eval_seeds:
@@ -360,12 +380,20 @@ class Trainer:
                 self.actor, {"profiles": self.profiles})
             world = World(sc, sched, seed, base_dir=sc.base_dir)
             world.run()
+            counts: dict[str, list[int]] = {}
             for host, h in summarize(world).hosts.items():
                 success.setdefault(host, []).append(100.0 * h["success_rate"])
+                for name, p in h["pipelines"].items():
+                    c = counts.setdefault(name, [0, 0])
+                    c[0] += p["successes"]
+                    c[1] += p["completed"] + p["dropped"] + p["failed"]
+            for name, (ok, resolved) in counts.items():
+                pipes.setdefault(name, []).append(100.0 * ok / max(resolved, 1))
             for d in world.devices:
                 power.setdefault(d.id, []).append(d.compute_j / self.s.eval_duration_s)
         torch.set_rng_state(rng)
         out = {"success": {h: float(np.mean(v)) for h, v in success.items()},
+               "pipeline_success": {k: float(np.mean(v)) for k, v in pipes.items()},
                "compute_w": {d: float(np.mean(v)) for d, v in power.items()}}
         self.progress("eval", {"who": "auction" if auction else "policy", **out})
         return out
@@ -377,7 +405,8 @@ class Trainer:
             "update": self.update, "episode": self.episode, "log_len": len(self.log),
             "offline_log": self.offline_log, "metrics": self.metrics,
             "actor": self.actor.state_dict(), "critic": self.critic.state_dict(),
-            "value_norm": self.vnorm.state_dict(), "optimizer": self.opt.state_dict(),
+            "value_norm": self.vnorm.state_dict(),
+            "optimizers": [o.state_dict() for o in self.opts],
             "duals": self.duals.state(), "torch_rng": torch.get_rng_state()})
 
     def _restore(self, st: dict[str, Any]) -> None:
@@ -388,7 +417,8 @@ class Trainer:
         self.actor.load_state_dict(st["actor"])
         self.critic.load_state_dict(st["critic"])
         self.vnorm.load_state_dict(st["value_norm"])
-        self.opt.load_state_dict(st["optimizer"])
+        for o, o_state in zip(self.opts, st["optimizers"], strict=True):
+            o.load_state_dict(o_state)
         self.duals.load(st["duals"])
         torch.set_rng_state(st["torch_rng"])
 
@@ -422,6 +452,7 @@ class Trainer:
 
         s = self.s
         return {"cohortsim_version": __version__, "scenario": s.scenario.name,
+                "protocol_offer": s.scenario.protocol.offer,
                 "scenario_fingerprint": fingerprint(s.scenario), "profiles": self.profiles,
                 "slots": self.slot_ids, "phases": [p for p in PHASES if p in self.done or
                                                     (p == "C" and self.update > 0)],

@@ -13,7 +13,7 @@ from collections.abc import Sequence
 
 from cohortsim.protocol.observation import BidderView
 from cohortsim.protocol.request import StageRequest
-from cohortsim.schedulers.base import Scheduler
+from cohortsim.schedulers.base import Scheduler, offer_conflict
 
 POINTS_PER_S = 100.0  # 1 bid point = 10 ms
 
@@ -22,14 +22,15 @@ class AuctionScheduler(Scheduler):
     """Lowest expected cost wins.
 
     Options: ``energy_weight`` (points per joule of the stage's compute energy, scaled by
-    1 / SoC), ``offload_penalty_s`` (a fixed cost of giving work away, s), ``cpu_offers``
-    (a bidder may offer its CPU when that beats its GPU queue; default true).
+    1 / SoC), ``offload_penalty_s`` (a fixed cost of giving work away, s). What a bidder
+    offers (its default processor, or the quicker one) is the scenario's ``protocol.offer``;
+    the legacy option ``cpu_offers`` is accepted only when it agrees with it.
     """
 
     name = "auction"
 
     def __init__(self, energy_weight: float = 0.01, offload_penalty_s: float = 0.0,
-                 cpu_offers: bool = True) -> None:
+                 cpu_offers: bool | None = None) -> None:
         if energy_weight < 0:
             raise ValueError("energy_weight must be >= 0")
         if offload_penalty_s < 0:
@@ -38,12 +39,14 @@ class AuctionScheduler(Scheduler):
         self.offload_penalty_s = offload_penalty_s
         self.cpu_offers = cpu_offers
 
+    def protocol_conflict(self, offer: str) -> str | None:
+        return offer_conflict(self.cpu_offers, offer)
+
     def bid(self, req: StageRequest, v: BidderView) -> float:
-        """The cost bid of one bidder, in points."""
+        """The cost bid of one bidder for the processor it offers, in points."""
         dev = v.device
-        # offer the quicker processor: an idle CPU can beat a long GPU queue for light stages
-        cost = v.offer_quickest() if self.cpu_offers else v.cost_on(v.placement)
         best = v.placement
+        cost = v.cost_on(best)
         service = best.mean_s
         path = v.path
         moves = 0

@@ -3,12 +3,14 @@
 A scheduler decides which bidder runs each stage. The kernel calls, in order:
 
 ``start(ctx)``
-    once, before time 0. ``ctx`` gives the scheduler its own random stream, the clock, the fleet's
+    once, before time 0 (after ``protocol_conflict(offer)`` has found no contradiction with the
+    scenario's ``protocol.offer``). ``ctx`` gives the scheduler its own random stream, the clock, the fleet's
     public description, and ``ctx.every(interval_s, fn)`` for periodic planning (the GA).
 ``choose(request, bidders) -> int``
     for every stage, with the bidders that answered inside the bid window (the availability mask
-    m_t; the host first when it can run the stage). Return an index into ``bidders``. The default
-    computes ``bids(request, bidders)`` and applies the paper's rule: argmin of bids clipped to
+    m_t; the host first when it can run the stage). Each bidder's ``placement`` is already the
+    processor the scenario's ``protocol.offer`` rule makes it offer. Return an index into
+    ``bidders``. The default computes ``bids(request, bidders)`` and applies the paper's rule: argmin of bids clipped to
     [0, 400]. A bid-based scheduler (auction, RL) only implements ``bids``. A scheduler may
     instead return a ``simpy.Event`` and succeed it later with the index: the frame waits, and
     the clock does not move on its account (this is how the Gym / PettingZoo environments hand
@@ -38,6 +40,15 @@ if TYPE_CHECKING:
     from cohortsim.config.scenario import Network as NetworkConfig
     from cohortsim.protocol.observation import BidderView
     from cohortsim.protocol.request import StageRequest
+
+
+def offer_conflict(cpu_offers: bool | None, offer: str) -> str | None:
+    """The refusal for a legacy ``cpu_offers`` option that contradicts ``protocol.offer``."""
+    if cpu_offers is None or cpu_offers == (offer == "processor"):
+        return None
+    want = "processor" if cpu_offers else "device"
+    return (f"the scenario says {offer!r} but the scheduler option cpu_offers={str(cpu_offers).lower()} "
+            f"asks for {want!r}; set the rule in the scenario (--set protocol.offer={want})")
 
 
 @dataclass(frozen=True)
@@ -80,6 +91,8 @@ class SchedulerContext:
     """The scenario's radio configuration (for link estimates from broadcast positions)."""
     pipelines: tuple[PipelineFacts, ...] = ()
     """Every (host, pipeline) of the scenario: its stages, rate and budget (public workload)."""
+    offer: str = "device"
+    """The scenario's ``protocol.offer`` rule, already applied to every ``BidderView.placement``."""
 
 
 @dataclass(frozen=True)
@@ -105,6 +118,11 @@ class Scheduler:
     def __init__(self, **options: Any) -> None:
         if options:
             raise ValueError(f"scheduler {self.name!r} takes no options (got {', '.join(options)})")
+
+    def protocol_conflict(self, offer: str) -> str | None:
+        """Why this scheduler's options contradict the scenario's ``protocol.offer`` rule, or
+        None. The world refuses to build on a conflict (a one-line error naming the field)."""
+        return None
 
     def start(self, ctx: SchedulerContext) -> None:
         """Called once before the run starts."""

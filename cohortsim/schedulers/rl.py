@@ -2,7 +2,8 @@
 
 Every bidder's bid comes from the same actor applied to its own observation o_t^i (one batched
 forward per auction); the protocol's argmin picks the winner. By default the mean bid is used
-(deterministic); ``sample=True`` draws from the Gaussian with the scheduler's own stream.
+(deterministic); ``sample=True`` adds the actor's Gumbel noise with the scheduler's own
+stream. The forward pass is NumPy (``NumpyActor``), equal to the torch actor within 1e-5.
 
 A device whose profile the policy never saw (e.g. a laptop that joins) takes the policy of the
 most similar known profile: its robot-type signal is replaced by that profile's (the paper's
@@ -15,14 +16,13 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
-import torch
 
 from cohortsim.config.errors import ConfigError
 from cohortsim.protocol.observation import OBS_DIM, BidderView
 from cohortsim.protocol.request import StageRequest
-from cohortsim.rl.networks import SharedActor, u_to_bid
+from cohortsim.rl.networks import BID_SCALE, NumpyActor, SharedActor
 from cohortsim.rl.spec import AGENT_DIM, ROBOT_TYPES, agent_vector, robot_type_index
-from cohortsim.schedulers.base import Scheduler, SchedulerContext
+from cohortsim.schedulers.base import Scheduler, SchedulerContext, offer_conflict
 
 DEFAULT_POLICY = "cohort-paper"
 
@@ -41,13 +41,15 @@ def _distance(a, b) -> float:  # noqa: ANN001 - two FleetEntry
 class RLScheduler(Scheduler):
     """Bids from a policy folder (``policy=PATH``; default: the shipped ``cohort-paper``).
 
-    Options: ``sample`` (draw bids from the Gaussian instead of its mean), ``cpu_offers``
-    (each bidder offers its quicker processor before bidding, as the auction's do; default true).
+    Options: ``sample`` (perturb each bid with the actor's Gumbel noise, a softmin sample,
+    instead of bidding the mean). What a bidder offers is the scenario's ``protocol.offer``; the
+    legacy option ``cpu_offers`` is accepted only when it agrees with it.
     """
 
     name = "rl"
 
-    def __init__(self, policy: str | None = None, sample: bool = False, cpu_offers: bool = True) -> None:
+    def __init__(self, policy: str | None = None, sample: bool = False,
+                 cpu_offers: bool | None = None) -> None:
         from cohortsim.config.loading import data_dir
         from cohortsim.rl.checkpoint import load_policy
 
@@ -62,22 +64,24 @@ class RLScheduler(Scheduler):
         self._setup(actor, card, sample, cpu_offers)
 
     @classmethod
-    def from_actor(cls, actor: SharedActor, card: dict | None = None, sample: bool = False,
-                   cpu_offers: bool = True) -> RLScheduler:
-        """A scheduler around an in-memory actor (training, tests)."""
+    def from_actor(cls, actor: SharedActor, card: dict | None = None, sample: bool = False) -> RLScheduler:
+        """A scheduler around an in-memory actor (training, tests); it copies the weights."""
         self = cls.__new__(cls)
-        self._setup(actor, card or {}, sample, cpu_offers)
+        self._setup(actor, card or {}, sample)
         return self
 
-    def _setup(self, actor: SharedActor, card: dict, sample: bool, cpu_offers: bool) -> None:
+    def _setup(self, actor: SharedActor, card: dict, sample: bool,
+               cpu_offers: bool | None = None) -> None:
         self.actor, self.card = actor, card
+        self.fast = NumpyActor(actor)  # a torch call per auction would cost more than the stage
         self.sample = sample
-        # like the auction's bidders, each device offers its quicker processor (a local choice
-        # made before bidding); the actor prices that offer
         self.cpu_offers = cpu_offers
         self.masked: dict[str, str] = {}
         self._type_of: dict[int, int] = {}
         self._buf = np.zeros((16, AGENT_DIM), dtype=np.float32)
+
+    def protocol_conflict(self, offer: str) -> str | None:
+        return offer_conflict(self.cpu_offers, offer)
 
     def start(self, ctx: SchedulerContext) -> None:
         super().start(ctx)
@@ -90,18 +94,16 @@ class RLScheduler(Scheduler):
             match = min(fleet_known, key=lambda k: (_distance(f, k), k.index))
             self._type_of[f.index] = robot_type_index(match.profile)
             self.masked[f.id] = match.profile
-        self._gen = torch.Generator().manual_seed(int(ctx.rng.getrandbits(63)))
+        self._rng = np.random.default_rng(ctx.rng.getrandbits(63))
 
     def observe(self, bidders: Sequence[BidderView]) -> np.ndarray:
-        """o_t^i of every bidder (rows in bidder order), after the processor offer and with
-        the policy-masking substitution of robot types. The array is reused between calls."""
+        """o_t^i of every bidder (rows in bidder order), with the policy-masking substitution
+        of robot types. The array is reused between calls."""
         n = len(bidders)
         if n > len(self._buf):
             self._buf = np.zeros((n, AGENT_DIM), dtype=np.float32)
         obs = self._buf[:n]
         for i, b in enumerate(bidders):
-            if self.cpu_offers:
-                b.offer_quickest()
             agent_vector(b, obs[i])
             t = self._type_of.get(b.device.index)
             if t is not None:  # policy masking: the matched profile's robot-type signal
@@ -110,8 +112,7 @@ class RLScheduler(Scheduler):
         return obs
 
     def bids(self, request: StageRequest, bidders: Sequence[BidderView]) -> list[float]:
-        obs = self.observe(bidders)
-        with torch.no_grad():  # one batched forward over every bidder of the auction
-            mean, std = self.actor(torch.from_numpy(obs))
-            u = mean if not self.sample else mean + std * torch.randn(mean.shape, generator=self._gen)
-        return u_to_bid(u).tolist()
+        u = self.fast(self.observe(bidders))  # one batched forward over every bidder
+        if self.sample:
+            u = u - self.fast.tau * -np.log(-np.log(self._rng.random(len(u))))
+        return np.clip(BID_SCALE * (u + 1.0), 0.0, 2.0 * BID_SCALE).tolist()

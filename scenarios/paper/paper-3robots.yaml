@@ -33,12 +33,22 @@ fleet:
     position_m: [35.0, 12.0]
     mobility: {kind: waypoints, points_m: [[25.0, 10.0], [30.0, 28.0]], speed_mps: 0.8, pause_s: 120.0, loop: true}
     pipelines: *pipelines
-# Limits for RL training (Phase C's Lagrangian duals; the simulation ignores them): sharing work
-# may cost a robot at most 10 % more mean compute power than running everything alone (local
-# Baseline: 124 / 30 / 200 W, i.e. 144.8 / 35.0 / 233.1 Wh over 70 min, from
-# benchmarks/calibrate_baseline.py), and at most 10 % of frames may miss their deadline. A limit
-# at the Baseline itself is infeasible for any policy that completes more frames: the Baseline
-# keeps its power low by dropping them.
+# The offloading protocol: each bidder offers to run a stage where it always runs it (its
+# default processor), as the paper's auction does (section IV-A). `--set protocol.offer=processor`
+# is the what-if in which an idle CPU may be offered instead.
+protocol:
+  offer: device
+# Limits for RL training (Phase C's Lagrangian duals; the simulation ignores them).
+# - Energy: sharing work may cost a robot at most 10 % more mean compute power than running
+#   everything alone (local Baseline: 124 / 30 / 200 W, i.e. 144.8 / 35.0 / 233.1 Wh over
+#   70 min, from benchmarks/calibrate_baseline.py). A limit at the Baseline itself is
+#   infeasible for any policy that completes more frames: the Baseline keeps its power low by
+#   dropping them.
+# - Deadlines: at most 40 % of all frames may miss (late, below the goal FPS, dropped or failed).
+#   Feasible by capacity: a CLIP frame needs 10-26 ms of GPU (at most 0.1 GPU-s/s at 4 FPS), so
+#   a schedule can serve every host's CLIP chain on time and miss at most the SAM third of all
+#   frames (33 %), however SAM fares (each robot's own SAM chain alone needs 1.01-1.09 GPU-s/s:
+#   SAM saturates the fleet). The auction misses 74 %, so the limit binds.
 constraints:
   energy_w: {husky: 137.0, jackal: 33.0, spot: 220.0}
-  deadline_miss_rate: 0.1
+  deadline_miss_rate: 0.4

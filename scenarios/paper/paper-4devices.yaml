@@ -41,3 +41,6 @@ fleet:
     profile: linux-laptop
     role: executor
     position_m: [31.0, 22.0]     # on a bench near the access point, mains powered
+# The paper's offloading protocol: bidders offer their default processor (section IV-A).
+protocol:
+  offer: device

@@ -30,3 +30,6 @@ fleet:
     position_m: [25.0, 20.0]
     mobility: {kind: waypoints, points_m: [[35.0, 30.0], [45.0, 20.0]], speed_mps: 1.0, pause_s: 120.0, loop: true}
     pipelines: *pipelines
+# The paper's offloading protocol: bidders offer their default processor (section IV-A).
+protocol:
+  offer: device

@@ -39,3 +39,6 @@ fleet:
     position_m: [35.0, 12.0]
     mobility: {kind: waypoints, points_m: [[25.0, 10.0], [30.0, 28.0]], speed_mps: 0.8, pause_s: 120.0, loop: true}
     pipelines: *pipelines
+# The paper's offloading protocol: bidders offer their default processor (section IV-A).
+protocol:
+  offer: device
