@@ -21,8 +21,8 @@ paper: $(VENV)/.installed  ## the paper's whole evaluation: four scenarios, thre
 	  $(BIN)/cohortsim compare $$s --seeds 3 --out results/$$s || exit 1; done
 	$(BIN)/python benchmarks/paper_tables.py results
 
-policy: $(VENV)/.installed  ## retrain the shipped RL policy (Phases A, B, C; about 6 min on 2 cores)
-	$(BIN)/cohortsim train paper-3robots --updates 3000 --seed 0 --out policies/cohort-paper --force
+policy: $(VENV)/.installed  ## retrain the shipped RL policy (Phases A, B, C; about 5 min on 2 cores)
+	$(BIN)/cohortsim train paper-3robots --updates 300 --seed 0 --out policies/cohort-paper --force
 
 test: $(VENV)/.installed  ## install, then run the default test suite (slow runs excluded)
 	$(BIN)/python -m pytest -q
@@ -31,7 +31,7 @@ test-slow: $(VENV)/.installed  ## the long paper-length checks
 	$(BIN)/python -m pytest -q -m slow
 
 bench: $(VENV)/.installed  ## stages per wall second vs a bare SimPy loop; env steps per second
-	$(BIN)/python benchmarks/bench_kernel.py --memory
+	$(BIN)/python benchmarks/bench_kernel.py --memory --rl
 	$(BIN)/python benchmarks/bench_env.py
 
 lint: $(VENV)/.installed

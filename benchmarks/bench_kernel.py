@@ -1,10 +1,11 @@
 """Kernel speed: stages executed per wall second on the paper mission, beside a bare SimPy loop.
 
-    python benchmarks/bench_kernel.py [--duration 4200] [--scheduler auction]
+    python benchmarks/bench_kernel.py [--duration 4200] [--scheduler auction] [--rl]
 
 The bare loop is the floor of any SimPy model: Poisson jobs through one Resource with a timeout
 per service, no bids, no network, no bookkeeping. Both are measured in the same process, so the
-ratio is meaningful on a noisy machine even when the absolute rates are not.
+ratio is meaningful on a noisy machine even when the absolute rates are not. ``--rl`` also
+runs the shipped ``rl`` policy on the same mission and prints its wall time over the auction's.
 """
 
 from __future__ import annotations
@@ -46,6 +47,7 @@ def main() -> None:
     ap.add_argument("--duration", type=float, default=4200.0)
     ap.add_argument("--scheduler", default="auction")
     ap.add_argument("--memory", action="store_true", help="also report peak traced memory")
+    ap.add_argument("--rl", action="store_true", help="also time the shipped rl policy against the auction")
     args = ap.parse_args()
     sc = cs.with_changes(cs.load_scenario("paper-3robots"), {"duration_s": args.duration})
     t0 = time.perf_counter()
@@ -57,6 +59,14 @@ def main() -> None:
           f"({rate:,.0f} stages/s) for {args.duration:g} simulated s")
     print(f"bare SimPy: {s.stages_executed} jobs in {bare:.2f} s ({bare_rate:,.0f} jobs/s)")
     print(f"ratio cohortsim / bare SimPy: {rate / bare_rate:.2f}")
+    if args.rl:
+        walls = {}
+        for name in ("auction", "rl", "auction", "rl"):  # interleaved: the machine's noise hits both
+            t0 = time.perf_counter()
+            cs.run(sc, name, seed=0)
+            walls.setdefault(name, []).append(time.perf_counter() - t0)
+        a, r = min(walls["auction"]), min(walls["rl"])
+        print(f"rl: {r:.2f} s against the auction's {a:.2f} s (best of 2): ratio rl / auction {r / a:.2f}")
     if args.memory:
         for dur in (args.duration / 4, args.duration):
             tracemalloc.start()

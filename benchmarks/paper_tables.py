@@ -42,6 +42,18 @@ def row(data: dict, host: str, sched: str) -> dict | None:
     return next((r for r in data["table"] if r["host"] == host and r["scheduler"] == sched), None)
 
 
+def pipeline_success(data: dict, sched: str, pipe: str) -> float:
+    """Success % of one pipeline's frames over every host and seed."""
+    ok = resolved = 0
+    for summary in data["results"][sched]:
+        for h in summary["hosts"].values():
+            p = h["pipelines"].get(pipe)
+            if p:
+                ok += p["successes"]
+                resolved += p["completed"] + p["dropped"] + p["failed"]
+    return 100.0 * ok / max(resolved, 1)
+
+
 def main(root: Path) -> None:
     d3 = load(root, "paper-3robots")
     scheds = list(d3["results"])
@@ -57,6 +69,12 @@ def main(root: Path) -> None:
         if missing_rl:
             cells.append(f"no policy ({PAPER_SUCCESS['rl'][host]:g})")
         print(f"| {host.capitalize()} | " + " | ".join(cells) + " |")
+    print("\nSuccess per pipeline (%), paper-3robots: CLIP / SAM frames over all three hosts "
+          "(the paper reports no split)\n")
+    print("| pipeline | " + " | ".join(NAMES.get(s, s) for s in scheds) + " |")
+    print("|---" * (len(scheds) + 1) + "|")
+    for pipe in ("clip", "sam"):
+        print(f"| {pipe.upper()} | " + " | ".join(f"{pipeline_success(d3, s, pipe):.1f}" for s in scheds) + " |")
     print("\nTable I, paper-3robots, 70 minutes (paper in brackets)\n")
     print("| robot | method | CPU % | GPU % | energy Wh | SoC drop % |")
     print("|---|---|---|---|---|---|")

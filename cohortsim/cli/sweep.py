@@ -53,11 +53,12 @@ def sweep(
 @app.command("plot-sweep")
 def plot_sweep(
     rows_file: Annotated[Path, typer.Argument(help="Rows CSV written by `cohortsim sweep`.")],
-    metric: Annotated[str, typer.Option(help="Metric column, e.g. jackal.success_rate.")],
+    metric: Annotated[str, typer.Option(help="Metric column, e.g. jackal.success_rate; a comma list gives a panel each.")],
     param: Annotated[str, typer.Option(help="Parameter column (a swept dotted path).")],
     out: Annotated[Path | None, typer.Option(help="Figure path without extension (PNG and SVG are written).")] = None,
 ) -> None:
-    """Draw a metric against a parameter per scheduler, with 95 % CI bands over seeds."""
+    """Draw metrics against a parameter per scheduler, with 95 % CI over seeds (bars for a
+    categorical parameter)."""
     from cohortsim.plots import _save
     from cohortsim.plots.sweep import sweep_figure
     from cohortsim.sweep.rows import read_rows
@@ -67,12 +68,13 @@ def plot_sweep(
     rows = read_rows(rows_file)
     if not rows:
         raise typer.BadParameter(f"{rows_file} has no rows yet")
-    for name, col in (("--metric", metric), ("--param", param)):
+    metrics = [m.strip() for m in metric.split(",") if m.strip()]
+    for name, col in [("--metric", m) for m in metrics] + [("--param", param)]:
         if col not in rows[0]:
             raise typer.BadParameter(f"{name} {col!r} is not a column of {rows_file}")
     stem = out or rows_file.with_suffix("")
     stem.parent.mkdir(parents=True, exist_ok=True)
-    paths = _save(sweep_figure(rows, metric, param), stem.parent, stem.name)
+    paths = _save(sweep_figure(rows, metrics, param), stem.parent, stem.name)
     typer.echo("wrote " + ", ".join(str(p) for p in paths))
 
 

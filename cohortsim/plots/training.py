@@ -1,9 +1,10 @@
 """Training curves of Phase C (the paper's Figs. 4 and 5) and of the offline phases.
 
 - ``fig4-losses.png``: per robot, the actor loss and the critic loss against the update.
-- ``fig5-reward-duals.png``: per robot, the mean team reward per chain it hosts (without the
-  Lagrangian prices, which change as the duals move), and the dual variables (energy per
-  robot, deadline) against the update.
+- ``fig5-reward-duals.png``: per robot, the team reward per simulated second earned by the
+  frames it hosts (+1 per success, -lambda_D per miss; without the Lagrangian prices, which
+  change as the duals move), and the dual variables (energy per robot, deadline, pipelines)
+  against the update.
 - ``offline.png``: Phase A / B loss and agreement per epoch.
 
 Curves are drawn raw (faint) and as a moving average over 1/20 of the run (solid).
@@ -66,8 +67,8 @@ def reward_figure(log: list[dict[str, Any]], robots: list[str]) -> Figure:
     axes = fig.subplots(1, len(robots) + 1, squeeze=False)[0]
     x = _col(log, "update")
     for j, rb in enumerate(robots):
-        _curve(axes[j], x, _col(log, f"mean_reward_{rb}"), "#1b7837", "mean reward")
-        axes[j].set_title(f"{rb.capitalize()}: mean team reward per chain")
+        _curve(axes[j], x, _col(log, f"mean_reward_{rb}"), "#1b7837", "team reward / s")
+        axes[j].set_title(f"{rb.capitalize()}: team reward per s of its frames")
         axes[j].set_xlabel("update")
         axes[j].grid(alpha=0.3)
     ax = axes[-1]
