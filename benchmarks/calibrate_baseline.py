@@ -1,11 +1,12 @@
 """Compare a scheduler on paper-3robots with the paper's column for it (Fig. 8, Table I).
 
-Calibration is done on the local Baseline only (paper-results.md): device and workload
+Calibration is done on the local Baseline only: device and workload
 parameters are set so that ``--scheduler local`` lands near the paper's Baseline. Every other
 scheduler's numbers are predictions to compare, not targets.
 
     python benchmarks/calibrate_baseline.py [--scheduler local] [--duration 4200] [--seeds 0,1,2]
-    python benchmarks/calibrate_baseline.py --scheduler auction --option cpu_offers=false
+    python benchmarks/calibrate_baseline.py --scheduler auction
+    python benchmarks/calibrate_baseline.py --scheduler auction --set protocol.offer=processor
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from __future__ import annotations
 import argparse
 
 import cohortsim as cs
+from cohortsim.cli import apply_sets
 from cohortsim.cli.run import parse_options
 
 # success %, CPU %, GPU %, energy Wh, SoC drop % (paper-results.md, Fig. 8 and Table I)
@@ -33,16 +35,19 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--scheduler", default="local")
     ap.add_argument("--option", action="append", default=[], help="scheduler option key=value")
+    ap.add_argument("--set", action="append", default=[], dest="sets",
+                    help="scenario change PATH=VALUE (as cohortsim --set), e.g. protocol.offer=processor")
     ap.add_argument("--duration", type=float, default=4200.0)
     ap.add_argument("--seeds", default="0,1,2")
     args = ap.parse_args()
     seeds = [int(s) for s in args.seeds.split(",")]
     options = parse_options(args.option)
     sched = cs.make_scheduler(args.scheduler, **options)
-    runs = [cs.run("paper-3robots", sched, seed=s, duration_s=args.duration) for s in seeds]
+    sc = apply_sets(cs.load_scenario("paper-3robots"), args.sets)
+    runs = [cs.run(sc, sched, seed=s, duration_s=args.duration) for s in seeds]
     paper = PAPER.get(args.scheduler, PAPER["local"])
     scale = 4200.0 / args.duration  # energy and SoC drop scaled to the paper's 70-minute window
-    print(f"{args.scheduler} {options or ''}, {args.duration:g} s, seeds {args.seeds}")
+    print(f"{args.scheduler} {options or ''} {' '.join(args.sets)}, {args.duration:g} s, seeds {args.seeds}")
     print(f"{'robot':8} {'success %':>16} {'CPU %':>14} {'GPU %':>14} {'energy Wh':>16} {'SoC drop %':>16}")
     for robot, ref in paper.items():
         succ = sum(r.success(robot) for r in runs) / len(runs) * 100

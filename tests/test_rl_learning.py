@@ -167,3 +167,20 @@ def test_numpy_actor_matches_the_torch_actor():
     assert np.max(np.abs(got - mean.numpy())) < 1e-5
     assert fast.tau == pytest.approx(float(tau[0]))
     assert np.std(got) > 0.1  # not a constant network
+
+
+def test_numpy_actor_matches_the_shipped_policy_on_real_observations():
+    from pathlib import Path
+
+    import cohortsim as cs
+    from cohortsim.rl.checkpoint import load_policy
+    from cohortsim.rl.dataset import collect_run
+
+    actor, _ = load_policy(Path(__file__).resolve().parents[1] / "policies" / "cohort-paper")
+    _, a = collect_run(cs.with_changes(cs.load_scenario("paper-3robots"), {"duration_s": 60.0}),
+                       "auction", 3)
+    obs = a["obs"][a["mask"]]
+    with torch.no_grad():
+        mean, _ = actor(torch.as_tensor(obs))
+    assert len(obs) > 1000
+    assert np.max(np.abs(NumpyActor(actor)(obs) - mean.numpy())) < 1e-5  # measured: 8e-7

@@ -152,6 +152,7 @@ def test_train_cli_smoke_of_all_three_phases(tmp_path):
     (["--dataset", "nope.npz"], "--dataset"),
     (["--resume"], "no training state"),
     (["--decisions-per-update", "0"], "--decisions-per-update"),
+    (["--dual-lr", "-1"], "--dual-lr"),
     (["--episode-s", "2", "--phases", "C"], "fewer than one update's 2048"),
 ])
 def test_train_cli_rejects_bad_flags(tmp_path, extra, needle):

@@ -30,6 +30,8 @@ C_FIELDS = tuple(f"stage_{s}" for s in STAGES) + ("deadline_ms", "tensor_bytes")
 OBS_FIELDS: tuple[str, ...] = R_FIELDS + N_FIELDS + C_FIELDS
 """Names of the observation vector's entries, in order (the observation spec)."""
 OBS_DIM = len(OBS_FIELDS)
+STAGE_ONEHOT: dict[str, tuple[float, ...]] = {
+    s: tuple(1.0 if STAGE_INDEX[s] == k else 0.0 for k in range(len(STAGES))) for s in STAGES}
 
 
 class BidderView:
@@ -151,21 +153,23 @@ class BidderView:
     def robot_type(self) -> str:
         return self.device.profile.name
 
+    def values(self) -> list[float]:
+        """The observation o_t^i as plain floats, in ``OBS_FIELDS`` order (raw, not normalised).
+        One list per bidder is cheaper to batch than element-wise array writes."""
+        # the properties above, inlined: this runs for every bidder of every auction under rl
+        d, req, p = self.device, self.request, self.path
+        bat = d.battery
+        if p.s_per_byte > 0.0 or p.rtt_s > 0.0:  # moves_input
+            rssi = p.rssi_dbm
+            rtt = 1000.0 * (p.rtt_s + self.channel_wait_s) if p.rtt_s != float("inf") else 1e4
+        else:
+            rssi, rtt = self.link.rssi_dbm, 0.0
+        return [min(bat.horizon_s(d.mean_power_w), 604_800.0), bat.soc, d.power_w,
+                d.thermal.temp_c, d.cpu_util, d.gpu_util, d.ram_util, float(d.queued), rssi, rtt,
+                *STAGE_ONEHOT[req.stage], 1000.0 * req.slack_s, float(req.input_bytes)]
+
     def vector(self, out: np.ndarray | None = None) -> np.ndarray:
         """The observation o_t^i as float32, in ``OBS_FIELDS`` order (raw, not normalised)."""
         v = np.zeros(OBS_DIM, dtype=np.float32) if out is None else out
-        v[:] = 0.0
-        v[0] = min(self.battery_horizon_s, 604_800.0)
-        v[1] = self.soc
-        v[2] = self.power_w
-        v[3] = self.temp_c
-        v[4] = self.cpu
-        v[5] = self.gpu
-        v[6] = self.ram
-        v[7] = self.queue
-        v[8] = self.rssi_dbm
-        v[9] = self.rtt_ms
-        v[10 + STAGE_INDEX[self.request.stage]] = 1.0
-        v[10 + len(STAGES)] = self.deadline_ms
-        v[11 + len(STAGES)] = self.tensor_bytes
+        v[:] = self.values()
         return v

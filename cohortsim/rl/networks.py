@@ -103,29 +103,42 @@ class SharedActor(nn.Module):
 
 
 class NumpyActor:
-    """The actor's mean bid and tau as a NumPy forward pass (float64), from a SharedActor.
+    """The actor's mean bid and tau as a NumPy forward pass (float32), from a SharedActor.
 
-    Take a fresh one after every optimiser step: it copies the weights."""
+    Take a fresh one after every optimiser step: it copies the weights. The per-auction cost is
+    a handful of small array operations (no torch dispatch), which is what keeps an ``rl`` run
+    close to an ``auction`` run in wall time."""
 
     def __init__(self, actor: SharedActor) -> None:
         with torch.no_grad():
             norm = actor.norm
-            self.mean = norm.mean.numpy().copy()
-            self.inv_std = 1.0 / np.sqrt(norm.var.numpy() + 1e-8)
-            self.clip = norm.clip
+            mean = norm.mean.numpy()
+            std = np.sqrt(norm.var.numpy() + 1e-8)
             lin = [m for m in actor.mu if isinstance(m, nn.Linear)]
-            self.w = [m.weight.detach().to(torch.float64).numpy().T.copy() for m in lin]
-            self.b = [m.bias.detach().to(torch.float64).numpy().copy() for m in lin]
+            w = [m.weight.detach().to(torch.float64).numpy().T for m in lin]
+            b = [m.bias.detach().to(torch.float64).numpy() for m in lin]
+            # clip((x - mean) / std, -c, c) equals (clip(x, mean - c std, mean + c std) - mean) / std,
+            # so the clip moves to raw units and the normalisation folds into the first layer
+            self.lo = (mean - norm.clip * std).astype(np.float32)
+            self.hi = (mean + norm.clip * std).astype(np.float32)
+            w0 = w[0] / std[:, None]
+            self.w = [w0.astype(np.float32), w[1].astype(np.float32)]
+            self.b = [(b[0] - mean @ w0).astype(np.float32), b[1].astype(np.float32)]
+            self.w_out = w[2][:, 0].astype(np.float32)  # the last layer as a vector: (n,) out
+            self.b_out = np.float32(b[2][0])
             self.tau = float(actor.log_tau.exp())
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
-        """Mean u for observations of shape (n, obs_dim)."""
-        z = np.clip((obs - self.mean) * self.inv_std, -self.clip, self.clip)
-        z = z.astype(np.float32).astype(np.float64)  # the torch actor feeds float32 to its MLP
+        """Mean u for raw observations of shape (n, obs_dim), as float32."""
+        x = np.minimum(np.maximum(obs, self.lo), self.hi)
         w, b = self.w, self.b
-        h = np.tanh(z @ w[0] + b[0])
-        h = np.tanh(h @ w[1] + b[1])
-        return (h @ w[2] + b[2])[:, 0]
+        h = x @ w[0]
+        h += b[0]
+        np.tanh(h, out=h)
+        h = h @ w[1]
+        h += b[1]
+        np.tanh(h, out=h)
+        return h @ self.w_out + self.b_out
 
 
 class Critic(nn.Module):

@@ -12,16 +12,19 @@ policy masking, section VI-B). ``self.masked`` records each substitution.
 
 from __future__ import annotations
 
+import math
+import random
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
 from cohortsim.config.errors import ConfigError
-from cohortsim.protocol.observation import OBS_DIM, BidderView
+from cohortsim.protocol.auction import BID_MAX
+from cohortsim.protocol.observation import BidderView
 from cohortsim.protocol.request import StageRequest
 from cohortsim.rl.networks import BID_SCALE, NumpyActor, SharedActor
-from cohortsim.rl.spec import AGENT_DIM, ROBOT_TYPES, agent_vector, robot_type_index
+from cohortsim.rl.spec import ROBOT_TYPES, robot_type_index
 from cohortsim.schedulers.base import Scheduler, SchedulerContext, offer_conflict
 
 DEFAULT_POLICY = "cohort-paper"
@@ -78,7 +81,7 @@ class RLScheduler(Scheduler):
         self.cpu_offers = cpu_offers
         self.masked: dict[str, str] = {}
         self._type_of: dict[int, int] = {}
-        self._buf = np.zeros((16, AGENT_DIM), dtype=np.float32)
+        self._type_onehot: dict[int, list[float]] = {}
 
     def protocol_conflict(self, offer: str) -> str | None:
         return offer_conflict(self.cpu_offers, offer)
@@ -94,25 +97,20 @@ class RLScheduler(Scheduler):
             match = min(fleet_known, key=lambda k: (_distance(f, k), k.index))
             self._type_of[f.index] = robot_type_index(match.profile)
             self.masked[f.id] = match.profile
-        self._rng = np.random.default_rng(ctx.rng.getrandbits(63))
+        self._type_onehot = {i: [1.0 if k == t else 0.0 for k in range(len(ROBOT_TYPES))]
+                             for i, t in self._type_of.items()}
+        self._rng = random.Random(ctx.rng.getrandbits(63))
 
     def observe(self, bidders: Sequence[BidderView]) -> np.ndarray:
-        """o_t^i of every bidder (rows in bidder order), with the policy-masking substitution
-        of robot types. The array is reused between calls."""
-        n = len(bidders)
-        if n > len(self._buf):
-            self._buf = np.zeros((n, AGENT_DIM), dtype=np.float32)
-        obs = self._buf[:n]
-        for i, b in enumerate(bidders):
-            agent_vector(b, obs[i])
-            t = self._type_of.get(b.device.index)
-            if t is not None:  # policy masking: the matched profile's robot-type signal
-                obs[i, OBS_DIM:] = 0.0
-                obs[i, OBS_DIM + t] = 1.0
-        return obs
+        """o_t^i of every bidder (rows in bidder order, float32), with the policy-masking
+        substitution of robot types."""
+        types = self._type_onehot
+        return np.array([b.values() + types[b.device.index] for b in bidders], dtype=np.float32)
 
     def bids(self, request: StageRequest, bidders: Sequence[BidderView]) -> list[float]:
-        u = self.fast(self.observe(bidders))  # one batched forward over every bidder
+        u = self.fast(self.observe(bidders)).tolist()  # one batched forward over every bidder
         if self.sample:
-            u = u - self.fast.tau * -np.log(-np.log(self._rng.random(len(u))))
-        return np.clip(BID_SCALE * (u + 1.0), 0.0, 2.0 * BID_SCALE).tolist()
+            tau = self.fast.tau
+            u = [x + tau * math.log(-math.log(max(self._rng.random(), 1e-300))) for x in u]  # x - tau g
+        return [0.0 if b < 0.0 else BID_MAX if b > BID_MAX else b
+                for b in (BID_SCALE * (x + 1.0) for x in u)]
