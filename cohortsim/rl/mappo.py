@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import torch
 
-from cohortsim.rl.networks import Critic, RunningNorm, SharedActor
+from cohortsim.rl.networks import Critic, RunningNorm, SharedActor, winner_logits
 
 
 @dataclass(frozen=True)
@@ -112,8 +112,7 @@ def actor_loss(actor: SharedActor, b: dict[str, torch.Tensor], cfg: PPOConfig
     """Per-decision clipped surrogate, the softmin's entropy, the range penalty and the share
     of clipped ratios."""
     mean, tau = actor(b["obs"])
-    logits = (-mean / tau).masked_fill(~b["mask"], float("-inf"))
-    dist = torch.distributions.Categorical(logits=logits)
+    dist = torch.distributions.Categorical(logits=winner_logits(mean, tau, b["mask"]))
     logp = dist.log_prob(b["winner"])
     ratio = torch.exp(logp - b["logp"])
     adv = b["adv"]

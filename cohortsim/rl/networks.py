@@ -30,10 +30,6 @@ def bid_to_u(bid: torch.Tensor) -> torch.Tensor:
     return bid / BID_SCALE - 1.0
 
 
-def u_to_bid(u: torch.Tensor) -> torch.Tensor:
-    return torch.clamp(BID_SCALE * (u + 1.0), 0.0, 2.0 * BID_SCALE)
-
-
 class RunningNorm(nn.Module):
     """Per-feature running mean and variance (Chan's parallel update); ``forward`` normalises."""
 
