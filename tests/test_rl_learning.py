@@ -183,4 +183,4 @@ def test_numpy_actor_matches_the_shipped_policy_on_real_observations():
     with torch.no_grad():
         mean, _ = actor(torch.as_tensor(obs))
     assert len(obs) > 1000
-    assert np.max(np.abs(NumpyActor(actor)(obs) - mean.numpy())) < 1e-5  # measured: 8e-7
+    assert np.max(np.abs(NumpyActor(actor)(obs) - mean.numpy())) < 1e-5  # measured: 9e-7

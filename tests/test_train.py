@@ -61,7 +61,8 @@ def test_phase_c_learns_beyond_its_phase_a_clone(tmp_path):
     tr.run()
     a, c = tr.metrics["A"]["eval"]["success"], tr.metrics["C"]["eval"]["success"]
     auction = tr.metrics["auction"]["eval"]["success"]
-    # measured (seed 0): Phase A 28 / 22 / 38 %, Phase C 61 / 59 / 63 %, auction 30 / 22 / 28 %
+    # measured (seed 0): Phase A 11.7 / 48.0 / 34.3 %, Phase C 51.3 / 65.7 / 64.6 %, auction
+    # 27.3 / 22.5 / 26.8 %; team reward -9.8 per s over the first 10 updates, -1.9 over the last
     for robot in ("husky", "jackal", "spot"):
         assert c[robot] > a[robot] + 10.0, (robot, a, c)
         assert c[robot] > auction[robot] + 10.0, (robot, auction, c)

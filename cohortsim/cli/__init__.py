@@ -7,6 +7,7 @@ without a traceback.
 from __future__ import annotations
 
 import sys
+from typing import TYPE_CHECKING
 
 import typer
 
@@ -17,6 +18,9 @@ except ImportError:  # pragma: no cover - depends on the installed typer
 
 from cohortsim.config.errors import ConfigError, one_line
 from cohortsim.schedulers.registry import SchedulerError
+
+if TYPE_CHECKING:
+    from cohortsim.config.scenario import Scenario
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
                   help="cohortsim: simulate heterogeneous robot fleets sharing DNN perception work.")
@@ -36,7 +40,7 @@ SET_HELP = ("Change a scenario field, PATH=VALUE (repeatable), e.g. --set protoc
             "or --set fleet.jackal.battery.capacity_wh=135. VALUE is read as YAML.")
 
 
-def apply_sets(scenario, sets: list[str] | None):  # noqa: ANN001, ANN201 - Scenario in and out
+def apply_sets(scenario: Scenario, sets: list[str] | None) -> Scenario:
     """The scenario with every ``--set PATH=VALUE`` applied through ``with_changes`` (validated
     again as a whole); a bad path or value is a ConfigError naming it."""
     if not sets:

@@ -102,13 +102,13 @@ def train(
     seed: Annotated[int, typer.Option(help="Root seed of the whole run (networks, data, episodes).")] = 0,
     resume: Annotated[bool, typer.Option("--resume", help="Continue the run in --out exactly where its last checkpoint left it.")] = False,
     force: Annotated[bool, typer.Option("--force", help="Replace an existing policy in --out.")] = False,
-    episode_s: Annotated[float, typer.Option(help="Simulated seconds per Phase C episode (a fresh world each).")] = 600.0,
+    episode_s: Annotated[float | None, typer.Option(help="Simulated seconds per Phase C episode, a fresh world each (default: the scenario's duration, one whole mission).")] = None,
     collect_seeds: Annotated[int, typer.Option(help="Auction runs to collect when no --dataset is given.")] = 2,
     collect_duration: Annotated[float, typer.Option(help="Simulated seconds per collected run.")] = 600.0,
     energy_limit_w: Annotated[str | None, typer.Option(help="Per-device mean compute power limits, DEVICE=W,... (default: the scenario's constraints).")] = None,
     miss_limit: Annotated[float | None, typer.Option(help="Largest deadline-miss share (default: the scenario's constraints).")] = None,
     eval_seeds: Annotated[str, typer.Option(help="Held-out seeds for the card's success metrics, comma list or 'none'.")] = "0,1,2",
-    eval_duration: Annotated[float, typer.Option(help="Simulated seconds per held-out evaluation run.")] = 600.0,
+    eval_duration: Annotated[float | None, typer.Option(help="Simulated seconds per held-out evaluation run (default: the scenario's duration).")] = None,
     bc_epochs: Annotated[int, typer.Option(help="Phase A epochs.")] = 30,
     awr_epochs: Annotated[int, typer.Option(help="Phase B critic and actor epochs.")] = 10,
     quiet: Annotated[bool, typer.Option("--quiet", help="No progress output.")] = False,
@@ -123,7 +123,7 @@ def train(
 
     for name, dur in (("--episode-s", episode_s), ("--collect-duration", collect_duration),
                       ("--eval-duration", eval_duration)):
-        if not (0 < dur < float("inf")):
+        if dur is not None and not (0 < dur < float("inf")):
             raise typer.BadParameter(f"{name} must be a finite number > 0 (got {dur:g})")
     wanted = tuple(p.strip().upper() for p in phases.split(",") if p.strip())
     if not wanted or any(p not in PHASES for p in wanted) or len(set(wanted)) != len(wanted):
@@ -154,10 +154,11 @@ def train(
     settings = TrainSettings(
         scenario=sc, seed=seed, phases=wanted, dataset=str(dataset) if dataset else None,
         collect_seeds=collect_seeds, collect_duration_s=collect_duration, updates=updates,
-        episode_s=episode_s, energy_limit_w=limits,
+        episode_s=episode_s if episode_s is not None else sc.duration_s, energy_limit_w=limits,
         miss_limit=miss_limit if miss_limit is not None else sc.constraints.deadline_miss_rate,
         pipeline_miss_limit=dict(sc.constraints.pipeline_miss_rate),
-        eval_seeds=parse_eval_seeds(eval_seeds), eval_duration_s=eval_duration,
+        eval_seeds=parse_eval_seeds(eval_seeds),
+        eval_duration_s=eval_duration if eval_duration is not None else sc.duration_s,
         bc=BCConfig(epochs=bc_epochs), awr=AWRConfig(critic_epochs=awr_epochs, actor_epochs=awr_epochs),
         ppo=PPOConfig(decisions_per_update=decisions_per_update, dual_lr=dual_lr),
         command=shlex.join(["cohortsim", *sys.argv[1:]]))

@@ -33,7 +33,6 @@ from cohortsim.rl.spec import AGENT_DIM, AGENT_FIELDS, LOCAL_DIM, agent_vector
 from cohortsim.schedulers.base import Scheduler, SchedulerContext
 
 DATASET_VERSION = 2
-REWARD_COLUMNS = ("successes", "misses", "energy_j")
 STAGE_COLUMNS = ("t_end", "queue_wait_s", "service_s", "transfer_s", "deadline_met")
 
 

@@ -6,11 +6,12 @@
 # hundreds of milliseconds per hop, and every transfer queues for the one shared channel.
 #     goodput = PHY rate(MCS) x spatial streams x efficiency
 # Compare:  cohortsim run congested-channel -s local   and   -s auction
-#   - network.bytes_moved falls to about 1/250 of paper-3robots' and the offload shares drop:
+#   - network.bytes_moved falls to about 1/280 of paper-3robots' and the offload shares drop:
 #     moving a frame now costs more than running it at home, so only the tiny CLIP tensors
 #     (tokens, embeddings) still travel; bidders away from the input lose;
-#   - Spot, which needs its peers most, loses the most success; what gain remains over local
-#     comes from each robot's own idle CPU (the auction's CPU offers), not from its peers.
+#   - Spot, which needs its peers most, loses the most success, and the auction lands at about
+#     the local Baseline (18 / 9 / 9 % against 20 / 8 / 8 %, seed 0): collaboration has stopped
+#     paying. With --set protocol.offer=processor each robot's own idle CPU still helps.
 #   Try phy.efficiency: 0.6 or channel_width_mhz: 80 to bring offloading back.
 name: congested-channel
 description: paper-3robots on a slow, contended 20 MHz channel where offloading rarely pays.
