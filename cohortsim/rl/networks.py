@@ -126,15 +126,15 @@ class NumpyActor:
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
         """Mean u for raw observations of shape (n, obs_dim), as float32."""
-        x = np.minimum(np.maximum(obs, self.lo), self.hi)
+        dot, tanh = np.dot, np.tanh  # np.dot has less dispatch than @ on these tiny arrays
         w, b = self.w, self.b
-        h = x @ w[0]
+        h = dot(np.minimum(np.maximum(obs, self.lo), self.hi), w[0])
         h += b[0]
-        np.tanh(h, out=h)
-        h = h @ w[1]
+        tanh(h, out=h)
+        h = dot(h, w[1])
         h += b[1]
-        np.tanh(h, out=h)
-        return h @ self.w_out + self.b_out
+        tanh(h, out=h)
+        return dot(h, self.w_out) + self.b_out
 
 
 class Critic(nn.Module):

@@ -105,12 +105,19 @@ class RLScheduler(Scheduler):
         """o_t^i of every bidder (rows in bidder order, float32), with the policy-masking
         substitution of robot types."""
         types = self._type_onehot
-        return np.array([b.values() + types[b.device.index] for b in bidders], dtype=np.float32)
+        flat: list[float] = []
+        for b in bidders:  # one flat list converts to an array faster than nested rows
+            flat += b.values()
+            flat += types[b.device.index]
+        return np.array(flat, dtype=np.float32).reshape(len(bidders), -1)
 
     def bids(self, request: StageRequest, bidders: Sequence[BidderView]) -> list[float]:
         u = self.fast(self.observe(bidders)).tolist()  # one batched forward over every bidder
         if self.sample:
             tau = self.fast.tau
             u = [x + tau * math.log(-math.log(max(self._rng.random(), 1e-300))) for x in u]  # x - tau g
-        return [0.0 if b < 0.0 else BID_MAX if b > BID_MAX else b
-                for b in (BID_SCALE * (x + 1.0) for x in u)]
+        out = []
+        for x in u:  # bid = 200 (u + 1), clipped to [0, 400] as the protocol does
+            b = BID_SCALE * (x + 1.0)
+            out.append(0.0 if b < 0.0 else BID_MAX if b > BID_MAX else b)
+        return out
