@@ -17,7 +17,7 @@ import cohortsim as cs
 from cohortsim.cli import apply_sets
 from cohortsim.cli.run import parse_options
 
-# success %, CPU %, GPU %, energy Wh, SoC drop % (paper-results.md, Fig. 8 and Table I)
+# success %, CPU %, GPU %, energy Wh, SoC drop % (the COHORT paper, Fig. 8 and Table I)
 PAPER = {
     "local": {"husky": (21.21, 15.94, 22.84, 144.30, 25.00),
               "jackal": (11.6, 23.54, 50.56, 34.89, 27.43),

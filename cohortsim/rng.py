@@ -1,4 +1,4 @@
-"""Named, order-independent random streams from one root seed (STYLE.md habit 6).
+"""Named, order-independent random streams from one root seed.
 
 A stream is keyed by names, e.g. ``streams.py("arrivals", "husky", "clip")``. Its seed depends
 only on the root seed and the names, so adding a robot, a draw or a scheduler does not change

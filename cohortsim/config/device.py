@@ -1,4 +1,4 @@
-"""Device profile schema: one YAML per platform in ``devices/`` (see DESIGN.md "Devices")."""
+"""Device profile schema: one YAML per platform in ``devices/`` (sources: docs/calibration.md)."""
 
 from __future__ import annotations
 

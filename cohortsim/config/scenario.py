@@ -1,4 +1,4 @@
-"""Scenario schema: fleet, pipelines, network, faults, duration and seed (DESIGN.md, "The world")."""
+"""Scenario schema: fleet, pipelines, network, faults, duration and seed (README, "Data flow")."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Frames and their journey through a pipeline: the per-stage hot path (DESIGN.md "The hot path").
+"""Frames and their journey through a pipeline: the per-stage hot path.
 
 Per stage: call for bids (unless the scheduler is local), the scheduler picks a winner, the
 stage input moves over the shared channel if it is elsewhere, the stage queues on the winner's

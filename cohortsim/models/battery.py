@@ -1,4 +1,4 @@
-"""Battery with exact energy accounting (coulomb counting, calibration.md section 7).
+"""Battery with exact energy accounting (coulomb counting, docs/calibration.md §7).
 
 Power is piecewise constant between events, so the energy of each segment is P * dt exactly;
 there is no fixed tick. Motion energy is k * distance, also exact for piecewise-linear paths.

@@ -5,7 +5,7 @@ RSSI = P_tx + G_tx + G_rx - [PL0 + 10 n log10(d / d0)] - X(t), where X is a Gaus
 values are drawn in grid order from the link's own stream, they do not depend on when or how
 often anyone asks, so schedulers see identical radio conditions (common random numbers).
 
-Tables: calibration.md section 9 (IEEE 802.11 minimum sensitivity, 10 % PER; VHT PHY rates,
+Tables: docs/calibration.md §9 (IEEE 802.11 minimum sensitivity, 10 % PER; VHT PHY rates,
 one spatial stream, short guard interval).
 """
 
@@ -17,13 +17,13 @@ from typing import NamedTuple
 
 from cohortsim.config.scenario import Network, Shadowing
 
-# Minimum receiver sensitivity (dBm) for MCS0..9 by channel width (S: calibration.md §9).
+# Minimum receiver sensitivity (dBm) for MCS0..9 by channel width (S: docs/calibration.md §9).
 SENSITIVITY_DBM: dict[int, tuple[float, ...]] = {
     20: (-82, -79, -77, -74, -70, -66, -65, -64, -59, -57),
     40: (-79, -76, -74, -71, -67, -63, -62, -61, -56, -54),
     80: (-76, -73, -71, -68, -64, -60, -59, -58, -53, -51),
 }
-# VHT PHY rate (Mbit/s), 1 SS, short GI, MCS0..9 (S: calibration.md §9; MCS9 is not valid at 20 MHz).
+# VHT PHY rate (Mbit/s), 1 SS, short GI, MCS0..9 (S: docs/calibration.md §9; MCS9 is not valid at 20 MHz).
 PHY_RATE_MBPS: dict[int, tuple[float, ...]] = {
     20: (7.2, 14.4, 21.7, 28.9, 43.3, 57.8, 65.0, 72.2, 86.7, 86.7),
     40: (15.0, 30.0, 45.0, 60.0, 90.0, 120.0, 135.0, 150.0, 180.0, 200.0),

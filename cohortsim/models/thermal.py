@@ -1,7 +1,7 @@
 """First-order thermal model of a compute module, solved exactly between power changes.
 
 C dT/dt = P - (T - T_amb) / R  =>  T(t + dt) = T_inf + (T(t) - T_inf) exp(-dt / tau),
-T_inf = T_amb + P R (calibration.md section 8). Above the throttle threshold service slows by
+T_inf = T_amb + P R (docs/calibration.md §8). Above the throttle threshold service slows by
 ``slowdown_per_c`` per degree, capped at ``max_slowdown`` (clock throttling: latency ~ 1 / f).
 """
 

@@ -1,6 +1,6 @@
-"""The perception workload: stage catalogue, tensor sizes and pipeline presets (DESIGN.md "Workload").
+"""The perception workload: stage catalogue, tensor sizes and pipeline presets.
 
-Sizes come from ``shared/calibration.md`` section 4 (D = derived from tensor shapes):
+Sizes come from ``docs/calibration.md`` §4 (D = derived from tensor shapes):
 a raw 640x480 rgb8 frame is 921,600 B; a SAM ViT-H image embedding 1x256x64x64 f32 is 4 MiB;
 CLIP text tokens 77 x int64 are 616 B; a CLIP embedding (ViT-B/32, 512 f32) is 2 KiB;
 a SAM mask at 640x480 u8 is 307,200 B.

@@ -1,4 +1,4 @@
-"""The scheduler contract: one small interface for every policy (STYLE.md habit 4).
+"""The scheduler contract: one small interface for every policy (README, "Schedulers").
 
 A scheduler decides which bidder runs each stage. The kernel calls, in order:
 
