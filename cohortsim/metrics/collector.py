@@ -1,8 +1,8 @@
 """Streaming counters filled by the kernel while a world runs (no per-event lists).
 
-Frame outcomes follow the README's "Summary JSON" definitions: a frame succeeds when it completes within its
-latency budget while its pipeline's trailing FPS (completions in the last ``fps_window_s``)
-meets the goal; dropped and failed frames are failures.
+Frame outcomes follow the README's "Summary JSON" definitions: a frame succeeds when it
+completes within its latency budget while its pipeline's trailing FPS (completions in the last
+``fps_window_s``) meets the goal; dropped and failed frames are failures.
 """
 
 from __future__ import annotations
