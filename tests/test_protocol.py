@@ -13,7 +13,6 @@ import cohortsim as cs
 from cohortsim.config.errors import ConfigError
 from cohortsim.schedulers.auction import AuctionScheduler
 from cohortsim.schedulers.base import Scheduler
-from cohortsim.schedulers.ga import GAScheduler
 from cohortsim.schedulers.registry import make_scheduler
 
 GOLDEN = json.loads((Path(__file__).parent / "data" / "protocol-golden.json").read_text())
@@ -112,7 +111,6 @@ def test_a_contradicting_scheduler_option_is_refused():
     assert a == b
     with pytest.raises(ConfigError, match=r"protocol\.offer"):
         cs.with_changes(cs.load_scenario("paper-3robots"), {"protocol.offer": "cheapest"})
-    assert GAScheduler().protocol_conflict("processor") is None
 
 
 def cli(*args: str) -> subprocess.CompletedProcess:

@@ -29,6 +29,7 @@ window, taken relative to its limit, (P - P_limit) / P_limit, so that one alpha 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -79,11 +80,11 @@ class Duals:
         nothing measured in the window, NaN, leaves its dual alone)."""
         for k, limit in self.energy_limit_w.items():
             self.energy[k] = max(0.0, self.energy[k] + alpha * (energy_w.get(k, 0.0) - limit) / limit)
-        if self.miss_limit is not None and miss_rate == miss_rate:
+        if self.miss_limit is not None and not math.isnan(miss_rate):
             self.deadline = max(0.0, self.deadline + alpha * (miss_rate - self.miss_limit))
         for k, limit in self.pipeline_miss_limit.items():
             c = (pipeline_miss or {}).get(k, float("nan"))
-            if c == c:
+            if not math.isnan(c):
                 self.pipeline[k] = max(0.0, self.pipeline[k] + alpha * (c - limit))
 
     def prices(self, b: dict[str, np.ndarray], slot_ids: Sequence[str],

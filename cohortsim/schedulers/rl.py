@@ -80,8 +80,7 @@ class RLScheduler(Scheduler):
         self.sample = sample
         self.cpu_offers = cpu_offers
         self.masked: dict[str, str] = {}
-        self._type_of: dict[int, int] = {}
-        self._type_onehot: dict[int, list[float]] = {}
+        self._type_onehot: dict[int, list[float]] = {}  # device index -> robot-type one-hot
 
     def protocol_conflict(self, offer: str) -> str | None:
         return offer_conflict(self.cpu_offers, offer)
@@ -91,14 +90,12 @@ class RLScheduler(Scheduler):
         known = set(self.card.get("profiles", ROBOT_TYPES[:-1]))
         fleet_known = [f for f in ctx.fleet if f.profile in known]
         for f in ctx.fleet:
-            if f.profile in known or not fleet_known:
-                self._type_of[f.index] = robot_type_index(f.profile)
-                continue
-            match = min(fleet_known, key=lambda k: (_distance(f, k), k.index))
-            self._type_of[f.index] = robot_type_index(match.profile)
-            self.masked[f.id] = match.profile
-        self._type_onehot = {i: [1.0 if k == t else 0.0 for k in range(len(ROBOT_TYPES))]
-                             for i, t in self._type_of.items()}
+            profile = f.profile
+            if profile not in known and fleet_known:
+                profile = min(fleet_known, key=lambda k: (_distance(f, k), k.index)).profile
+                self.masked[f.id] = profile
+            t = robot_type_index(profile)
+            self._type_onehot[f.index] = [1.0 if k == t else 0.0 for k in range(len(ROBOT_TYPES))]
         self._rng = random.Random(ctx.rng.getrandbits(63))
 
     def observe(self, bidders: Sequence[BidderView]) -> np.ndarray:
