@@ -96,20 +96,23 @@ class BidderView:
         p = self.path
         return p.s_per_byte > 0.0 or p.rtt_s > 0.0
 
+    def network(self) -> tuple[float, float]:
+        """n = (RSSI dBm, RTT ms). RSSI of the weakest hop between the input and this bidder;
+        RTT to the input's holder plus the airtime queued ahead on the shared channel (1e4 ms
+        when unreachable). When the input is already here: its own link's RSSI and 0 ms."""
+        if not self.moves_input:
+            return self.link.rssi_dbm, 0.0
+        p = self.path
+        rtt = p.rtt_s
+        return p.rssi_dbm, (1000.0 * (rtt + self.channel_wait_s) if rtt != float("inf") else 1e4)
+
     @property
     def rssi_dbm(self) -> float:
-        """RSSI of the weakest hop between the input and this bidder (its own link when the
-        input is already here)."""
-        return self.path.rssi_dbm if self.moves_input else self.link.rssi_dbm
+        return self.network()[0]
 
     @property
     def rtt_ms(self) -> float:
-        """Measured RTT to the input's holder plus the airtime queued ahead on the shared
-        channel; 0 when the input is already here."""
-        if not self.moves_input:
-            return 0.0
-        rtt = self.path.rtt_s
-        return 1000.0 * (rtt + self.channel_wait_s) if rtt != float("inf") else 1e4
+        return self.network()[1]
 
     # c: the stage context, shared by all bidders
     @property
@@ -156,14 +159,10 @@ class BidderView:
     def values(self) -> list[float]:
         """The observation o_t^i as plain floats, in ``OBS_FIELDS`` order (raw, not normalised).
         One list per bidder is cheaper to batch than element-wise array writes."""
-        # the properties above, inlined: this runs for every bidder of every auction under rl
-        d, req, p = self.device, self.request, self.path
-        bat = d.battery
-        if p.s_per_byte > 0.0 or p.rtt_s > 0.0:  # moves_input
-            rssi = p.rssi_dbm
-            rtt = 1000.0 * (p.rtt_s + self.channel_wait_s) if p.rtt_s != float("inf") else 1e4
-        else:
-            rssi, rtt = self.link.rssi_dbm, 0.0
+        # the r and c properties above, read directly: this runs for every bidder of every auction
+        # under rl, where a property call per field costs more than the actor's forward pass
+        d, req, bat = self.device, self.request, self.device.battery
+        rssi, rtt = self.network()
         return [min(bat.horizon_s(d.mean_power_w), 604_800.0), bat.soc, d.power_w,
                 d.thermal.temp_c, d.cpu_util, d.gpu_util, d.ram_util, float(d.queued), rssi, rtt,
                 *STAGE_ONEHOT[req.stage], 1000.0 * req.slack_s, float(req.input_bytes)]

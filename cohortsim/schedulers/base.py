@@ -4,14 +4,14 @@ A scheduler decides which bidder runs each stage. The kernel calls, in order:
 
 ``start(ctx)``
     once, before time 0 (after ``protocol_conflict(offer)`` has found no contradiction with the
-    scenario's ``protocol.offer``). ``ctx`` gives the scheduler its own random stream, the clock, the fleet's
-    public description, and ``ctx.every(interval_s, fn)`` for periodic planning (the GA).
+    scenario's ``protocol.offer``). ``ctx`` gives the scheduler its own random stream, the clock,
+    the fleet's public description, and ``ctx.every(interval_s, fn)`` for periodic planning (the GA).
 ``choose(request, bidders) -> int``
     for every stage, with the bidders that answered inside the bid window (the availability mask
     m_t; the host first when it can run the stage). Each bidder's ``placement`` is already the
     processor the scenario's ``protocol.offer`` rule makes it offer. Return an index into
-    ``bidders``. The default computes ``bids(request, bidders)`` and applies the paper's rule: argmin of bids clipped to
-    [0, 400]. A bid-based scheduler (auction, RL) only implements ``bids``. A scheduler may
+    ``bidders``. The default computes ``bids(request, bidders)`` and applies the paper's rule:
+    argmin of bids clipped to [0, 400]. A bid-based scheduler (auction, RL) only implements ``bids``. A scheduler may
     instead return a ``simpy.Event`` and succeed it later with the index: the frame waits, and
     the clock does not move on its account (this is how the Gym / PettingZoo environments hand
     each decision to an outside agent).
