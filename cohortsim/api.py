@@ -23,7 +23,7 @@ from cohortsim.kernel.telemetry import TELEMETRY_COLUMNS
 from cohortsim.kernel.trace import TRACE_COLUMNS, CsvSink, ListSink
 from cohortsim.kernel.world import World
 from cohortsim.metrics.summary import Summary, summarize
-from cohortsim.schedulers.base import Scheduler
+from cohortsim.protocol.contract import Scheduler
 
 
 def _scenario(scenario: str | Path | Scenario | None) -> Scenario:

@@ -11,6 +11,7 @@ import numpy as np
 import cohortsim as cs
 from cohortsim.metrics.summary import summarize
 from cohortsim.protocol.observation import OBS_DIM
+from cohortsim.protocol.registry import make_scheduler
 from cohortsim.rl.dataset import (
     RecordingScheduler,
     chain_ids,
@@ -20,7 +21,6 @@ from cohortsim.rl.dataset import (
     winner_weights,
 )
 from cohortsim.rl.spec import AGENT_FIELDS, LOCAL_DIM
-from cohortsim.schedulers.registry import make_scheduler
 
 
 def test_recording_does_not_change_the_run():

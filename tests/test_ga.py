@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 import cohortsim as cs
+from cohortsim.protocol.registry import SchedulerError, make_scheduler
 from cohortsim.schedulers.genetic import GAOperators, evolve
-from cohortsim.schedulers.registry import SchedulerError, make_scheduler
 
 
 def _tiny_problem():

@@ -11,9 +11,9 @@ import pytest
 
 import cohortsim as cs
 from cohortsim.config.errors import ConfigError
+from cohortsim.protocol.contract import Scheduler
+from cohortsim.protocol.registry import make_scheduler
 from cohortsim.schedulers.auction import AuctionScheduler
-from cohortsim.schedulers.base import Scheduler
-from cohortsim.schedulers.registry import make_scheduler
 
 GOLDEN = json.loads((Path(__file__).parent / "data" / "protocol-golden.json").read_text())
 

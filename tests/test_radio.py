@@ -8,8 +8,8 @@ import pytest
 import simpy
 
 from cohortsim.config.scenario import Network as NetworkConfig
+from cohortsim.kernel.counters import Collector
 from cohortsim.kernel.network import Network
-from cohortsim.metrics.collector import Collector
 from cohortsim.models.radio import PHY_RATE_MBPS, SENSITIVITY_DBM, RadioModel
 from cohortsim.rng import Streams
 

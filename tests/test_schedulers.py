@@ -6,7 +6,7 @@ import pytest
 
 import cohortsim as cs
 from cohortsim.protocol.auction import clip_bid, winner_index
-from cohortsim.schedulers.registry import SchedulerError, make_scheduler
+from cohortsim.protocol.registry import SchedulerError, make_scheduler
 
 
 class AlwaysHost(cs.Scheduler):

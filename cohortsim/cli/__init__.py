@@ -17,7 +17,7 @@ except ImportError:  # pragma: no cover - depends on the installed typer
     import click.exceptions as click_exc
 
 from cohortsim.config.errors import ConfigError, one_line
-from cohortsim.schedulers.registry import SchedulerError
+from cohortsim.protocol.registry import SchedulerError
 
 if TYPE_CHECKING:
     from cohortsim.config.scenario import Scenario

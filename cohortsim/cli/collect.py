@@ -22,9 +22,9 @@ def collect(
 ) -> None:
     """Run the scheduler and write D = {(o, a, m, robot_id, c, winner, reward terms, done)}."""
     from cohortsim.config.loading import load_scenario, with_changes
+    from cohortsim.protocol.contract import Scheduler
+    from cohortsim.protocol.registry import make_scheduler
     from cohortsim.rl.dataset import collect_run, save
-    from cohortsim.schedulers.base import Scheduler
-    from cohortsim.schedulers.registry import make_scheduler
 
     check_duration(duration)
     if out.suffix != ".npz":

@@ -15,7 +15,7 @@ from rich.table import Table
 from cohortsim.cli import SET_HELP, app, apply_sets, check_duration
 from cohortsim.compare import compare as run_compare
 from cohortsim.config.loading import load_scenario
-from cohortsim.schedulers.registry import SchedulerError, make_scheduler, resolve_scheduler
+from cohortsim.protocol.registry import SchedulerError, make_scheduler, resolve_scheduler
 
 
 def parse_seeds(text: str) -> list[int]:

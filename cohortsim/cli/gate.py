@@ -24,7 +24,7 @@ from cohortsim.gate import (
     make_baseline,
     validate_baseline,
 )
-from cohortsim.schedulers.registry import resolve_scheduler
+from cohortsim.protocol.registry import resolve_scheduler
 
 
 def _labels(text: str) -> dict[str, str]:

@@ -12,7 +12,7 @@ from cohortsim.api import run as run_api
 from cohortsim.cli import SET_HELP, app, apply_sets, check_duration
 from cohortsim.config.loading import load_scenario, with_changes
 from cohortsim.metrics.report import print_summary
-from cohortsim.schedulers.registry import make_scheduler
+from cohortsim.protocol.registry import make_scheduler
 
 
 def parse_options(pairs: list[str]) -> dict[str, object]:

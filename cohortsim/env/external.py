@@ -7,9 +7,9 @@ from collections.abc import Sequence
 
 import simpy
 
+from cohortsim.protocol.contract import Scheduler, SchedulerContext
 from cohortsim.protocol.observation import BidderView
 from cohortsim.protocol.request import StageRequest
-from cohortsim.schedulers.base import Scheduler, SchedulerContext
 
 
 class Decision:

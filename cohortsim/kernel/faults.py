@@ -32,16 +32,11 @@ def crash(world: World, dev: Device, cause: str) -> None:
     dev.failures += 1
     dev.set_state(now, alive=False, dead_battery=True if cause == "battery" else None)
     world.event(dev, f"fail:{cause}")
-    # IMPORTANT: interrupt in frame-id order. The sets are keyed by object identity, whose
-    # iteration order follows memory layout; the order of interrupts decides re-auction order.
-    for frame in sorted(dev.hosted, key=_frame_id):
+    # in frame-id order: the order of interrupts decides the order of re-auctions
+    for frame in world.holdings.hosted_by(dev):
         frame.interrupt(HOST_DOWN)
-    for frame in sorted(dev.users, key=_frame_id):
+    for frame in world.holdings.working_on(dev):
         frame.interrupt(dev)
-
-
-def _frame_id(frame) -> int:  # noqa: ANN001
-    return frame.id
 
 
 def join(world: World, dev: Device) -> None:
@@ -59,7 +54,7 @@ def leave(world: World, dev: Device) -> Generator[simpy.Event, object, None]:
         return
     dev.set_state(world.env.now, accepting=False)
     world.event(dev, "leave")
-    while dev.users or dev.hosted:
+    while world.holdings.holds_any(dev):
         yield world.env.timeout(DRAIN_POLL_S)
     if not dev.accepting:  # a join during the drain cancels the departure
         dev.set_state(world.env.now, present=False)

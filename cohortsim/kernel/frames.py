@@ -1,37 +1,64 @@
 """Frames and their journey through a pipeline: the per-stage hot path.
 
-Per stage: call for bids (unless the scheduler is local), the scheduler picks a winner, the
-stage input moves over the shared channel if it is elsewhere, the stage queues on the winner's
-GPU or CPU, runs, and is recorded. After the last stage the result returns to the host.
+A frame's process runs these steps for each stage of its pipeline (paper section IV-A):
 
-Failures reach a frame as ``simpy.Interrupt``: from its executor (the work is lost; the host
-notices after the heartbeat timeout and re-auctions the stage) or from its own host (the frame
-fails). No frame vanishes: every one ends completed, dropped or failed, or is still in flight.
+1. **locate the input**: the camera frame on the host, or the previous stage's output on the
+   device that produced it. If that device has crashed or left since, the previous stage runs
+   again (``locate_input``);
+2. **call for bids** and wait out the bid window (``call_for_bids``); the local Baseline skips
+   the call and keeps every stage on the host (``local_award``);
+3. **award** the stage to the bidder the scheduler picks;
+4. **move the input** to the winner over the shared channel, if it is elsewhere;
+5. **serve** the stage on the winner's GPU or CPU, FIFO behind its line (``serve``);
+
+then it **returns the result** to the host (``return_result``) and the frame is booked.
+
+Failures reach a frame as ``simpy.Interrupt``: from a device that held its work (the work is
+lost; the host notices after the heartbeat timeout and re-auctions the stage) or from its own
+host (the frame fails). :class:`~cohortsim.kernel.holdings.Holdings` is the one record of which
+devices hold a frame's work. No frame vanishes: every one ends completed, dropped or failed, or
+is still in flight.
 """
 
 from __future__ import annotations
 
 import operator
-from collections.abc import Generator
-from typing import TYPE_CHECKING
+import random
+from collections.abc import Callable, Generator
+from typing import TYPE_CHECKING, Any
 
 import simpy
 
+from cohortsim.kernel.holdings import Holdings
+from cohortsim.protocol.contract import Scheduler
 from cohortsim.protocol.request import StageRequest
 
 if TYPE_CHECKING:
-    from cohortsim.kernel.world import World
-    from cohortsim.metrics.collector import PipelineStats
+    from cohortsim.kernel.bid_window import BidWindow
+    from cohortsim.kernel.counters import Collector, PipelineStats
+    from cohortsim.kernel.network import Network
+    from cohortsim.models.compute import Placement
     from cohortsim.models.device import Device
+    from cohortsim.protocol.contract import Scheduler
 
 HOST_DOWN = "host-down"
+"""Interrupt cause: the frame's own host went down (the frame fails)."""
 LINK_LOST = "link-lost"
+"""Interrupt cause: the route vanished between the award and the transfer."""
+
+NOBODY = "nobody"
+"""``call_for_bids`` outcome: no device can run the stage (the frame fails)."""
+INPUT_LOST = "input-lost"
+"""``call_for_bids`` outcome: the input's holder crashed during the bid window."""
+UNREACHABLE = "unreachable"
+"""``call_for_bids`` outcome: nobody the input's holder can reach can run the stage."""
 
 
 class Frame:
     """One camera frame of one pipeline."""
 
-    __slots__ = ("id", "source", "t_arrive", "deadline_s", "z", "proc", "pending")
+    __slots__ = ("id", "source", "t_arrive", "deadline_s", "z", "proc", "pending", "on", "outputs",
+                 "backoff_s")
 
     def __init__(self, fid: int, source: FrameSource, t: float, z: tuple[float, ...]) -> None:
         self.id = fid
@@ -41,6 +68,10 @@ class Frame:
         self.z = z  # one standard-normal draw per stage: the service-time quantile (CRN)
         self.proc: simpy.Process | None = None
         self.pending = False  # an interrupt is on its way
+        self.on: tuple[Device, ...] = ()  # where its work sits now (Holdings keeps this)
+        # per stage: (who holds its output, that device's failure count when it produced it)
+        self.outputs: list[tuple[Device, int] | None] = [None] * len(z)
+        self.backoff_s = 0.0  # wait before the next step (the heartbeat timeout after a loss)
 
     def interrupt(self, cause: object) -> None:
         """Deliver a failure to the frame's process (at most one outstanding)."""
@@ -49,15 +80,115 @@ class Frame:
             self.pending = True
             proc.interrupt(cause)
 
+    def keep(self, i: int, dev: Device) -> None:
+        """Stage i's output now sits on ``dev``."""
+        self.outputs[i] = (dev, dev.failures)
+
+    def lose(self, i: int) -> None:
+        """Stage i's output is of no use (unreachable): the stage runs again."""
+        self.outputs[i] = None
+
+
+class StagePath:
+    """The collaborators of the per-stage path: what the frame processes use, not the World.
+
+    The observer hooks (``trace``, ``stage_hook``, ``frame_hook``, ``arrival_hook``) may be set
+    after construction, before the run; ``cohortsim.World`` forwards its own to these.
+    """
+
+    def __init__(self, env: simpy.Environment, network: Network, bid_window: BidWindow,
+                 scheduler: Scheduler, collector: Collector, holdings: Holdings,
+                 detect_timeout_s: float) -> None:
+        self.env, self.network, self.bid_window = env, network, bid_window
+        self.scheduler, self.collector, self.holdings = scheduler, collector, holdings
+        self.detect_timeout_s = detect_timeout_s
+        self.trace: Callable[[tuple], None] | None = None
+        self.stage_hook: Callable[..., None] | None = None
+        self.frame_hook: Callable[..., None] | None = None
+        self.arrival_hook: Callable[[str, str, float], None] | None = None
+        # feedback costs a call per stage: only schedulers that override it get it
+        kind = type(scheduler)
+        self.stage_feedback = kind.on_stage_done is not Scheduler.on_stage_done
+        self.frame_feedback = kind.on_frame_done is not Scheduler.on_frame_done
+        self._frame_ids = 0
+
+    def new_frame(self, source: FrameSource, z: tuple[float, ...]) -> Frame:
+        """Admit a frame: it is hosted, in flight, and its process starts now."""
+        self._frame_ids += 1
+        frame = Frame(self._frame_ids, source, self.env.now, z)
+        source.in_flight += 1
+        self.holdings.host(frame)
+        frame.proc = self.env.process(run_frame(self, frame))
+        return frame
+
+    def frame_done(self, src: FrameSource, frame: Frame | None, outcome: str) -> None:
+        """Book a frame's end: completed (with latency and success), failed or dropped."""
+        stats = src.stats
+        now = self.env.now
+        success = False
+        latency = float("nan")
+        if frame is not None:
+            self.holdings.unhost(frame)
+            src.in_flight -= 1
+        if outcome == "completed":
+            latency = now - frame.t_arrive
+            success = stats.complete(now, latency, src.budget_s)
+        elif outcome == "failed":
+            stats.failed += 1
+        if self.frame_hook is not None:
+            self.frame_hook(src, frame, outcome, latency, success)
+        if self.frame_feedback:
+            self.scheduler.on_frame_done({
+                "frame_id": frame.id if frame is not None else None, "host": src.host.id,
+                "pipeline": src.pipeline, "outcome": outcome, "latency_s": latency,
+                "success": success, "t": now})
+
+    def stage_done(self, frame: Frame, i: int, winner: Device, t_req: float, t_x: float,
+                   t_q: float, t_s: float, t_e: float) -> None:
+        """Book an executed stage: counters, the trace, hooks and scheduler feedback."""
+        src = frame.source
+        stats = src.stats
+        winner.stages_run += 1
+        self.collector.stages_executed += 1
+        stats.stages_total += 1
+        if winner is not src.host:
+            stats.stages_offloaded += 1
+        stats.queue_wait_s += t_s - t_q
+        stats.service_s += t_e - t_s
+        stats.transfer_s += t_q - t_x
+        if self.trace is not None:
+            self.trace((frame.id, src.host.id, src.pipeline, src.stages[i], winner.id, t_req, t_s,
+                        t_e, t_s - t_q, t_e - t_s, t_q - t_x, t_e <= frame.deadline_s, "done"))
+        if self.stage_hook is not None:
+            self.stage_hook(frame, i, winner, t_req, t_e)
+        if self.stage_feedback:
+            self.scheduler.on_stage_done({
+                "frame_id": frame.id, "host": src.host.id, "pipeline": src.pipeline,
+                "stage": src.stages[i], "stage_index": i, "executor": winner.id,
+                "t_request": t_req, "t_start": t_s, "t_end": t_e, "queue_wait_s": t_s - t_q,
+                "service_s": t_e - t_s, "transfer_s": t_q - t_x,
+                "deadline_met": t_e <= frame.deadline_s})
+
+    def stage_lost(self, frame: Frame, i: int, winner: Device | None) -> None:
+        """Book work lost to a failure: a re-auction after the heartbeat timeout."""
+        src = frame.source
+        src.stats.reauctions += 1
+        if self.trace is not None and i < len(src.stages):
+            now = self.env.now
+            self.trace((frame.id, src.host.id, src.pipeline, src.stages[i],
+                        winner.id if winner is not None else "", now, now, now, 0.0, 0.0, 0.0,
+                        False, "lost"))
+        frame.backoff_s = self.detect_timeout_s
+
 
 class FrameSource:
     """One (host, pipeline): emits frames and holds their static stage data."""
 
-    def __init__(self, world: World, host: Device, pipeline: str, stages: tuple[str, ...],
+    def __init__(self, path: StagePath, host: Device, pipeline: str, stages: tuple[str, ...],
                  fps: float, arrival: str, budget_s: float, max_in_flight: int,
                  input_bytes: tuple[int, ...], sources: tuple[bool, ...], output_bytes: int,
                  stats: PipelineStats) -> None:
-        self.world, self.host, self.pipeline = world, host, pipeline
+        self.path, self.host, self.pipeline = path, host, pipeline
         self.stages, self.fps, self.arrival = stages, fps, arrival
         self.budget_s, self.max_in_flight = budget_s, max_in_flight
         self.input_bytes = input_bytes
@@ -66,13 +197,12 @@ class FrameSource:
         self.stats = stats
         self.in_flight = 0
 
-    def run(self) -> Generator[simpy.Event, object, None]:
+    def run(self, arrivals: random.Random,
+            quantiles: random.Random) -> Generator[simpy.Event, Any, None]:
         """The arrival process. Arrival draws happen even while the host is down, so the
         sequence of arrival times is the same under every scheduler."""
-        world, host, stats = self.world, self.host, self.stats
-        env = world.env
-        arrivals = world.streams.py("arrivals", host.id, self.pipeline)
-        quantiles = world.streams.py("service", host.id, self.pipeline)
+        path, host, stats = self.path, self.host, self.stats
+        env = path.env
         n = len(self.stages)
         periodic = self.arrival == "periodic"
         period = 1.0 / self.fps
@@ -80,185 +210,191 @@ class FrameSource:
         yield env.timeout(arrivals.uniform(0.0, period))
         while True:
             z = tuple([quantiles.gauss(0.0, 1.0) for _ in range(n)])
-            if world.arrival_hook is not None:
-                world.arrival_hook(host.id, self.pipeline, env.now)
+            if path.arrival_hook is not None:
+                path.arrival_hook(host.id, self.pipeline, env.now)
             if host.present and host.alive and host.accepting:
                 stats.generated += 1
                 if self.in_flight >= self.max_in_flight:
                     stats.dropped += 1
-                    world.frame_done(self, None, "dropped")
+                    path.frame_done(self, None, "dropped")
                 else:
-                    frame = Frame(world.next_frame_id(), self, env.now, z)
-                    self.in_flight += 1
-                    host.hosted.add(frame)
-                    frame.proc = env.process(run_frame(world, frame))
+                    path.new_frame(self, z)
             yield env.timeout(period if periodic else arrivals.expovariate(self.fps))
 
 
-def run_frame(world: World, frame: Frame) -> Generator[simpy.Event, object, None]:
-    """Carry one frame through its chain (the per-stage hot path)."""
-    env = world.env
+def run_frame(k: StagePath, frame: Frame) -> Generator[simpy.Event, Any, None]:
+    """Carry one frame through its chain, stage by stage, then return the result."""
     src = frame.source
     host = src.host
-    stages = src.stages
-    n = len(stages)
-    net = world.network
-    scheduler = world.scheduler
-    auction = scheduler.uses_auction
-    detect_s = world.detect_timeout_s
-    stats = src.stats
-    trace = world.trace
-    collector = world.collector
-    on_stage = world.stage_hook
-    holders: list[Device | None] = [None] * n  # who holds each stage's output
-    epochs = [0] * n  # the holder's failure count when it produced it (a crash loses it)
-    i = 0
-    backoff = 0.0
+    n = len(src.stages)
+    holdings = k.holdings
+    i = 0  # the stage to run next; n: the result is ready to go home
     outcome = "completed"
-    sender: Device | None = None  # the holder of the input while it is being sent
-    feedback = world.stage_feedback
     while True:
         winner: Device | None = None
         try:
-            if backoff:
-                yield env.timeout(backoff)
-                backoff = 0.0
-            if i == n:  # return the result to the host
-                last = holders[n - 1]
-                if last is not host:
-                    if not (last.alive and last.present and last.failures == epochs[n - 1]):
-                        i -= 1  # the result died with its executor: run the last stage again
-                        continue
-                    if not net.path(last, host, env.now).up:
-                        # the executor is out of range: give up on this copy and run it again
-                        i -= 1
-                        stats.reauctions += 1
-                        backoff = detect_s
-                        continue
-                    winner = last
-                    last.users.add(frame)
-                    if not (yield from net.transfer(last, host, src.output_bytes)):
-                        raise simpy.Interrupt(LINK_LOST)
+            if frame.backoff_s:
+                yield k.env.timeout(frame.backoff_s)
+                frame.backoff_s = 0.0
+            i, source = locate_input(frame, i)
+            if source is None:
+                outcome = "failed"  # the host itself is gone
                 break
-            stage = stages[i]
-            if src.from_host[i]:
-                source = host
-            else:
-                source = holders[i - 1]
-                if source.failures != epochs[i - 1]:
-                    source = None
-            if source is None or not (source.alive and source.present):
-                i -= 1  # the input was lost with the device that produced it
+            if i == n:
+                if source is host:
+                    break
+                winner = source
+                if (yield from return_result(k, frame, source)):
+                    break
                 continue
-            t_req = env.now
-            if auction:
-                req = StageRequest(frame.id, host, src.pipeline, stage, i, n, src.input_bytes[i],
-                                   src.output_bytes, source, frame.deadline_s, t_req)
-                views, wait, messages = world.bid_window.call(req)
-                collector.control_messages += messages
-                collector.auctions += 1
-                if not views:
-                    if source is not host:
-                        # the input sits on a device nobody can reach: produce it again
-                        i -= 1
-                        backoff = detect_s
-                        continue
-                    outcome = "failed"  # nobody can run this stage
-                    break
-                pick = scheduler.choose(req, views)
-                if isinstance(pick, simpy.Event):  # a deferred decision (an external agent decides)
-                    pick = yield pick
-                pick = operator.index(pick)
-                if not 0 <= pick < len(views):
-                    raise IndexError(f"scheduler {scheduler.name!r} chose bidder {pick} of {len(views)}")
-                chosen = views[pick]
-                winner, place = chosen.device, chosen.placement
-                if wait > 0.0:
-                    yield env.timeout(wait)
-                    if not (winner.alive and winner.present):
-                        raise simpy.Interrupt(winner)
-                if source is not host and source.failures != epochs[i - 1]:
-                    i -= 1  # the input died with its holder during the bid window
-                    continue
+            t_req = k.env.now
+            if k.scheduler.uses_auction:
+                award = yield from call_for_bids(k, frame, i, source)
             else:
-                if host.placement[stage] is None:
-                    outcome = "failed"  # infeasible on the host and nobody else may run it
-                    break
-                winner, place = host, host.placement[stage]
-            winner.users.add(frame)
-            t_x = env.now
+                award = local_award(frame, i)
+            if award is NOBODY:
+                outcome = "failed"
+                break
+            if award is INPUT_LOST:
+                continue  # locate_input finds the stage to run again
+            if award is UNREACHABLE:
+                frame.lose(i - 1)  # produce the input again somewhere reachable
+                frame.backoff_s = k.detect_timeout_s
+                continue
+            winner, place = award
+            # move the input to the winner (both ends hold the frame's work while it is sent)
+            t_x = k.env.now
             if source is not winner:
-                if source is not host:
-                    sender = source  # a crash of the holder mid-transfer loses the input too
-                    source.users.add(frame)
-                if not (yield from net.transfer(source, winner, src.input_bytes[i])):
+                holdings.occupy(frame, winner, source) if source is not host else holdings.occupy(frame, winner)
+                if not (yield from k.network.transfer(source, winner, src.input_bytes[i])):
                     raise simpy.Interrupt(LINK_LOST)
-                if sender is not None:
-                    sender.users.discard(frame)
-                    sender = None
-            proc_name = place.processor
-            t_q = env.now
-            winner.queued += 1
-            winner.backlog_s[proc_name] += place.sampler.mean_s
-            started = False
-            try:
-                with winner.resource(proc_name).request() as slot:
-                    yield slot
-                    t_s = env.now
-                    winner.advance(t_s)  # the temperature now, not at the last event
-                    service = place.sampler(frame.z[i]) * winner.thermal.slowdown()
-                    winner.busy(t_s, proc_name, 1, place.ram_mb)
-                    started = True
-                    yield env.timeout(service)
-            finally:
-                winner.queued -= 1
-                winner.backlog_s[proc_name] -= place.sampler.mean_s
-                if started:
-                    winner.busy(env.now, proc_name, -1, place.ram_mb)
-            t_e = env.now
-            winner.users.discard(frame)
-            winner.stages_run += 1
-            collector.stages_executed += 1
-            stats.stages_total += 1
-            if winner is not host:
-                stats.stages_offloaded += 1
-            stats.queue_wait_s += t_s - t_q
-            stats.service_s += t_e - t_s
-            stats.transfer_s += t_q - t_x
-            holders[i] = winner
-            epochs[i] = winner.failures
-            if trace is not None:
-                trace((frame.id, host.id, src.pipeline, stage, winner.id, t_req, t_s, t_e,
-                       t_s - t_q, t_e - t_s, t_q - t_x, t_e <= frame.deadline_s, "done"))
-            if on_stage is not None:
-                on_stage(frame, i, winner, t_req, t_e)
-            if feedback:
-                scheduler.on_stage_done({
-                    "frame_id": frame.id, "host": host.id, "pipeline": src.pipeline, "stage": stage,
-                    "stage_index": i, "executor": winner.id, "t_request": t_req, "t_start": t_s,
-                    "t_end": t_e, "queue_wait_s": t_s - t_q, "service_s": t_e - t_s,
-                    "transfer_s": t_q - t_x, "deadline_met": t_e <= frame.deadline_s})
+            holdings.occupy(frame, winner)
+            t_q, t_s, t_e = yield from serve(k, frame, i, winner, place)
+            holdings.occupy(frame)
+            frame.keep(i, winner)
+            k.stage_done(frame, i, winner, t_req, t_x, t_q, t_s, t_e)
             i += 1
         except simpy.Interrupt as intr:
             frame.pending = False
-            if winner is not None:
-                winner.users.discard(frame)
-            if sender is not None:
-                sender.users.discard(frame)
-                sender = None
+            holdings.occupy(frame)
             cause = intr.cause
             if cause == HOST_DOWN:
                 outcome = "failed"
                 break
-            stats.reauctions += 1
-            if trace is not None and i < n:
-                trace((frame.id, host.id, src.pipeline, stages[i],
-                       winner.id if winner is not None else "", env.now, env.now, env.now,
-                       0.0, 0.0, 0.0, False, "lost"))
-            backoff = detect_s  # the host notices by heartbeat timeout, then re-auctions
-        finally:
-            if winner is not None and i == n:
-                winner.users.discard(frame)
-    host.hosted.discard(frame)
-    src.in_flight -= 1
-    world.frame_done(src, frame, outcome)
+            # before the award the only device interrupt is the winner vanishing in the window
+            k.stage_lost(frame, i, winner if winner is not None or isinstance(cause, str) else cause)
+    k.frame_done(src, frame, outcome)
+
+
+def locate_input(frame: Frame, i: int) -> tuple[int, Device | None]:
+    """The stage to run and the device that holds its input.
+
+    Stage i's input is the camera frame on the host, or stage i - 1's output. When that output
+    is gone (its holder crashed or left since, or it was given up as unreachable) stage i - 1
+    runs again, so the search walks back. ``i == n`` asks for the final result. The device is
+    None only when the host itself is down."""
+    src = frame.source
+    host = src.host
+    outputs = frame.outputs
+    while True:
+        if i < len(src.stages) and src.from_host[i]:
+            return i, (host if host.alive and host.present else None)
+        kept = outputs[i - 1]
+        if kept is not None:
+            dev, epoch = kept
+            if dev.failures == epoch and dev.alive and dev.present:
+                return i, dev
+        i -= 1
+
+
+def call_for_bids(k: StagePath, frame: Frame, i: int,
+                  source: Device) -> Generator[simpy.Event, Any, tuple[Device, Placement] | str]:
+    """Ask the fleet for bids on stage i, let the scheduler pick, and wait out the window.
+
+    Returns the winner and the processor it offered, or why there is none: ``NOBODY`` can run
+    the stage, the input is ``UNREACHABLE`` from every bidder, or the ``INPUT_LOST`` with its
+    holder during the window."""
+    src = frame.source
+    host = src.host
+    req = StageRequest(frame.id, host, src.pipeline, src.stages[i], i, len(src.stages),
+                       src.input_bytes[i], src.output_bytes, source, frame.deadline_s, k.env.now)
+    offers, wait, messages = k.bid_window.call(req)
+    collector = k.collector
+    collector.control_messages += messages
+    collector.auctions += 1
+    if not offers:
+        return UNREACHABLE if source is not host else NOBODY
+    scheduler = k.scheduler
+    pick = scheduler.decide(req, offers)
+    if isinstance(pick, simpy.Event):  # a deferred decision (an outside agent decides)
+        pick = yield pick
+    pick = operator.index(pick)
+    if not 0 <= pick < len(offers):
+        raise IndexError(f"scheduler {scheduler.name!r} chose bidder {pick} of {len(offers)}")
+    winner = offers.devices[pick]
+    if wait > 0.0:
+        yield k.env.timeout(wait)
+        if not (winner.alive and winner.present):
+            raise simpy.Interrupt(winner)
+    if source is not host and source.failures != frame.outputs[i - 1][1]:
+        return INPUT_LOST
+    return winner, offers.placements[pick]
+
+
+def local_award(frame: Frame, i: int) -> tuple[Device, Placement] | str:
+    """The local Baseline: the host runs the stage on its default processor, or nobody can."""
+    host = frame.source.host
+    place = host.placement[frame.source.stages[i]]
+    return NOBODY if place is None else (host, place)
+
+
+def serve(k: StagePath, frame: Frame, i: int, dev: Device,
+          place: Placement) -> Generator[simpy.Event, Any, tuple[float, float, float]]:
+    """Queue stage i on the device's processor line, run it, and return (queued, started,
+    ended) times. The service time is the frame's quantile of the processor's distribution,
+    stretched by thermal throttling at the start."""
+    env = k.env
+    proc = place.processor
+    mean = place.sampler.mean_s
+    line = dev.lines[proc]
+    t_q = env.now
+    dev.queued += 1
+    dev.backlog_s[proc] += mean
+    started = False
+    turn = line.acquire()
+    try:
+        if turn is not None:
+            yield turn
+        t_s = env.now
+        dev.advance(t_s)  # the temperature now, not at the last event
+        service = place.sampler(frame.z[i]) * dev.thermal.slowdown()
+        dev.busy(t_s, proc, 1, place.ram_mb)
+        started = True
+        yield env.timeout(service)
+    finally:
+        if started or turn is None:
+            line.release()
+        else:
+            line.cancel(turn)
+        dev.queued -= 1
+        dev.backlog_s[proc] -= mean
+        if started:
+            dev.busy(env.now, proc, -1, place.ram_mb)
+    return t_q, t_s, env.now
+
+
+def return_result(k: StagePath, frame: Frame, last: Device) -> Generator[simpy.Event, Any, bool]:
+    """Send the final output home from the device that produced it. False when that device is
+    out of range: the copy is given up and the last stage runs again after the timeout."""
+    src = frame.source
+    host = src.host
+    if not k.network.path(last, host, k.env.now).up:
+        frame.lose(len(src.stages) - 1)
+        src.stats.reauctions += 1
+        frame.backoff_s = k.detect_timeout_s
+        return False
+    k.holdings.occupy(frame, last)
+    if not (yield from k.network.transfer(last, host, src.output_bytes)):
+        raise simpy.Interrupt(LINK_LOST)
+    k.holdings.occupy(frame)
+    return True

@@ -4,34 +4,29 @@ Topology ``access_point``: every device talks to the AP; a device-to-device tran
 hops on the one channel (airtime on both links). ``ad_hoc``: devices talk directly.
 A transfer holds the channel for RTT/2 (retries occupy the air) plus bytes / goodput; transfers
 queue FIFO for the channel, so heavy offloading saturates it.
+
+Link state is held on the link-refresh grid (``network.link_refresh_s``), like a driver's rate
+control. It lives in a table per grid tick: each link and each route is computed the first time
+it is asked for in a tick, and every later question in that tick is a dictionary read. The
+table is dropped when the clock crosses into the next tick.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Generator
-from typing import NamedTuple
 
 import simpy
 
 from cohortsim.config.scenario import Network as NetworkConfig
-from cohortsim.metrics.collector import Collector
+from cohortsim.kernel.counters import Collector
 from cohortsim.models.device import Device
 from cohortsim.models.radio import DOWN, LinkState, RadioModel, ShadowingProcess
+from cohortsim.models.route import NO_PATH, SAME, Path
+from cohortsim.models.slots import Slots
 from cohortsim.rng import Streams
 
-
-class Path(NamedTuple):
-    """End-to-end route between two devices at one instant."""
-
-    up: bool
-    s_per_byte: float  # airtime per byte over all hops
-    rtt_s: float
-    rssi_dbm: float  # weakest hop
-
-
-SAME = Path(True, 0.0, 0.0, 0.0)
-NO_PATH = Path(False, math.inf, math.inf, -200.0)
+__all__ = ["NO_PATH", "SAME", "Network", "Path"]
 
 
 class Network:
@@ -42,17 +37,23 @@ class Network:
         self.env = env
         self.cfg = cfg
         self.model = RadioModel(cfg)
-        self.channels = [simpy.Resource(env, capacity=1) for _ in range(cfg.channels)]
+        self.channels = [Slots(env, 1) for _ in range(cfg.channels)]
         self.ap = cfg.topology == "access_point"
         self.ap_pos = tuple(cfg.access_point_position_m) if cfg.access_point_position_m else (0.0, 0.0)
         self.ap_eirp = cfg.access_point_tx_power_dbm
         self._streams = streams
         self._shadow: dict[tuple[str, ...], ShadowingProcess] = {}
-        self._cache: dict[tuple[str, ...], tuple[float, LinkState]] = {}
         self.collector = collector
         self.overhead_s = cfg.per_message_overhead_s
         self._refresh = cfg.link_refresh_s
         self._queued_s = 0.0
+        # the table of the current tick: AP links by device index, direct links and routes by
+        # index pair. _asked is the last clock reading, so one instant computes its tick once.
+        self._asked = -1.0
+        self._tick = -1.0
+        self._ap_links: dict[int, LinkState] = {}
+        self._links: dict[tuple[int, int], LinkState] = {}
+        self._paths: dict[tuple[int, int], Path] = {}
 
     def _shadowing(self, key: tuple[str, ...]) -> ShadowingProcess:
         proc = self._shadow.get(key)
@@ -61,40 +62,48 @@ class Network:
             self._shadow[key] = proc
         return proc
 
-    def _tick(self, now: float) -> float:
-        """The link-refresh grid point at or before now (link state is held between points)."""
+    def _at(self, now: float) -> float:
+        """The link-refresh grid point at or before now; starts a new table on a new tick."""
+        if now == self._asked:
+            return self._tick
+        self._asked = now
         step = self._refresh
-        return now if step <= 0.0 else math.floor(now / step) * step
+        tick = now if step <= 0.0 else math.floor(now / step) * step
+        if tick != self._tick:
+            self._tick = tick
+            self._ap_links = {}
+            self._links = {}
+            self._paths = {}
+        return tick
 
     def ap_link(self, dev: Device, now: float) -> LinkState:
         """The device's link to the access point (the weaker of uplink and downlink)."""
-        key = (dev.id,)
-        now = self._tick(now)
-        hit = self._cache.get(key)
-        if hit is not None and hit[0] == now:
-            return hit[1]
-        x, y = dev.position(now)
-        d = math.hypot(x - self.ap_pos[0], y - self.ap_pos[1])
-        shadow = self._shadowing(key).at(now)
-        eirp = min(dev.eirp_dbm, self.ap_eirp)
-        state = self.model.state(self.model.rssi_dbm(eirp, dev.rx_gain_dbi, d, shadow))
-        self._cache[key] = (now, state)
+        tick = self._at(now)
+        state = self._ap_links.get(dev.index)
+        if state is None:
+            x, y = dev.position(tick)
+            d = math.hypot(x - self.ap_pos[0], y - self.ap_pos[1])
+            shadow = self._shadowing((dev.id,)).at(tick)
+            eirp = min(dev.eirp_dbm, self.ap_eirp)
+            state = self.model.state(self.model.rssi_dbm(eirp, dev.rx_gain_dbi, d, shadow))
+            self._ap_links[dev.index] = state
         return state
 
     def direct_link(self, a: Device, b: Device, now: float) -> LinkState:
         """The ad-hoc link between two devices (symmetric: the weaker transmitter sets it)."""
-        key = (a.id, b.id) if a.id < b.id else (b.id, a.id)
-        now = self._tick(now)
-        hit = self._cache.get(key)
-        if hit is not None and hit[0] == now:
-            return hit[1]
-        ax, ay = a.position(now)
-        bx, by = b.position(now)
-        shadow = self._shadowing(key).at(now)
-        eirp = min(a.eirp_dbm, b.eirp_dbm)
-        gain = min(a.rx_gain_dbi, b.rx_gain_dbi)
-        state = self.model.state(self.model.rssi_dbm(eirp, gain, math.hypot(ax - bx, ay - by), shadow))
-        self._cache[key] = (now, state)
+        tick = self._at(now)
+        if a.id > b.id:
+            a, b = b, a
+        key = (a.index, b.index)
+        state = self._links.get(key)
+        if state is None:
+            ax, ay = a.position(tick)
+            bx, by = b.position(tick)
+            shadow = self._shadowing((a.id, b.id)).at(tick)
+            eirp = min(a.eirp_dbm, b.eirp_dbm)
+            gain = min(a.rx_gain_dbi, b.rx_gain_dbi)
+            state = self.model.state(self.model.rssi_dbm(eirp, gain, math.hypot(ax - bx, ay - by), shadow))
+            self._links[key] = state
         return state
 
     def link_of(self, dev: Device, peer: Device | None, now: float) -> LinkState:
@@ -106,9 +115,18 @@ class Network:
         return self.direct_link(dev, peer, now)
 
     def path(self, a: Device, b: Device, now: float) -> Path:
-        """Route from a to b now."""
+        """Route from a to b now (the same both ways)."""
         if a is b:
             return SAME
+        self._at(now)
+        key = (a.index, b.index) if a.index < b.index else (b.index, a.index)
+        path = self._paths.get(key)
+        if path is None:
+            path = self._route(a, b, now)
+            self._paths[key] = path
+        return path
+
+    def _route(self, a: Device, b: Device, now: float) -> Path:
         if self.ap:
             la, lb = self.ap_link(a, now), self.ap_link(b, now)
             if not (la.up and lb.up):
@@ -143,19 +161,25 @@ class Network:
         duration = self.transfer_time_s(path, nbytes)
         self._queued_s += duration
         channel = self.channels[src.index % len(self.channels)]
+        turn = channel.acquire()
+        on_air = False
         try:
-            with channel.request() as req:
-                yield req
-                now = env.now
-                src.radio(now, 1, 0)
-                dst.radio(now, 0, 1)
-                try:
-                    yield env.timeout(duration)
-                finally:
-                    now = env.now
-                    src.radio(now, -1, 0)
-                    dst.radio(now, 0, -1)
+            if turn is not None:
+                yield turn
+            now = env.now
+            src.radio(now, 1, 0)
+            dst.radio(now, 0, 1)
+            on_air = True
+            yield env.timeout(duration)
         finally:
+            if on_air:
+                now = env.now
+                src.radio(now, -1, 0)
+                dst.radio(now, 0, -1)
+            if on_air or turn is None:
+                channel.release()
+            else:
+                channel.cancel(turn)
             self._queued_s -= duration
         self.collector.bytes_moved += nbytes
         return True

@@ -18,23 +18,24 @@ from cohortsim.config.errors import ConfigError
 from cohortsim.config.loading import resolve_profiles
 from cohortsim.config.scenario import Scenario
 from cohortsim.kernel import faults
-from cohortsim.kernel.frames import Frame, FrameSource
+from cohortsim.kernel.bid_window import BidWindow
+from cohortsim.kernel.counters import Collector
+from cohortsim.kernel.frames import FrameSource, StagePath
+from cohortsim.kernel.holdings import Holdings
 from cohortsim.kernel.network import Network
 from cohortsim.kernel.telemetry import sampler, timeline_sampler
-from cohortsim.metrics.collector import Collector
 from cohortsim.models.device import Device
 from cohortsim.models.mobility import build_mobility
 from cohortsim.models.workload import STAGES
-from cohortsim.protocol.auction import BidWindow
-from cohortsim.rng import Streams
-from cohortsim.schedulers.base import (
+from cohortsim.protocol.contract import (
     FleetEntry,
     PipelineFacts,
     Scheduler,
     SchedulerContext,
     StageFacts,
 )
-from cohortsim.schedulers.registry import make_scheduler
+from cohortsim.protocol.registry import make_scheduler
+from cohortsim.rng import Streams
 
 
 class ConservationError(RuntimeError):
@@ -54,14 +55,8 @@ class World:
         self.env = simpy.Environment()
         self.streams = Streams(self.seed)
         self.collector = Collector()
-        self.trace = trace
-        self.stage_hook: Callable[..., None] | None = None
-        self.frame_hook: Callable[..., None] | None = None
-        self.arrival_hook: Callable[[str, str, float], None] | None = None
-        """Optional observers (tests, RL): stage done, frame done, frame arrival."""
         self.events: list[tuple[float, str, str]] = []
         self.device_timeline: dict[str, dict[str, list[float]]] = {}
-        self._frame_ids = 0
         if profiles is None:
             profiles = resolve_profiles(scenario, base_dir if base_dir is not None else scenario.base_dir)
         area = scenario.area
@@ -75,15 +70,15 @@ class World:
         self.network = Network(self.env, scenario.network, self.streams, self.collector)
         self.bid_window = BidWindow(self.network, self.devices, scenario.network.bid_window_s,
                                     scenario.network.max_bidders, scenario.protocol.offer)
-        self.detect_timeout_s = scenario.network.failure_detect_timeout_s
         self.scheduler = make_scheduler(scheduler)
         conflict = self.scheduler.protocol_conflict(scenario.protocol.offer)
         if conflict:
             raise ConfigError([f"protocol.offer: {conflict}"])
-        # feedback hooks cost a call per stage: only schedulers that override them get them
-        kind = type(self.scheduler)
-        self.stage_feedback = kind.on_stage_done is not Scheduler.on_stage_done
-        self.frame_feedback = kind.on_frame_done is not Scheduler.on_frame_done
+        self.holdings = Holdings(len(self.devices))
+        self.stages = StagePath(self.env, self.network, self.bid_window, self.scheduler,
+                                self.collector, self.holdings,
+                                scenario.network.failure_detect_timeout_s)
+        self.stages.trace = trace
         self.sources: list[FrameSource] = []
         for m in scenario.fleet:
             for p in m.pipelines:
@@ -100,7 +95,7 @@ class World:
         goal = p.fps_goal if p.fps_goal is not None else p.fps
         stats = self.collector.add_pipeline(host.id, p.name, goal, p.fps_window_s,
                                             self.scenario.timeline_bin_s)
-        return FrameSource(self, host, p.name, tuple(p.stages), p.fps, p.arrival,
+        return FrameSource(self.stages, host, p.name, tuple(p.stages), p.fps, p.arrival,
                            p.latency_budget_s, p.max_in_flight, in_bytes, from_host, out_bytes, stats)
 
     def _start_processes(self, telemetry: Callable[[tuple], None] | None) -> None:
@@ -134,19 +129,15 @@ class World:
         env.process(timeline_sampler(self, sc.timeline_bin_s))
         self.scheduler.start(self.scheduler_ctx)
         for s in self.sources:
-            env.process(s.run())
+            key = (s.host.id, s.pipeline)
+            env.process(s.run(self.streams.py("arrivals", *key), self.streams.py("service", *key)))
 
     def _fleet_facts(self) -> tuple[FleetEntry, ...]:
         out = []
         for d in self.devices:
-            pw = d.profile.power
-            facts = {}
-            for stage, place in d.placement.items():
-                if place is None:
-                    continue
-                dyn = (pw.gpu_peak_w - pw.gpu_idle_w) if place.processor == "gpu" else \
-                    (pw.cpu_peak_w - pw.cpu_idle_w) / d.slots("cpu")
-                facts[stage] = StageFacts(place.processor, place.mean_s, d.slots(place.processor), dyn)
+            facts = {stage: StageFacts(place.processor, place.mean_s, d.slots(place.processor),
+                                       place.dyn_power_w)
+                     for stage, place in d.placement.items() if place is not None}
             out.append(FleetEntry(d.id, d.index, d.role, d.profile.name, facts, d.eirp_dbm,
                                   d.rx_gain_dbi))
         return tuple(out)
@@ -163,32 +154,47 @@ class World:
 
         self.env.process(loop())
 
-    # ------------------------------------------------------------------ used by the kernel
-    def next_frame_id(self) -> int:
-        self._frame_ids += 1
-        return self._frame_ids
+    # ------------------------------------------------------------------ observers
+    # set before the run (tests, RL): the stage path calls them
+    @property
+    def trace(self) -> Callable[[tuple], None] | None:
+        """Per-stage record sink (``cohortsim.kernel.trace.TRACE_COLUMNS``)."""
+        return self.stages.trace
 
+    @trace.setter
+    def trace(self, fn: Callable[[tuple], None] | None) -> None:
+        self.stages.trace = fn
+
+    @property
+    def stage_hook(self) -> Callable[..., None] | None:
+        """Called as ``(frame, stage_index, executor, t_request, t_end)`` after each stage."""
+        return self.stages.stage_hook
+
+    @stage_hook.setter
+    def stage_hook(self, fn: Callable[..., None] | None) -> None:
+        self.stages.stage_hook = fn
+
+    @property
+    def frame_hook(self) -> Callable[..., None] | None:
+        """Called as ``(source, frame, outcome, latency_s, success)`` when a frame ends."""
+        return self.stages.frame_hook
+
+    @frame_hook.setter
+    def frame_hook(self, fn: Callable[..., None] | None) -> None:
+        self.stages.frame_hook = fn
+
+    @property
+    def arrival_hook(self) -> Callable[[str, str, float], None] | None:
+        """Called as ``(host, pipeline, t)`` at every camera frame, admitted or not."""
+        return self.stages.arrival_hook
+
+    @arrival_hook.setter
+    def arrival_hook(self, fn: Callable[[str, str, float], None] | None) -> None:
+        self.stages.arrival_hook = fn
+
+    # ------------------------------------------------------------------ used by the kernel
     def event(self, dev: Device, kind: str) -> None:
         self.events.append((self.env.now, dev.id, kind))
-
-    def frame_done(self, src: FrameSource, frame: Frame | None, outcome: str) -> None:
-        """Book a frame's end: completed (with latency and success), failed or dropped."""
-        stats = src.stats
-        now = self.env.now
-        success = False
-        latency = math.nan
-        if outcome == "completed":
-            latency = now - frame.t_arrive
-            success = stats.complete(now, latency, src.budget_s)
-        elif outcome == "failed":
-            stats.failed += 1
-        if self.frame_hook is not None:
-            self.frame_hook(src, frame, outcome, latency, success)
-        if self.frame_feedback:
-            self.scheduler.on_frame_done({
-                "frame_id": frame.id if frame is not None else None, "host": src.host.id,
-                "pipeline": src.pipeline, "outcome": outcome, "latency_s": latency,
-                "success": success, "t": now})
 
     def nearest_peer(self, dev: Device, now: float) -> Device | None:
         """The peer a device's telemetry n vector refers to in ad-hoc mode: the closest other

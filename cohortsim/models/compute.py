@@ -67,6 +67,8 @@ class Placement:
     processor: Processor
     sampler: Sampler
     ram_mb: float
+    dyn_power_w: float = 0.0
+    """Power above idle while the stage runs: the whole GPU, or one CPU slot's share."""
 
     @property
     def mean_s(self) -> float:
@@ -85,9 +87,11 @@ def place_stage(profile: DeviceProfile, stage: str) -> tuple[Placement, ...]:
         return ()
     comp = profile.compute
     free_vram = comp.vram_mb - comp.vram_reserved_mb
+    pw = profile.power
     out = []
     if cost.gpu is not None and comp.gpu_slots > 0 and cost.vram_mb <= free_vram:
-        out.append(Placement("gpu", Sampler(cost.gpu), cost.ram_mb))
+        out.append(Placement("gpu", Sampler(cost.gpu), cost.ram_mb, pw.gpu_peak_w - pw.gpu_idle_w))
     if cost.cpu is not None:
-        out.append(Placement("cpu", Sampler(cost.cpu), cost.ram_mb))
+        out.append(Placement("cpu", Sampler(cost.cpu), cost.ram_mb,
+                             (pw.cpu_peak_w - pw.cpu_idle_w) / comp.cpu_slots))
     return tuple(out)

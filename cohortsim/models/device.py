@@ -8,7 +8,6 @@ energy, heat and utilisation exactly over the segment that just ended.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
 
 import simpy
 
@@ -16,12 +15,10 @@ from cohortsim.config.device import DeviceProfile
 from cohortsim.config.scenario import FleetMember
 from cohortsim.models.battery import Battery
 from cohortsim.models.compute import Placement, place_stage
-from cohortsim.models.mobility import Mobility
+from cohortsim.models.mobility import Mobility, Static
+from cohortsim.models.slots import Slots
 from cohortsim.models.thermal import Thermal
 from cohortsim.models.workload import STAGES
-
-if TYPE_CHECKING:
-    from cohortsim.kernel.frames import Frame
 
 POWER_EWMA_S = 60.0
 """Time constant of the 'recent mean power' behind battery_horizon, s."""
@@ -39,8 +36,10 @@ class Device:
         self.profile = profile
         self.mobility = mobility
         comp, pw = profile.compute, profile.power
-        self.gpu = simpy.Resource(env, capacity=comp.gpu_slots) if comp.gpu_slots > 0 else None
-        self.cpu = simpy.Resource(env, capacity=comp.cpu_slots)
+        cpu = Slots(env, comp.cpu_slots)
+        # a GPU placement exists only on a device with GPU slots
+        self.lines: dict[str, Slots] = {"cpu": cpu, "gpu": Slots(env, comp.gpu_slots) if comp.gpu_slots > 0 else cpu}
+        """The FIFO line in front of each processor's slots."""
         self.placements: dict[str, tuple[Placement, ...]] = {s: place_stage(profile, s) for s in STAGES}
         self.placement: dict[str, Placement | None] = {
             s: (p[0] if p else None) for s, p in self.placements.items()}
@@ -56,8 +55,6 @@ class Device:
         self.dead_battery = False
         self.hold_down = False  # a scheduled fail: no random repair brings it back, only a join
         self.failures = 0
-        self.users: set[Frame] = set()  # frames whose work sits on this device
-        self.hosted: set[Frame] = set()  # frames of this host's pipelines in flight
         # load counters (drive power) and expected outstanding work (drives bids)
         self.n_gpu = 0
         self.n_cpu = 0
@@ -69,6 +66,7 @@ class Device:
         # integrals
         self._t = 0.0
         self._dist = mobility.state(0.0)[2]
+        self._moves = not isinstance(mobility, Static)  # a static device travels no distance
         self.gpu_busy_s = 0.0
         self.cpu_util_s = 0.0
         self.compute_j = 0.0
@@ -115,11 +113,12 @@ class Device:
         self.gpu_busy_s += self.gpu_util * dt
         self.cpu_util_s += self.cpu_util * dt
         self.thermal.advance(dt, self.heat_w)
-        dist = self.mobility.state(now)[2]
         joules = self.power_w * dt
-        if self.platform_on:
-            joules += self._motion * (dist - self._dist)
-        self._dist = dist
+        if self._moves:
+            dist = self.mobility.state(now)[2]
+            if self.platform_on:
+                joules += self._motion * (dist - self._dist)
+            self._dist = dist
         self.compute_j += self.compute_w * dt
         self.total_j += joules
         self.battery.drain(joules)
@@ -166,9 +165,6 @@ class Device:
     def position(self, now: float) -> tuple[float, float]:
         x, y, _ = self.mobility.state(now)
         return x, y
-
-    def resource(self, processor: str) -> simpy.Resource:
-        return self.gpu if processor == "gpu" and self.gpu is not None else self.cpu
 
     def slots(self, processor: str) -> int:
         return self._gpu_slots if processor == "gpu" else self._cpu_slots

@@ -1,26 +1,25 @@
-"""The bid-window protocol (paper section IV-A, "Actions and auction mechanism").
+"""The auction's rules (paper section IV-A, "Actions and auction mechanism"): bids, the
+winner, and the offers one call for bids collects.
 
-For each stage the host calls for bids. Devices that are up, can run the stage, are reachable by
-radio and whose reply arrives within the bid window form the availability mask m_t. The winner is
-argmin of the bids clipped to [0, 400]; ties go to the host, then to the lowest fleet index.
-
-What each bidder offers is the scenario's ``protocol.offer`` rule, applied here, before any
-scheduler sees the bidders: its default processor for the stage (``device``, the paper's rule) or
-the quicker of its processors at that moment (``processor``). Auction, GA, RL, the dataset
-collector, the environments and third-party plugins therefore all see the same offers.
+The winner is argmin of the bids clipped to [0, 400]; ties go to the host, then to the lowest
+fleet index. What each bidder offers is the scenario's ``protocol.offer`` rule: its default
+processor for the stage (``device``, the paper's rule) or the quicker of its processors at that
+moment (``processor``). The kernel's bid window (``cohortsim.kernel.bid_window``) applies it
+before any scheduler sees the bidders.
 """
 
 from __future__ import annotations
 
-import heapq
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 from cohortsim.protocol.observation import BidderView
 
 if TYPE_CHECKING:
-    from cohortsim.kernel.network import Network
+    from cohortsim.models.compute import Placement
     from cohortsim.models.device import Device
+    from cohortsim.models.radio import LinkState
+    from cohortsim.models.route import Path
     from cohortsim.protocol.request import StageRequest
 
 OFFER_RULES = ("device", "processor")
@@ -47,88 +46,39 @@ def winner_index(bids: Sequence[float]) -> int:
     return best_i
 
 
-class BidWindow:
-    """Collects the bidders of one stage and the time the host waits for them."""
+class Offers:
+    """The bidders of one call for bids, as parallel lists in bidder order.
 
-    def __init__(self, network: Network, devices: Sequence[Device], window_s: float,
-                 max_bidders: int | None = None, offer: str = "device") -> None:
-        if offer not in OFFER_RULES:
-            raise ValueError(f"protocol.offer must be one of {', '.join(OFFER_RULES)} (got {offer!r})")
-        self.network = network
-        self.quickest = offer == "processor"
-        self.devices = list(devices)
-        self.window_s = window_s
-        self.max_bidders = max_bidders
-        self._tick = -1.0
-        self._positions: list[tuple[float, float, Device]] = []
-        self._near: dict[int, list[Device]] = {}
+    Entry j is a device, the processor it offers (``protocol.offer`` already applied), the route
+    from the stage's input to it and its own radio link. The built-in auction reads these
+    directly; :meth:`views` builds the :class:`BidderView` objects that plugins and the RL
+    policy see, once, on first use.
+    """
 
-    def _candidates(self, host: Device, now: float) -> list[Device]:
-        """The whole fleet, or only the host's nearest ``max_bidders`` radio neighbours.
+    __slots__ = ("request", "channel_wait_s", "devices", "placements", "paths", "links", "_views")
 
-        Limiting the call to neighbours keeps the per-stage cost bounded as the fleet grows
-        (the scaling benchmark's fleets use it). Neighbour lists follow the link-refresh grid:
-        positions are read once per tick and each host's list is built once per tick."""
-        k = self.max_bidders
-        if k is None or len(self.devices) <= k + 1:
-            return self.devices
-        step = self.network.cfg.link_refresh_s
-        tick = now if step <= 0.0 else (now // step) * step
-        if tick != self._tick:
-            self._tick = tick
-            self._positions = [(*d.position(tick), d) for d in self.devices]
-            self._near = {}
-        near = self._near.get(host.index)
-        if near is None:
-            hx, hy = host.position(tick)
-            up = [((x - hx) ** 2 + (y - hy) ** 2, d.index, d) for x, y, d in self._positions
-                  if d is not host and d.present and d.alive]
-            near = [t[2] for t in heapq.nsmallest(k, up, key=lambda t: (t[0], t[1]))]
-            self._near[host.index] = near
-        return near
+    def __init__(self, request: StageRequest, channel_wait_s: float) -> None:
+        self.request = request
+        self.channel_wait_s = channel_wait_s  # sensed channel occupancy; part of measured RTT
+        self.devices: list[Device] = []
+        self.placements: list[Placement] = []
+        self.paths: list[Path] = []
+        self.links: list[LinkState] = []
+        self._views: list[BidderView] | None = None
 
-    def call(self, request: StageRequest) -> tuple[list[BidderView], float, int]:
-        """Bidders (host first, then fleet order), the wait until the window closes, and the
-        control messages exchanged (call + bids + award)."""
-        net = self.network
-        host, src, now, stage = request.host, request.source, request.now, request.stage
-        views: list[BidderView] = []
-        busy = net.channel_wait_s
-        host_place = host.placement[stage] if host.available else None
-        if host_place is not None:
-            host.advance(now)
-            from_src = net.path(src, host, now)
-            if from_src.up:
-                view = BidderView(host, request, host_place, from_src, net.link_of(host, None, now), busy)
-                if self.quickest:
-                    view.offer_quickest()
-                views.append(view)
-            else:
-                host_place = None
-        wait = 0.0
-        missing = False
-        for dev in self._candidates(host, now):
-            if dev is host or not (dev.present and dev.alive):
-                continue
-            place = dev.placement[stage]
-            if place is None or not dev.accepting:
-                continue  # it hears the call but cannot or will not bid: it stays silent
-            dev.advance(now)  # its SoC, power and temperature as of now, not its last event
-            link = net.link_of(dev, host, now)
-            to_host = net.path(host, dev, now)
-            if not to_host.up or to_host.rtt_s > self.window_s:
-                missing = True
-                continue
-            if to_host.rtt_s > wait:
-                wait = to_host.rtt_s
-            from_src = to_host if src is host else net.path(src, dev, now)
-            if from_src.up:  # a bidder the input cannot reach is of no use this round
-                view = BidderView(dev, request, place, from_src, link, busy)
-                if self.quickest:
-                    view.offer_quickest()
-                views.append(view)
-        # the host knows the membership; a silent member keeps it waiting for the whole window
-        if missing:
-            wait = self.window_s
-        messages = 2 + max(0, len(views) - (1 if host_place is not None else 0))
-        return views, wait, messages
+    def add(self, device: Device, placement: Placement, path: Path, link: LinkState) -> None:
+        self.devices.append(device)
+        self.placements.append(placement)
+        self.paths.append(path)
+        self.links.append(link)
+
+    def __len__(self) -> int:
+        return len(self.devices)
+
+    def views(self) -> list[BidderView]:
+        """Each bidder's observation, in bidder order (built once)."""
+        if self._views is None:
+            req, busy = self.request, self.channel_wait_s
+            self._views = [BidderView(d, req, p, path, link, busy) for d, p, path, link
+                           in zip(self.devices, self.placements, self.paths, self.links, strict=True)]
+        return self._views

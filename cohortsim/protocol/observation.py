@@ -18,10 +18,10 @@ import numpy as np
 from cohortsim.models.workload import STAGE_INDEX, STAGES
 
 if TYPE_CHECKING:
-    from cohortsim.kernel.network import Path
     from cohortsim.models.compute import Placement
     from cohortsim.models.device import Device
     from cohortsim.models.radio import LinkState
+    from cohortsim.models.route import Path
     from cohortsim.protocol.request import StageRequest
 
 R_FIELDS = ("battery_horizon_s", "soc", "power_w", "temp_c", "cpu", "gpu", "ram", "queue")
@@ -32,6 +32,25 @@ OBS_FIELDS: tuple[str, ...] = R_FIELDS + N_FIELDS + C_FIELDS
 OBS_DIM = len(OBS_FIELDS)
 STAGE_ONEHOT: dict[str, tuple[float, ...]] = {
     s: tuple(1.0 if STAGE_INDEX[s] == k else 0.0 for k in range(len(STAGES))) for s in STAGES}
+
+
+def expected_cost_s(device: Device, placement: Placement) -> float:
+    """What a bidder expects a stage to cost on one of its processors, s: the work already
+    queued there spread over its slots, plus the mean service stretched by throttling."""
+    proc = placement.processor
+    return device.backlog_s[proc] / device.slots(proc) + placement.mean_s * device.thermal.slowdown()
+
+
+def quickest(device: Device, stage: str, offered: Placement) -> tuple[Placement, float]:
+    """The device's processor with the lowest ``expected_cost_s`` for the stage and that cost
+    (e.g. an idle CPU beating a long GPU queue); ``offered`` wins ties."""
+    best, cost = offered, expected_cost_s(device, offered)
+    for alt in device.placements[stage]:
+        if alt is not best:
+            c = expected_cost_s(device, alt)
+            if c < cost:
+                best, cost = alt, c
+    return best, cost
 
 
 class BidderView:
@@ -133,23 +152,14 @@ class BidderView:
         """Every processor this device could run the stage on, default first."""
         return self.device.placements[self.request.stage]
 
-    def cost_on(self, placement) -> float:  # noqa: ANN001 - Placement
+    def cost_on(self, placement: Placement) -> float:
         """Expected wait + service (with throttling) if the stage ran on ``placement``, s."""
-        d = self.device
-        proc = placement.processor
-        return d.backlog_s[proc] / d.slots(proc) + placement.mean_s * d.thermal.slowdown()
+        return expected_cost_s(self.device, placement)
 
     def offer_quickest(self) -> float:
         """Switch ``placement`` to the option with the lowest ``cost_on`` (e.g. an idle CPU
         beating a long GPU queue) and return that cost, s. The default wins ties."""
-        best = self.placement
-        cost = self.cost_on(best)
-        for alt in self.options:
-            if alt is not best:
-                c = self.cost_on(alt)
-                if c < cost:
-                    best, cost = alt, c
-        self.placement = best
+        self.placement, cost = quickest(self.device, self.request.stage, self.placement)
         return cost
 
     @property

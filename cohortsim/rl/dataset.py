@@ -26,11 +26,11 @@ from typing import Any
 import numpy as np
 
 from cohortsim.protocol.auction import BID_MAX, clip_bid, winner_index
+from cohortsim.protocol.contract import Scheduler, SchedulerContext
 from cohortsim.protocol.observation import C_FIELDS, OBS_DIM, BidderView
 from cohortsim.protocol.request import StageRequest
 from cohortsim.rl.reward import TeamReward
 from cohortsim.rl.spec import AGENT_DIM, AGENT_FIELDS, LOCAL_DIM, agent_vector
-from cohortsim.schedulers.base import Scheduler, SchedulerContext
 
 DATASET_VERSION = 2
 STAGE_COLUMNS = ("t_end", "queue_wait_s", "service_s", "transfer_s", "deadline_met")
@@ -130,7 +130,7 @@ class RecordingScheduler(Scheduler):
 def collect_run(scenario: Any, scheduler: str, seed: int) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """One recorded run of ``scheduler`` (a bid-based one) on ``scenario``: (header, arrays)."""
     from cohortsim.kernel.world import World
-    from cohortsim.schedulers.registry import make_scheduler
+    from cohortsim.protocol.registry import make_scheduler
 
     rec = RecordingScheduler(make_scheduler(scheduler))
     world = World(scenario, rec, seed, base_dir=scenario.base_dir)

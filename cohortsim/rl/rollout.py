@@ -16,12 +16,12 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from cohortsim.protocol.contract import SchedulerContext
 from cohortsim.protocol.observation import BidderView
 from cohortsim.protocol.request import StageRequest
 from cohortsim.rl.networks import NumpyActor, SharedActor
 from cohortsim.rl.reward import TeamReward
 from cohortsim.rl.spec import AGENT_DIM
-from cohortsim.schedulers.base import SchedulerContext
 from cohortsim.schedulers.rl import RLScheduler
 
 Batch = dict[str, np.ndarray]

@@ -365,7 +365,7 @@ class Trainer:
         mean compute power (W, the energy constraints' measure), over the seeds."""
         from cohortsim.kernel.world import World
         from cohortsim.metrics.summary import summarize
-        from cohortsim.schedulers.registry import make_scheduler
+        from cohortsim.protocol.registry import make_scheduler
         from cohortsim.schedulers.rl import RLScheduler
 
         if not self.s.eval_seeds:

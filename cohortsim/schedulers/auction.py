@@ -10,10 +10,18 @@ bidder's battery runs low. Bids above 400 points (4 s) saturate, as the protocol
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
-from cohortsim.protocol.observation import BidderView
+from cohortsim.protocol.auction import BID_MAX, Offers, clip_bid
+from cohortsim.protocol.contract import Scheduler, offer_conflict
+from cohortsim.protocol.observation import BidderView, expected_cost_s
 from cohortsim.protocol.request import StageRequest
-from cohortsim.schedulers.base import Scheduler, offer_conflict
+
+if TYPE_CHECKING:
+    from cohortsim.models.compute import Placement
+    from cohortsim.models.device import Device
+    from cohortsim.models.radio import LinkState
+    from cohortsim.models.route import Path
 
 POINTS_PER_S = 100.0  # 1 bid point = 10 ms
 
@@ -38,32 +46,50 @@ class AuctionScheduler(Scheduler):
         self.energy_weight = energy_weight
         self.offload_penalty_s = offload_penalty_s
         self.cpu_offers = cpu_offers
+        kind = type(self)  # a subclass that overrides the bid goes through the views
+        self._plain = (kind.bid is AuctionScheduler.bid and kind.bids is AuctionScheduler.bids
+                       and kind.choose is Scheduler.choose)
 
     def protocol_conflict(self, offer: str) -> str | None:
         return offer_conflict(self.cpu_offers, offer)
 
     def bid(self, req: StageRequest, v: BidderView) -> float:
         """The cost bid of one bidder for the processor it offers, in points."""
-        dev = v.device
-        best = v.placement
-        cost = v.cost_on(best)
-        service = best.mean_s
-        path = v.path
+        return self.cost_points(req, v.device, v.placement, v.path, v.link, v.channel_wait_s)
+
+    def cost_points(self, req: StageRequest, dev: Device, place: Placement, path: Path,
+                    link: LinkState, channel_wait_s: float) -> float:
+        """The bid from the bidder's own observation, in points (``bid`` on a BidderView)."""
+        cost = expected_cost_s(dev, place)
         moves = 0
         if path.s_per_byte > 0.0 or path.rtt_s > 0.0:
             cost += 0.5 * path.rtt_s + req.input_bytes * path.s_per_byte
             moves += 1
-        if req.is_last and not v.is_host:
-            cost += 0.5 * v.link.rtt_s + req.output_bytes * 8.0 / max(v.link.rate_bps, 1.0)
+        is_host = dev is req.host
+        if req.is_last and not is_host:
+            cost += 0.5 * link.rtt_s + req.output_bytes * 8.0 / max(link.rate_bps, 1.0)
             moves += 1
-        cost += moves * v.channel_wait_s  # each transfer queues behind the sensed channel load
-        if not v.is_host:
+        cost += moves * channel_wait_s  # each transfer queues behind the sensed channel load
+        if not is_host:
             cost += self.offload_penalty_s
         # energy-aware: joules of dynamic compute power for this stage, dearer on a low battery
-        pw = dev.profile.power
-        dyn_w = (pw.gpu_peak_w - pw.gpu_idle_w) if best.processor == "gpu" else (pw.cpu_peak_w - pw.cpu_idle_w) / dev.slots("cpu")
-        soc = max(v.soc, 0.01)
-        return cost * POINTS_PER_S + self.energy_weight * dyn_w * service / soc
+        soc = max(dev.battery.soc, 0.01)
+        return cost * POINTS_PER_S + self.energy_weight * place.dyn_power_w * place.mean_s / soc
 
     def bids(self, request: StageRequest, bidders: Sequence[BidderView]) -> list[float]:
         return [self.bid(request, v) for v in bidders]
+
+    def decide(self, request: StageRequest, offers: Offers) -> int:
+        """The winner straight from the offers: one fused loop, no BidderView built. A subclass
+        that changes ``bid``, ``bids`` or ``choose`` (or a wrapped ``choose``) goes through the
+        views instead, so it sees exactly what it overrides."""
+        if not self._plain or "choose" in self.__dict__:
+            return super().decide(request, offers)
+        busy = offers.channel_wait_s
+        best, best_i = BID_MAX + 1.0, 0
+        for j, (dev, place, path, link) in enumerate(zip(offers.devices, offers.placements,
+                                                         offers.paths, offers.links, strict=True)):
+            c = clip_bid(self.cost_points(request, dev, place, path, link, busy))
+            if c < best:
+                best, best_i = c, j
+        return best_i

@@ -18,8 +18,8 @@ from typing import Any
 
 import numpy as np
 
-from cohortsim.schedulers.base import Scheduler
-from cohortsim.schedulers.registry import make_scheduler
+from cohortsim.protocol.contract import Scheduler
+from cohortsim.protocol.registry import make_scheduler
 
 
 def _summary_doc(summary: Any) -> str:

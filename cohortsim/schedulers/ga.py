@@ -27,9 +27,9 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from cohortsim.config.errors import format_validation_error
 from cohortsim.models.radio import RadioModel
+from cohortsim.protocol.contract import Scheduler, SchedulerContext
 from cohortsim.protocol.observation import BidderView
 from cohortsim.protocol.request import StageRequest
-from cohortsim.schedulers.base import Scheduler, SchedulerContext
 from cohortsim.schedulers.genetic import GAOperators, evolve
 
 RHO_KNEE = 0.95

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from cohortsim.schedulers.base import Scheduler
+from cohortsim.protocol.contract import Scheduler
 
 
 class LocalScheduler(Scheduler):

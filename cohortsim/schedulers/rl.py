@@ -21,11 +21,11 @@ import numpy as np
 
 from cohortsim.config.errors import ConfigError
 from cohortsim.protocol.auction import BID_MAX
+from cohortsim.protocol.contract import Scheduler, SchedulerContext, offer_conflict
 from cohortsim.protocol.observation import BidderView
 from cohortsim.protocol.request import StageRequest
 from cohortsim.rl.networks import BID_SCALE, NumpyActor, SharedActor
 from cohortsim.rl.spec import ROBOT_TYPES, robot_type_index
-from cohortsim.schedulers.base import Scheduler, SchedulerContext, offer_conflict
 
 DEFAULT_POLICY = "cohort-paper"
 

@@ -124,7 +124,7 @@ def load_sweep(path: str | Path) -> tuple[SweepSpec, Scenario, list[tuple[dict[s
     base = load_scenario(candidate if candidate.suffix in (".yaml", ".yml") else base_ref)
     if spec.duration_s is not None:
         base = with_changes(base, {"duration_s": spec.duration_s})
-    from cohortsim.schedulers.registry import SchedulerError, resolve_scheduler
+    from cohortsim.protocol.registry import SchedulerError, resolve_scheduler
 
     problems = []
     for j, name in enumerate(spec.schedulers):

@@ -6,6 +6,9 @@ A scheduler decides which bidder runs each stage. The kernel calls, in order:
     once, before time 0 (after ``protocol_conflict(offer)`` has found no contradiction with the
     scenario's ``protocol.offer``). ``ctx`` gives the scheduler its own random stream, the clock,
     the fleet's public description, and ``ctx.every(interval_s, fn)`` for periodic planning (the GA).
+``decide(request, offers)``
+    for every stage: the kernel's entry point. It calls ``choose(request, offers.views())``;
+    the built-in auction overrides it to bid straight from the offers without building views.
 ``choose(request, bidders) -> int``
     for every stage, with the bidders that answered inside the bid window (the availability mask
     m_t; the host first when it can run the stage). Each bidder's ``placement`` is already the
@@ -37,7 +40,10 @@ from cohortsim.protocol.auction import winner_index
 if TYPE_CHECKING:
     import random
 
+    import simpy
+
     from cohortsim.config.scenario import Network as NetworkConfig
+    from cohortsim.protocol.auction import Offers
     from cohortsim.protocol.observation import BidderView
     from cohortsim.protocol.request import StageRequest
 
@@ -127,6 +133,10 @@ class Scheduler:
     def start(self, ctx: SchedulerContext) -> None:
         """Called once before the run starts."""
         self.ctx = ctx
+
+    def decide(self, request: StageRequest, offers: Offers) -> int | simpy.Event:
+        """The kernel asks this for every stage: ``choose`` over the bidders' views."""
+        return self.choose(request, offers.views())
 
     def bids(self, request: StageRequest, bidders: Sequence[BidderView]) -> Sequence[float]:
         """One bid per bidder (lower wins); clipped to [0, 400] by the protocol."""

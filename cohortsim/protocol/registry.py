@@ -8,7 +8,7 @@ import importlib
 from importlib.metadata import entry_points
 from typing import Any
 
-from cohortsim.schedulers.base import Scheduler
+from cohortsim.protocol.contract import Scheduler
 
 BUILTINS: dict[str, str] = {
     "local": "cohortsim.schedulers.local:LocalScheduler",

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from collections import deque
 
-from cohortsim.metrics.sketch import QuantileSketch
+from cohortsim.kernel.sketch import QuantileSketch
 
 
 class PipelineStats:

@@ -1,0 +1,60 @@
+"""Which frames each device holds: the one record of what a crash loses.
+
+A frame's work sits on a device while the device sends its input, receives it, serves the
+stage or returns the result. A crash interrupts exactly those frames (and fails the frames the
+device hosts); a leaving device waits until it holds none. Outputs a device keeps between
+stages are not holdings: their loss is found when the next stage looks for its input.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from cohortsim.kernel.frames import Frame
+    from cohortsim.models.device import Device
+
+
+def _frame_id(frame: Frame) -> int:
+    return frame.id
+
+
+class Holdings:
+    """Per device: the frames whose work is on it, and the frames it hosts."""
+
+    __slots__ = ("_work", "_hosted")
+
+    def __init__(self, devices: int) -> None:
+        self._work: list[set[Frame]] = [set() for _ in range(devices)]
+        self._hosted: list[set[Frame]] = [set() for _ in range(devices)]
+
+    def occupy(self, frame: Frame, *devices: Device) -> None:
+        """The frame's work now sits on exactly ``devices`` (none: between steps, or done)."""
+        work = self._work
+        for d in frame.on:
+            work[d.index].discard(frame)
+        for d in devices:
+            work[d.index].add(frame)
+        frame.on = devices
+
+    def host(self, frame: Frame) -> None:
+        self._hosted[frame.source.host.index].add(frame)
+
+    def unhost(self, frame: Frame) -> None:
+        self.occupy(frame)
+        self._hosted[frame.source.host.index].discard(frame)
+
+    def hosted_by(self, dev: Device) -> list[Frame]:
+        """The device's own frames in flight, in frame-id order."""
+        return sorted(self._hosted[dev.index], key=_frame_id)
+
+    def working_on(self, dev: Device) -> list[Frame]:
+        """Frames whose work is on the device, in frame-id order.
+
+        The order matters: the sets are keyed by object identity, whose iteration order follows
+        memory layout, and the order of interrupts decides the order of re-auctions."""
+        return sorted(self._work[dev.index], key=_frame_id)
+
+    def holds_any(self, dev: Device) -> bool:
+        """Whether any frame's work or any hosted frame is still on the device."""
+        return bool(self._work[dev.index] or self._hosted[dev.index])
