@@ -76,7 +76,7 @@ class BidWindow:
             if from_src.up:
                 if quick:
                     host_place = quickest(host, stage, host_place)[0]
-                offers.add(host, host_place, from_src, net.link_of(host, None, now))
+                offers.entries.append((host, host_place, from_src, net.link_of(host, None, now)))
             else:
                 host_place = None
         wait = 0.0
@@ -99,9 +99,9 @@ class BidWindow:
             if from_src.up:  # a bidder the input cannot reach is of no use this round
                 if quick:
                     place = quickest(dev, stage, place)[0]
-                offers.add(dev, place, from_src, net.link_of(dev, host, now))
+                offers.entries.append((dev, place, from_src, net.link_of(dev, host, now)))
         # the host knows the membership; a silent member keeps it waiting for the whole window
         if missing:
             wait = window_s
-        messages = 2 + max(0, len(offers.devices) - (1 if host_place is not None else 0))
+        messages = 2 + max(0, len(offers.entries) - (1 if host_place is not None else 0))
         return offers, wait, messages

@@ -331,14 +331,14 @@ def call_for_bids(k: StagePath, frame: Frame, i: int,
     pick = operator.index(pick)
     if not 0 <= pick < len(offers):
         raise IndexError(f"scheduler {scheduler.name!r} chose bidder {pick} of {len(offers)}")
-    winner = offers.devices[pick]
+    winner, place, _, _ = offers.entries[pick]
     if wait > 0.0:
         yield k.env.timeout(wait)
         if not (winner.alive and winner.present):
             raise simpy.Interrupt(winner)
     if source is not host and source.failures != frame.outputs[i - 1][1]:
         return INPUT_LOST
-    return winner, offers.placements[pick]
+    return winner, place
 
 
 def local_award(frame: Frame, i: int) -> tuple[Device, Placement] | str:

@@ -8,7 +8,7 @@ quantile whichever device wins it: common random numbers across schedulers.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Literal
 
 from cohortsim.config.device import DeviceProfile
@@ -69,10 +69,13 @@ class Placement:
     ram_mb: float
     dyn_power_w: float = 0.0
     """Power above idle while the stage runs: the whole GPU, or one CPU slot's share."""
+    slots: int = 1
+    """Stages the processor runs at once on this device."""
+    mean_s: float = field(init=False)
+    """The sampler's mean service time, s (a field: bids read it for every bidder)."""
 
-    @property
-    def mean_s(self) -> float:
-        return self.sampler.mean_s
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "mean_s", self.sampler.mean_s)
 
 
 def place_stage(profile: DeviceProfile, stage: str) -> tuple[Placement, ...]:
@@ -90,8 +93,9 @@ def place_stage(profile: DeviceProfile, stage: str) -> tuple[Placement, ...]:
     pw = profile.power
     out = []
     if cost.gpu is not None and comp.gpu_slots > 0 and cost.vram_mb <= free_vram:
-        out.append(Placement("gpu", Sampler(cost.gpu), cost.ram_mb, pw.gpu_peak_w - pw.gpu_idle_w))
+        out.append(Placement("gpu", Sampler(cost.gpu), cost.ram_mb, pw.gpu_peak_w - pw.gpu_idle_w,
+                             comp.gpu_slots))
     if cost.cpu is not None:
         out.append(Placement("cpu", Sampler(cost.cpu), cost.ram_mb,
-                             (pw.cpu_peak_w - pw.cpu_idle_w) / comp.cpu_slots))
+                             (pw.cpu_peak_w - pw.cpu_idle_w) / comp.cpu_slots, comp.cpu_slots))
     return tuple(out)

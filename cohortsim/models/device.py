@@ -67,6 +67,7 @@ class Device:
         self._t = 0.0
         self._dist = mobility.state(0.0)[2]
         self._moves = not isinstance(mobility, Static)  # a static device travels no distance
+        self._drains = not self.battery.mains
         self.gpu_busy_s = 0.0
         self.cpu_util_s = 0.0
         self.compute_j = 0.0
@@ -115,13 +116,14 @@ class Device:
         self.thermal.advance(dt, self.heat_w)
         joules = self.power_w * dt
         if self._moves:
-            dist = self.mobility.state(now)[2]
+            dist = self.mobility.distance_m(now)
             if self.platform_on:
                 joules += self._motion * (dist - self._dist)
             self._dist = dist
         self.compute_j += self.compute_w * dt
         self.total_j += joules
-        self.battery.drain(joules)
+        if self._drains:
+            self.battery.energy_j -= joules  # Battery.drain, inlined: this runs at every event
         w = 1.0 - math.exp(-dt / POWER_EWMA_S)
         self.mean_power_w += w * (joules / dt - self.mean_power_w)
 
@@ -140,7 +142,9 @@ class Device:
         self.advance(now)
         self.n_tx += tx
         self.n_rx += rx
-        self._recompute()
+        if self.alive and self.present:  # only the radio term moves (_recompute, in part)
+            self.radio_w = self.n_tx * self._tx_w + self.n_rx * self._rx_w
+            self.power_w = self.compute_w + self.radio_w + (self._platform if self.platform_on else 0.0)
 
     def set_state(self, now: float, *, present: bool | None = None, alive: bool | None = None,
                   accepting: bool | None = None, dead_battery: bool | None = None) -> None:

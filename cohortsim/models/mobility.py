@@ -28,21 +28,30 @@ class Leg:
         span = t1 - t0
         self._inv_span = 1.0 / span if span > 0 else 0.0
 
+    def fraction(self, t: float) -> float:
+        """How far along the leg t is, in [0, 1]."""
+        f = (t - self.t0) * self._inv_span
+        return 0.0 if f < 0.0 else 1.0 if f > 1.0 else f
+
     def at(self, t: float) -> tuple[float, float, float]:
         """Position (x, y) and cumulative distance at t, t0 <= t <= t1."""
-        f = (t - self.t0) * self._inv_span
-        f = 0.0 if f < 0.0 else 1.0 if f > 1.0 else f
+        f = self.fraction(t)
         return (self.x0 + f * (self.x1 - self.x0), self.y0 + f * (self.y1 - self.y0),
                 self.d0 + f * self.length)
 
 
 class Mobility:
-    """Interface: ``state(t) -> (x, y, distance_travelled_m)`` and ``max_speed_mps``."""
+    """Interface: ``state(t) -> (x, y, distance_travelled_m)``, ``distance_m(t)`` and
+    ``max_speed_mps``."""
 
     max_speed_mps: float = 0.0
 
     def state(self, t: float) -> tuple[float, float, float]:
         raise NotImplementedError
+
+    def distance_m(self, t: float) -> float:
+        """Distance travelled by t (motion energy is charged per metre at every event)."""
+        return self.state(t)[2]
 
 
 class Static(Mobility):
@@ -53,6 +62,9 @@ class Static(Mobility):
 
     def state(self, t: float) -> tuple[float, float, float]:
         return self._s
+
+    def distance_m(self, t: float) -> float:
+        return 0.0
 
 
 class WaypointPath(Mobility):
@@ -96,6 +108,11 @@ class WaypointPath(Mobility):
             cycles, t = divmod(t, self.cycle_s)
         elif t >= self.cycle_s:
             return self._end
+        x, y, d = self._leg(t).at(t)
+        return x, y, d + cycles * self.cycle_m
+
+    def _leg(self, t: float) -> Leg:
+        """The leg under way at t within the cycle (queries move forward, or back a little)."""
         legs = self.legs
         i = self._i
         while i > 0 and t < legs[i].t0:  # a slightly earlier query (the link-refresh grid)
@@ -103,8 +120,19 @@ class WaypointPath(Mobility):
         while legs[i].t1 < t:
             i += 1
         self._i = i
-        x, y, d = legs[i].at(t)
-        return x, y, d + cycles * self.cycle_m
+        return legs[i]
+
+    def distance_m(self, t: float) -> float:
+        # the third entry of state(t), computed the same way without the position
+        if self.cycle_s <= 0:
+            return self._end[2]
+        cycles = 0
+        if self.loop:
+            cycles, t = divmod(t, self.cycle_s)
+        elif t >= self.cycle_s:
+            return self._end[2]
+        leg = self._leg(t)
+        return leg.d0 + leg.fraction(t) * leg.length + cycles * self.cycle_m
 
 
 class RandomWaypoint(Mobility):

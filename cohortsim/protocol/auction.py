@@ -47,38 +47,28 @@ def winner_index(bids: Sequence[float]) -> int:
 
 
 class Offers:
-    """The bidders of one call for bids, as parallel lists in bidder order.
+    """The bidders of one call for bids, in bidder order (the host first, then fleet order).
 
-    Entry j is a device, the processor it offers (``protocol.offer`` already applied), the route
-    from the stage's input to it and its own radio link. The built-in auction reads these
-    directly; :meth:`views` builds the :class:`BidderView` objects that plugins and the RL
-    policy see, once, on first use.
+    Each entry is ``(device, placement, path, link)``: the device, the processor it offers
+    (``protocol.offer`` already applied), the route from the stage's input to it, and its own
+    radio link. The built-in auction bids straight from these; :meth:`views` builds the
+    :class:`BidderView` objects that plugins and the RL policy see, once, on first use.
     """
 
-    __slots__ = ("request", "channel_wait_s", "devices", "placements", "paths", "links", "_views")
+    __slots__ = ("request", "channel_wait_s", "entries", "_views")
 
     def __init__(self, request: StageRequest, channel_wait_s: float) -> None:
         self.request = request
         self.channel_wait_s = channel_wait_s  # sensed channel occupancy; part of measured RTT
-        self.devices: list[Device] = []
-        self.placements: list[Placement] = []
-        self.paths: list[Path] = []
-        self.links: list[LinkState] = []
+        self.entries: list[tuple[Device, Placement, Path, LinkState]] = []
         self._views: list[BidderView] | None = None
 
-    def add(self, device: Device, placement: Placement, path: Path, link: LinkState) -> None:
-        self.devices.append(device)
-        self.placements.append(placement)
-        self.paths.append(path)
-        self.links.append(link)
-
     def __len__(self) -> int:
-        return len(self.devices)
+        return len(self.entries)
 
     def views(self) -> list[BidderView]:
         """Each bidder's observation, in bidder order (built once)."""
         if self._views is None:
             req, busy = self.request, self.channel_wait_s
-            self._views = [BidderView(d, req, p, path, link, busy) for d, p, path, link
-                           in zip(self.devices, self.placements, self.paths, self.links, strict=True)]
+            self._views = [BidderView(d, req, p, path, link, busy) for d, p, path, link in self.entries]
         return self._views

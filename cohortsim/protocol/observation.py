@@ -37,8 +37,8 @@ STAGE_ONEHOT: dict[str, tuple[float, ...]] = {
 def expected_cost_s(device: Device, placement: Placement) -> float:
     """What a bidder expects a stage to cost on one of its processors, s: the work already
     queued there spread over its slots, plus the mean service stretched by throttling."""
-    proc = placement.processor
-    return device.backlog_s[proc] / device.slots(proc) + placement.mean_s * device.thermal.slowdown()
+    return (device.backlog_s[placement.processor] / placement.slots
+            + placement.mean_s * device.thermal.slowdown())
 
 
 def quickest(device: Device, stage: str, offered: Placement) -> tuple[Placement, float]:

@@ -66,15 +66,17 @@ class AuctionScheduler(Scheduler):
             cost += 0.5 * path.rtt_s + req.input_bytes * path.s_per_byte
             moves += 1
         is_host = dev is req.host
-        if req.is_last and not is_host:
-            cost += 0.5 * link.rtt_s + req.output_bytes * 8.0 / max(link.rate_bps, 1.0)
+        if not is_host and req.stage_index == req.chain_length - 1:  # the result goes home too
+            rate = link.rate_bps
+            cost += 0.5 * link.rtt_s + req.output_bytes * 8.0 / (rate if rate > 1.0 else 1.0)
             moves += 1
         cost += moves * channel_wait_s  # each transfer queues behind the sensed channel load
         if not is_host:
             cost += self.offload_penalty_s
         # energy-aware: joules of dynamic compute power for this stage, dearer on a low battery
-        soc = max(dev.battery.soc, 0.01)
-        return cost * POINTS_PER_S + self.energy_weight * place.dyn_power_w * place.mean_s / soc
+        soc = dev.battery.soc
+        return cost * POINTS_PER_S + self.energy_weight * place.dyn_power_w * place.mean_s / (
+            soc if soc > 0.01 else 0.01)
 
     def bids(self, request: StageRequest, bidders: Sequence[BidderView]) -> list[float]:
         return [self.bid(request, v) for v in bidders]
@@ -86,10 +88,10 @@ class AuctionScheduler(Scheduler):
         if not self._plain or "choose" in self.__dict__:
             return super().decide(request, offers)
         busy = offers.channel_wait_s
+        bid = self.cost_points
         best, best_i = BID_MAX + 1.0, 0
-        for j, (dev, place, path, link) in enumerate(zip(offers.devices, offers.placements,
-                                                         offers.paths, offers.links, strict=True)):
-            c = clip_bid(self.cost_points(request, dev, place, path, link, busy))
+        for j, (dev, place, path, link) in enumerate(offers.entries):
+            c = clip_bid(bid(request, dev, place, path, link, busy))
             if c < best:
                 best, best_i = c, j
         return best_i
