@@ -7,6 +7,7 @@ can print them and exit 2 without a traceback.
 from __future__ import annotations
 
 import copy
+import functools
 import math
 from importlib import resources
 from pathlib import Path
@@ -41,8 +42,9 @@ def bundled_scenarios() -> dict[str, Path]:
     return {p.stem: p for p in sorted(root.rglob("*.yaml"))}
 
 
+@functools.cache
 def bundled_devices() -> dict[str, Path]:
-    """Bundled device profile names mapped to their files."""
+    """Bundled device profile names mapped to their files (the package's own, fixed)."""
     return {p.stem: p for p in sorted(data_dir("devices").glob("*.yaml"))}
 
 
@@ -97,8 +99,15 @@ def resolve_scenario_path(name_or_path: str | Path | None) -> Path:
                        f"(bundled: {', '.join(bundled)})"])
 
 
+_PROFILES: dict[tuple[str, int, int], DeviceProfile] = {}
+"""Validated profiles by (file, mtime, size): sweeps, fleets of one model and env resets read
+each file once. An edited file has a new mtime or size and is read again."""
+
+
 def load_device(name_or_path: str, base_dir: Path | None = None) -> DeviceProfile:
-    """A device profile by bundled name or by path (relative paths resolve against base_dir)."""
+    """A device profile by bundled name or by path (relative paths resolve against base_dir).
+
+    Profiles are shared, read-only objects: derive a changed one with ``model_copy``."""
     path = Path(name_or_path)
     if path.suffix not in (".yaml", ".yml"):
         devices = bundled_devices()
@@ -107,8 +116,17 @@ def load_device(name_or_path: str, base_dir: Path | None = None) -> DeviceProfil
         path = devices[name_or_path]
     elif base_dir is not None and not path.is_absolute():
         path = base_dir / path
-    data = read_yaml(path)
-    return validate_device(data, source=str(path))
+    try:
+        st = path.stat()
+        key = (str(path.resolve()), st.st_mtime_ns, st.st_size)
+    except (OSError, ValueError):
+        key = None  # read_yaml reports the problem
+    if key is not None and key in _PROFILES:
+        return _PROFILES[key]
+    profile = validate_device(read_yaml(path), source=str(path))
+    if key is not None:
+        _PROFILES[key] = profile
+    return profile
 
 
 def validate_device(data: Any, source: str | None = None) -> DeviceProfile:

@@ -9,10 +9,10 @@ dataset collector, the environments and third-party plugins all see the same off
 
 from __future__ import annotations
 
-import heapq
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
+from cohortsim.kernel.neighbours import NeighbourGrid
 from cohortsim.protocol.auction import OFFER_RULES, Offers
 from cohortsim.protocol.observation import quickest
 
@@ -35,7 +35,7 @@ class BidWindow:
         self.window_s = window_s
         self.max_bidders = max_bidders
         self._tick = -1.0
-        self._positions: list[tuple[float, float, Device]] = []
+        self._grid: NeighbourGrid | None = None
         self._near: dict[int, list[Device]] = {}
 
     def _candidates(self, host: Device, now: float) -> list[Device]:
@@ -43,7 +43,8 @@ class BidWindow:
 
         Limiting the call to neighbours keeps the per-stage cost bounded as the fleet grows
         (the scaling benchmark's fleets use it). Neighbour lists follow the link-refresh grid:
-        positions are read once per tick and each host's list is built once per tick."""
+        positions are read once per tick into a grid, and each host's list is built from it once
+        per tick."""
         k = self.max_bidders
         if k is None or len(self.devices) <= k + 1:
             return self.devices
@@ -51,14 +52,11 @@ class BidWindow:
         tick = now if step <= 0.0 else (now // step) * step
         if tick != self._tick:
             self._tick = tick
-            self._positions = [(*d.position(tick), d) for d in self.devices]
+            self._grid = NeighbourGrid([(*d.position(tick), d) for d in self.devices], k)
             self._near = {}
         near = self._near.get(host.index)
         if near is None:
-            hx, hy = host.position(tick)
-            up = [((x - hx) ** 2 + (y - hy) ** 2, d.index, d) for x, y, d in self._positions
-                  if d is not host and d.present and d.alive]
-            near = [t[2] for t in heapq.nsmallest(k, up, key=lambda t: (t[0], t[1]))]
+            near = self._grid.nearest(host, *host.position(tick), k)
             self._near[host.index] = near
         return near
 

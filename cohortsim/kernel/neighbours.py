@@ -1,0 +1,72 @@
+"""The k nearest radio neighbours of a host, from a uniform grid of device positions.
+
+A call for bids in a large fleet goes to the host's ``network.max_bidders`` nearest devices
+(that are present and up). Scanning the whole fleet for every host costs O(N) per call; the
+grid looks only at the cells around the host, ring by ring, and stops as soon as no device in
+an unvisited ring can be nearer than the k-th found. The answer is exactly the full scan's:
+nearest first by squared distance, ties to the lower fleet index.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from cohortsim.models.device import Device
+
+
+def _rank(entry: tuple[float, int, Device]) -> tuple[float, int]:
+    return entry[0], entry[1]
+
+
+class NeighbourGrid:
+    """Device positions at one instant, bucketed into square cells."""
+
+    __slots__ = ("_cell", "_cells", "_rings")
+
+    def __init__(self, positions: Sequence[tuple[float, float, Device]], k: int) -> None:
+        xs = [p[0] for p in positions]
+        ys = [p[1] for p in positions]
+        span_x, span_y = max(xs) - min(xs), max(ys) - min(ys)
+        # half the expected distance to the k-th neighbour in a uniform fleet: the search then
+        # usually stops after ring 2, having looked at about 25 cells of under one device each
+        area = max(span_x * span_y, 1e-6)
+        self._cell = max(0.5 * math.sqrt(area * k / (math.pi * len(positions))), 1e-3)
+        self._cells: dict[tuple[int, int], list[tuple[float, float, Device]]] = {}
+        for p in positions:
+            self._cells.setdefault(self._key(p[0], p[1]), []).append(p)
+        # beyond this many rings every cell has been seen
+        self._rings = int(max(span_x, span_y) / self._cell) + 2
+
+    def _key(self, x: float, y: float) -> tuple[int, int]:
+        return math.floor(x / self._cell), math.floor(y / self._cell)
+
+    def nearest(self, host: Device, hx: float, hy: float, k: int) -> list[Device]:
+        """The k nearest present, up devices other than ``host``, nearest first."""
+        cx, cy = self._key(hx, hy)
+        cells = self._cells
+        found: list[tuple[float, int, Device]] = []
+        for r in range(self._rings + 1):
+            for key in _ring(cx, cy, r):
+                for x, y, d in cells.get(key, ()):
+                    if d is not host and d.present and d.alive:
+                        found.append(((x - hx) ** 2 + (y - hy) ** 2, d.index, d))
+            # anything in ring r + 1 or beyond is at least r cells away from the host
+            if len(found) >= k:
+                kth = heapq.nsmallest(k, found, key=_rank)[-1][0]
+                if kth < (r * self._cell) ** 2:
+                    break
+        return [t[2] for t in heapq.nsmallest(k, found, key=_rank)]
+
+
+def _ring(cx: int, cy: int, r: int) -> list[tuple[int, int]]:
+    """The cells at Chebyshev distance exactly r from (cx, cy)."""
+    if r == 0:
+        return [(cx, cy)]
+    top = [(cx + i, cy + r) for i in range(-r, r + 1)]
+    bottom = [(cx + i, cy - r) for i in range(-r, r + 1)]
+    sides = [(cx + r, cy + j) for j in range(-r + 1, r)] + [(cx - r, cy + j) for j in range(-r + 1, r)]
+    return top + bottom + sides
