@@ -19,6 +19,7 @@ from cohortsim.config.loading import (
     with_changes,
 )
 from cohortsim.config.scenario import Scenario
+from cohortsim.conformance import check_scheduler
 from cohortsim.kernel.world import ConservationError, World
 from cohortsim.metrics.summary import Summary, summarize
 from cohortsim.schedulers import Scheduler, SchedulerContext, available_schedulers, make_scheduler
@@ -36,6 +37,7 @@ __all__ = [
     "__version__",
     "available_schedulers",
     "bundled_devices",
+    "check_scheduler",
     "bundled_scenarios",
     "load_device",
     "load_scenario",

@@ -7,7 +7,7 @@ import random
 import pytest
 
 import cohortsim as cs
-from cohortsim.schedulers.conformance import check_scheduler
+from cohortsim.conformance import check_scheduler
 
 
 class UsesGlobalRandom(cs.Scheduler):

@@ -16,8 +16,8 @@ from cohortsim.rl.bc import BCConfig, train_bc  # noqa: E402
 from cohortsim.rl.checkpoint import load_policy, save_policy  # noqa: E402
 from cohortsim.rl.dataset import valid_rows, winner_weights  # noqa: E402
 from cohortsim.rl.networks import SharedActor  # noqa: E402
+from cohortsim.rl.scheduler import RLScheduler  # noqa: E402
 from cohortsim.rl.spec import AGENT_DIM  # noqa: E402
-from cohortsim.schedulers.rl import RLScheduler  # noqa: E402
 from tests.test_bc import _data  # noqa: E402
 
 

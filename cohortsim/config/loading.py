@@ -19,7 +19,7 @@ from pydantic import ValidationError
 from cohortsim.config.device import DeviceProfile
 from cohortsim.config.errors import ConfigError, format_validation_error, join_key
 from cohortsim.config.scenario import Scenario, WaypointMobility
-from cohortsim.models.workload import STAGES
+from cohortsim.config.workload import STAGES
 
 DEFAULT_SCENARIO = "paper-3robots"
 

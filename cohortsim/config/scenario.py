@@ -52,7 +52,7 @@ class Pipeline(Strict):
     """A perception chain a host runs on its own camera frames."""
 
     name: str = Field(min_length=1, description="Pipeline name, unique per host (e.g. clip).")
-    stages: list[str] = Field(min_length=1, description="Stage names in order (see cohortsim.models.workload.STAGES).")
+    stages: list[str] = Field(min_length=1, description="Stage names in order (see cohortsim.config.workload.STAGES).")
     fps: float = Field(gt=0, description="Frame arrival rate and goal FPS, frames/s.")
     fps_goal: float | None = Field(None, gt=0, description="Goal FPS for success, frames/s; defaults to fps.")
     latency_budget_s: float = Field(gt=0, description="End-to-end deadline per frame, s.")

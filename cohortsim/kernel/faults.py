@@ -8,15 +8,24 @@ re-auctioned by its host after the heartbeat timeout; the device's own hosted fr
 from __future__ import annotations
 
 from collections.abc import Generator
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import simpy
 
 from cohortsim.kernel.frames import HOST_DOWN
+from cohortsim.kernel.holdings import Holdings
+from cohortsim.models.device import Device
+from cohortsim.rng import Streams
 
-if TYPE_CHECKING:
-    from cohortsim.kernel.world import World
-    from cohortsim.models.device import Device
+
+class World(Protocol):
+    """What the fault processes use of ``cohortsim.World``."""
+
+    env: simpy.Environment
+    holdings: Holdings
+    streams: Streams
+
+    def event(self, dev: Device, kind: str) -> None: ...
 
 DRAIN_POLL_S = 0.05
 """How often a leaving device checks whether its queued work is done, s."""

@@ -29,13 +29,13 @@ from typing import TYPE_CHECKING, Any
 
 import simpy
 
-from cohortsim.kernel.holdings import Holdings
 from cohortsim.protocol.contract import Scheduler
 from cohortsim.protocol.request import StageRequest
 
 if TYPE_CHECKING:
     from cohortsim.kernel.bid_window import BidWindow
     from cohortsim.kernel.counters import Collector, PipelineStats
+    from cohortsim.kernel.holdings import Holdings
     from cohortsim.kernel.network import Network
     from cohortsim.models.compute import Placement
     from cohortsim.models.device import Device
@@ -57,12 +57,13 @@ UNREACHABLE = "unreachable"
 class Frame:
     """One camera frame of one pipeline."""
 
-    __slots__ = ("id", "source", "t_arrive", "deadline_s", "z", "proc", "pending", "on", "outputs",
+    __slots__ = ("id", "source", "host", "t_arrive", "deadline_s", "z", "proc", "pending", "on", "outputs",
                  "backoff_s")
 
     def __init__(self, fid: int, source: FrameSource, t: float, z: tuple[float, ...]) -> None:
         self.id = fid
         self.source = source
+        self.host = source.host
         self.t_arrive = t
         self.deadline_s = t + source.budget_s
         self.z = z  # one standard-normal draw per stage: the service-time quantile (CRN)

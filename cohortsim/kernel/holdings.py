@@ -8,11 +8,17 @@ stages are not holdings: their loss is found when the next stage looks for its i
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import Protocol
 
-if TYPE_CHECKING:
-    from cohortsim.kernel.frames import Frame
-    from cohortsim.models.device import Device
+from cohortsim.models.device import Device
+
+
+class Frame(Protocol):
+    """What Holdings reads of a ``cohortsim.kernel.frames.Frame``."""
+
+    id: int
+    host: Device
+    on: tuple[Device, ...]
 
 
 def _frame_id(frame: Frame) -> int:
@@ -38,11 +44,11 @@ class Holdings:
         frame.on = devices
 
     def host(self, frame: Frame) -> None:
-        self._hosted[frame.source.host.index].add(frame)
+        self._hosted[frame.host.index].add(frame)
 
     def unhost(self, frame: Frame) -> None:
         self.occupy(frame)
-        self._hosted[frame.source.host.index].discard(frame)
+        self._hosted[frame.host.index].discard(frame)
 
     def hosted_by(self, dev: Device) -> list[Frame]:
         """The device's own frames in flight, in frame-id order."""

@@ -8,12 +8,29 @@ sink when the run writes telemetry.
 from __future__ import annotations
 
 from collections.abc import Callable, Generator
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import simpy
 
-if TYPE_CHECKING:
-    from cohortsim.kernel.world import World
+from cohortsim.config.scenario import Scenario
+from cohortsim.kernel.network import Network
+from cohortsim.models.device import Device
+from cohortsim.protocol.contract import SchedulerContext
+
+
+class World(Protocol):
+    """What the samplers use of ``cohortsim.World``."""
+
+    env: simpy.Environment
+    scenario: Scenario
+    devices: list[Device]
+    network: Network
+    scheduler_ctx: SchedulerContext
+    device_timeline: dict[str, dict[str, list[float]]]
+
+    def event(self, dev: Device, kind: str) -> None: ...
+
+    def nearest_peer(self, dev: Device, now: float) -> Device | None: ...
 
 TELEMETRY_COLUMNS = ("t", "device", "present", "alive", "battery_horizon_s", "soc", "power_w",
                      "temp_c", "cpu", "gpu", "ram", "queue", "rssi_dbm", "rtt_ms", "x_m", "y_m",

@@ -17,6 +17,7 @@ from cohortsim.config.device import DeviceProfile
 from cohortsim.config.errors import ConfigError
 from cohortsim.config.loading import resolve_profiles
 from cohortsim.config.scenario import Scenario
+from cohortsim.config.workload import STAGES
 from cohortsim.kernel import faults
 from cohortsim.kernel.bid_window import BidWindow
 from cohortsim.kernel.counters import Collector
@@ -26,7 +27,6 @@ from cohortsim.kernel.network import Network
 from cohortsim.kernel.telemetry import sampler, timeline_sampler
 from cohortsim.models.device import Device
 from cohortsim.models.mobility import build_mobility
-from cohortsim.models.workload import STAGES
 from cohortsim.protocol.contract import (
     FleetEntry,
     PipelineFacts,

@@ -13,12 +13,12 @@ import simpy
 
 from cohortsim.config.device import DeviceProfile
 from cohortsim.config.scenario import FleetMember
+from cohortsim.config.workload import STAGES
 from cohortsim.models.battery import Battery
 from cohortsim.models.compute import Placement, place_stage
 from cohortsim.models.mobility import Mobility, Static
 from cohortsim.models.slots import Slots
 from cohortsim.models.thermal import Thermal
-from cohortsim.models.workload import STAGES
 
 POWER_EWMA_S = 60.0
 """Time constant of the 'recent mean power' behind battery_horizon, s."""

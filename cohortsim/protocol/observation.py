@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from cohortsim.models.workload import STAGE_INDEX, STAGES
+from cohortsim.config.workload import STAGE_INDEX, STAGES
 
 if TYPE_CHECKING:
     from cohortsim.models.compute import Placement

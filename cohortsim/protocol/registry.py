@@ -14,7 +14,7 @@ BUILTINS: dict[str, str] = {
     "local": "cohortsim.schedulers.local:LocalScheduler",
     "auction": "cohortsim.schedulers.auction:AuctionScheduler",
     "ga": "cohortsim.schedulers.ga:GAScheduler",
-    "rl": "cohortsim.schedulers.rl:RLScheduler",
+    "rl": "cohortsim.rl.scheduler:RLScheduler",
 }
 """Built-in schedulers, imported only when asked for."""
 

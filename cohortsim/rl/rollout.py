@@ -21,8 +21,8 @@ from cohortsim.protocol.observation import BidderView
 from cohortsim.protocol.request import StageRequest
 from cohortsim.rl.networks import NumpyActor, SharedActor
 from cohortsim.rl.reward import TeamReward
+from cohortsim.rl.scheduler import RLScheduler
 from cohortsim.rl.spec import AGENT_DIM
-from cohortsim.schedulers.rl import RLScheduler
 
 Batch = dict[str, np.ndarray]
 

@@ -366,7 +366,7 @@ class Trainer:
         from cohortsim.kernel.world import World
         from cohortsim.metrics.summary import summarize
         from cohortsim.protocol.registry import make_scheduler
-        from cohortsim.schedulers.rl import RLScheduler
+        from cohortsim.rl.scheduler import RLScheduler
 
         if not self.s.eval_seeds:
             return {}
