@@ -1,4 +1,5 @@
-"""Environment speed: PettingZoo steps (stage auctions) per second with random bids, one core.
+"""Environment speed: PettingZoo steps (stage auctions) per second with random bids, one core,
+and the cost of a reset.
 
     python benchmarks/bench_env.py [--duration 600] [--scenario paper-3robots]
 """
@@ -38,6 +39,11 @@ def main() -> None:
         n += 1
     dt = time.perf_counter() - t0
     print(f"FleetEnv (Gymnasium) {args.scenario}: {n} steps in {dt:.2f} s = {n / dt:,.0f} steps/s")
+    t0 = time.perf_counter()
+    for seed in range(1, 21):
+        env.reset(seed=seed)
+    print(f"FleetParallelEnv reset() after the first: {(time.perf_counter() - t0) / 20 * 1e3:.1f} ms "
+          "(mean of 20)")
 
 
 if __name__ == "__main__":

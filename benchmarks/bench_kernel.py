@@ -59,6 +59,11 @@ def main() -> None:
           f"({rate:,.0f} stages/s) for {args.duration:g} simulated s")
     print(f"bare SimPy: {s.stages_executed} jobs in {bare:.2f} s ({bare_rate:,.0f} jobs/s)")
     print(f"ratio cohortsim / bare SimPy: {rate / bare_rate:.2f}")
+    t0 = time.perf_counter()
+    for _ in range(20):
+        cs.World(sc, args.scheduler, seed=0)
+    print(f"World() construction (profiles cached): {(time.perf_counter() - t0) / 20 * 1e3:.1f} ms "
+          "(mean of 20)")
     if args.rl:
         walls = {}
         for name in ("auction", "rl", "auction", "rl"):  # interleaved: the machine's noise hits both

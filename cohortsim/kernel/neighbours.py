@@ -9,6 +9,7 @@ nearest first by squared distance, ties to the lower fleet index.
 
 from __future__ import annotations
 
+import functools
 import heapq
 import math
 from collections.abc import Sequence
@@ -50,8 +51,8 @@ class NeighbourGrid:
         cells = self._cells
         found: list[tuple[float, int, Device]] = []
         for r in range(self._rings + 1):
-            for key in _ring(cx, cy, r):
-                for x, y, d in cells.get(key, ()):
+            for dx, dy in _ring(r):
+                for x, y, d in cells.get((cx + dx, cy + dy), ()):
                     if d is not host and d.present and d.alive:
                         found.append(((x - hx) ** 2 + (y - hy) ** 2, d.index, d))
             # anything in ring r + 1 or beyond is at least r cells away from the host
@@ -62,11 +63,11 @@ class NeighbourGrid:
         return [t[2] for t in heapq.nsmallest(k, found, key=_rank)]
 
 
-def _ring(cx: int, cy: int, r: int) -> list[tuple[int, int]]:
-    """The cells at Chebyshev distance exactly r from (cx, cy)."""
+@functools.cache
+def _ring(r: int) -> tuple[tuple[int, int], ...]:
+    """Cell offsets at Chebyshev distance exactly r."""
     if r == 0:
-        return [(cx, cy)]
-    top = [(cx + i, cy + r) for i in range(-r, r + 1)]
-    bottom = [(cx + i, cy - r) for i in range(-r, r + 1)]
-    sides = [(cx + r, cy + j) for j in range(-r + 1, r)] + [(cx - r, cy + j) for j in range(-r + 1, r)]
-    return top + bottom + sides
+        return ((0, 0),)
+    edge = range(-r, r + 1)
+    return (tuple((i, r) for i in edge) + tuple((i, -r) for i in edge)
+            + tuple((r, j) for j in edge[1:-1]) + tuple((-r, j) for j in edge[1:-1]))

@@ -163,10 +163,16 @@ class RandomWaypoint(Mobility):
         self._moving = not self._moving
 
     def state(self, t: float) -> tuple[float, float, float]:
+        return self._leg_at(t).at(t)
+
+    def distance_m(self, t: float) -> float:
+        leg = self._leg_at(t)
+        return leg.d0 + leg.fraction(t) * leg.length
+
+    def _leg_at(self, t: float) -> Leg:
         while self._leg.t1 < t:
             self._next()
-        leg = self._leg if t >= self._leg.t0 else self._prev
-        return leg.at(t)
+        return self._leg if t >= self._leg.t0 else self._prev
 
 
 def build_mobility(cfg: StaticMobility | WaypointMobility | RandomWaypointMobility,
