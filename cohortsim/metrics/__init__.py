@@ -1,1 +1,2 @@
-"""Streaming metrics (counters and fixed-size sketches) and the run summary."""
+"""The run summary and its rich report (the streaming counters they read are the kernel's:
+``cohortsim.kernel.counters``)."""
