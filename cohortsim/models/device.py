@@ -37,8 +37,8 @@ class Device:
         self.mobility = mobility
         comp, pw = profile.compute, profile.power
         cpu = Slots(env, comp.cpu_slots)
-        # a GPU placement exists only on a device with GPU slots
-        self.lines: dict[str, Slots] = {"cpu": cpu, "gpu": Slots(env, comp.gpu_slots) if comp.gpu_slots > 0 else cpu}
+        gpu = Slots(env, comp.gpu_slots) if comp.gpu_slots > 0 else cpu  # no GPU: no GPU placement
+        self.lines: dict[str, Slots] = {"cpu": cpu, "gpu": gpu}
         """The FIFO line in front of each processor's slots."""
         self.placements: dict[str, tuple[Placement, ...]] = {s: place_stage(profile, s) for s in STAGES}
         self.placement: dict[str, Placement | None] = {
