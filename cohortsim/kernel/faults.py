@@ -96,20 +96,28 @@ def random_failures(world: World, dev: Device, mtbf_s: float, mttr_s: float,
 
 
 def battery_watchdog(world: World, dev: Device, tolerance_s: float = 1e-3) -> Generator[simpy.Event, object, None]:
-    """Shut the device down when its battery reaches the cutoff SoC.
+    """Shut the device down when its battery reaches the cutoff SoC, within ``tolerance_s``
+    before the exact crossing and never after it.
 
-    Waking after usable_energy / max_power never overshoots (no load can drain faster), and the
-    wait shrinks geometrically near the cutoff; the shutdown lands within ``tolerance_s`` of the
-    exact crossing without a fixed tick or any hook on the hot path.
+    The wait is usable_energy / max_power: no load can drain faster, so a wake never overshoots,
+    and the waits shrink geometrically towards the crossing with no fixed tick and no hook on
+    the hot path. The device is cut off once what is left would last at most ``tolerance_s`` at
+    the power it draws now (drawing more, it would last less). Sizing that margin at the
+    device's own draw, not its peak, is what keeps a low-draw, high-peak device from stopping
+    early.
     """
     env = world.env
-    tol_j = dev.max_power_w * tolerance_s
+    bat = dev.battery
     while True:
         dev.advance(env.now)
-        if dev.battery.depleted(tol_j):
+        usable = bat.usable_j
+        if not bat.mains and usable <= dev.power_w * tolerance_s:
             if dev.present and dev.alive:
                 crash(world, dev, "battery")
             else:  # already down or not yet joined: it stays flat and cannot join
                 dev.set_state(env.now, dead_battery=True)
             return
-        yield env.timeout(max(dev.battery.usable_j / dev.max_power_w, tolerance_s))
+        wait = usable / dev.max_power_w
+        # a device drawing nothing (absent) drains nothing until it joins: poll every
+        # tolerance_s at most, rather than spin, while it sits within a peak-millisecond of empty
+        yield env.timeout(wait if dev.power_w > 0.0 else max(wait, tolerance_s))
