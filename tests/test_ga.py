@@ -9,7 +9,7 @@ import pytest
 
 import cohortsim as cs
 from cohortsim.protocol.registry import SchedulerError, make_scheduler
-from cohortsim.schedulers.genetic import GAOperators, evolve
+from cohortsim.schedulers.evolver import EvolverSettings, evolve
 
 
 def _tiny_problem():
@@ -35,7 +35,7 @@ def test_ga_finds_the_brute_force_optimum():
     every = np.array(list(itertools.product(range(3), repeat=7)))
     brute = cost(every)
     best_cost = brute.min()
-    ops = GAOperators(population=30, generations=40)
+    ops = EvolverSettings(population=30, generations=40)
     best, found = evolve(cost, allowed, ops, np.random.default_rng(0))
     assert found == pytest.approx(best_cost)
     assert allowed[np.arange(7), best].all()
@@ -43,7 +43,7 @@ def test_ga_finds_the_brute_force_optimum():
 
 def test_ga_is_deterministic_under_the_seed():
     cost, allowed = _tiny_problem()
-    ops = GAOperators(population=12, generations=5)
+    ops = EvolverSettings(population=12, generations=5)
     a = evolve(cost, allowed, ops, np.random.default_rng(7))
     b = evolve(cost, allowed, ops, np.random.default_rng(7))
     assert np.array_equal(a[0], b[0]) and a[1] == b[1]

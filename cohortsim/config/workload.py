@@ -24,7 +24,6 @@ class StageSpec:
     """
 
     name: str
-    pipeline: str
     input_bytes: int
     input_source: InputSource
     output_bytes: int
@@ -35,22 +34,15 @@ FRAME_BYTES = 921_600  # 640 x 480 x 3 u8 (D)
 STAGES: dict[str, StageSpec] = {
     s.name: s
     for s in (
-        StageSpec("clip_text", "clip", 616, "host", 2_048),
-        StageSpec("clip_vision", "clip", FRAME_BYTES, "host", 2_048),
-        StageSpec("clip_classify", "clip", 4_096, "previous", 64),
-        StageSpec("sam_detector", "sam", FRAME_BYTES, "host", 1_024),
-        StageSpec("sam_encoder", "sam", FRAME_BYTES, "host", 4_194_304),
-        StageSpec("sam_decoder", "sam", 4_194_304, "previous", 307_200),
-        StageSpec("yolo", "yolo", FRAME_BYTES, "host", 1_024),
+        StageSpec("clip_text", 616, "host", 2_048),
+        StageSpec("clip_vision", FRAME_BYTES, "host", 2_048),
+        StageSpec("clip_classify", 4_096, "previous", 64),
+        StageSpec("sam_detector", FRAME_BYTES, "host", 1_024),
+        StageSpec("sam_encoder", FRAME_BYTES, "host", 4_194_304),
+        StageSpec("sam_decoder", 4_194_304, "previous", 307_200),
+        StageSpec("yolo", FRAME_BYTES, "host", 1_024),
     )
 }
 """Every stage the simulator knows, in the fixed order used by the observation's one-hot."""
 
 STAGE_INDEX: dict[str, int] = {name: i for i, name in enumerate(STAGES)}
-
-PRESETS: dict[str, tuple[str, ...]] = {
-    "clip": ("clip_text", "clip_vision", "clip_classify"),
-    "sam": ("sam_detector", "sam_encoder", "sam_decoder"),
-    "yolo": ("yolo",),
-}
-"""The paper's chains (section III): CLIP and Grounded-SAM, and the stress test's YOLOv8-L."""

@@ -11,8 +11,8 @@ import numpy as np
 
 from cohortsim.config.scenario import Scenario
 from cohortsim.env.external import Decision, ExternalScheduler
-from cohortsim.kernel.network import NO_PATH
 from cohortsim.kernel.world import World
+from cohortsim.models.route import NO_ROUTE
 from cohortsim.protocol.observation import BidderView
 from cohortsim.rl.reward import RewardWeights, TeamReward
 from cohortsim.rl.spec import AGENT_DIM, agent_vector, global_state
@@ -67,7 +67,7 @@ class FleetSimulation:
                 if not (dev.present and dev.alive):
                     obs.append(None)
                     continue
-                view = BidderView(dev, req, None, NO_PATH, net.link_of(dev, req.host, req.now), busy)
+                view = BidderView(dev, req, None, NO_ROUTE, net.link_of(dev, req.host, req.now), busy)
             obs.append(agent_vector(view))
         return obs, mask
 

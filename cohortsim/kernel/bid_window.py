@@ -70,7 +70,7 @@ class BidWindow:
         host_place = host.placement[stage] if host.available else None
         if host_place is not None:
             host.advance(now)
-            from_src = net.path(src, host, now)
+            from_src = net.route(src, host, now)
             if from_src.up:
                 if quick:
                     host_place = quickest(host, stage, host_place)[0]
@@ -87,13 +87,13 @@ class BidWindow:
             if place is None or not dev.accepting:
                 continue  # it hears the call but cannot or will not bid: it stays silent
             dev.advance(now)  # its SoC, power and temperature as of now, not its last event
-            to_host = net.path(host, dev, now)
+            to_host = net.route(host, dev, now)
             if not to_host.up or to_host.rtt_s > window_s:
                 missing = True
                 continue
             if to_host.rtt_s > wait:
                 wait = to_host.rtt_s
-            from_src = to_host if src is host else net.path(src, dev, now)
+            from_src = to_host if src is host else net.route(src, dev, now)
             if from_src.up:  # a bidder the input cannot reach is of no use this round
                 if quick:
                     place = quickest(dev, stage, place)[0]

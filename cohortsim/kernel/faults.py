@@ -25,7 +25,7 @@ class World(Protocol):
     holdings: Holdings
     streams: Streams
 
-    def event(self, dev: Device, kind: str) -> None: ...
+    def log_membership(self, dev: Device, kind: str) -> None: ...
 
 DRAIN_POLL_S = 0.05
 """How often a leaving device checks whether its queued work is done, s."""
@@ -40,7 +40,7 @@ def crash(world: World, dev: Device, cause: str) -> None:
     now = world.env.now
     dev.failures += 1
     dev.set_state(now, alive=False, dead_battery=True if cause == "battery" else None)
-    world.event(dev, f"fail:{cause}")
+    world.log_membership(dev, f"fail:{cause}")
     # in frame-id order: the order of interrupts decides the order of re-auctions
     for frame in world.holdings.hosted_by(dev):
         frame.interrupt(HOST_DOWN)
@@ -54,7 +54,7 @@ def join(world: World, dev: Device) -> None:
         return
     dev.hold_down = False
     dev.set_state(world.env.now, present=True, alive=True, accepting=True)
-    world.event(dev, "join")
+    world.log_membership(dev, "join")
 
 
 def leave(world: World, dev: Device) -> Generator[simpy.Event, object, None]:
@@ -62,7 +62,7 @@ def leave(world: World, dev: Device) -> Generator[simpy.Event, object, None]:
     if not dev.present:
         return
     dev.set_state(world.env.now, accepting=False)
-    world.event(dev, "leave")
+    world.log_membership(dev, "leave")
     while world.holdings.holds_any(dev):
         yield world.env.timeout(DRAIN_POLL_S)
     if not dev.accepting:  # a join during the drain cancels the departure
@@ -92,7 +92,7 @@ def random_failures(world: World, dev: Device, mtbf_s: float, mttr_s: float,
         yield env.timeout(repair)
         if was_up and dev.present and not dev.alive and not dev.dead_battery and not dev.hold_down:
             dev.set_state(env.now, alive=True)
-            world.event(dev, "repair")
+            world.log_membership(dev, "repair")
 
 
 def battery_watchdog(world: World, dev: Device, tolerance_s: float = 1e-3) -> Generator[simpy.Event, object, None]:

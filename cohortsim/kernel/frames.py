@@ -57,7 +57,7 @@ UNREACHABLE = "unreachable"
 class Frame:
     """One camera frame of one pipeline."""
 
-    __slots__ = ("id", "source", "host", "t_arrive", "deadline_s", "z", "proc", "pending", "on", "outputs",
+    __slots__ = ("id", "source", "host", "t_arrive", "deadline_t", "z", "proc", "pending", "on", "outputs",
                  "backoff_s")
 
     def __init__(self, fid: int, source: FrameSource, t: float, z: tuple[float, ...]) -> None:
@@ -65,7 +65,7 @@ class Frame:
         self.source = source
         self.host = source.host
         self.t_arrive = t
-        self.deadline_s = t + source.budget_s
+        self.deadline_t = t + source.budget_s  # a clock time, not a duration
         self.z = z  # one standard-normal draw per stage: the service-time quantile (CRN)
         self.proc: simpy.Process | None = None
         self.pending = False  # an interrupt is on its way
@@ -159,7 +159,7 @@ class StagePath:
         stats.transfer_s += t_q - t_x
         if self.trace is not None:
             self.trace((frame.id, src.host.id, src.pipeline, src.stages[i], winner.id, t_req, t_s,
-                        t_e, t_s - t_q, t_e - t_s, t_q - t_x, t_e <= frame.deadline_s, "done"))
+                        t_e, t_s - t_q, t_e - t_s, t_q - t_x, t_e <= frame.deadline_t, "done"))
         if self.stage_hook is not None:
             self.stage_hook(frame, i, winner, t_req, t_e)
         if self.stage_feedback:
@@ -168,7 +168,7 @@ class StagePath:
                 "stage": src.stages[i], "stage_index": i, "executor": winner.id,
                 "t_request": t_req, "t_start": t_s, "t_end": t_e, "queue_wait_s": t_s - t_q,
                 "service_s": t_e - t_s, "transfer_s": t_q - t_x,
-                "deadline_met": t_e <= frame.deadline_s})
+                "deadline_met": t_e <= frame.deadline_t})
 
     def stage_lost(self, frame: Frame, i: int, winner: Device | None) -> None:
         """Book work lost to a failure: a re-auction after the heartbeat timeout."""
@@ -185,11 +185,11 @@ class StagePath:
 class FrameSource:
     """One (host, pipeline): emits frames and holds their static stage data."""
 
-    def __init__(self, path: StagePath, host: Device, pipeline: str, stages: tuple[str, ...],
+    def __init__(self, stage_path: StagePath, host: Device, pipeline: str, stages: tuple[str, ...],
                  fps: float, arrival: str, budget_s: float, max_in_flight: int,
                  input_bytes: tuple[int, ...], sources: tuple[bool, ...], output_bytes: int,
                  stats: PipelineStats) -> None:
-        self.path, self.host, self.pipeline = path, host, pipeline
+        self.stage_path, self.host, self.pipeline = stage_path, host, pipeline
         self.stages, self.fps, self.arrival = stages, fps, arrival
         self.budget_s, self.max_in_flight = budget_s, max_in_flight
         self.input_bytes = input_bytes
@@ -202,8 +202,8 @@ class FrameSource:
             quantiles: random.Random) -> Generator[simpy.Event, Any, None]:
         """The arrival process. Arrival draws happen even while the host is down, so the
         sequence of arrival times is the same under every scheduler."""
-        path, host, stats = self.path, self.host, self.stats
-        env = path.env
+        k, host, stats = self.stage_path, self.host, self.stats
+        env = k.env
         n = len(self.stages)
         periodic = self.arrival == "periodic"
         period = 1.0 / self.fps
@@ -211,15 +211,15 @@ class FrameSource:
         yield env.timeout(arrivals.uniform(0.0, period))
         while True:
             z = tuple([quantiles.gauss(0.0, 1.0) for _ in range(n)])
-            if path.arrival_hook is not None:
-                path.arrival_hook(host.id, self.pipeline, env.now)
+            if k.arrival_hook is not None:
+                k.arrival_hook(host.id, self.pipeline, env.now)
             if host.present and host.alive and host.accepting:
                 stats.generated += 1
                 if self.in_flight >= self.max_in_flight:
                     stats.dropped += 1
-                    path.frame_done(self, None, "dropped")
+                    k.frame_done(self, None, "dropped")
                 else:
-                    path.new_frame(self, z)
+                    k.new_frame(self, z)
             yield env.timeout(period if periodic else arrivals.expovariate(self.fps))
 
 
@@ -318,7 +318,7 @@ def call_for_bids(k: StagePath, frame: Frame, i: int,
     src = frame.source
     host = src.host
     req = StageRequest(frame.id, host, src.pipeline, src.stages[i], i, len(src.stages),
-                       src.input_bytes[i], src.output_bytes, source, frame.deadline_s, k.env.now)
+                       src.input_bytes[i], src.output_bytes, source, frame.deadline_t, k.env.now)
     offers, wait, messages = k.bid_window.call(req)
     collector = k.collector
     collector.control_messages += messages
@@ -389,7 +389,7 @@ def return_result(k: StagePath, frame: Frame, last: Device) -> Generator[simpy.E
     out of range: the copy is given up and the last stage runs again after the timeout."""
     src = frame.source
     host = src.host
-    if not k.network.path(last, host, k.env.now).up:
+    if not k.network.route(last, host, k.env.now).up:
         frame.lose(len(src.stages) - 1)
         src.stats.reauctions += 1
         frame.backoff_s = k.detect_timeout_s

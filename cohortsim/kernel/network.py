@@ -22,11 +22,11 @@ from cohortsim.config.scenario import Network as NetworkConfig
 from cohortsim.kernel.counters import Collector
 from cohortsim.models.device import Device
 from cohortsim.models.radio import DOWN, LinkState, RadioModel, ShadowingProcess
-from cohortsim.models.route import NO_PATH, SAME, Path
+from cohortsim.models.route import NO_ROUTE, SAME, Route, direct, via_access_point
 from cohortsim.models.slots import Slots
 from cohortsim.rng import Streams
 
-__all__ = ["NO_PATH", "SAME", "Network", "Path"]
+__all__ = ["NO_ROUTE", "SAME", "Network", "Route"]
 
 
 class Network:
@@ -53,7 +53,7 @@ class Network:
         self._tick = -1.0
         self._ap_links: dict[int, LinkState] = {}
         self._links: dict[tuple[int, int], LinkState] = {}
-        self._paths: dict[tuple[int, int], Path] = {}
+        self._routes: dict[tuple[int, int], Route] = {}
 
     def _shadowing(self, key: tuple[str, ...]) -> ShadowingProcess:
         proc = self._shadow.get(key)
@@ -73,7 +73,7 @@ class Network:
             self._tick = tick
             self._ap_links = {}
             self._links = {}
-            self._paths = {}
+            self._routes = {}
         return tick
 
     def ap_link(self, dev: Device, now: float) -> LinkState:
@@ -84,8 +84,7 @@ class Network:
             x, y = dev.position(tick)
             d = math.hypot(x - self.ap_pos[0], y - self.ap_pos[1])
             shadow = self._shadowing((dev.id,)).at(tick)
-            eirp = min(dev.eirp_dbm, self.ap_eirp)
-            state = self.model.state(self.model.rssi_dbm(eirp, dev.rx_gain_dbi, d, shadow))
+            state = self.model.ap_link(dev.eirp_dbm, dev.rx_gain_dbi, self.ap_eirp, d, shadow)
             self._ap_links[dev.index] = state
         return state
 
@@ -100,9 +99,8 @@ class Network:
             ax, ay = a.position(tick)
             bx, by = b.position(tick)
             shadow = self._shadowing((a.id, b.id)).at(tick)
-            eirp = min(a.eirp_dbm, b.eirp_dbm)
-            gain = min(a.rx_gain_dbi, b.rx_gain_dbi)
-            state = self.model.state(self.model.rssi_dbm(eirp, gain, math.hypot(ax - bx, ay - by), shadow))
+            state = self.model.peer_link(a.eirp_dbm, a.rx_gain_dbi, b.eirp_dbm, b.rx_gain_dbi,
+                                         math.hypot(ax - bx, ay - by), shadow)
             self._links[key] = state
         return state
 
@@ -114,33 +112,26 @@ class Network:
             return DOWN
         return self.direct_link(dev, peer, now)
 
-    def path(self, a: Device, b: Device, now: float) -> Path:
+    def route(self, a: Device, b: Device, now: float) -> Route:
         """Route from a to b now (the same both ways)."""
         if a is b:
             return SAME
         self._at(now)
         key = (a.index, b.index) if a.index < b.index else (b.index, a.index)
-        path = self._paths.get(key)
-        if path is None:
-            path = self._route(a, b, now)
-            self._paths[key] = path
-        return path
+        route = self._routes.get(key)
+        if route is None:
+            route = self._route(a, b, now)
+            self._routes[key] = route
+        return route
 
-    def _route(self, a: Device, b: Device, now: float) -> Path:
+    def _route(self, a: Device, b: Device, now: float) -> Route:
         if self.ap:
-            la, lb = self.ap_link(a, now), self.ap_link(b, now)
-            if not (la.up and lb.up):
-                return NO_PATH
-            return Path(True, 8.0 / la.rate_bps + 8.0 / lb.rate_bps, la.rtt_s + lb.rtt_s,
-                        min(la.rssi_dbm, lb.rssi_dbm))
-        link = self.direct_link(a, b, now)
-        if not link.up:
-            return NO_PATH
-        return Path(True, 8.0 / link.rate_bps, link.rtt_s, link.rssi_dbm)
+            return via_access_point(self.ap_link(a, now), self.ap_link(b, now))
+        return direct(self.direct_link(a, b, now))
 
-    def transfer_time_s(self, path: Path, nbytes: int) -> float:
-        """Uncontended time to move nbytes along a path: overhead + RTT/2 + bytes x airtime."""
-        return self.overhead_s + 0.5 * path.rtt_s + nbytes * path.s_per_byte
+    def transfer_time_s(self, route: Route, nbytes: int) -> float:
+        """Uncontended time to move nbytes along a route: overhead + RTT/2 + bytes x airtime."""
+        return self.overhead_s + 0.5 * route.rtt_s + nbytes * route.s_per_byte
 
     @property
     def channel_wait_s(self) -> float:
@@ -155,10 +146,10 @@ class Network:
     def transfer(self, src: Device, dst: Device, nbytes: int) -> Generator[simpy.Event, object, bool]:
         """Move nbytes from src to dst over the shared channel; False if there is no route."""
         env = self.env
-        path = self.path(src, dst, env.now)
-        if not path.up:
+        route = self.route(src, dst, env.now)
+        if not route.up:
             return False
-        duration = self.transfer_time_s(path, nbytes)
+        duration = self.transfer_time_s(route, nbytes)
         self._queued_s += duration
         channel = self.channels[src.index % len(self.channels)]
         turn = channel.acquire()

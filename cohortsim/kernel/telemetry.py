@@ -28,7 +28,7 @@ class World(Protocol):
     scheduler_ctx: SchedulerContext
     device_timeline: dict[str, dict[str, list[float]]]
 
-    def event(self, dev: Device, kind: str) -> None: ...
+    def log_membership(self, dev: Device, kind: str) -> None: ...
 
     def nearest_peer(self, dev: Device, now: float) -> Device | None: ...
 
@@ -79,12 +79,12 @@ def _track_range(world: World, dev, up: bool, now: float, leave_after: float,  #
         down_since.pop(dev.id, None)
         if up and dev.id in flagged:
             flagged.discard(dev.id)
-            world.event(dev, "join:in-range")
+            world.log_membership(dev, "join:in-range")
         return
     start = down_since.setdefault(dev.id, now)
     if dev.id not in flagged and now - start >= leave_after:
         flagged.add(dev.id)
-        world.event(dev, "leave:out-of-range")
+        world.log_membership(dev, "leave:out-of-range")
 
 
 def timeline_sampler(world: World, bin_s: float) -> Generator[simpy.Event, object, None]:

@@ -19,11 +19,9 @@ class CsvSink:
         self._fh: IO[str] = path.open("w", newline="", encoding="utf-8")
         self._writer = csv.writer(self._fh)
         self._writer.writerow(columns)
-        self.rows = 0
 
     def __call__(self, row: tuple) -> None:
         self._writer.writerow(row)
-        self.rows += 1
 
     def close(self) -> None:
         self._fh.close()

@@ -66,7 +66,6 @@ class World:
                                  area.height_m, self.streams.py("mobility", m.id))
             self.devices.append(Device(self.env, i, m, profiles[m.id], mob))
         self.by_id = {d.id: d for d in self.devices}
-        self.hosts = [d for d in self.devices if d.role == "host"]
         self.network = Network(self.env, scenario.network, self.streams, self.collector)
         self.bid_window = BidWindow(self.network, self.devices, scenario.network.bid_window_s,
                                     scenario.network.max_bidders, scenario.protocol.offer)
@@ -75,10 +74,10 @@ class World:
         if conflict:
             raise ConfigError([f"protocol.offer: {conflict}"])
         self.holdings = Holdings(len(self.devices))
-        self.stages = StagePath(self.env, self.network, self.bid_window, self.scheduler,
+        self.stage_path = StagePath(self.env, self.network, self.bid_window, self.scheduler,
                                 self.collector, self.holdings,
                                 scenario.network.failure_detect_timeout_s)
-        self.stages.trace = trace
+        self.stage_path.trace = trace
         self.sources: list[FrameSource] = []
         for m in scenario.fleet:
             for p in m.pipelines:
@@ -95,7 +94,7 @@ class World:
         goal = p.fps_goal if p.fps_goal is not None else p.fps
         stats = self.collector.add_pipeline(host.id, p.name, goal, p.fps_window_s,
                                             self.scenario.timeline_bin_s)
-        return FrameSource(self.stages, host, p.name, tuple(p.stages), p.fps, p.arrival,
+        return FrameSource(self.stage_path, host, p.name, tuple(p.stages), p.fps, p.arrival,
                            p.latency_budget_s, p.max_in_flight, in_bytes, from_host, out_bytes, stats)
 
     def _start_processes(self, telemetry: Callable[[tuple], None] | None) -> None:
@@ -159,41 +158,42 @@ class World:
     @property
     def trace(self) -> Callable[[tuple], None] | None:
         """Per-stage record sink (``cohortsim.kernel.trace.TRACE_COLUMNS``)."""
-        return self.stages.trace
+        return self.stage_path.trace
 
     @trace.setter
     def trace(self, fn: Callable[[tuple], None] | None) -> None:
-        self.stages.trace = fn
+        self.stage_path.trace = fn
 
     @property
     def stage_hook(self) -> Callable[..., None] | None:
         """Called as ``(frame, stage_index, executor, t_request, t_end)`` after each stage."""
-        return self.stages.stage_hook
+        return self.stage_path.stage_hook
 
     @stage_hook.setter
     def stage_hook(self, fn: Callable[..., None] | None) -> None:
-        self.stages.stage_hook = fn
+        self.stage_path.stage_hook = fn
 
     @property
     def frame_hook(self) -> Callable[..., None] | None:
         """Called as ``(source, frame, outcome, latency_s, success)`` when a frame ends."""
-        return self.stages.frame_hook
+        return self.stage_path.frame_hook
 
     @frame_hook.setter
     def frame_hook(self, fn: Callable[..., None] | None) -> None:
-        self.stages.frame_hook = fn
+        self.stage_path.frame_hook = fn
 
     @property
     def arrival_hook(self) -> Callable[[str, str, float], None] | None:
         """Called as ``(host, pipeline, t)`` at every camera frame, admitted or not."""
-        return self.stages.arrival_hook
+        return self.stage_path.arrival_hook
 
     @arrival_hook.setter
     def arrival_hook(self, fn: Callable[[str, str, float], None] | None) -> None:
-        self.stages.arrival_hook = fn
+        self.stage_path.arrival_hook = fn
 
     # ------------------------------------------------------------------ used by the kernel
-    def event(self, dev: Device, kind: str) -> None:
+    def log_membership(self, dev: Device, kind: str) -> None:
+        """Record a membership event now: fail, repair, join, leave, out of range and back."""
         self.events.append((self.env.now, dev.id, kind))
 
     def nearest_peer(self, dev: Device, now: float) -> Device | None:

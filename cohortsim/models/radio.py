@@ -110,7 +110,14 @@ class RadioModel:
         rtt = rtt_cfg.base_s + rtt_cfg.slope_s_per_db * max(0.0, rtt_cfg.knee_dbm - rssi_dbm)
         return LinkState(True, rssi_dbm, self._rates[mcs], rtt, mcs)
 
-    @property
-    def sensitivity_dbm(self) -> float:
-        """RSSI below which the link is down (MCS0 sensitivity)."""
-        return self._sens[0]
+    def ap_link(self, eirp_dbm: float, rx_gain_dbi: float, ap_eirp_dbm: float,
+                distance_m: float, shadow_db: float) -> LinkState:
+        """A device's link to the access point: the weaker of uplink and downlink, so the
+        lower of the two radiated powers."""
+        return self.state(self.rssi_dbm(min(eirp_dbm, ap_eirp_dbm), rx_gain_dbi, distance_m, shadow_db))
+
+    def peer_link(self, eirp_a: float, gain_a: float, eirp_b: float, gain_b: float,
+                  distance_m: float, shadow_db: float) -> LinkState:
+        """The ad-hoc link between two devices (symmetric: the weaker transmitter and receiver
+        set it)."""
+        return self.state(self.rssi_dbm(min(eirp_a, eirp_b), min(gain_a, gain_b), distance_m, shadow_db))

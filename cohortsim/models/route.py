@@ -5,8 +5,10 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
+from cohortsim.models.radio import LinkState
 
-class Path(NamedTuple):
+
+class Route(NamedTuple):
     """End-to-end route between two devices at one instant."""
 
     up: bool
@@ -15,7 +17,22 @@ class Path(NamedTuple):
     rssi_dbm: float  # weakest hop
 
 
-SAME = Path(True, 0.0, 0.0, 0.0)
+SAME = Route(True, 0.0, 0.0, 0.0)
 """The route from a device to itself: nothing moves."""
-NO_PATH = Path(False, math.inf, math.inf, -200.0)
+NO_ROUTE = Route(False, math.inf, math.inf, -200.0)
 """No route: some hop is below the MCS0 sensitivity."""
+
+
+def via_access_point(a: LinkState, b: LinkState) -> Route:
+    """Device a to device b through the AP: airtime on both hops, the two RTTs, the weaker RSSI."""
+    if not (a.up and b.up):
+        return NO_ROUTE
+    return Route(True, 8.0 / a.rate_bps + 8.0 / b.rate_bps, a.rtt_s + b.rtt_s,
+                 min(a.rssi_dbm, b.rssi_dbm))
+
+
+def direct(link: LinkState) -> Route:
+    """Device to device over one ad-hoc link."""
+    if not link.up:
+        return NO_ROUTE
+    return Route(True, 8.0 / link.rate_bps, link.rtt_s, link.rssi_dbm)

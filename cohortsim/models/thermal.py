@@ -27,9 +27,6 @@ class Thermal:
         t_inf = self._amb + heat_w * self._r
         self.temp_c = t_inf + (self.temp_c - t_inf) * math.exp(-dt / self._tau)
 
-    def steady_c(self, heat_w: float) -> float:
-        """Steady-state temperature under constant heat_w."""
-        return self._amb + heat_w * self._r
 
     def slowdown(self) -> float:
         """Service-time multiplier at the current temperature (1 when cool)."""

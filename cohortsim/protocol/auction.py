@@ -19,7 +19,7 @@ if TYPE_CHECKING:
     from cohortsim.models.compute import Placement
     from cohortsim.models.device import Device
     from cohortsim.models.radio import LinkState
-    from cohortsim.models.route import Path
+    from cohortsim.models.route import Route
     from cohortsim.protocol.request import StageRequest
 
 OFFER_RULES = ("device", "processor")
@@ -60,7 +60,7 @@ class Offers:
     def __init__(self, request: StageRequest, channel_wait_s: float) -> None:
         self.request = request
         self.channel_wait_s = channel_wait_s  # sensed channel occupancy; part of measured RTT
-        self.entries: list[tuple[Device, Placement, Path, LinkState]] = []
+        self.entries: list[tuple[Device, Placement, Route, LinkState]] = []
         self._views: list[BidderView] | None = None
 
     def __len__(self) -> int:
@@ -70,5 +70,5 @@ class Offers:
         """Each bidder's observation, in bidder order (built once)."""
         if self._views is None:
             req, busy = self.request, self.channel_wait_s
-            self._views = [BidderView(d, req, p, path, link, busy) for d, p, path, link in self.entries]
+            self._views = [BidderView(d, req, p, route, link, busy) for d, p, route, link in self.entries]
         return self._views

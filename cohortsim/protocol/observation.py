@@ -21,7 +21,7 @@ if TYPE_CHECKING:
     from cohortsim.models.compute import Placement
     from cohortsim.models.device import Device
     from cohortsim.models.radio import LinkState
-    from cohortsim.models.route import Path
+    from cohortsim.models.route import Route
     from cohortsim.protocol.request import StageRequest
 
 R_FIELDS = ("battery_horizon_s", "soc", "power_w", "temp_c", "cpu", "gpu", "ram", "queue")
@@ -56,20 +56,20 @@ def quickest(device: Device, stage: str, offered: Placement) -> tuple[Placement,
 class BidderView:
     """What one device knows when it answers a call for bids.
 
-    ``path`` is the route from the stage's input to this device (what an offload would pay);
+    ``route`` is the route from the stage's input to this device (what an offload would pay);
     ``link`` is this device's own radio link (to the AP, or to the calling host when ad hoc).
     ``placement`` is the processor the bidder offers (its default; a scheduler may switch it to
     another entry of ``options`` before the winner is picked, e.g. an idle CPU).
     """
 
-    __slots__ = ("device", "request", "placement", "path", "link", "channel_wait_s")
+    __slots__ = ("device", "request", "placement", "route", "link", "channel_wait_s")
 
     def __init__(self, device: Device, request: StageRequest, placement: Placement,
-                 path: Path, link: LinkState, channel_wait_s: float = 0.0) -> None:
+                 route: Route, link: LinkState, channel_wait_s: float = 0.0) -> None:
         self.device = device
         self.request = request
         self.placement = placement
-        self.path = path
+        self.route = route
         self.link = link
         self.channel_wait_s = channel_wait_s  # sensed channel occupancy; part of measured RTT
 
@@ -112,7 +112,7 @@ class BidderView:
     @property
     def moves_input(self) -> bool:
         """Whether running here means moving the stage input over the radio."""
-        p = self.path
+        p = self.route
         return p.s_per_byte > 0.0 or p.rtt_s > 0.0
 
     def network(self) -> tuple[float, float]:
@@ -121,7 +121,7 @@ class BidderView:
         when unreachable). When the input is already here: its own link's RSSI and 0 ms."""
         if not self.moves_input:
             return self.link.rssi_dbm, 0.0
-        p = self.path
+        p = self.route
         rtt = p.rtt_s
         return p.rssi_dbm, (1000.0 * (rtt + self.channel_wait_s) if rtt != float("inf") else 1e4)
 
@@ -161,10 +161,6 @@ class BidderView:
         beating a long GPU queue) and return that cost, s. The default wins ties."""
         self.placement, cost = quickest(self.device, self.request.stage, self.placement)
         return cost
-
-    @property
-    def robot_type(self) -> str:
-        return self.device.profile.name
 
     def values(self) -> list[float]:
         """The observation o_t^i as plain floats, in ``OBS_FIELDS`` order (raw, not normalised).

@@ -26,7 +26,8 @@ class StageRequest:
     input_bytes: int
     output_bytes: int
     source: Device
-    deadline_s: float
+    deadline_t: float
+    """The frame's deadline as a clock time, s (arrival + latency budget)."""
     now: float
 
     @property
@@ -36,4 +37,4 @@ class StageRequest:
     @property
     def slack_s(self) -> float:
         """Time left before the frame's deadline, s (negative once late)."""
-        return self.deadline_s - self.now
+        return self.deadline_t - self.now

@@ -21,7 +21,7 @@ if TYPE_CHECKING:
     from cohortsim.models.compute import Placement
     from cohortsim.models.device import Device
     from cohortsim.models.radio import LinkState
-    from cohortsim.models.route import Path
+    from cohortsim.models.route import Route
 
 POINTS_PER_S = 100.0  # 1 bid point = 10 ms
 
@@ -55,15 +55,15 @@ class AuctionScheduler(Scheduler):
 
     def bid(self, req: StageRequest, v: BidderView) -> float:
         """The cost bid of one bidder for the processor it offers, in points."""
-        return self.cost_points(req, v.device, v.placement, v.path, v.link, v.channel_wait_s)
+        return self.cost_points(req, v.device, v.placement, v.route, v.link, v.channel_wait_s)
 
-    def cost_points(self, req: StageRequest, dev: Device, place: Placement, path: Path,
+    def cost_points(self, req: StageRequest, dev: Device, place: Placement, route: Route,
                     link: LinkState, channel_wait_s: float) -> float:
         """The bid from the bidder's own observation, in points (``bid`` on a BidderView)."""
         cost = expected_cost_s(dev, place)
         moves = 0
-        if path.s_per_byte > 0.0 or path.rtt_s > 0.0:
-            cost += 0.5 * path.rtt_s + req.input_bytes * path.s_per_byte
+        if route.s_per_byte > 0.0 or route.rtt_s > 0.0:
+            cost += 0.5 * route.rtt_s + req.input_bytes * route.s_per_byte
             moves += 1
         is_host = dev is req.host
         if not is_host and req.stage_index == req.chain_length - 1:  # the result goes home too
@@ -90,8 +90,8 @@ class AuctionScheduler(Scheduler):
         busy = offers.channel_wait_s
         bid = self.cost_points
         best, best_i = BID_MAX + 1.0, 0
-        for j, (dev, place, path, link) in enumerate(offers.entries):
-            c = clip_bid(bid(request, dev, place, path, link, busy))
+        for j, (dev, place, route, link) in enumerate(offers.entries):
+            c = clip_bid(bid(request, dev, place, route, link, busy))
             if c < best:
                 best, best_i = c, j
         return best_i

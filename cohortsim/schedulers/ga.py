@@ -23,16 +23,26 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import Field, ValidationError
 
 from cohortsim.config.errors import format_validation_error
 from cohortsim.models.radio import RadioModel
+from cohortsim.models.route import direct, via_access_point
 from cohortsim.protocol.contract import Scheduler, SchedulerContext
 from cohortsim.protocol.observation import BidderView
 from cohortsim.protocol.request import StageRequest
-from cohortsim.schedulers.genetic import GAOperators, evolve
+from cohortsim.schedulers.evolver import EvolverSettings, evolve
 
 RHO_KNEE = 0.95
+
+
+def md1_wait(rho: np.ndarray, mean_s: np.ndarray, horizon_s: float) -> np.ndarray:
+    """Predicted queue wait of a server at utilisation rho with deterministic jobs of mean_s:
+    M/D/1 (rho S / (2 (1 - rho))) below the knee; past it a backlog builds linearly over the
+    horizon. The GA prices processors and the shared channel with it."""
+    below = rho * mean_s / np.maximum(2.0 * (1.0 - rho), 1e-9)
+    at_knee = RHO_KNEE * mean_s / (2.0 * (1.0 - RHO_KNEE))
+    return np.where(rho < RHO_KNEE, below, at_knee + (rho - RHO_KNEE) * horizon_s / 2.0)
 
 
 @dataclass(frozen=True)
@@ -54,20 +64,13 @@ class PlanTables:
     backlog: np.ndarray  # (d,) queue length at the last broadcast
 
 
-class GAParams(BaseModel):
-    """Options of the ``ga`` scheduler (defaults documented here and in the README)."""
+class GAParams(EvolverSettings):
+    """Options of the ``ga`` scheduler: the evolution settings, plus planning and fitness
+    (defaults documented here and in the README)."""
 
-    model_config = ConfigDict(extra="forbid", strict=True)
-
-    population: int = Field(32, ge=4, description="Individuals per generation.")
-    generations: int = Field(20, ge=1, description="Generations per planning point.")
     interval_s: float = Field(10.0, gt=0, description="Time between planning points, s.")
     horizon_s: float = Field(10.0, gt=0, description="Span of work each plan covers, s.")
     slots_per_pipeline: int = Field(4, ge=1, description="Frame slots per (host, pipeline): frame id modulo slots picks the slot.")
-    tournament: int = Field(3, ge=2, description="Tournament size for selection.")
-    crossover_rate: float = Field(0.9, ge=0, le=1, description="Share of children made by uniform crossover.")
-    mutation_rate: float = Field(0.05, ge=0, le=1, description="Per-gene mutation probability.")
-    elite: int = Field(2, ge=0, description="Best individuals copied unchanged.")
     miss_weight: float = Field(2.0, ge=0, description="Cost of a predicted deadline miss, in budgets.")
     energy_weight: float = Field(1e-4, ge=0, description="Cost per predicted joule of dynamic compute energy.")
 
@@ -85,11 +88,8 @@ class GAScheduler(Scheduler):
         p = self.params
         if p.elite >= p.population:
             raise ValueError("elite must be smaller than population")
-        self.ops = GAOperators(p.population, p.generations, p.tournament, p.crossover_rate,
-                               p.mutation_rate, p.elite)
         self.plan: dict[tuple[str, str, int, int], str] = {}
         self.plans_made = 0
-        self.last_cost = math.nan
 
     # ------------------------------------------------------------------ contract
     def start(self, ctx: SchedulerContext) -> None:
@@ -118,14 +118,13 @@ class GAScheduler(Scheduler):
         if not self._genes:
             return
         t = self._tables()
-        best, cost = evolve(lambda pop: self._cost(pop, t), t.allowed, self.ops, ctx.np_rng,
-                            seeds=t.seed[None, :])
+        best, _ = evolve(lambda pop: self._cost(pop, t), t.allowed, self.params, ctx.np_rng,
+                         seeds=t.seed[None, :])
         self.plan = {}
         for g, (pi, slot, k) in enumerate(self._genes):
             p = ctx.pipelines[pi]
             self.plan[(p.host, p.name, slot, k)] = self._ids[int(best[g])]
         self.plans_made += 1
-        self.last_cost = cost
 
     def _links(self) -> tuple[np.ndarray, np.ndarray]:
         """Estimated airtime per byte and RTT between every pair, from broadcast positions."""
@@ -138,27 +137,22 @@ class GAScheduler(Scheduler):
         pos = [(tel.get(i, {}).get("x_m", 0.0), tel.get(i, {}).get("y_m", 0.0)) for i in self._ids]
         net = ctx.network
         fleet = ctx.fleet
+        radio = self._radio
         if net.topology == "access_point":
             ax, ay = net.access_point_position_m
-            states = []
-            for f, (x, y) in zip(fleet, pos, strict=True):
-                eirp = min(f.eirp_dbm, net.access_point_tx_power_dbm)
-                states.append(self._radio.state(self._radio.rssi_dbm(eirp, f.rx_gain_dbi, math.hypot(x - ax, y - ay), 0.0)))
-            for a in range(n):
-                for b in range(n):
-                    if a != b:
-                        la, lb = states[a], states[b]
-                        ok = la.up and lb.up
-                        spb[a, b] = 8 / la.rate_bps + 8 / lb.rate_bps if ok else math.inf
-                        rtt[a, b] = la.rtt_s + lb.rtt_s if ok else math.inf
+            states = [radio.ap_link(f.eirp_dbm, f.rx_gain_dbi, net.access_point_tx_power_dbm,
+                                    math.hypot(x - ax, y - ay), 0.0) for f, (x, y) in zip(fleet, pos, strict=True)]
+            routes = {(a, b): via_access_point(states[a], states[b]) for a in range(n) for b in range(n) if a != b}
         else:
+            routes = {}
             for a in range(n):
                 for b in range(a + 1, n):
                     d = math.hypot(pos[a][0] - pos[b][0], pos[a][1] - pos[b][1])
-                    eirp = min(fleet[a].eirp_dbm, fleet[b].eirp_dbm)
-                    st = self._radio.state(self._radio.rssi_dbm(eirp, min(fleet[a].rx_gain_dbi, fleet[b].rx_gain_dbi), d, 0.0))
-                    spb[a, b] = spb[b, a] = 8 / st.rate_bps if st.up else math.inf
-                    rtt[a, b] = rtt[b, a] = st.rtt_s if st.up else math.inf
+                    link = radio.peer_link(fleet[a].eirp_dbm, fleet[a].rx_gain_dbi, fleet[b].eirp_dbm,
+                                           fleet[b].rx_gain_dbi, d, 0.0)
+                    routes[a, b] = routes[b, a] = direct(link)
+        for (a, b), r in routes.items():  # NO_ROUTE carries inf airtime and RTT
+            spb[a, b], rtt[a, b] = r.s_per_byte, r.rtt_s
         return spb, rtt
 
     def _tables(self) -> PlanTables:
@@ -214,12 +208,7 @@ class GAScheduler(Scheduler):
         jobs = np.zeros((m, n))
         np.add.at(jobs, (rows, cols), np.broadcast_to(weight, (m, genes)).ravel())
         mean_job = np.divide(busy * 1.0, jobs, out=np.zeros_like(busy), where=jobs > 0)
-        rho = busy / horizon
-        # M/D/1 wait below the knee; past it a backlog builds linearly over the horizon
-        below = rho * mean_job / np.maximum(2.0 * (1.0 - rho), 1e-9)
-        at_knee = RHO_KNEE * mean_job / (2.0 * (1.0 - RHO_KNEE))
-        wq = np.where(rho < RHO_KNEE, below, at_knee + (rho - RHO_KNEE) * horizon / 2.0)
-        wq = wq + backlog[None, :] * mean_job  # work already queued at planning time
+        wq = md1_wait(busy / horizon, mean_job, horizon) + backlog[None, :] * mean_job  # work already queued at planning time
         wait = np.take_along_axis(wq, pop, axis=1)
         # input transfer: from the host, or from wherever the previous stage of the chain ran
         prev = np.concatenate([pop[:, :1], pop[:, :-1]], axis=1)
@@ -232,10 +221,7 @@ class GAScheduler(Scheduler):
         # the one shared channel: transfers queue for airtime like jobs for a processor
         ch_busy = (weight * airtime).sum(axis=1, keepdims=True)
         ch_jobs = np.maximum((weight * n_moves).sum(axis=1, keepdims=True), 1e-9)
-        ch_rho = ch_busy / horizon
-        ch_mean = ch_busy / ch_jobs
-        ch_wait = np.where(ch_rho < RHO_KNEE, ch_rho * ch_mean / np.maximum(2.0 * (1.0 - ch_rho), 1e-9),
-                           RHO_KNEE * ch_mean / (2.0 * (1.0 - RHO_KNEE)) + (ch_rho - RHO_KNEE) * horizon / 2.0)
+        ch_wait = md1_wait(ch_busy / horizon, ch_busy / ch_jobs, horizon)
         t_in = np.where(src != pop, air_in + 0.5 * rtt[src, pop], 0.0)
         t_out = np.where(pop != hosts, air_out + 0.5 * rtt[pop, hosts], 0.0)
         per_gene = np.nan_to_num(wait + s + t_in + t_out + n_moves * ch_wait, nan=1e3, posinf=1e3)

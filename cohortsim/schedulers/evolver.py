@@ -10,21 +10,22 @@ deterministic under its seed.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
 
 
-@dataclass(frozen=True)
-class GAOperators:
-    """Evolution settings (validated by the GA scheduler's parameter model)."""
+class EvolverSettings(BaseModel):
+    """Evolution settings: the one home of these fields (``GAParams`` extends them)."""
 
-    population: int = 32
-    generations: int = 20
-    tournament: int = 3
-    crossover_rate: float = 0.9
-    mutation_rate: float = 0.05
-    elite: int = 2
+    model_config = ConfigDict(extra="forbid", strict=True)
+
+    population: int = Field(32, ge=4, description="Individuals per generation.")
+    generations: int = Field(20, ge=1, description="Generations per planning point.")
+    tournament: int = Field(3, ge=2, description="Tournament size for selection.")
+    crossover_rate: float = Field(0.9, ge=0, le=1, description="Share of children made by uniform crossover.")
+    mutation_rate: float = Field(0.05, ge=0, le=1, description="Per-gene mutation probability.")
+    elite: int = Field(2, ge=0, description="Best individuals copied unchanged.")
 
 
 def _random_allowed(allowed: np.ndarray, shape0: int, rng: np.random.Generator) -> np.ndarray:
@@ -35,7 +36,7 @@ def _random_allowed(allowed: np.ndarray, shape0: int, rng: np.random.Generator) 
     return np.take_along_axis(order[None, :, :], pick[:, :, None], axis=2)[:, :, 0]
 
 
-def evolve(cost: Callable[[np.ndarray], np.ndarray], allowed: np.ndarray, ops: GAOperators,
+def evolve(cost: Callable[[np.ndarray], np.ndarray], allowed: np.ndarray, ops: EvolverSettings,
            rng: np.random.Generator, seeds: np.ndarray | None = None) -> tuple[np.ndarray, float]:
     """Best assignment found and its cost.
 
