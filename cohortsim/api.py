@@ -8,7 +8,6 @@
 
 from __future__ import annotations
 
-import os
 import shutil
 import tempfile
 import time
@@ -17,6 +16,7 @@ from pathlib import Path
 
 import yaml
 
+from cohortsim import atomic
 from cohortsim.config.loading import load_scenario, with_changes
 from cohortsim.config.scenario import Scenario
 from cohortsim.kernel.telemetry import TELEMETRY_COLUMNS
@@ -73,7 +73,7 @@ def run(scenario: str | Path | Scenario | None = None, scheduler: str | Schedule
             resolved = sc.model_dump(mode="json")
             resolved["seed"] = world.seed
             (tmp / "scenario.yaml").write_text(yaml.safe_dump(resolved, sort_keys=False), encoding="utf-8")
-            _publish(tmp, Path(out_dir))
+            atomic.move_files_into(tmp, Path(out_dir))
             tmp = None
         return summary
     finally:
@@ -84,10 +84,4 @@ def run(scenario: str | Path | Scenario | None = None, scheduler: str | Schedule
             shutil.rmtree(tmp, ignore_errors=True)
 
 
-def _publish(tmp: Path, out: Path) -> None:
-    """Move finished files into ``out`` (each by an atomic rename), then drop the temp folder."""
-    out.mkdir(parents=True, exist_ok=True)
-    for f in tmp.iterdir():
-        os.replace(f, out / f.name)
-    tmp.rmdir()
 

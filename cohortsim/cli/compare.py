@@ -12,6 +12,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from cohortsim import atomic
 from cohortsim.cli import SET_HELP, app, apply_sets, check_duration
 from cohortsim.compare import compare as run_compare
 from cohortsim.config.loading import load_scenario
@@ -111,9 +112,7 @@ def _write(data: dict, out: Path) -> None:
     from cohortsim.plots import write_all
 
     out.mkdir(parents=True, exist_ok=True)
-    tmp = out / ".results.json.tmp"
-    tmp.write_text(json.dumps(data), encoding="utf-8")
-    os.replace(tmp, out / "results.json")
+    atomic.write_text(out / "results.json", json.dumps(data))
     write_all(data, out)
 
 

@@ -12,6 +12,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from cohortsim import atomic
 from cohortsim.cli import SET_HELP, app, apply_sets, check_duration
 from cohortsim.cli.compare import parse_seeds
 from cohortsim.config.errors import ConfigError
@@ -74,9 +75,7 @@ def baseline(
     sc = _scenario(scenario, duration, set_)
     data = make_baseline(sc, _labels(schedulers), parse_seeds(seeds), jobs=jobs or os.cpu_count())
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(out.name + ".tmp")
-    tmp.write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
-    os.replace(tmp, out)
+    atomic.write_text(out, json.dumps(data, indent=2) + "\n")
     typer.echo(f"wrote {out}: {', '.join(data['schedulers'])} on {sc.name}, seeds {data['seeds']}")
 
 

@@ -9,14 +9,12 @@ naming the field, a card whose schema version or observation spec does not fit t
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import torch
 
+from cohortsim import atomic
 from cohortsim.config.errors import ConfigError
 from cohortsim.rl.networks import Critic, SharedActor
 from cohortsim.rl.spec import AGENT_DIM, AGENT_FIELDS
@@ -31,8 +29,7 @@ def save_policy(folder: Path, actor: SharedActor, card: dict[str, Any],
     ``extra`` maps file names to contents written alongside (training state, logs, figures),
     so a checkpoint is swapped in as a whole or not at all."""
     folder = Path(folder)
-    folder.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{folder.name}-", dir=folder.parent))
+    tmp = atomic.new_folder_beside(folder)
     full = dict(card, schema_version=CARD_SCHEMA_VERSION, observation_fields=list(AGENT_FIELDS),
                 hidden=actor.mu[0].out_features)
     torch.save(actor.state_dict(), tmp / "actor.pt")
@@ -41,14 +38,7 @@ def save_policy(folder: Path, actor: SharedActor, card: dict[str, Any],
     for name, data in (extra or {}).items():
         (tmp / name).write_bytes(data)
     (tmp / "card.json").write_text(json.dumps(full, indent=2) + "\n", encoding="utf-8")
-    if folder.exists():
-        old = folder.with_name(folder.name + ".old")
-        shutil.rmtree(old, ignore_errors=True)
-        os.replace(folder, old)
-        os.replace(tmp, folder)
-        shutil.rmtree(old, ignore_errors=True)
-    else:
-        os.replace(tmp, folder)
+    atomic.swap_in(tmp, folder)
     return folder
 
 

@@ -18,13 +18,13 @@ balancing of winners.
 from __future__ import annotations
 
 import json
-import os
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from cohortsim import atomic
 from cohortsim.protocol.auction import BID_MAX, clip_bid, winner_index
 from cohortsim.protocol.contract import Scheduler, SchedulerContext
 from cohortsim.protocol.observation import C_FIELDS, OBS_DIM, BidderView
@@ -162,10 +162,8 @@ def save(path: Path, parts: list[tuple[dict[str, Any], dict[str, np.ndarray]]]) 
     data["seed"] = np.concatenate([np.full(len(a["winner"]), h["seed"], np.int64) for h, a in parts])
     head = dict(heads[0], seeds=[h["seed"] for h in heads])
     head.pop("seed")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp.npz")
-    np.savez_compressed(tmp, header=np.array(json.dumps(head)), **data)
-    os.replace(tmp, path)
+    atomic.write_with(path, lambda tmp: np.savez_compressed(tmp, header=np.array(json.dumps(head)), **data),
+                      suffix=".npz")
     return head
 
 

@@ -13,6 +13,7 @@ import os
 from pathlib import Path
 from typing import Any
 
+from cohortsim import atomic
 from cohortsim.config.errors import ConfigError
 
 KEY_COLUMNS = ("point", "scheduler", "seed")
@@ -62,7 +63,7 @@ class RowFile:
         header = ",".join(self.columns) + "\n"
         if not self.path.exists() or self.path.stat().st_size == 0:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            self._atomic_write(header)
+            atomic.write_text(self.path, header)
             return self
         text = self.path.read_text(encoding="utf-8")
         lines = text.splitlines(keepends=True)
@@ -79,13 +80,8 @@ class RowFile:
             good.append(line)
             self.done.add((int(fields[0]), fields[1], int(fields[2])))
         if len(good) != len(lines):
-            self._atomic_write("".join(good))
+            atomic.write_text(self.path, "".join(good))
         return self
-
-    def _atomic_write(self, text: str) -> None:
-        tmp = self.path.with_name(self.path.name + ".tmp")
-        tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, self.path)
 
     def append(self, row: dict[str, Any]) -> None:
         buf = io.StringIO()
