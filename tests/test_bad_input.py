@@ -3,7 +3,6 @@ YAML path, no traceback, and nothing written under ``--out``."""
 
 from __future__ import annotations
 
-import copy
 import importlib.util
 import json
 import os
@@ -236,4 +235,4 @@ def test_copy_is_not_shared() -> None:
     data = paper()
     data["fleet"][0]["pipelines"][0]["fps"] = 99
     assert data["fleet"][1]["pipelines"][0]["fps"] != 99
-    assert copy.deepcopy(data) == data
+    assert paper()["fleet"][0]["pipelines"][0]["fps"] != 99  # nor the next copy

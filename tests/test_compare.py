@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import math
+import random
 import subprocess
 import sys
 
@@ -76,7 +78,32 @@ def test_plot_refuses_a_folder_without_results(tmp_path):
     assert p.returncode == 2 and "results.json" in p.stderr
 
 
-def test_confidence_interval_matches_student_t():
-    mean, half = mean_ci95([10.0, 12.0, 14.0])
-    assert mean == 12.0
-    assert half == pytest.approx(4.303 * 2.0 / 3**0.5)
+def _t_tail(t: float, dof: int) -> float:
+    """P(|T| > t) for Student's t, by Simpson's rule on the density (no table involved)."""
+    c = math.gamma((dof + 1) / 2) / (math.sqrt(dof * math.pi) * math.gamma(dof / 2))
+    steps = 4000
+    h = t / steps
+    f = [c * (1 + (i * h) ** 2 / dof) ** (-(dof + 1) / 2) for i in range(steps + 1)]
+    inner = h / 3 * (f[0] + f[-1] + 4 * sum(f[1:-1:2]) + 2 * sum(f[2:-1:2]))
+    return 1.0 - 2.0 * inner
+
+
+def test_the_t_table_gives_two_sided_95_percent_for_every_dof():
+    for n in range(2, 32):
+        values = [0.0] * (n - 1) + [1.0]
+        mean, half = mean_ci95(values)
+        sd = math.sqrt(sum((v - mean) ** 2 for v in values) / (n - 1))
+        t = half / (sd / math.sqrt(n))
+        # the table's three decimals move the tail by far less than 0.0005
+        assert _t_tail(t, n - 1) == pytest.approx(0.05, abs=5e-4), n
+    assert mean_ci95([3.0]) == (3.0, pytest.approx(math.nan, nan_ok=True))
+
+
+def test_the_interval_covers_the_true_mean_95_percent_of_the_time():
+    rng = random.Random(7)
+    for n in (2, 3, 5):
+        hits = 0
+        for _ in range(4000):
+            mean, half = mean_ci95([rng.gauss(10.0, 2.0) for _ in range(n)])
+            hits += abs(mean - 10.0) <= half
+        assert hits / 4000 == pytest.approx(0.95, abs=0.012), n

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections import Counter
+
 import pytest
 
 import cohortsim as cs
@@ -11,13 +13,23 @@ from cohortsim.kernel.world import ConservationError
 @pytest.mark.parametrize("name", sorted(cs.bundled_scenarios()))
 @pytest.mark.parametrize("scheduler", ["local", "auction"])
 def test_every_bundled_scenario_conserves_frames(name, scheduler):
-    s = cs.run(name, scheduler, duration_s=150)
-    for host in s.hosts.values():
-        for p in host["pipelines"].values():
-            assert p["generated"] == p["completed"] + p["dropped"] + p["failed"] + p["in_flight"]
-            assert p["generated"] > 0
-            assert 0.0 <= p["success_rate"] <= 1.0
-            assert p["successes"] <= p["completed"] - p["deadline_misses"]
+    # counted independently of the kernel's own counters: every frame's end through the frame
+    # hook, and the frames still in flight from the hosts' holdings
+    world = cs.World(cs.load_scenario(name), scheduler)
+    ends: Counter[tuple[str, str, str]] = Counter()
+    world.frame_hook = lambda src, frame, outcome, latency, ok: ends.update(
+        [(src.host.id, src.pipeline, outcome)])
+    world.run(until=150.0)
+    s = cs.summarize(world)
+    for src in world.sources:
+        p = s.hosts[src.host.id]["pipelines"][src.pipeline]
+        flying = sum(f.source is src for f in world.holdings.hosted_by(src.host))
+        key = (src.host.id, src.pipeline)
+        assert p["generated"] == (ends[(*key, "completed")] + ends[(*key, "dropped")]
+                                  + ends[(*key, "failed")] + flying) > 0
+        assert (p["completed"], p["dropped"], p["failed"], p["in_flight"]) == (
+            ends[(*key, "completed")], ends[(*key, "dropped")], ends[(*key, "failed")], flying)
+        assert p["successes"] <= p["completed"] - p["deadline_misses"]
 
 
 def test_a_lost_frame_is_a_conservation_error():

@@ -1,0 +1,58 @@
+"""The bid window: who is in the availability mask m_t, in what order, and how long the host
+waits (the slowest bidder's round trip, or the whole window when a member stays silent)."""
+
+from __future__ import annotations
+
+import cohortsim as cs
+from cohortsim.config.loading import validate_scenario
+from cohortsim.protocol.request import StageRequest
+
+
+def _world(executors: list[tuple[str, float]]) -> cs.World:
+    fleet = [{"id": "host", "profile": "linux-laptop", "role": "host", "position_m": [50.0, 50.0],
+              "pipelines": [{"name": "p", "stages": ["yolo"], "fps": 1e-6,
+                                             "latency_budget_s": 1.0}]}]
+    fleet += [{"id": name, "profile": "linux-laptop", "role": "executor", "position_m": [x, 50.0]}
+              for name, x in executors]
+    data = {"name": "window", "duration_s": 10.0, "area": {"width_m": 3000, "height_m": 100},
+            "network": {"topology": "access_point", "access_point_position_m": [50, 50],
+                        "shadowing": {"sigma_db": 0.0}, "bid_window_s": 0.05},
+            "fleet": fleet}
+    return cs.World(validate_scenario(data), "auction", seed=0)
+
+
+def _call(world: cs.World):  # noqa: ANN202
+    host = world.by_id["host"]
+    req = StageRequest(1, host, "p", "yolo", 0, 1, 921_600, 1_024, host, 1.0, world.env.now)
+    offers, wait, messages = world.bid_window.call(req)
+    return [e[0].id for e in offers.entries], offers, wait, messages
+
+
+def test_everyone_up_and_near_bids_and_the_host_waits_for_the_slowest_reply():
+    world = _world([("a", 60.0), ("b", 90.0), ("c", 55.0)])
+    ids, offers, wait, messages = _call(world)
+    assert ids == ["host", "a", "b", "c"]  # the host first, then fleet order
+    rtts = [world.network.route(world.by_id["host"], world.by_id[i], 0.0).rtt_s for i in "abc"]
+    assert wait == max(rtts) and 0.0 < wait < 0.05
+    assert messages == 2 + 3  # the call and the award, plus a bid from each peer
+    # the paper's device rule: each offers its default processor, and the views agree
+    assert all(p is d.placement["yolo"] for d, p, _, _ in offers.entries)
+    assert [v.placement for v in offers.views()] == [e[1] for e in offers.entries]
+
+
+def test_a_crashed_or_leaving_device_is_silent_and_costs_no_wait():
+    world = _world([("a", 60.0), ("b", 90.0), ("c", 55.0)])
+    world.by_id["b"].set_state(0.0, alive=False)
+    world.by_id["c"].set_state(0.0, accepting=False)
+    ids, _, wait, messages = _call(world)
+    assert ids == ["host", "a"]
+    assert wait == world.network.route(world.by_id["host"], world.by_id["a"], 0.0).rtt_s
+    assert messages == 3
+
+
+def test_an_unreachable_member_is_masked_out_and_keeps_the_host_waiting_the_whole_window():
+    world = _world([("a", 60.0), ("far", 2900.0)])
+    assert not world.network.route(world.by_id["host"], world.by_id["far"], 0.0).up
+    ids, _, wait, _ = _call(world)
+    assert ids == ["host", "a"]
+    assert wait == 0.05

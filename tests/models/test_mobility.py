@@ -1,0 +1,56 @@
+"""Mobility in closed form: positions and distance on waypoint paths, random waypoints."""
+
+from __future__ import annotations
+
+import math
+import random
+
+import pytest
+
+from cohortsim.config.scenario import RandomWaypointMobility, WaypointMobility
+from cohortsim.models.mobility import RandomWaypoint, Static, WaypointPath
+
+
+def test_a_looped_square_at_constant_speed_with_pauses():
+    cfg = WaypointMobility(kind="waypoints", points_m=[[10.0, 0.0], [10.0, 10.0], [0.0, 10.0]],
+                           speed_mps=2.0, loop=True, pause_s=1.0)
+    path = WaypointPath((0.0, 0.0), cfg)
+    # legs: 5 s to (10, 0), pause 1 s, 5 s to (10, 10), pause, 5 s to (0, 10), pause, 5 s home, pause
+    assert path.cycle_s == pytest.approx(24.0)
+    assert path.cycle_m == pytest.approx(40.0)
+    expect = {0.0: (0, 0, 0), 2.5: (5, 0, 5), 5.5: (10, 0, 10), 8.5: (10, 5, 15),
+              12.0: (10, 10, 20), 21.75: (0, 2.5, 37.5), 23.5: (0, 0, 40),
+              24.0 + 2.5: (5, 0, 45)}
+    for t, (x, y, d) in expect.items():
+        assert path.state(t) == pytest.approx((x, y, d), abs=1e-9), t
+        assert path.distance_m(t) == pytest.approx(d, abs=1e-9), t
+        assert path.distance_m(t) == path.state(t)[2]  # the two queries agree bit for bit
+
+
+def test_a_path_run_once_stops_at_its_last_point():
+    cfg = WaypointMobility(kind="waypoints", points_m=[[3.0, 4.0]], speed_mps=1.0, loop=False)
+    path = WaypointPath((0.0, 0.0), cfg)
+    assert path.state(2.5) == pytest.approx((1.5, 2.0, 2.5))
+    assert path.state(100.0) == pytest.approx((3.0, 4.0, 5.0))
+
+
+def test_random_waypoints_stay_in_the_area_and_within_the_speed_bounds():
+    cfg = RandomWaypointMobility(kind="random_waypoint", speed_min_mps=0.5, speed_max_mps=1.5,
+                                 pause_s=2.0)
+    mob = RandomWaypoint((5.0, 5.0), cfg, 40.0, 30.0, random.Random(3))
+    last = mob.state(0.0)
+    for k in range(1, 4000):
+        t = 0.25 * k
+        x, y, d = mob.state(t)
+        assert 0.0 <= x <= 40.0 and 0.0 <= y <= 30.0
+        step = math.hypot(x - last[0], y - last[1])
+        assert step <= d - last[2] + 1e-9  # distance travelled bounds the displacement
+        assert d - last[2] <= 1.5 * 0.25 + 1e-9  # never faster than the top speed
+        assert mob.distance_m(t) == d
+        last = (x, y, d)
+    assert last[2] > 0.5 * 1000 * 0.5  # it does move (pauses included)
+
+
+def test_a_static_device_never_moves():
+    s = Static(2.0, 3.0)
+    assert s.state(1e6) == (2.0, 3.0, 0.0) and s.distance_m(5.0) == 0.0
