@@ -16,19 +16,11 @@ import argparse
 import cohortsim as cs
 from cohortsim.cli import apply_sets
 from cohortsim.cli.run import parse_options
+from cohortsim.paper import SUCCESS_PCT, TABLE1
 
 # success %, CPU %, GPU %, energy Wh, SoC drop % (the COHORT paper, Fig. 8 and Table I)
-PAPER = {
-    "local": {"husky": (21.21, 15.94, 22.84, 144.30, 25.00),
-              "jackal": (11.6, 23.54, 50.56, 34.89, 27.43),
-              "spot": (10.3, 33.00, 45.00, 216.00, 67.00)},
-    "auction": {"husky": (30.1, 18.36, 28.60, 166.22, 26.30),
-                "jackal": (17.9, 28.65, 48.20, 30.55, 25.10),
-                "spot": (22.0, 34.60, 43.82, 210.60, 68.70)},
-    "ga": {"husky": (22.1, 10.94, 33.73, 147.80, 27.00),
-           "jackal": (19.9, 27.67, 55.20, 27.28, 25.60),
-           "spot": (16.2, 46.80, 47.67, 232.10, 64.80)},
-}
+PAPER = {sched: {host: (SUCCESS_PCT[sched][host], *TABLE1[(host, sched)]) for host in SUCCESS_PCT[sched]}
+         for sched in ("local", "auction", "ga")}
 
 
 def main() -> None:

@@ -10,26 +10,10 @@ import json
 import sys
 from pathlib import Path
 
-PAPER_SUCCESS = {
-    "local": {"husky": 21.21, "jackal": 11.6, "spot": 10.3},
-    "auction": {"husky": 30.1, "jackal": 17.9, "spot": 22.0},
-    "ga": {"husky": 22.1, "jackal": 19.9, "spot": 16.2},
-    "rl": {"husky": 54.0, "jackal": 41.5, "spot": 33.2},
-}
-PAPER_TABLE1 = {  # CPU %, GPU %, energy Wh, SoC drop %
-    ("husky", "local"): (15.94, 22.84, 144.30, 25.00), ("husky", "ga"): (10.94, 33.73, 147.80, 27.00),
-    ("husky", "auction"): (18.36, 28.60, 166.22, 26.30), ("husky", "rl"): (23.80, 46.20, 175.70, 20.50),
-    ("jackal", "local"): (23.54, 50.56, 34.89, 27.43), ("jackal", "ga"): (27.67, 55.20, 27.28, 25.60),
-    ("jackal", "auction"): (28.65, 48.20, 30.55, 25.10), ("jackal", "rl"): (25.38, 62.62, 31.85, 21.74),
-    ("spot", "local"): (33.00, 45.00, 216.00, 67.00), ("spot", "ga"): (46.80, 47.67, 232.10, 64.80),
-    ("spot", "auction"): (34.60, 43.82, 210.60, 68.70), ("spot", "rl"): (35.00, 58.00, 198.00, 62.00),
-}
-PAPER_TABLE2 = {  # RL success % (Table II)
-    "paper-3robots": {"husky": 54.0, "jackal": 41.5, "spot": 33.2},
-    "paper-4devices": {"husky": 58.32, "jackal": 45.46, "spot": 39.40},
-    "paper-spot-offline": {"husky": 50.30, "jackal": 41.08},
-    "paper-yolo-stress": {"husky": 49.1, "jackal": 39.8, "spot": 31.08},
-}
+from cohortsim.paper import SUCCESS_PCT as PAPER_SUCCESS
+from cohortsim.paper import TABLE1 as PAPER_TABLE1
+from cohortsim.paper import TABLE2_RL_SUCCESS_PCT as PAPER_TABLE2
+
 NAMES = {"local": "Baseline", "auction": "Auction", "ga": "GA", "rl": "RL"}
 
 

@@ -43,7 +43,7 @@ def test_out_dir_holds_every_output(tmp_path):
     doc = json.loads((out / "summary.json").read_text())
     assert doc["stages_executed"] == s.stages_executed
     rows = (out / "trace.csv").read_text().splitlines()
-    assert rows[0].startswith("frame_id,host,pipeline,stage,executor,t_arrive,t_start,t_end")
+    assert rows[0].startswith("frame_id,host,pipeline,stage,executor,t_request,t_start,t_end")
     assert len(rows) - 1 >= s.stages_executed
     reloaded = cs.load_scenario(out / "scenario.yaml")
     assert reloaded.duration_s == 20

@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 
 import cohortsim as cs
+from cohortsim.paper import SUCCESS_PCT
 
 
 def test_auction_beats_local_on_every_robot():
@@ -19,7 +20,7 @@ def test_auction_beats_local_on_every_robot():
 
 @pytest.mark.slow
 def test_full_mission_baseline_lands_near_the_paper():
-    paper = {"husky": 21.21, "jackal": 11.6, "spot": 10.3}
+    paper = SUCCESS_PCT["local"]
     s = cs.run("paper-3robots", "local", seed=0)
     for robot, ref in paper.items():
         assert abs(100 * s.success(robot) - ref) <= 10.0, robot

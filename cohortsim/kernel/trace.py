@@ -6,7 +6,7 @@ import csv
 from pathlib import Path
 from typing import IO
 
-TRACE_COLUMNS = ("frame_id", "host", "pipeline", "stage", "executor", "t_arrive", "t_start",
+TRACE_COLUMNS = ("frame_id", "host", "pipeline", "stage", "executor", "t_request", "t_start",
                  "t_end", "queue_wait_s", "service_s", "transfer_s", "deadline_met", "outcome")
 """One row per stage execution (outcome ``done``) or lost stage (outcome ``lost``)."""
 

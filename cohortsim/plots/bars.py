@@ -7,7 +7,8 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from cohortsim.plots.style import PAPER_SUCCESS, color, label
+from cohortsim.paper import SUCCESS_PCT
+from cohortsim.plots.style import color, label
 
 
 def _grouped(ax, rows: list[dict], hosts: list[str], scheds: list[str], key: str,  # noqa: ANN001
@@ -34,7 +35,7 @@ def success_figure(data: dict[str, Any]) -> Figure:
     _grouped(ax, rows, hosts, scheds, "success_pct", "success_ci95_pct")
     width = 0.8 / max(1, len(scheds))
     # the paper's Fig. 8 numbers, as markers, only where they apply: its 3-host experiment
-    paper = PAPER_SUCCESS if data["scenario"] == "paper-3robots" else {}
+    paper = SUCCESS_PCT if data["scenario"] == "paper-3robots" else {}
     for j, s in enumerate(scheds):
         ref = paper.get(s, {})
         xs = [i + (j - (len(scheds) - 1) / 2) * width for i, h in enumerate(hosts) if h in ref]
