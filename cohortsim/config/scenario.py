@@ -1,4 +1,4 @@
-"""Scenario schema: fleet, pipelines, network, faults, duration and seed (README, "Data flow")."""
+"""Scenario schema: fleet, pipelines, network, faults, duration and seed (docs/architecture.md, "Data flow")."""
 
 from __future__ import annotations
 

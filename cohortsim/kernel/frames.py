@@ -1,4 +1,4 @@
-"""Frames and their journey through a pipeline: the per-stage hot path.
+"""Frames and their journey through a pipeline: the per-stage hot path (docs/architecture.md).
 
 A frame's process runs these steps for each stage of its pipeline (paper section IV-A):
 
