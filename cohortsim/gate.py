@@ -17,10 +17,18 @@ from xml.etree import ElementTree as ET
 from cohortsim.compare import compare
 from cohortsim.config.errors import ConfigError
 from cohortsim.config.scenario import Scenario
+from cohortsim.metrics.catalogue import Metric, metric
 
 BASELINE_KIND = "cohortsim-qos-baseline"
 SCHEMA_VERSION = 1
-METRICS = ("success_rate", "latency_p95_s", "energy_wh", "soc_drop_pct")
+GATED: dict[str, Metric] = {
+    "success_rate": metric("host", "success_rate"),
+    "latency_p95_s": metric("pipeline", "latency_p95_s"),  # the host's worst pipeline
+    "energy_wh": metric("device", "energy_wh"),
+    "soc_drop_pct": metric("device", "soc_drop_pct"),
+}
+"""The per-robot metrics the gate compares, with their catalogue entries (units, direction)."""
+METRICS = tuple(GATED)
 DEFAULT_TOLERANCE = {"success_rate": 0.02, "latency_p95_s": 0.10, "energy_wh": 0.05, "soc_drop_pct": 1.0}
 """success_rate: absolute drop (fraction); latency_p95_s and energy_wh: relative increase;
 soc_drop_pct: absolute increase in percentage points."""
@@ -136,13 +144,9 @@ def check(baseline: dict[str, Any], scenario: Scenario, tolerance: dict[str, flo
                 spread = _stats(diffs)["std"]
                 b_mean, n_mean = sum(base) / len(base), sum(new) / len(new)
                 tol = tolerance[m]
-                if m == "success_rate":
-                    bad, limit = delta < -tol, tol
-                elif m in RELATIVE:
-                    limit = tol * abs(b_mean)
-                    bad = delta > limit
-                else:
-                    bad, limit = delta > tol, tol
+                limit = tol * abs(b_mean) if m in RELATIVE else tol
+                # a regression is a change in the direction the catalogue calls worse
+                bad = delta < -limit if GATED[m].higher_is_better else delta > limit
                 findings.append(Finding(label, robot, m, b_mean, n_mean, delta, spread, limit, bad))
     return findings
 

@@ -1,4 +1,4 @@
-"""``cohortsim validate`` and ``cohortsim schema``."""
+"""``cohortsim validate``, ``cohortsim schema`` and ``cohortsim metrics``."""
 
 from __future__ import annotations
 
@@ -49,3 +49,20 @@ def schema(
     if kind not in models:
         raise typer.BadParameter(f"KIND must be one of {', '.join(models)} (got {kind!r})")
     typer.echo(json.dumps(models[kind].model_json_schema(), indent=2))
+
+
+@app.command()
+def metrics(
+    as_json: Annotated[bool, typer.Option("--json", help="Print the catalogue as JSON.")] = False,
+) -> None:
+    """List every metric a run summary reports: level, unit, which direction is better."""
+    from cohortsim.metrics.catalogue import CATALOGUE
+
+    if as_json:
+        typer.echo(json.dumps([{"level": m.level, "name": m.name, "unit": m.unit,
+                                "higher_is_better": m.higher_is_better,
+                                "description": m.description} for m in CATALOGUE], indent=2))
+        return
+    better = {True: "higher", False: "lower", None: "-"}
+    for m in CATALOGUE:
+        typer.echo(f"{m.level:9s} {m.name:18s} {m.unit:9s} {better[m.higher_is_better]:7s} {m.description}")

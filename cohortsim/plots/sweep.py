@@ -12,6 +12,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from cohortsim.compare import mean_ci95
+from cohortsim.metrics.catalogue import for_column
 from cohortsim.plots.style import color, label
 
 
@@ -66,7 +67,8 @@ def sweep_figure(rows: list[dict[str, str]], metric: str | list[str], param: str
         ax.set_xlabel(param)
         ax.set_title(m if len(metrics) > 1 else "")
         ax.grid(alpha=0.3, axis="y" if not numeric else "both")
-    axes[0].set_ylabel(metrics[0] if len(metrics) == 1 else "value")
+        known = for_column(m)  # the catalogue's unit, when the column is one of its metrics
+        ax.set_ylabel(f"{m} ({known.unit})" if known is not None and known.unit else m)
     axes[-1].legend(fontsize=8)
     what = "95 % CI band" if numeric else "95 % CI whiskers"
     fig.suptitle(title or f"{', '.join(metrics)} against {param} (mean, {what} over seeds)")

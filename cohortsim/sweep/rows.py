@@ -15,6 +15,7 @@ from typing import Any
 
 from cohortsim import atomic
 from cohortsim.config.errors import ConfigError
+from cohortsim.metrics.catalogue import sweep_metrics
 
 KEY_COLUMNS = ("point", "scheduler", "seed")
 
@@ -23,15 +24,16 @@ def flatten(summary: dict[str, Any]) -> dict[str, Any]:
     """The summary's metrics as flat ``host.metric`` / ``host.pipeline.metric`` / ``device.metric``."""
     row: dict[str, Any] = {"sim_time_s": summary["sim_time_s"], "stages_executed": summary["stages_executed"]}
     for host, h in summary["hosts"].items():
-        row[f"{host}.success_rate"] = h["success_rate"]
+        for k in sweep_metrics("host"):
+            row[f"{host}.{k}"] = h[k]
         for name, p in h["pipelines"].items():
-            for k in ("success_rate", "fps", "latency_p50_s", "latency_p95_s", "dropped", "failed"):
+            for k in sweep_metrics("pipeline"):
                 row[f"{host}.{name}.{k}"] = p[k]
     for dev, d in summary["devices"].items():
-        for k in ("energy_wh", "soc_drop_pct", "offload_share", "cpu_util", "gpu_util", "failed"):
+        for k in sweep_metrics("device"):
             row[f"{dev}.{k}"] = d[k]
-    for k, v in summary["network"].items():
-        row[f"network.{k}"] = v
+    for k in sweep_metrics("network"):
+        row[f"network.{k}"] = summary["network"][k]
     return row
 
 
@@ -40,13 +42,12 @@ def metric_columns(scenario: Any) -> list[str]:
     cols = ["sim_time_s", "stages_executed"]
     for m in scenario.fleet:
         if m.pipelines:
-            cols.append(f"{m.id}.success_rate")
+            cols += [f"{m.id}.{k}" for k in sweep_metrics("host")]
             for p in m.pipelines:
-                cols += [f"{m.id}.{p.name}.{k}" for k in
-                         ("success_rate", "fps", "latency_p50_s", "latency_p95_s", "dropped", "failed")]
+                cols += [f"{m.id}.{p.name}.{k}" for k in sweep_metrics("pipeline")]
     for m in scenario.fleet:
-        cols += [f"{m.id}.{k}" for k in ("energy_wh", "soc_drop_pct", "offload_share", "cpu_util", "gpu_util", "failed")]
-    cols += ["network.bytes_moved", "network.control_messages", "network.auctions"]
+        cols += [f"{m.id}.{k}" for k in sweep_metrics("device")]
+    cols += [f"network.{k}" for k in sweep_metrics("network")]
     return cols
 
 

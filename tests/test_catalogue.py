@@ -1,0 +1,53 @@
+"""The metric catalogue is complete, the docs list it, and its users agree with it."""
+
+from __future__ import annotations
+
+import json
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import cohortsim as cs
+from cohortsim.gate import GATED
+from cohortsim.metrics.catalogue import BY_KEY, CATALOGUE, for_column, metric, sweep_metrics
+from cohortsim.sweep.rows import flatten
+
+README = (Path(__file__).resolve().parent.parent / "README.md").read_text()
+NOT_METRICS = {"profile", "role", "placement", "policy_profile", "pipelines"}
+
+
+def test_every_number_in_a_summary_is_in_the_catalogue_and_back():
+    s = cs.run("fault-storm", "auction", seed=0, duration_s=60).to_dict()
+    seen = set()
+    for h in s["hosts"].values():
+        seen |= {("host", k) for k in h if k not in NOT_METRICS}
+        for p in h["pipelines"].values():
+            seen |= {("pipeline", k) for k in p}
+    for d in s["devices"].values():
+        seen |= {("device", k) for k in d if k not in NOT_METRICS}
+    seen |= {("network", k) for k in s["network"]}
+    assert seen == set(BY_KEY)
+    assert len(BY_KEY) == len(CATALOGUE)  # no entry twice
+
+
+def test_the_readme_lists_every_metric_and_the_cli_prints_it():
+    block = README[README.index("## Summary JSON"):README.index("Definitions:")]
+    listed = set(re.findall(r'"(\w+)":', block))
+    assert {m.name for m in CATALOGUE} <= listed
+    out = subprocess.run([sys.executable, "-m", "cohortsim", "metrics", "--json"], capture_output=True,
+                         text=True, check=True).stdout
+    assert [(m["level"], m["name"]) for m in json.loads(out)] == [(m.level, m.name) for m in CATALOGUE]
+
+
+def test_sweep_columns_and_the_gate_use_catalogue_metrics():
+    s = cs.run("paper-3robots", "local", seed=0, duration_s=20).to_dict()
+    row = flatten(s)
+    for column in row:
+        if column not in ("sim_time_s", "stages_executed"):
+            assert for_column(column) is not None, column
+    assert [k.split(".")[-1] for k in row if k.startswith("husky.clip.")] == list(sweep_metrics("pipeline"))
+    # the gate's directions are the catalogue's: success up is good, the rest down
+    assert {m: g.higher_is_better for m, g in GATED.items()} == {
+        "success_rate": True, "latency_p95_s": False, "energy_wh": False, "soc_drop_pct": False}
+    assert metric("device", "energy_wh").unit == "Wh"
