@@ -11,10 +11,11 @@ import hashlib
 import json
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 from xml.etree import ElementTree as ET
 
 from cohortsim.compare import compare
+from cohortsim.config.documents import Document, read_document
 from cohortsim.config.errors import ConfigError
 from cohortsim.config.scenario import Scenario
 from cohortsim.metrics.catalogue import Metric, metric
@@ -89,13 +90,38 @@ def make_baseline(scenario: Scenario, schedulers: dict[str, str], seeds: list[in
     }
 
 
+class MetricStats(Document):
+    """One metric of one robot over the baseline's seeds."""
+
+    values: list[float]
+    mean: float
+    std: float
+
+
+class BaselineEntry(Document):
+    scheduler: str
+    robots: dict[str, dict[Literal["success_rate", "latency_p95_s", "energy_wh", "soc_drop_pct"], MetricStats]]
+
+
+class QosBaseline(Document):
+    """``qos.json``: what ``cohortsim baseline`` records and ``cohortsim check`` compares against."""
+
+    kind: Literal["cohortsim-qos-baseline"]
+    schema_version: Literal[1]
+    cohortsim_version: str
+    scenario: str
+    scenario_fingerprint: str
+    duration_s: float
+    seeds: list[int]
+    schedulers: dict[str, BaselineEntry]
+
+
 def validate_baseline(data: Any, scenario: Scenario, source: str) -> None:
     """Refuse (ConfigError, exit 2) a file that is not a baseline of this scenario."""
     if not isinstance(data, dict) or data.get("kind") != BASELINE_KIND:
         raise ConfigError([f"{source}: not a cohortsim QoS baseline (kind != {BASELINE_KIND!r})"])
-    if data.get("schema_version") != SCHEMA_VERSION:
-        raise ConfigError([f"{source}: baseline schema_version {data.get('schema_version')!r} "
-                           f"is not {SCHEMA_VERSION}"])
+    read_document(QosBaseline, data, source, what="QoS baseline", version_field="schema_version",
+                  version=SCHEMA_VERSION)
     fp = fingerprint(scenario)
     if data.get("scenario_fingerprint") != fp:
         raise ConfigError([f"{source}: baseline was recorded for scenario {data.get('scenario')!r} "

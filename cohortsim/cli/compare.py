@@ -126,8 +126,13 @@ def plot(
     path = results_dir / "results.json"
     if not path.is_file():
         raise typer.BadParameter(f"{path} not found (run `cohortsim compare --out {results_dir}` first)")
+    from cohortsim.metrics.summary import read_summary
+
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
+        for sched, runs in data["results"].items():  # each run summary, typed and versioned
+            for i, summary in enumerate(runs):
+                read_summary(summary, f"{path}: results.{sched}[{i}]")
         files = write_all(data, results_dir)
     except (json.JSONDecodeError, KeyError, TypeError, IndexError) as exc:
         raise typer.BadParameter(f"{path} is not a compare results file ({exc.__class__.__name__}: {exc})") from None

@@ -40,15 +40,32 @@ def validate(
                f"{sc.duration_s:g} s ({path})")
 
 
+def _schemas() -> dict[str, type]:
+    """Every file cohortsim reads or writes, by the name ``cohortsim schema`` takes."""
+    from cohortsim.gate import QosBaseline
+    from cohortsim.metrics.summary import SummaryDocument
+    from cohortsim.rl.checkpoint import PolicyCard
+    from cohortsim.rl.dataset import DatasetHeader
+    from cohortsim.sweep.rows import SweepRow
+
+    return {"scenario": Scenario, "device": DeviceProfile, "summary": SummaryDocument,
+            "baseline": QosBaseline, "card": PolicyCard, "dataset": DatasetHeader,
+            "sweep-row": SweepRow}
+
+
+SCHEMA_KINDS = ("scenario", "device", "summary", "baseline", "card", "dataset", "sweep-row")
+
+
 @app.command()
 def schema(
-    kind: Annotated[str, typer.Argument(help="scenario or device")] = "scenario",
+    kind: Annotated[str, typer.Argument(help=f"One of: {', '.join(SCHEMA_KINDS)}.")] = "scenario",
 ) -> None:
-    """Print the JSON Schema of scenario or device YAML files (for editor completion)."""
-    models = {"scenario": Scenario, "device": DeviceProfile}
-    if kind not in models:
-        raise typer.BadParameter(f"KIND must be one of {', '.join(models)} (got {kind!r})")
-    typer.echo(json.dumps(models[kind].model_json_schema(), indent=2))
+    """Print the JSON Schema of a file cohortsim reads or writes: scenario and device YAML (for
+    editor completion), summary.json, the QoS baseline, a policy card, a dataset header, a
+    sweep row."""
+    if kind not in SCHEMA_KINDS:
+        raise typer.BadParameter(f"KIND must be one of {', '.join(SCHEMA_KINDS)} (got {kind!r})")
+    typer.echo(json.dumps(_schemas()[kind].model_json_schema(), indent=2))
 
 
 @app.command()

@@ -4,12 +4,92 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal
+
+from cohortsim.config.documents import Document, read_document
 
 if TYPE_CHECKING:
     from cohortsim.kernel.world import World
 
 SCHEMA_VERSION = 1
+
+
+class PipelineResult(Document):
+    """One (host, pipeline) of a run (every field is in ``cohortsim metrics``)."""
+
+    generated: int
+    completed: int
+    dropped: int
+    failed: int
+    in_flight: int
+    deadline_misses: int
+    successes: int
+    success_rate: float
+    fps: float
+    fps_goal: float
+    latency_p50_s: float
+    latency_p95_s: float
+    latency_p99_s: float
+    latency_mean_s: float
+    offload_share: float
+    queue_wait_mean_s: float
+    service_mean_s: float
+    transfer_mean_s: float
+    reauctions: int
+
+
+class HostResult(Document):
+    success_rate: float
+    pipelines: dict[str, PipelineResult]
+
+
+class DeviceResult(Document):
+    profile: str
+    role: Literal["host", "executor"]
+    cpu_util: float
+    gpu_util: float
+    offload_share: float
+    stages_run: int
+    energy_wh: float
+    total_energy_wh: float
+    soc_drop_pct: float
+    final_soc: float
+    mean_power_w: float
+    failed: bool
+    failures: int
+    placement: dict[str, Literal["gpu", "cpu", "infeasible"]]
+    policy_profile: str | None = None
+    """rl only: the profile whose policy this device bids with (one it was not trained on)."""
+
+
+class NetworkResult(Document):
+    bytes_moved: int
+    control_messages: int
+    auctions: int
+
+
+class SummaryDocument(Document):
+    """``summary.json`` (README, "Summary JSON")."""
+
+    schema_version: Literal[1]
+    scenario: str
+    scheduler: str
+    seed: int
+    sim_time_s: float
+    wall_time_s: float
+    stages_executed: int
+    hosts: dict[str, HostResult]
+    devices: dict[str, DeviceResult]
+    network: NetworkResult
+    events: list[tuple[float, str, str]]
+    timeline: dict[str, Any]
+    """Binned series: per pipeline FPS / success / latency, per device SoC / energy / position."""
+
+
+def read_summary(data: Any, source: str) -> SummaryDocument:
+    """A summary read back from JSON; ConfigError (one line) when it does not fit."""
+    return read_document(SummaryDocument, data, source, what="run summary",
+                         version_field="schema_version", version=SCHEMA_VERSION)
 
 
 def _ratio(num: float, den: float) -> float:

@@ -10,16 +10,46 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import torch
 
 from cohortsim import atomic
+from cohortsim.config.documents import Document, read_document
 from cohortsim.config.errors import ConfigError
 from cohortsim.rl.networks import Critic, SharedActor
 from cohortsim.rl.spec import AGENT_DIM, AGENT_FIELDS
 
 CARD_SCHEMA_VERSION = 1
+
+
+class PolicyCard(Document):
+    """``card.json`` of a policy folder: what the policy needs to be loaded (required), and how
+    it was made (written by ``cohortsim train``; optional for a policy built by hand)."""
+
+    schema_version: Literal[1]
+    observation_fields: list[str]
+    hidden: int
+    profiles: list[str]
+    """The device profiles the policy was trained with, by slot."""
+    phases: list[Literal["A", "B", "C"]] = []
+    cohortsim_version: str | None = None
+    scenario: str | None = None
+    protocol_offer: Literal["device", "processor"] | None = None
+    scenario_fingerprint: str | None = None
+    slots: list[str] | None = None
+    updates: int | None = None
+    episodes: int | None = None
+    seed: int | None = None
+    settings: dict[str, Any] | None = None
+    eval_seeds: list[int] | None = None
+    eval_duration_s: float | None = None
+    held_out: dict[str, Any] | None = None
+    """Held-out metrics per phase (agreement, success, losses)."""
+    command: str | None = None
+    written: str | None = None
+    in_progress: bool | None = None
+    """True on a checkpoint written before training finished."""
 
 
 def save_policy(folder: Path, actor: SharedActor, card: dict[str, Any],
@@ -29,9 +59,10 @@ def save_policy(folder: Path, actor: SharedActor, card: dict[str, Any],
     ``extra`` maps file names to contents written alongside (training state, logs, figures),
     so a checkpoint is swapped in as a whole or not at all."""
     folder = Path(folder)
-    tmp = atomic.new_folder_beside(folder)
     full = dict(card, schema_version=CARD_SCHEMA_VERSION, observation_fields=list(AGENT_FIELDS),
                 hidden=actor.mu[0].out_features)
+    PolicyCard.model_validate(full)  # a card that could not be read back is a bug: fail here
+    tmp = atomic.new_folder_beside(folder)
     torch.save(actor.state_dict(), tmp / "actor.pt")
     if critic is not None:
         torch.save(critic.state_dict(), tmp / "critic.pt")
@@ -52,9 +83,8 @@ def load_policy(folder: Path) -> tuple[SharedActor, dict[str, Any]]:
         card = json.loads(card_path.read_text(encoding="utf-8"))
     except (json.JSONDecodeError, UnicodeDecodeError):
         raise ConfigError([f"{card_path}: not JSON"]) from None
-    if card.get("schema_version") != CARD_SCHEMA_VERSION:
-        raise ConfigError([f"{card_path}: schema_version {card.get('schema_version')!r} is not "
-                           f"{CARD_SCHEMA_VERSION}"])
+    read_document(PolicyCard, card, str(card_path), what="policy card",
+                  version_field="schema_version", version=CARD_SCHEMA_VERSION)
     if card.get("observation_fields") != list(AGENT_FIELDS):
         raise ConfigError([f"{card_path}: observation_fields do not match this cohortsim's "
                            f"observation spec ({AGENT_DIM} fields)"])

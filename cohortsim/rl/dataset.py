@@ -20,11 +20,12 @@ from __future__ import annotations
 import json
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
 from cohortsim import atomic
+from cohortsim.config.documents import Document, read_document
 from cohortsim.protocol.auction import BID_MAX, clip_bid, winner_index
 from cohortsim.protocol.contract import Scheduler, SchedulerContext
 from cohortsim.protocol.observation import C_FIELDS, OBS_DIM, BidderView
@@ -162,18 +163,42 @@ def save(path: Path, parts: list[tuple[dict[str, Any], dict[str, np.ndarray]]]) 
     data["seed"] = np.concatenate([np.full(len(a["winner"]), h["seed"], np.int64) for h, a in parts])
     head = dict(heads[0], seeds=[h["seed"] for h in heads])
     head.pop("seed")
+    DatasetHeader.model_validate(head)  # what load() will read back
     atomic.write_with(path, lambda tmp: np.savez_compressed(tmp, header=np.array(json.dumps(head)), **data),
                       suffix=".npz")
     return head
 
 
+class Slot(Document):
+    id: str
+    profile: str
+    role: Literal["host", "executor"]
+
+
+class DatasetHeader(Document):
+    """The JSON header of a dataset file (``cohortsim collect``): what the rows mean."""
+
+    dataset_version: Literal[2]
+    cohortsim_version: str
+    observation_fields: list[str]
+    context_fields: list[str]
+    slots: list[Slot]
+    scenario: str
+    scenario_fingerprint: str
+    seeds: list[int]
+    scheduler: str
+    bid_max: float
+    protocol_offer: Literal["device", "processor"]
+
+
 def load(path: Path) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
-    """A dataset file: (header, arrays)."""
+    """A dataset file: (header, arrays). ConfigError (one line) for a header of another
+    dataset version or one that does not fit ``DatasetHeader``."""
     with np.load(path, allow_pickle=False) as z:
         head = json.loads(str(z["header"]))
         arrays = {k: z[k] for k in z.files if k != "header"}
-    if head.get("dataset_version") != DATASET_VERSION:
-        raise ValueError(f"{path}: dataset_version {head.get('dataset_version')!r} is not {DATASET_VERSION}")
+    read_document(DatasetHeader, head, str(path), what="dataset", version_field="dataset_version",
+                  version=DATASET_VERSION)
     return head, arrays
 
 

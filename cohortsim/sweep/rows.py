@@ -13,11 +13,29 @@ import os
 from pathlib import Path
 from typing import Any
 
+from pydantic import BaseModel, ConfigDict
+
 from cohortsim import atomic
 from cohortsim.config.errors import ConfigError
 from cohortsim.metrics.catalogue import sweep_metrics
 
 KEY_COLUMNS = ("point", "scheduler", "seed")
+
+
+class SweepRow(BaseModel):
+    """One row of a sweep's rows file: the run's key, the parameter values of its point (by
+    dotted path) and the summary's metrics flattened (``host.metric``, ``host.pipeline.metric``,
+    ``device.metric``, ``network.metric``; see ``cohortsim metrics``)."""
+
+    model_config = ConfigDict(extra="allow")
+
+    point: int
+    scheduler: str
+    seed: int
+    cohortsim_version: str
+    sim_time_s: float
+    stages_executed: int
+    __pydantic_extra__: dict[str, float | int | bool | str]
 
 
 def flatten(summary: dict[str, Any]) -> dict[str, Any]:

@@ -15,7 +15,7 @@ from typing import Any
 
 from cohortsim.api import run
 from cohortsim.config.scenario import Scenario
-from cohortsim.sweep.rows import KEY_COLUMNS, RowFile, flatten, metric_columns
+from cohortsim.sweep.rows import KEY_COLUMNS, RowFile, SweepRow, flatten, metric_columns
 from cohortsim.sweep.spec import SweepSpec
 
 Task = tuple[int, dict[str, Any], Scenario, str, int]
@@ -30,6 +30,7 @@ def _execute(task: Task) -> dict[str, Any]:
                            "cohortsim_version": __version__}
     row.update(params)
     row.update(flatten(summary))
+    SweepRow.model_validate(row)  # the row's schema (cohortsim schema sweep-row)
     return row
 
 
