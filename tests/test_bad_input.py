@@ -187,7 +187,7 @@ FLAG_CASES: dict[str, tuple[list[str], list[str]]] = {
     "unknown scheduler": (["run", "-s", "nosuch", "--duration", "1"], ["unknown scheduler 'nosuch'"]),
     "misspelt scheduler": (["run", "-s", "aucton", "--duration", "1"],
                            ["unknown scheduler 'aucton'", "did you mean 'auction'?"]),
-    "unknown schema": (["schema", "nosuch"], ["KIND must be one of scenario, device (got 'nosuch')"]),
+    "unknown schema": (["schema", "nosuch"], ["KIND must be one of scenario, device, summary, baseline, card, dataset, sweep-row (got 'nosuch')"]),
     "validate without a file": (["validate"], ["Missing argument"]),
 }
 
