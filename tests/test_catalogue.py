@@ -6,14 +6,14 @@ import json
 import re
 import subprocess
 import sys
-from pathlib import Path
 
 import cohortsim as cs
 from cohortsim.gate import GATED
 from cohortsim.metrics.catalogue import BY_KEY, CATALOGUE, for_column, metric, sweep_metrics
 from cohortsim.sweep.rows import flatten
+from tests.paths import ROOT
 
-README = (Path(__file__).resolve().parent.parent / "README.md").read_text()
+README = (ROOT / "README.md").read_text()
 NOT_METRICS = {"profile", "role", "placement", "policy_profile", "pipelines"}
 
 

@@ -6,7 +6,6 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
-from pathlib import Path
 
 import jsonschema
 import pytest
@@ -15,8 +14,7 @@ import cohortsim as cs
 from cohortsim.config.errors import ConfigError
 from cohortsim.gate import QosBaseline, make_baseline, validate_baseline
 from cohortsim.metrics.summary import read_summary
-
-ROOT = Path(__file__).resolve().parent.parent
+from tests.paths import ROOT
 
 
 def _schema(kind: str) -> dict:

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import importlib.util
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
+
+from tests.paths import ROOT
 
 pytest.importorskip("pettingzoo")
 gymnasium = pytest.importorskip("gymnasium")
@@ -19,7 +20,7 @@ from cohortsim.env import ENV_ID, FleetEnv, FleetParallelEnv  # noqa: E402
 from cohortsim.metrics.summary import summarize  # noqa: E402
 from cohortsim.rl.spec import AGENT_DIM, SLOT_DIM, state_dim  # noqa: E402
 
-EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+EXAMPLES = ROOT / "examples"
 
 
 @pytest.mark.parametrize("scenario,duration", [("paper-3robots", 60.0), ("fault-storm", None)])

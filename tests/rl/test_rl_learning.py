@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from tests.paths import ROOT
+
 torch = pytest.importorskip("torch")
 
 from cohortsim.rl.awr import AWRConfig, train_awr  # noqa: E402
@@ -170,13 +172,12 @@ def test_numpy_actor_matches_the_torch_actor():
 
 
 def test_numpy_actor_matches_the_shipped_policy_on_real_observations():
-    from pathlib import Path
 
     import cohortsim as cs
     from cohortsim.rl.checkpoint import load_policy
     from cohortsim.rl.dataset import collect_run
 
-    actor, _ = load_policy(Path(__file__).resolve().parents[1] / "policies" / "cohort-paper")
+    actor, _ = load_policy(ROOT / "policies" / "cohort-paper")
     _, a = collect_run(cs.with_changes(cs.load_scenario("paper-3robots"), {"duration_s": 60.0}),
                        "auction", 3)
     obs = a["obs"][a["mask"]]

@@ -25,7 +25,7 @@ def test_builtins_and_did_you_mean():
 
 
 def test_module_class_string_loads_a_plugin():
-    sched = make_scheduler("tests.test_schedulers:AlwaysHost")
+    sched = make_scheduler("tests.schedulers.test_schedulers:AlwaysHost")
     s = cs.run("paper-3robots", sched, duration_s=30)
     assert all(s.devices[r]["offload_share"] == 0.0 for r in ("husky", "jackal", "spot"))
     assert s.network["control_messages"] > 0  # it still runs the auction protocol

@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
@@ -14,8 +13,9 @@ from cohortsim.config.errors import ConfigError
 from cohortsim.protocol.contract import Scheduler
 from cohortsim.protocol.registry import make_scheduler
 from cohortsim.schedulers.auction import AuctionScheduler
+from tests.paths import DATA
 
-GOLDEN = json.loads((Path(__file__).parent / "data" / "protocol-golden.json").read_text())
+GOLDEN = json.loads((DATA / "protocol-golden.json").read_text())
 
 
 def scenario(offer: str) -> cs.Scenario:

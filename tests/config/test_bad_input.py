@@ -15,7 +15,8 @@ from typing import Any
 import pytest
 import yaml
 
-ROOT = Path(__file__).resolve().parents[1]
+from tests.paths import ROOT
+
 BUNDLED = ROOT / "scenarios" / "paper" / "paper-3robots.yaml"
 JACKAL = ROOT / "devices" / "jackal.yaml"
 

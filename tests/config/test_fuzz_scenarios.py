@@ -19,8 +19,8 @@ from hypothesis import strategies as st
 from cohortsim.config.errors import ConfigError
 from cohortsim.config.loading import bundled_scenarios, validate_scenario
 from cohortsim.config.scenario import Scenario
+from tests.paths import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 MODULE = "cohortsim" if importlib.util.find_spec("cohortsim.__main__") else "cohortsim.cli"
 
 # JSON round trip: plain dicts and lists, no YAML aliases shared between the three hosts.

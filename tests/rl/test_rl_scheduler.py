@@ -18,7 +18,7 @@ from cohortsim.rl.dataset import valid_rows, winner_weights  # noqa: E402
 from cohortsim.rl.networks import SharedActor  # noqa: E402
 from cohortsim.rl.scheduler import RLScheduler  # noqa: E402
 from cohortsim.rl.spec import AGENT_DIM  # noqa: E402
-from tests.test_bc import _data  # noqa: E402
+from tests.rl.test_bc import _data  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -79,7 +79,7 @@ def test_the_shipped_policy_loads_and_its_card_tells_how_it_was_made():
     assert card["scenario"] == "paper-3robots" and card["phases"] == ["A", "B", "C"]
     assert card["command"].startswith("cohortsim train paper-3robots") and f"--seed {card['seed']}" in card["command"]
     assert card["protocol_offer"] == "device"  # trained in the paper's regime
-    assert card["held_out"]["A"]["held_out_agreement"] > 0.65  # see tests/test_bc.py for why not 0.9
+    assert card["held_out"]["A"]["held_out_agreement"] > 0.65  # see tests/rl/test_bc.py for why not 0.9
     held = card["held_out"]
     for robot in ("husky", "jackal", "spot"):  # the target: +5 points over the auction
         assert held["C"]["eval"]["success"][robot] > held["auction"]["eval"]["success"][robot] + 5

@@ -13,7 +13,7 @@ from cohortsim.rl.networks import Critic, RunningNorm, SharedActor  # noqa: E402
 from cohortsim.rl.returns import gae_stream  # noqa: E402
 from cohortsim.rl.reward import RewardWeights  # noqa: E402
 from cohortsim.rl.spec import AGENT_DIM, state_dim  # noqa: E402
-from tests.test_bc import _data  # noqa: E402
+from tests.rl.test_bc import _data  # noqa: E402
 
 
 def test_gae_matches_a_hand_computation_and_bootstraps_the_truncated_end():

@@ -15,7 +15,7 @@ from cohortsim.rl.awr import AWRConfig  # noqa: E402
 from cohortsim.rl.bc import BCConfig  # noqa: E402
 from cohortsim.rl.mappo import PPOConfig  # noqa: E402
 from cohortsim.rl.trainer import Trainer, TrainSettings  # noqa: E402
-from tests.test_bad_input import assert_bad, cli  # noqa: E402
+from tests.config.test_bad_input import assert_bad, cli  # noqa: E402
 
 TWO_ROBOTS = """
 name: two-robots
