@@ -4,13 +4,12 @@ from __future__ import annotations
 
 import json
 import re
-import subprocess
-import sys
 
 import cohortsim as cs
 from cohortsim.gate import GATED
 from cohortsim.metrics.catalogue import BY_KEY, CATALOGUE, for_column, metric, sweep_metrics
 from cohortsim.sweep.rows import flatten
+from tests.clirun import run_cli
 from tests.paths import ROOT
 
 README = (ROOT / "README.md").read_text()
@@ -35,8 +34,7 @@ def test_the_readme_lists_every_metric_and_the_cli_prints_it():
     block = README[README.index("## Summary JSON"):README.index("Definitions:")]
     listed = set(re.findall(r'"(\w+)":', block))
     assert {m.name for m in CATALOGUE} <= listed
-    out = subprocess.run([sys.executable, "-m", "cohortsim", "metrics", "--json"], capture_output=True,
-                         text=True, check=True).stdout
+    out = run_cli("metrics", "--json").stdout
     assert [(m["level"], m["name"]) for m in json.loads(out)] == [(m.level, m.name) for m in CATALOGUE]
 
 

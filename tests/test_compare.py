@@ -5,20 +5,19 @@ from __future__ import annotations
 import json
 import math
 import random
-import subprocess
-import sys
 
 import pytest
 
 import cohortsim as cs
 from cohortsim.compare import compare, mean_ci95
+from tests.clirun import run_cli
 
 FIGURES = ["success", "offload", "energy", "timeline-auction", "timeline-ga", "fleet-map-local",
            "fleet-map-auction", "fleet-map-ga"]
 
 
-def _cli(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "cohortsim", *args], capture_output=True, text=True)
+def _cli(*args: str):  # noqa: ANN202 - tests/clirun.Result
+    return run_cli(*args)
 
 
 def _strip(data: dict) -> dict:

@@ -4,8 +4,6 @@ another schema version is refused in one line (exit 2)."""
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import jsonschema
 import pytest
@@ -14,17 +12,18 @@ import cohortsim as cs
 from cohortsim.config.errors import ConfigError
 from cohortsim.gate import QosBaseline, make_baseline, validate_baseline
 from cohortsim.metrics.summary import read_summary
+from tests.clirun import run_cli
 from tests.paths import ROOT
 
 
 def _schema(kind: str) -> dict:
-    out = subprocess.run([sys.executable, "-m", "cohortsim", "schema", kind], capture_output=True,
-                         text=True, check=True)
+    out = run_cli("schema", kind)
+    assert out.returncode == 0, out.stderr
     return json.loads(out.stdout)
 
 
-def _cli(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "cohortsim", *args], capture_output=True, text=True)
+def _cli(*args: str):  # noqa: ANN202 - tests/clirun.Result
+    return run_cli(*args)
 
 
 def test_a_summary_fits_its_schema_and_round_trips():

@@ -2,14 +2,12 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
-
 import yaml
 
 import cohortsim as cs
 from cohortsim.config.loading import validate_scenario
 from cohortsim.fleetgen import generate_fleet
+from tests.clirun import run_cli
 
 
 def test_generated_fleet_is_valid_and_mixed():
@@ -43,13 +41,11 @@ def test_auctions_call_only_the_nearest_neighbours():
 
 def test_fleet_command_writes_a_runnable_scenario(tmp_path):
     out = tmp_path / "f.yaml"
-    p = subprocess.run([sys.executable, "-m", "cohortsim", "fleet", "--robots", "5", "--area", "80x60",
-                        "--duration", "20", "--out", str(out)], capture_output=True, text=True)
+    p = run_cli("fleet", "--robots", "5", "--area", "80x60", "--duration", "20", "--out", str(out))
     assert p.returncode == 0, p.stderr
     data = yaml.safe_load(out.read_text())
     assert data["area"] == {"width_m": 80.0, "height_m": 60.0} and len(data["fleet"]) == 5
     s = cs.run(out, "auction")
     assert s.sim_time_s == 20.0
-    p = subprocess.run([sys.executable, "-m", "cohortsim", "fleet", "--robots", "5", "--area", "big",
-                        "--out", str(out)], capture_output=True, text=True)
+    p = run_cli("fleet", "--robots", "5", "--area", "big", "--out", str(out))
     assert p.returncode == 2 and "--area" in p.stderr

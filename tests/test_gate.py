@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from xml.etree import ElementTree as ET
 
 from cohortsim.schedulers.auction import AuctionScheduler
+from tests.clirun import run_cli
 
 
 class JackalNeverOffloads(AuctionScheduler):
@@ -22,8 +21,8 @@ class JackalNeverOffloads(AuctionScheduler):
         return bids
 
 
-def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "cohortsim", *args], capture_output=True, text=True)
+def _cli(*args):  # noqa: ANN001, ANN202
+    return run_cli(*args)
 
 
 def test_gate_passes_on_itself_fails_on_a_regression_and_refuses_other_scenarios(tmp_path):

@@ -15,6 +15,7 @@ from cohortsim.config.errors import ConfigError
 from cohortsim.sweep.rows import read_rows
 from cohortsim.sweep.runner import run_sweep
 from cohortsim.sweep.spec import load_sweep
+from tests.clirun import run_cli
 
 GRID = {
     "name": "grid",
@@ -96,8 +97,7 @@ def test_bad_paths_and_values_are_reported_before_anything_runs(tmp_path, change
     with pytest.raises(ConfigError) as err:
         load_sweep(path)
     assert needle in str(err.value)
-    p = subprocess.run([sys.executable, "-m", "cohortsim", "sweep", str(path), "--out",
-                        str(tmp_path / "rows.csv")], capture_output=True, text=True)
+    p = run_cli("sweep", str(path), "--out", str(tmp_path / "rows.csv"))
     assert p.returncode == 2 and needle in p.stderr and "Traceback" not in p.stderr
     assert not (tmp_path / "rows.csv").exists()
 
@@ -105,11 +105,9 @@ def test_bad_paths_and_values_are_reported_before_anything_runs(tmp_path, change
 def test_plot_sweep_draws_the_metric(tmp_path):
     spec, base, resolved = load_sweep(_write(tmp_path, GRID))
     run_sweep(spec, base, resolved, tmp_path / "rows.csv", jobs=2)
-    p = subprocess.run([sys.executable, "-m", "cohortsim", "plot-sweep", str(tmp_path / "rows.csv"),
-                        "--metric", "jackal.clip.fps", "--param", "fleet.jackal.battery.capacity_wh"],
-                       capture_output=True, text=True)
+    p = run_cli("plot-sweep", str(tmp_path / "rows.csv"), "--metric", "jackal.clip.fps",
+                "--param", "fleet.jackal.battery.capacity_wh")
     assert p.returncode == 0, p.stderr
     assert (tmp_path / "rows.png").stat().st_size > 5_000
-    p = subprocess.run([sys.executable, "-m", "cohortsim", "plot-sweep", str(tmp_path / "rows.csv"),
-                        "--metric", "nosuch", "--param", "x"], capture_output=True, text=True)
+    p = run_cli("plot-sweep", str(tmp_path / "rows.csv"), "--metric", "nosuch", "--param", "x")
     assert p.returncode == 2 and "not a column" in p.stderr

@@ -5,9 +5,6 @@ from __future__ import annotations
 
 import importlib.util
 import json
-import os
-import subprocess
-import sys
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -15,6 +12,7 @@ from typing import Any
 import pytest
 import yaml
 
+from tests.clirun import Result, run_cli
 from tests.paths import ROOT
 
 BUNDLED = ROOT / "scenarios" / "paper" / "paper-3robots.yaml"
@@ -24,14 +22,12 @@ JACKAL = ROOT / "devices" / "jackal.yaml"
 MODULE = "cohortsim" if importlib.util.find_spec("cohortsim.__main__") else "cohortsim.cli"
 
 
-def cli(*args: str | Path, cwd: Path = ROOT) -> subprocess.CompletedProcess[str]:
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]),
-               NO_COLOR="1", COLUMNS="200")
-    return subprocess.run([sys.executable, "-m", MODULE, *map(str, args)], cwd=cwd, env=env,
-                          capture_output=True, text=True, timeout=120)
+def cli(*args: str | Path, cwd: Path = ROOT) -> Result:
+    """The command line in-process (tests/clirun.py): same entry point, no start-up cost."""
+    return run_cli(*args, cwd=cwd)
 
 
-def assert_bad(res: subprocess.CompletedProcess[str], *needles: str, located: bool = True) -> list[str]:
+def assert_bad(res: Result, *needles: str, located: bool = True) -> list[str]:
     """Exit 2, no traceback, every stderr line an ``error:`` line, each needle on one line.
 
     ``located``: each line also reads ``error: <where>: <what>`` (YAML problems name a path).

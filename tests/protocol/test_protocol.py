@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import pytest
 
@@ -13,6 +11,7 @@ from cohortsim.config.errors import ConfigError
 from cohortsim.protocol.contract import Scheduler
 from cohortsim.protocol.registry import make_scheduler
 from cohortsim.schedulers.auction import AuctionScheduler
+from tests.clirun import run_cli
 from tests.paths import DATA
 
 GOLDEN = json.loads((DATA / "protocol-golden.json").read_text())
@@ -113,8 +112,8 @@ def test_a_contradicting_scheduler_option_is_refused():
         cs.with_changes(cs.load_scenario("paper-3robots"), {"protocol.offer": "cheapest"})
 
 
-def cli(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "cohortsim", *args], capture_output=True, text=True)
+def cli(*args: str):  # noqa: ANN202 - tests/clirun.Result
+    return run_cli(*args)
 
 
 def test_set_reaches_the_scenario_and_bad_sets_exit_2(tmp_path):

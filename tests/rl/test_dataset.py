@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 
@@ -21,6 +19,7 @@ from cohortsim.rl.dataset import (
     winner_weights,
 )
 from cohortsim.rl.spec import AGENT_FIELDS, LOCAL_DIM
+from tests.clirun import run_cli
 
 
 def test_recording_does_not_change_the_run():
@@ -38,8 +37,7 @@ def test_recording_does_not_change_the_run():
 
 def test_collect_writes_a_dataset_whose_rows_follow_the_auction(tmp_path):
     out = tmp_path / "d.npz"
-    p = subprocess.run([sys.executable, "-m", "cohortsim", "collect", "--seeds", "2", "--duration", "60",
-                        "--out", str(out)], capture_output=True, text=True)
+    p = run_cli("collect", "--seeds", "2", "--duration", "60", "--out", str(out))
     assert p.returncode == 0, p.stderr
     head, a = load(out)
     assert head["observation_fields"] == list(AGENT_FIELDS) and head["seeds"] == [0, 1]
@@ -76,7 +74,6 @@ def test_split_by_chain_and_class_balancing():
 
 
 def test_collect_refuses_a_scheduler_that_does_not_bid(tmp_path):
-    p = subprocess.run([sys.executable, "-m", "cohortsim", "collect", "--scheduler", "local",
-                        "--out", str(tmp_path / "x.npz")], capture_output=True, text=True)
+    p = run_cli("collect", "--scheduler", "local", "--out", str(tmp_path / "x.npz"))
     assert p.returncode == 2 and "does not bid" in p.stderr
     assert not (tmp_path / "x.npz").exists()

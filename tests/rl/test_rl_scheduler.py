@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import pytest
+
+from tests.clirun import run_cli
 
 torch = pytest.importorskip("torch")
 
@@ -58,8 +58,7 @@ def test_checkpoints_that_do_not_fit_are_refused(policy, tmp_path):
     (bad / "card.json").write_text(json.dumps(card))
     with pytest.raises(SchedulerError, match="observation_fields do not match"):
         make_scheduler("rl", policy=str(bad))
-    p = subprocess.run([sys.executable, "-m", "cohortsim", "run", "-s", "rl", "-o", f"policy={bad}",
-                        "--duration", "5"], capture_output=True, text=True)
+    p = run_cli("run", "-s", "rl", "-o", f"policy={bad}", "--duration", "5")
     assert p.returncode == 2 and "observation_fields" in p.stderr and "Traceback" not in p.stderr
     card["observation_fields"] = json.loads((policy / "card.json").read_text())["observation_fields"]
     card["schema_version"] = 99
