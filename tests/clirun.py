@@ -7,6 +7,7 @@ from __future__ import annotations
 import contextlib
 import io
 import os
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -26,7 +27,8 @@ def run_cli(*args: str | Path, cwd: Path | None = None) -> Result:
     out, err = io.StringIO(), io.StringIO()
     old_env = {k: os.environ.get(k) for k in ("NO_COLOR", "COLUMNS")}
     os.environ.update(NO_COLOR="1", COLUMNS="200")
-    old_cwd = Path.cwd()
+    old_cwd, old_argv = Path.cwd(), sys.argv
+    sys.argv = ["cohortsim", *map(str, args)]  # what a real invocation sees (train records it)
     code = 0
     try:
         if cwd is not None:
@@ -37,6 +39,7 @@ def run_cli(*args: str | Path, cwd: Path | None = None) -> Result:
             except SystemExit as exc:
                 code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
     finally:
+        sys.argv = old_argv
         os.chdir(old_cwd)
         for k, v in old_env.items():
             if v is None:
