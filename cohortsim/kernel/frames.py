@@ -263,10 +263,14 @@ def run_frame(k: StagePath, frame: Frame) -> Generator[simpy.Event, Any, None]:
                 frame.backoff_s = k.detect_timeout_s
                 continue
             winner, place = award
-            # move the input to the winner (both ends hold the frame's work while it is sent)
+            # move the input to the winner: both ends hold the frame's work while it is sent
+            # (the host needs no entry: a host crash fails its frames anyway)
             t_x = k.env.now
             if source is not winner:
-                holdings.occupy(frame, winner, source) if source is not host else holdings.occupy(frame, winner)
+                if source is host:
+                    holdings.occupy(frame, winner)
+                else:
+                    holdings.occupy(frame, winner, source)
                 if not (yield from k.network.transfer(source, winner, src.input_bytes[i])):
                     raise simpy.Interrupt(LINK_LOST)
             holdings.occupy(frame, winner)
