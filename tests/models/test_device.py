@@ -150,8 +150,43 @@ def test_rate_adaptation_picks_the_highest_mcs_with_margin_and_rtt_grows_past_th
         assert st.rate_bps == pytest.approx(PHY_RATE_MBPS[40][mcs] * 1e6 * 0.6)
     assert model.state(sens[0] + 1.0).mcs == 0  # above sensitivity, below the margin: MCS0
     assert not model.state(sens[0] - 0.01).up
+    assert model.state(sens[0] - 0.01) == (False, sens[0] - 0.01, 0.0, math.inf, -1)  # every field
+    assert model.state(sens[0]).up and model.state(sens[0]).mcs == 0  # the sensitivity itself is up
     assert model.state(-50.0).rtt_s == pytest.approx(0.004)
     assert model.state(-70.0).rtt_s == pytest.approx(0.004 + 0.001 * 10.0)
     assert model.rssi_dbm(20.0, 2.0, 10.0, 3.0) == pytest.approx(20.0 + 2.0 - model.path_loss_db(10.0) - 3.0)
     assert model.ap_link(25.0, 2.0, 20.0, 10.0, 0.0).rssi_dbm == model.rssi_dbm(20.0, 2.0, 10.0, 0.0)
     assert model.peer_link(18.0, 3.0, 21.0, 1.0, 10.0, 0.0).rssi_dbm == model.rssi_dbm(18.0, 1.0, 10.0, 0.0)
+
+
+def test_a_fresh_device_starts_idle_up_and_empty():
+    d = device()
+    assert (d.present, d.alive, d.accepting, d.dead_battery, d.hold_down) == (True, True, True, False, False)
+    assert (d.failures, d.queued, d.stages_run, d.n_gpu, d.n_cpu, d.n_tx, d.n_rx) == (0,) * 7
+    assert d.backlog_s == {"gpu": 0.0, "cpu": 0.0}
+    assert (d.gpu_busy_s, d.cpu_util_s, d.compute_j, d.total_j, d.mean_power_w) == (0.0,) * 5
+    assert d.lines["gpu"].capacity == 2 and d.lines["cpu"].capacity == 4
+    assert d.lines["gpu"] is not d.lines["cpu"] and d.lines["cpu"].env is d.env
+    assert d.battery.soc == pytest.approx(0.8) and d.thermal.temp_c == 25.0
+    no_gpu = device(profile(compute={"gpu_slots": 0, "vram_mb": 0, "cpu_slots": 2, "ram_mb": 16000}))
+    assert no_gpu.lines["gpu"] is no_gpu.lines["cpu"]  # no GPU placement can ask for it anyway
+    one_gpu = device(profile(compute={"gpu_slots": 1, "vram_mb": 8000, "cpu_slots": 2, "ram_mb": 16000}))
+    assert one_gpu.lines["gpu"] is not one_gpu.lines["cpu"] and one_gpu.lines["gpu"].capacity == 1
+
+
+def test_a_moving_device_pays_motion_energy_per_metre_while_its_platform_is_on():
+    from cohortsim.config.scenario import WaypointMobility
+    from cohortsim.models.mobility import WaypointPath
+
+    path = WaypointPath((0.0, 0.0), WaypointMobility(kind="waypoints", points_m=[[30.0, 0.0]],
+                                                     speed_mps=1.5, loop=False))
+    member = FleetMember(id="m", profile="bench", role="host", position_m=[0, 0])
+    d = Device(simpy.Environment(), 0, member, profile(), path)
+    assert d.max_power_w == pytest.approx(23.0 + 65.0 + 7.0 + 40.0 + 11.0 * 1.5 + 8 * (1.5 + 0.75))
+    p = d.power_w
+    d.advance(10.0)  # 15 m travelled
+    assert d.total_j == pytest.approx(p * 10.0 + 11.0 * 15.0)
+    assert d.compute_j == pytest.approx((p - 40.0) * 10.0)  # motion is not compute energy
+    d.set_state(10.0, present=False)  # off the fleet: the platform is off, so no motion energy
+    d.advance(20.0)
+    assert d.total_j == pytest.approx(p * 10.0 + 11.0 * 15.0)

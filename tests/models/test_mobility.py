@@ -8,7 +8,7 @@ import random
 import pytest
 
 from cohortsim.config.scenario import RandomWaypointMobility, WaypointMobility
-from cohortsim.models.mobility import RandomWaypoint, Static, WaypointPath
+from cohortsim.models.mobility import Leg, RandomWaypoint, Static, WaypointPath
 
 
 def test_a_looped_square_at_constant_speed_with_pauses():
@@ -54,3 +54,12 @@ def test_random_waypoints_stay_in_the_area_and_within_the_speed_bounds():
 def test_a_static_device_never_moves():
     s = Static(2.0, 3.0)
     assert s.state(1e6) == (2.0, 3.0, 0.0) and s.distance_m(5.0) == 0.0
+
+
+def test_a_leg_clamps_outside_its_span_and_a_pause_stays_put():
+    leg = Leg(10.0, 14.0, 0.0, 0.0, 4.0, 3.0, 7.0)
+    assert leg.length == 5.0
+    assert leg.fraction(9.0) == 0.0 and leg.fraction(15.0) == 1.0 and leg.fraction(11.0) == 0.25
+    assert leg.at(12.0) == pytest.approx((2.0, 1.5, 9.5))
+    pause = Leg(3.0, 3.0, 1.0, 2.0, 1.0, 2.0, 4.0)
+    assert pause.fraction(3.0) == 0.0 and pause.at(3.0) == (1.0, 2.0, 4.0)
