@@ -22,11 +22,9 @@ from cohortsim.config.scenario import Network as NetworkConfig
 from cohortsim.kernel.counters import Collector
 from cohortsim.models.device import Device
 from cohortsim.models.radio import DOWN, LinkState, RadioModel, ShadowingProcess
-from cohortsim.models.route import NO_ROUTE, SAME, Route, direct, via_access_point
+from cohortsim.models.route import SAME, Route, direct, via_access_point
 from cohortsim.models.slots import Slots
 from cohortsim.rng import Streams
-
-__all__ = ["NO_ROUTE", "SAME", "Network", "Route"]
 
 
 class Network:

@@ -135,7 +135,7 @@ class World:
     def _fleet_facts(self) -> tuple[FleetEntry, ...]:
         out = []
         for d in self.devices:
-            facts = {stage: StageFacts(place.processor, place.mean_s, d.slots(place.processor),
+            facts = {stage: StageFacts(place.processor, place.mean_s, place.slots,
                                        place.dyn_power_w)
                      for stage, place in d.placement.items() if place is not None}
             out.append(FleetEntry(d.id, d.index, d.role, d.profile.name, facts, d.eirp_dbm,

@@ -38,10 +38,6 @@ class Battery:
         if not self.mains:
             self.energy_j -= joules
 
-    def depleted(self, tolerance_j: float = 0.0) -> bool:
-        """True once the charge has reached the cutoff (within tolerance_j)."""
-        return not self.mains and self.usable_j <= tolerance_j
-
     def horizon_s(self, mean_power_w: float) -> float:
         """battery_horizon: usable energy / recent mean power, s (capped at one week)."""
         if self.mains or mean_power_w <= 0:

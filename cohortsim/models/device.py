@@ -170,8 +170,6 @@ class Device:
         x, y, _ = self.mobility.state(now)
         return x, y
 
-    def slots(self, processor: str) -> int:
-        return self._gpu_slots if processor == "gpu" else self._cpu_slots
 
     @property
     def ram_util(self) -> float:

@@ -58,8 +58,8 @@ class BidderView:
 
     ``route`` is the route from the stage's input to this device (what an offload would pay);
     ``link`` is this device's own radio link (to the AP, or to the calling host when ad hoc).
-    ``placement`` is the processor the bidder offers (its default; a scheduler may switch it to
-    another entry of ``options`` before the winner is picked, e.g. an idle CPU).
+    ``placement`` is the processor the bidder offers, as the scenario's ``protocol.offer`` rule
+    set it in the bid window; ``options`` lists every processor it could run the stage on.
     """
 
     __slots__ = ("device", "request", "placement", "route", "link", "channel_wait_s")
@@ -155,12 +155,6 @@ class BidderView:
     def cost_on(self, placement: Placement) -> float:
         """Expected wait + service (with throttling) if the stage ran on ``placement``, s."""
         return expected_cost_s(self.device, placement)
-
-    def offer_quickest(self) -> float:
-        """Switch ``placement`` to the option with the lowest ``cost_on`` (e.g. an idle CPU
-        beating a long GPU queue) and return that cost, s. The default wins ties."""
-        self.placement, cost = quickest(self.device, self.request.stage, self.placement)
-        return cost
 
     def values(self) -> list[float]:
         """The observation o_t^i as plain floats, in ``OBS_FIELDS`` order (raw, not normalised).

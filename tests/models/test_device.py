@@ -115,7 +115,7 @@ def test_advance_integrates_energy_heat_utilisation_and_the_power_ewma():
     d.advance(30.0)  # nothing passes at the same instant
     assert d.total_j == pytest.approx(p1 * 30.0)
     assert p0 < p1
-    assert d.slots("gpu") == 2 and d.slots("cpu") == 4
+    assert d.lines["gpu"].capacity == 2 and d.lines["cpu"].capacity == 4
 
 
 def test_placement_follows_the_vram_check_and_the_cpu_fallback():

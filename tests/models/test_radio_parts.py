@@ -66,10 +66,10 @@ def test_battery_horizon_is_usable_energy_over_mean_power_capped_at_a_week():
     assert bat.horizon_s(50.0) == pytest.approx(usable / 50.0)
     assert bat.horizon_s(0.0) == 604_800.0 and bat.horizon_s(1e-6) == 604_800.0
     bat.drain(usable + 100.0)
-    assert bat.usable_j == 0.0 and bat.depleted()
+    assert bat.usable_j == 0.0 and bat.soc < 0.1
     mains = Battery(BatterySpec(capacity_wh=10.0, mains_powered=True), initial_soc=0.5)
     mains.drain(1e9)
-    assert mains.soc == 0.5 and not mains.depleted() and mains.horizon_s(100.0) == 604_800.0
+    assert mains.soc == 0.5 and mains.usable_j > 0 and mains.horizon_s(100.0) == 604_800.0
 
 
 def test_build_mobility_gives_each_kind_its_model_and_top_speed():
