@@ -2,8 +2,9 @@
 
     python examples/random_bids.py [--scenario paper-3robots] [--duration 120] [--seed 0]
 
-Every live agent bids uniformly in [0, 400]; the lowest available bid wins each stage. Prints the
-number of auctions, the return, and how often each device won.
+Every agent bids uniformly in [0, 400] (the raw protocol bid: ``actions="bids"``); the lowest
+available bid wins each stage. Prints the number of auctions, the return, and how often each
+device won.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--duration", type=float, default=120.0)
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args(argv)
-    env = FleetParallelEnv(args.scenario, duration_s=args.duration)
+    env = FleetParallelEnv(args.scenario, duration_s=args.duration, actions="bids")
     obs, infos = env.reset(seed=args.seed)
     rng = np.random.default_rng(args.seed)
     steps, ret, wins = 0, 0.0, Counter()

@@ -1,10 +1,18 @@
 """``FleetEnv``: centralised control of the fleet as a single-agent Gymnasium environment.
 
-One step is one stage auction. The action is a bid vector over a fixed number of slots (one
-per device of the scenario, in fleet order; bids of unavailable slots are ignored). The
-observation is the critic's masked global state s_CT followed by the availability mask; the
-mask is also in ``info["available"]``. The reward is the team reward. Episodes end by
-truncation at the scenario's horizon. Registered as ``cohortsim/Fleet-v0``.
+One step is one stage auction. The action carries a bid for each of a fixed number of slots (one
+per device of the scenario, in fleet order; bids of unavailable slots are ignored). By default
+(``actions="unit"``) the bids are in [-1, 1], mapped onto the protocol's [0, 400], followed by
+one ``keep`` entry: above 0 the stage's host runs it itself. ``actions="bids"`` takes the raw
+[0, 400] bids and no ``keep``. See ``cohortsim.env.spaces``.
+
+The observation is the critic's masked global state s_CT followed by the availability mask; the
+mask is also in ``info["available"]``. It has finite bounds and is clipped into them
+(``state_bounds``); ``observations="normalised"`` maps it onto [-1, 1]. The reward is the team
+reward. Episodes end by truncation at the scenario's horizon. Infos are numbers: ``available``,
+``up`` and ``lives`` per slot, ``stage``, ``host`` and ``pipeline`` as indices (-1 at the end),
+``time_s``, and ``reward_<term>``. The env pickles and copies at any time, as
+``FleetParallelEnv`` does (by replaying its episode). Registered as ``cohortsim/Fleet-v0``.
 """
 
 from __future__ import annotations
@@ -17,58 +25,113 @@ from gymnasium import spaces
 
 from cohortsim.config.loading import load_scenario, with_changes
 from cohortsim.config.scenario import Scenario
-from cohortsim.env.core import FleetSimulation
-from cohortsim.protocol.auction import BID_MAX, BID_MIN, winner_index
+from cohortsim.env import render as rendering
+from cohortsim.env.core import STAGE_NAMES, FleetSimulation, PicklesByReplay
+from cohortsim.env.spaces import (
+    OBSERVATION_MODES,
+    ActionMap,
+    ActionMode,
+    ObservationBounds,
+    ObservationMode,
+    check_mode,
+)
+from cohortsim.protocol.auction import winner_index
 from cohortsim.rl.reward import RewardWeights
-from cohortsim.rl.spec import state_dim
+from cohortsim.rl.spec import C_DIM, LOCAL_DIM, ROBOT_TYPES, state_dim
 
 
-class FleetEnv(gym.Env):
+def state_bounds(bounds: ObservationBounds, slots: int) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds of [s_CT, mask] over ``slots``, from an agent's bounds: each slot holds r and n,
+    the robot type and the availability bit, then the stage context once, then the mask."""
+    lo, hi = bounds.low, bounds.high
+    per_slot_lo = np.concatenate([lo[:LOCAL_DIM], np.zeros(len(ROBOT_TYPES) + 1, np.float32)])
+    per_slot_hi = np.concatenate([hi[:LOCAL_DIM], np.ones(len(ROBOT_TYPES) + 1, np.float32)])
+    ctx = slice(LOCAL_DIM, LOCAL_DIM + C_DIM)
+    low = np.concatenate([np.tile(per_slot_lo, slots), lo[ctx], np.zeros(slots, np.float32)])
+    high = np.concatenate([np.tile(per_slot_hi, slots), hi[ctx], np.ones(slots, np.float32)])
+    return low.astype(np.float32), high.astype(np.float32)
+
+
+class FleetEnv(PicklesByReplay, gym.Env):
     """Gymnasium interface: centralised bids for every auction."""
 
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": list(rendering.RENDER_MODES)}
 
     def __init__(self, scenario: str | Scenario | None = None, duration_s: float | None = None,
-                 reward_weights: RewardWeights | None = None) -> None:
+                 reward_weights: RewardWeights | None = None, render_mode: str | None = None,
+                 actions: ActionMode = "unit", observations: ObservationMode = "raw") -> None:
         sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
         if duration_s is not None:
             sc = with_changes(sc, {"duration_s": float(duration_s)})
         self.scenario = sc
         self.weights = reward_weights
-        self.slots = len(sc.fleet)
+        self.render_mode = rendering.check_render_mode(render_mode)
+        self.observations = check_mode("observations", observations, OBSERVATION_MODES)
+        probe = FleetSimulation(sc, 0, reward_weights)
+        self.device_ids = [d.id for d in probe.devices]
+        self.stage_names, self.pipeline_names = STAGE_NAMES, probe.pipeline_names
+        self.reward_term_names = probe.reward.term_names()
+        self.slots = len(self.device_ids)
         self._sdim = state_dim(self.slots)
-        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(self._sdim + self.slots,),
-                                            dtype=np.float32)
-        self.action_space = spaces.Box(BID_MIN, BID_MAX, shape=(self.slots,), dtype=np.float32)
+        self._low, self._high = state_bounds(ObservationBounds.of(probe.world), self.slots)
+        self._mid, self._half = (self._high + self._low) / 2, (self._high - self._low) / 2
+        if observations == "normalised":
+            self.observation_space = spaces.Box(-1.0, 1.0, shape=self._low.shape, dtype=np.float32)
+        else:
+            self.observation_space = spaces.Box(self._low, self._high, dtype=np.float32)
+        self.act_map = ActionMap(actions, count=self.slots)
+        self.action_space = self.act_map.space
         self.sim: FleetSimulation | None = None
+        self._last: rendering.LastAuction | None = None
 
-    def _observation(self) -> tuple[np.ndarray, dict[str, Any]]:
+    def _observation(self, terms: dict[str, float]) -> tuple[np.ndarray, dict[str, Any]]:
+        sim = self.sim
         out = np.zeros(self._sdim + self.slots, dtype=np.float32)
-        d = self.sim.decision
-        if d is None:
-            return out, {"available": np.zeros(self.slots, dtype=bool)}
-        obs, mask = self.sim.observe(d)
-        out[: self._sdim] = self.sim.state(obs, mask)
-        out[self._sdim:] = mask
-        return out, {"available": np.array(mask, dtype=bool), "stage": d.request.stage,
-                     "host": d.request.host.id, "time_s": d.request.now}
+        d = sim.decision
+        mask = np.zeros(self.slots, dtype=bool)
+        if d is not None:
+            obs, m = sim.observe(d)
+            out[: self._sdim] = sim.state(obs, m)
+            mask[:] = m
+            out[self._sdim:] = mask
+        np.clip(out, self._low, self._high, out=out)
+        if self.observations == "normalised":
+            out = np.clip((out - self._mid) / self._half, -1.0, 1.0).astype(np.float32)
+        info = {"available": mask, "up": np.array(sim.up, dtype=bool),
+                "lives": np.array(sim.lives, dtype=np.int64), **sim.context_info(),
+                **{f"reward_{k}": float(v) for k, v in terms.items()}}
+        return out, info
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         episode_seed = seed if seed is not None else int(self.np_random.integers(0, 2**31 - 1))
         self.sim = FleetSimulation(self.scenario, episode_seed, self.weights)
         self.sim.next_decision()
-        return self._observation()
+        self._last = None
+        return self._observation(dict.fromkeys(self.reward_term_names, 0.0))
 
     def step(self, action: np.ndarray):
         if self.sim is None or self.sim.decision is None:
             raise RuntimeError("step() called on a finished episode; call reset()")
-        d = self.sim.decision
-        bids = np.asarray(action, dtype=np.float64).reshape(-1)
-        slots = self.sim.bidder_slots(d)
-        self.sim.resolve(winner_index([bids[i] for i in slots]))
-        self.sim.next_decision()
-        reward, terms = self.sim.reward.take()
-        obs, info = self._observation()
-        info["reward_terms"] = terms
-        return obs, float(reward), False, self.sim.decision is None, info
+        sim = self.sim
+        d = sim.decision
+        bids = self.act_map.bids(action)
+        offered = [float(bids[i]) for i in sim.bidder_slots(d)]
+        host = sim.host_bidder(d)
+        kept = host is not None and self.act_map.keep(action)
+        winner = host if kept else winner_index(offered)
+        if self.render_mode is not None:
+            self._last = rendering.LastAuction(
+                time_s=d.request.now, stage=d.request.stage, host=d.request.host.id,
+                mask={dev: i in sim.bidder_slots(d) for i, dev in enumerate(self.device_ids)},
+                bids={self.device_ids[i]: b for i, b in zip(sim.bidder_slots(d), offered, strict=True)},
+                winner=d.bidders[winner].device.id, kept=kept)
+        sim.resolve(winner)
+        sim.next_decision()
+        reward, terms = sim.reward.take()
+        obs, info = self._observation(terms)
+        return obs, float(reward), False, sim.decision is None, info
+
+    def render(self) -> str | np.ndarray | None:
+        """The last auction as text (``"ansi"``) or the fleet map as an image (``"rgb_array"``)."""
+        return rendering.render(self.render_mode, self._last, self.sim)

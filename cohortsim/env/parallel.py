@@ -1,11 +1,32 @@
 """``FleetParallelEnv``: the fleet as a PettingZoo ParallelEnv (one step = one stage auction).
 
-Agents are devices. Each step every live agent bids in [0, 400] for the stage up for auction;
-only the agents in the availability mask (``infos[agent]["available"]``) count, and the lowest
-bid wins (ties to the host, as in the kernel). The simulation then runs to the next call for
-bids. Rewards are the team reward (``cohortsim.rl.reward``). A device that fails or leaves is
-terminated and leaves ``agents``; when it comes back it appears as a fresh agent
-``<id>~<k>``. The scenario's horizon truncates everyone.
+**Agents** are the scenario's devices, fixed for the whole episode: ``possible_agents`` and
+``agents`` are the device ids, in fleet order, from ``reset()`` until the horizon truncates
+everyone at once. No agent is ever terminated. A device that is down (crashed, left, battery
+cut off) or not yet present sees a zero observation with ``available`` false, and its action is
+ignored; ``infos[agent]["up"]`` says whether it is up and ``infos[agent]["lives"]`` how many
+times it has come up this episode, so a learner can tell a rejoin from a long life.
+
+**Step.** Every agent acts; only the agents in the availability mask count. See
+``cohortsim.env.spaces`` for the observation's fields and bounds and the two action modes: by
+default a bid in [-1, 1] mapped onto the protocol's [0, 400] plus a ``keep`` switch with which
+the host's agent runs the stage itself. The lowest bid wins, ties to the host, as in the kernel.
+The simulation then runs to the next call for bids.
+
+**Reward.** The team reward of ``cohortsim.rl.reward``: +1 per frame in budget, -1 per frame
+missed (late, below the goal FPS, dropped or failed), -1e-4 per joule of compute energy. Every
+agent gets the same value, so a library that sums rewards over agents (RLlib's episode return)
+counts the team reward once per agent: divide by ``len(possible_agents)`` to compare with the Gym
+env or with the schedulers' results.
+
+**Infos** are numbers only, the same keys at every step: ``available``, ``up``, ``lives``,
+``stage``, ``host`` and ``pipeline`` as indices into ``stage_names``, ``possible_agents`` and
+``pipeline_names`` (-1 once the episode is over), ``time_s``, and the reward's terms as
+``reward_<term>`` floats.
+
+**Pickling.** The env can be pickled or deep-copied at any time. A restored env resumes at the
+same decision, with the same pending reward and random state: it rebuilds the episode from its
+seed and replays the winners resolved so far, which costs about as long as those steps did.
 """
 
 from __future__ import annotations
@@ -17,50 +38,59 @@ from gymnasium import spaces
 from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
 
-from cohortsim.config.loading import load_scenario
+from cohortsim.config.loading import load_scenario, with_changes
 from cohortsim.config.scenario import Scenario
-from cohortsim.env.core import FleetSimulation, zero_obs
-from cohortsim.protocol.auction import BID_MAX, BID_MIN, winner_index
+from cohortsim.env import render as rendering
+from cohortsim.env.core import STAGE_NAMES, FleetSimulation, PicklesByReplay
+from cohortsim.env.spaces import (
+    OBS_FIELDS,
+    ActionMap,
+    ActionMode,
+    ObservationBounds,
+    ObservationMap,
+    ObservationMode,
+)
+from cohortsim.protocol.auction import BID_MAX, winner_index
 from cohortsim.rl.reward import RewardWeights
-from cohortsim.rl.spec import AGENT_DIM, state_dim
-
-MAX_LIVES = 16
-"""Fresh agent ids reserved per device for rejoins (``possible_agents`` must be finite)."""
+from cohortsim.rl.spec import state_dim
 
 
-class FleetParallelEnv(ParallelEnv):
+class FleetParallelEnv(PicklesByReplay, ParallelEnv):
     """PettingZoo parallel interface to a cohortsim scenario."""
 
-    metadata = {"name": "cohortsim_fleet_v0", "render_modes": []}
+    metadata = {"name": "cohortsim_fleet_v1", "render_modes": list(rendering.RENDER_MODES),
+                "is_parallelizable": True}
 
     def __init__(self, scenario: str | Scenario | None = None, *, duration_s: float | None = None,
-                 reward_weights: RewardWeights | None = None, max_lives: int = MAX_LIVES) -> None:
+                 reward_weights: RewardWeights | None = None, render_mode: str | None = None,
+                 actions: ActionMode = "unit", observations: ObservationMode = "raw") -> None:
         sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
         if duration_s is not None:
-            from cohortsim.config.loading import with_changes
-
             sc = with_changes(sc, {"duration_s": float(duration_s)})
         self.scenario = sc
         self.weights = reward_weights
-        self.device_ids = [m.id for m in sc.fleet]
-        self.possible_agents = [self._name(d, k) for d in self.device_ids for k in range(max_lives)]
-        self.max_lives = max_lives
-        self._obs_space = spaces.Box(-np.inf, np.inf, shape=(AGENT_DIM,), dtype=np.float32)
-        self._act_spaces = {a: spaces.Box(BID_MIN, BID_MAX, shape=(1,), dtype=np.float32)
-                            for a in self.possible_agents}
-        self.state_space = spaces.Box(-np.inf, np.inf, shape=(state_dim(len(self.device_ids)),),
+        self.render_mode = rendering.check_render_mode(render_mode)
+        self._options = {"actions": actions, "observations": observations}
+        probe = FleetSimulation(sc, 0, reward_weights)
+        self.possible_agents = [d.id for d in probe.devices]
+        self.stage_names, self.pipeline_names = STAGE_NAMES, probe.pipeline_names
+        self.observation_fields = OBS_FIELDS
+        self.obs_map = ObservationMap(ObservationBounds.of(probe.world), observations)
+        self.act_map = ActionMap(actions)
+        self.reward_term_names = probe.reward.term_names()
+        self._info_key = {k: f"reward_{k}" for k in self.reward_term_names}
+        # one space object per agent, the same on every call (PettingZoo seeds them per agent)
+        self._obs_spaces = {a: self.obs_map.space for a in self.possible_agents}
+        self._act_spaces = {a: self.act_map.space for a in self.possible_agents}
+        self.state_space = spaces.Box(-np.inf, np.inf, shape=(state_dim(len(self.possible_agents)),),
                                       dtype=np.float32)
         self._np_random: np.random.Generator | None = None
         self.sim: FleetSimulation | None = None
         self.agents: list[str] = []
+        self._last: rendering.LastAuction | None = None
 
-    @staticmethod
-    def _name(device_id: str, life: int) -> str:
-        return device_id if life == 0 else f"{device_id}~{life}"
-
-    # spaces: the same object on every call (PettingZoo seeds them per agent)
     def observation_space(self, agent: str) -> spaces.Box:
-        return self._obs_space
+        return self._obs_spaces[agent]
 
     def action_space(self, agent: str) -> spaces.Box:
         return self._act_spaces[agent]
@@ -71,38 +101,35 @@ class FleetParallelEnv(ParallelEnv):
             self._np_random, _ = seeding.np_random(seed)
         episode_seed = seed if seed is not None else int(self._np_random.integers(0, 2**31 - 1))
         self.sim = FleetSimulation(self.scenario, episode_seed, self.weights)
-        self._lives = dict.fromkeys(self.device_ids, 0)
-        self._agent_of: dict[int, str | None] = {}
-        self._born: dict[int, int] = {}  # the device's failure count when its agent was born
-        self.agents = []
-        self._sync_agents()
-        self._advance()
-        obs, infos = self._outputs(list(self.agents))
-        return obs, infos
+        self.sim.next_decision()
+        self.agents = list(self.possible_agents)
+        self._last = None
+        return self._observations(), self._infos(dict.fromkeys(self.reward_term_names, 0.0))
 
     def step(self, actions: dict[str, Any]):
         sim = self.sim
-        before = list(self.agents)
         if sim is None or sim.decision is None:
             raise RuntimeError("step() called on a finished episode; call reset()")
         d = sim.decision
+        agents = self.possible_agents
         bids = []
         for b in d.bidders:
-            agent = self._agent_of.get(b.device.index)
-            a = actions.get(agent) if agent is not None else None
-            bids.append(float(np.asarray(a).reshape(-1)[0]) if a is not None else BID_MAX)
-        sim.resolve(winner_index(bids))
-        self._advance()
+            a = actions.get(agents[b.device.index])
+            bids.append(self.act_map.bid(a) if a is not None else BID_MAX)
+        host = sim.host_bidder(d)
+        host_action = actions.get(agents[d.request.host.index])
+        kept = host is not None and host_action is not None and self.act_map.keep(host_action)
+        winner = host if kept else winner_index(bids)
+        if self.render_mode is not None:
+            self._last = self._auction(d, bids, winner, kept)
+        sim.resolve(winner)
+        sim.next_decision()
         reward, terms = sim.reward.take()
         ended = sim.decision is None
-        gone = self._sync_agents()
-        keys = before + [a for a in self.agents if a not in before]  # a stable dict order
-        obs, infos = self._outputs(keys)
-        rewards = dict.fromkeys(keys, reward)
-        terminations = {a: a in gone for a in keys}
-        truncations = dict.fromkeys(keys, ended)
-        for a in keys:
-            infos[a]["reward_terms"] = terms
+        obs, infos = self._observations(), self._infos(terms)
+        rewards = dict.fromkeys(agents, reward)
+        terminations = dict.fromkeys(agents, False)
+        truncations = dict.fromkeys(agents, ended)
         if ended:
             self.agents = []
         return obs, rewards, terminations, truncations, infos
@@ -113,43 +140,32 @@ class FleetParallelEnv(ParallelEnv):
         obs, mask = self.sim.observe(self.sim.decision)
         return self.sim.state(obs, mask)
 
+    def render(self) -> str | np.ndarray | None:
+        """The last auction as text (``"ansi"``) or the fleet map as an image (``"rgb_array"``)."""
+        return rendering.render(self.render_mode, self._last, self.sim)
+
+    def close(self) -> None:
+        self.sim = None
+
     # ------------------------------------------------------------------ helpers
-    def _advance(self) -> None:
-        self.sim.next_decision()
+    def _observations(self) -> dict[str, np.ndarray]:
+        rows = self.obs_map(self.sim.agent_observations())  # one clip for the whole fleet
+        return dict(zip(self.possible_agents, rows, strict=True))
 
-    def _sync_agents(self) -> set[str]:
-        """Make ``agents`` follow the devices that are up; returns agents that just ended."""
-        gone: set[str] = set()
-        live = []
-        for dev in self.sim.devices:
-            up = dev.present and dev.alive
-            agent = self._agent_of.get(dev.index)
-            # down, or crashed and already repaired between two decisions: this life is over
-            if agent is not None and (not up or dev.failures != self._born[dev.index]):
-                gone.add(agent)
-                self._agent_of[dev.index] = None
-                self._lives[dev.id] += 1
-                agent = None
-            if agent is None and up and self._lives[dev.id] < self.max_lives:
-                agent = self._name(dev.id, self._lives[dev.id])
-                self._agent_of[dev.index] = agent
-                self._born[dev.index] = dev.failures
-            if agent is not None:
-                live.append(agent)
-        self.agents = live
-        return gone
-
-    def _outputs(self, keys: list[str]) -> tuple[dict, dict]:
+    def _infos(self, terms: dict[str, float]) -> dict[str, dict[str, Any]]:
         sim = self.sim
-        d = sim.decision
-        obs_by_slot, mask = sim.observe(d) if d is not None else ([None] * len(sim.devices), [False] * len(sim.devices))
-        slot_of = {a: i for i, a in self._agent_of.items() if a is not None}
-        obs, infos = {}, {}
-        for a in keys:
-            i = slot_of.get(a)
-            o = obs_by_slot[i] if i is not None else None
-            obs[a] = o if o is not None else zero_obs()
-            infos[a] = {"available": bool(mask[i]) if i is not None else False}
-            if d is not None:
-                infos[a].update(stage=d.request.stage, host=d.request.host.id, time_s=d.request.now)
-        return obs, infos
+        ctx = sim.context_info()
+        for k, v in terms.items():
+            ctx[self._info_key[k]] = float(v)
+        mask = set(sim.bidder_slots(sim.decision)) if sim.decision is not None else set()
+        up, lives = sim.up, sim.lives
+        return {a: {"available": i in mask, "up": up[i], "lives": lives[i], **ctx}
+                for i, a in enumerate(self.possible_agents)}
+
+    def _auction(self, d, bids: list[float], winner: int, kept: bool) -> rendering.LastAuction:  # noqa: ANN001
+        ids = self.possible_agents
+        by_slot = {b.device.index: bid for b, bid in zip(d.bidders, bids, strict=True)}
+        return rendering.LastAuction(
+            time_s=d.request.now, stage=d.request.stage, host=d.request.host.id,
+            mask={ids[i]: i in by_slot for i in range(len(ids))},
+            bids={ids[i]: by_slot[i] for i in by_slot}, winner=d.bidders[winner].device.id, kept=kept)

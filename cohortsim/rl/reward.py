@@ -80,6 +80,14 @@ class TeamReward:
         self.by_pipeline = {p: [0, 0] for p in self.pipeline_names}
         return out
 
+    def term_names(self) -> list[str]:
+        """The keys of ``take()``'s terms, in order (fixed for a world)."""
+        names = ["successes", "misses", "energy_j"] + [f"energy_j_{d}" for d in self.device_ids]
+        for group in (self.host_ids, self.pipeline_names):
+            for name in group:
+                names += [f"successes_{name}", f"misses_{name}"]
+        return names
+
     def take(self) -> tuple[float, dict[str, float]]:
         """The reward since the last call, and its terms (flat floats: successes, misses,
         energy_j for the fleet; energy_j_<device> per device; successes_<name> and misses_<name>

@@ -1,8 +1,11 @@
-"""PettingZoo and Gymnasium interfaces: official checkers, seeding, agents that fail and join."""
+"""PettingZoo and Gymnasium interfaces: official checkers, seeding, a fixed agent set through
+failures and joins, the action and observation maps, numeric infos, rendering and pickling."""
 
 from __future__ import annotations
 
+import copy
 import importlib.util
+import pickle
 import sys
 
 import numpy as np
@@ -17,25 +20,36 @@ from gymnasium.utils.env_checker import check_env  # noqa: E402
 from pettingzoo.test import parallel_api_test, parallel_seed_test  # noqa: E402
 
 from cohortsim.env import ENV_ID, FleetEnv, FleetParallelEnv  # noqa: E402
+from cohortsim.env.core import FleetSimulation  # noqa: E402
+from cohortsim.env.spaces import OBS_DIM, OBS_FIELDS, ActionMap, ObservationBounds  # noqa: E402
 from cohortsim.metrics.summary import summarize  # noqa: E402
-from cohortsim.rl.spec import AGENT_DIM, SLOT_DIM, state_dim  # noqa: E402
+from cohortsim.rl.spec import AGENT_DIM, SLOT_DIM, agent_vector, state_dim  # noqa: E402
 
 EXAMPLES = ROOT / "examples"
 
 
-@pytest.mark.parametrize("scenario,duration", [("paper-3robots", 60.0), ("fault-storm", None)])
-def test_parallel_api(scenario, duration):
-    parallel_api_test(FleetParallelEnv(scenario, duration_s=duration), num_cycles=200_000)
+def unit(bid: float, keep: bool = False) -> np.ndarray:
+    """The default action for a protocol bid in [0, 400]."""
+    return np.array([bid / 200.0 - 1.0, 1.0 if keep else -1.0], np.float32)
+
+
+@pytest.mark.parametrize("scenario,duration", [("paper-3robots", 60.0), ("fault-sprint", None)])
+@pytest.mark.parametrize("observations", ["raw", "normalised"])
+def test_parallel_api(scenario, duration, observations):
+    parallel_api_test(FleetParallelEnv(scenario, duration_s=duration, observations=observations),
+                      num_cycles=200_000)
 
 
 def test_parallel_seed():
-    parallel_seed_test(lambda: FleetParallelEnv("fault-storm", duration_s=120.0), num_cycles=400)
+    parallel_seed_test(lambda: FleetParallelEnv("fault-sprint", duration_s=20.0), num_cycles=400)
 
 
-@pytest.mark.parametrize("scenario", ["paper-3robots", "fault-storm"])
-def test_gymnasium_checker_and_registration(scenario):
-    env = gymnasium.make(ENV_ID, scenario=scenario, duration_s=30.0)
-    check_env(env.unwrapped, skip_render_check=True)
+@pytest.mark.parametrize("scenario", ["paper-3robots", "fault-sprint"])
+@pytest.mark.parametrize("actions", ["unit", "bids"])
+def test_gymnasium_checker_and_registration(scenario, actions):
+    env = gymnasium.make(ENV_ID, scenario=scenario, duration_s=30.0, actions=actions,
+                         render_mode="rgb_array")
+    check_env(env.unwrapped)
     assert isinstance(env.unwrapped, FleetEnv)
     # the module-qualified id works without importing cohortsim.env first
     other = gymnasium.make("cohortsim.env:" + ENV_ID, scenario=scenario, duration_s=5.0)
@@ -49,7 +63,7 @@ def _rollout(env, seed, steps=300):
     for _ in range(steps):
         if not env.agents:
             break
-        acts = {a: rng.uniform(0, 400, size=1).astype(np.float32) for a in env.agents}
+        acts = {a: rng.uniform(-1, 1, size=2).astype(np.float32) for a in env.agents}
         obs, rew, term, trunc, infos = env.step(acts)
         trace.append((sorted(rew.items()), sorted((a, o.tobytes()) for a, o in obs.items())))
     return trace
@@ -62,43 +76,217 @@ def test_same_seed_same_trajectory_and_different_seed_differs():
     assert a == b and a != c
 
 
-def test_failed_devices_leave_and_rejoin_with_fresh_ids():
-    env = FleetParallelEnv("fault-storm")
+def test_every_device_is_an_agent_all_episode_and_a_down_one_sees_zeros():
+    """fault-sprint: husky crashes at 10 s and rejoins at 25 s; the laptop is absent until 15 s
+    and leaves at 45 s (gracefully: it finishes its work first). No agent ends early; down devices are masked with zero observations."""
+    env = FleetParallelEnv("fault-sprint")
+    assert env.possible_agents == ["husky", "jackal", "spot", "laptop"]
     obs, infos = env.reset(seed=0)
     rng = np.random.default_rng(0)
-    seen, ended = set(env.agents), set()
+    seen_down, lives, steps = {a: False for a in env.agents}, {}, 0
     while env.agents:
+        assert env.agents == env.possible_agents
+        for a in env.agents:
+            if not infos[a]["up"]:
+                seen_down[a] = True
+                assert not infos[a]["available"] and not obs[a].any()
+            t = infos[a]["time_s"]
+            if a == "husky" and 11.0 < t < 25.0 or a == "laptop" and (t < 15.0 or 55.0 < t):
+                assert not infos[a]["up"], (a, t)
+            if a == "laptop" and t > 45.0:  # leaving: it drains its work but takes no more
+                assert not infos[a]["available"]
         obs, rew, term, trunc, infos = env.step(
-            {a: rng.uniform(0, 400, size=1).astype(np.float32) for a in env.agents})
-        ended |= {a for a, t in term.items() if t}
-        assert not (ended & set(env.agents))  # a terminated agent never comes back
-        seen |= set(env.agents)
-    assert "husky" in ended and "husky~1" in seen  # crashed at 120 s, rejoined at 200 s
-    assert "laptop" in seen and "laptop" in ended  # joins at 150 s, leaves at 400 s
-    assert set(seen) <= set(env.possible_agents)
+            {a: rng.uniform(-1, 1, 2).astype(np.float32) for a in env.agents})
+        steps += 1
+        assert not any(term.values())
+        assert len(set(trunc.values())) == 1  # everyone ends together, at the horizon
+        lives = {a: infos[a]["lives"] for a in infos}
+    assert all(trunc.values()) and env.agents == []
+    assert seen_down == {"husky": True, "jackal": False, "spot": False, "laptop": True}
+    assert lives == {"husky": 2, "jackal": 1, "spot": 1, "laptop": 1}
+    assert steps > 500
 
 
-def test_spaces_state_and_reward_bookkeeping():
+def test_keep_runs_every_stage_on_its_host():
+    env = FleetParallelEnv("fault-sprint")
+    env.reset(seed=1)
+    while env.agents:  # everyone bids 0 and asks to keep: only the host's keep counts
+        env.step({a: unit(0.0, keep=True) for a in env.agents})
+    s = summarize(env.sim.world)
+    assert s.devices["laptop"]["stages_run"] == 0
+    assert all(d["offload_share"] == 0.0 for d in s.devices.values())
+    env.reset(seed=1)
+    while env.agents:  # the laptop bids 0 and nobody keeps: it wins whatever it is offered
+        env.step({a: unit(0.0 if a == "laptop" else 400.0) for a in env.agents})
+    assert summarize(env.sim.world).devices["laptop"]["stages_run"] > 100
+
+
+def test_the_action_maps():
+    m = ActionMap("unit")
+    assert m.space.shape == (2,) and list(m.space.low) == [-1, -1] and list(m.space.high) == [1, 1]
+    assert list(m.bids(np.array([-1.0, 0.0]))) == [0.0]
+    assert list(m.bids(np.array([1.0, 0.0]))) == [400.0]
+    assert list(m.bids(np.array([0.0, 0.0]))) == [200.0]
+    assert list(m.bids(np.array([3.0, 0.0]))) == [400.0]  # out of the box: clipped
+    assert m.keep(np.array([0.0, 0.01])) and not m.keep(np.array([0.0, 0.0]))
+    raw = ActionMap("bids", count=3)
+    assert raw.space.shape == (3,) and raw.space.high[0] == 400.0
+    assert list(raw.bids(np.array([-5.0, 7.5, 900.0]))) == [0.0, 7.5, 400.0]
+    assert not raw.keep(np.array([0.0, 0.0, 1.0]))
+    with pytest.raises(ValueError, match="actions='gaussian': expected one of 'unit', 'bids'"):
+        FleetParallelEnv("fault-sprint", actions="gaussian")
+    with pytest.raises(ValueError, match="observations='z'"):
+        FleetEnv("fault-sprint", observations="z")
+    with pytest.raises(ValueError, match="render_mode='human'"):
+        FleetParallelEnv("fault-sprint", render_mode="human")
+
+
+def test_observation_bounds_are_finite_hold_and_normalise_onto_the_unit_box():
+    raw_env = FleetParallelEnv("fault-sprint", duration_s=30.0)
+    norm_env = FleetParallelEnv("fault-sprint", duration_s=30.0, observations="normalised")
+    bounds = ObservationBounds.of(FleetSimulation(raw_env.scenario, 0).world).describe()
+    assert list(bounds) == list(OBS_FIELDS) and len(bounds) == OBS_DIM
+    assert all(np.isfinite(lo) and np.isfinite(hi) and lo < hi for lo, hi in bounds.values())
+    assert bounds["soc"] == (0.0, 1.0) and bounds["rtt_ms"] == (0.0, 1e4)
+    assert bounds["queue"] == (0.0, 3 * 2 * 4)  # three hosts x two pipelines x 4 frames in flight
+    assert bounds["tensor_bytes"] == (0.0, 4_194_304.0)  # the largest input: SAM's image embedding
+    ro, _ = raw_env.reset(seed=2)
+    no, _ = norm_env.reset(seed=2)
+    rng = np.random.default_rng(0)
+    while raw_env.agents:
+        for a in raw_env.agents:
+            assert raw_env.observation_space(a).contains(ro[a])
+            assert norm_env.observation_space(a).contains(no[a])
+            lo, hi = raw_env.observation_space(a).low, raw_env.observation_space(a).high
+            np.testing.assert_allclose(no[a], 2 * (ro[a] - lo) / (hi - lo) - 1, atol=1e-5)
+        acts = {a: rng.uniform(-1, 1, 2).astype(np.float32) for a in raw_env.agents}
+        ro, *_ = raw_env.step(acts)
+        no, *_ = norm_env.step(acts)
+
+
+def test_infos_are_numbers_with_the_same_keys_at_every_step():
+    env = FleetParallelEnv("fault-sprint", duration_s=20.0)
+    obs, infos = env.reset(seed=0)
+    keys = set(infos["husky"])
+    assert {"available", "up", "lives", "stage", "host", "pipeline", "time_s",
+            "reward_successes", "reward_misses", "reward_energy_j"} <= keys
+    views = {}
+    while True:
+        if env.sim.decision is not None:
+            views = dict(zip(env.possible_agents, env.sim.views(env.sim.decision), strict=True))
+        for a, info in infos.items():
+            assert set(info) == keys
+            assert all(isinstance(v, (bool, int, float)) for v in info.values()), info
+            o = dict(zip(OBS_FIELDS, obs[a], strict=True))
+            assert o["available"] == info["available"] and o["is_host"] == (info["host"] == env.possible_agents.index(a))
+            view = views.get(a, (None, False))[0]
+            if env.agents and view is not None:  # the paper's o_t^i and the robot type, then the two bits
+                assert obs[a][:AGENT_DIM].tobytes() == agent_vector(view).tobytes()
+        if not env.agents:
+            break
+        if infos["husky"]["stage"] >= 0:
+            assert env.stage_names[infos["husky"]["stage"]] == env.sim.decision.request.stage
+            assert env.possible_agents[infos["husky"]["host"]] == env.sim.decision.request.host.id
+            assert env.pipeline_names[infos["husky"]["pipeline"]] == env.sim.decision.request.pipeline
+        obs, rew, term, trunc, infos = env.step({a: unit(100.0) for a in env.agents})
+    assert infos["husky"]["stage"] == -1  # the episode is over: no stage pending
+
+
+def test_state_slots_and_reward_bookkeeping():
     env = FleetParallelEnv("paper-3robots", duration_s=40.0)
     obs, infos = env.reset(seed=1)
     a = env.agents[0]
     assert env.observation_space(a) is env.observation_space(a)
     assert env.action_space(a) is env.action_space(a)
-    assert obs[a].shape == (AGENT_DIM,) and obs[a].dtype == np.float32
+    assert obs[a].shape == (OBS_DIM,) and obs[a].dtype == np.float32
     s = env.state()
     assert s.shape == (state_dim(3),)
     mask = [infos[x]["available"] for x in ("husky", "jackal", "spot")]
     assert [s[i * SLOT_DIM + SLOT_DIM - 1] for i in range(3)] == [float(m) for m in mask]
     total = {"successes": 0.0, "misses": 0.0}
     while env.agents:
-        obs, rew, term, trunc, infos = env.step({x: np.array([10.0], np.float32) for x in env.agents})
-        terms = next(iter(infos.values()))["reward_terms"]
-        total["successes"] += terms["successes"]
-        total["misses"] += terms["misses"]
+        obs, rew, term, trunc, infos = env.step({x: unit(10.0) for x in env.agents})
+        total["successes"] += infos["husky"]["reward_successes"]
+        total["misses"] += infos["husky"]["reward_misses"]
     s = summarize(env.sim.world)
     pipes = [p for h in s.hosts.values() for p in h["pipelines"].values()]
     assert total["successes"] == sum(p["successes"] for p in pipes)
     assert total["misses"] == sum(p["completed"] - p["successes"] + p["dropped"] + p["failed"] for p in pipes)
+
+
+def _continue(env, seed, steps):
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(steps):
+        if not env.agents:
+            break
+        obs, rew, term, trunc, infos = env.step(
+            {a: rng.uniform(-1, 1, 2).astype(np.float32) for a in env.agents})
+        out.append((rew["husky"], b"".join(o.tobytes() for o in obs.values()), infos["husky"]["time_s"]))
+    return out
+
+
+@pytest.mark.parametrize("how", ["pickle", "deepcopy"])
+def test_a_restored_parallel_env_resumes_exactly_where_it_was(how):
+    env = FleetParallelEnv("fault-sprint", render_mode="ansi")
+    env.reset(seed=5)
+    _continue(env, 1, 700)  # past husky's crash at 10 s
+    clone = pickle.loads(pickle.dumps(env)) if how == "pickle" else copy.deepcopy(env)
+    assert clone.render() == env.render()
+    assert _continue(clone, 2, 400) == _continue(env, 2, 400)
+    # and the episode generator moved on identically: the next reset draws the same seed
+    assert clone.reset()[0]["husky"].tobytes() == env.reset()[0]["husky"].tobytes()
+
+
+def test_an_env_pickles_before_reset_and_after_the_end():
+    env = FleetParallelEnv("fault-sprint", duration_s=3.0)
+    fresh = pickle.loads(pickle.dumps(env))
+    assert fresh.sim is None and fresh.agents == []
+    env.reset(seed=0)
+    while env.agents:
+        env.step({a: unit(50.0) for a in env.agents})
+    done = pickle.loads(pickle.dumps(env))
+    assert done.sim.decision is None and done.agents == []
+    with pytest.raises(RuntimeError, match="finished episode"):
+        done.step({})
+
+
+def test_the_gym_env_pickles_and_resumes_too():
+    env = FleetEnv("fault-sprint", duration_s=20.0)
+    env.reset(seed=3)
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        env.step(env.action_space.sample())
+    clone = pickle.loads(pickle.dumps(env))
+    acts = rng.uniform(-1, 1, size=(300, env.action_space.shape[0])).astype(np.float32)
+    a = [env.step(x)[:2] for x in acts]
+    b = [clone.step(x)[:2] for x in acts]
+    assert all(x[0].tobytes() == y[0].tobytes() and x[1] == y[1] for x, y in zip(a, b, strict=True))
+
+
+def test_rendering_shows_the_auction_and_the_map_and_changes_nothing():
+    plain = _rollout(FleetParallelEnv("fault-sprint", duration_s=15.0), 7, steps=400)
+    env = FleetParallelEnv("fault-sprint", duration_s=15.0, render_mode="ansi")
+    env.reset(seed=7)
+    assert "no auction resolved yet" in env.render()
+    rng = np.random.default_rng(7)
+    trace = []
+    for _ in range(400):
+        if not env.agents:
+            break
+        acts = {a: rng.uniform(-1, 1, size=2).astype(np.float32) for a in env.agents}
+        obs, rew, term, trunc, infos = env.step(acts)
+        text = env.render()
+        trace.append((sorted(rew.items()), sorted((a, o.tobytes()) for a, o in obs.items())))
+    assert trace == plain  # rendering draws no randomness and moves no clock
+    last = env._last
+    assert f"won by {last.winner}" in text and f"stage {last.stage} of {last.host}" in text
+    assert text.count("\n") == 1 + len(env.possible_agents)
+    img = FleetParallelEnv("fault-sprint", duration_s=15.0, render_mode="rgb_array")
+    img.reset(seed=0)
+    frame = img.render()
+    assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
+    assert frame.std() > 0  # a drawn map, not a blank canvas
 
 
 def _load_example(name):

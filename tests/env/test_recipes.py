@@ -1,0 +1,50 @@
+"""The 'Bring your own agent' recipes run as written: SuperSuit + SB3 PPO (and it learns),
+RLlib multi-agent PPO, and a TorchRL rollout, each with one policy shared by every device, on
+fault-sprint (a crash, a rejoin, a join and a leave in one minute)."""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+
+import pytest
+
+from tests.paths import ROOT
+
+pytest.importorskip("pettingzoo")
+
+
+def example(name: str):  # noqa: ANN201 - the example's module
+    spec = importlib.util.spec_from_file_location(name, ROOT / "examples" / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[name] = mod
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_supersuit_sb3_ppo_learns_to_beat_random_actions():
+    """8,192 agent steps of PPO (about 1.2 episodes) are enough to learn that keeping stages on
+    their hosts beats arbitrary winners. The auction, which places stages by queue and link, stays
+    far ahead: that takes far longer to learn (README, 'Bring your own agent')."""
+    pytest.importorskip("supersuit")
+    pytest.importorskip("stable_baselines3")
+    out = example("supersuit_sb3_ppo").main(["--steps", "8192", "--eval-seeds", "2"])
+    margin = 0.1 * abs(out["random"])
+    assert out["ppo"] > out["random"] + margin, out
+    assert out["auction"] > out["local"] > out["random"], out  # the ladder the numbers sit on
+
+
+def test_rllib_multi_agent_ppo_with_a_shared_policy():
+    pytest.importorskip("ray.rllib")
+    out = example("rllib_ppo").main(["--iterations", "2", "--batch", "512"])
+    steps = [r["env_steps"] for r in out["iterations"]]
+    assert steps == [512, 1024]
+    assert out["agents"] == 4  # the laptop, absent at the first reset, has its spaces too
+
+
+def test_torchrl_rollout_with_a_shared_policy_group():
+    pytest.importorskip("torchrl")
+    out = example("torchrl_rollout").main(["--steps", "600"])
+    assert out["steps"] == 600 and out["agents"] == 4
+    # the laptop is absent until 15 s and husky down from 10 s: some slots are down
+    assert 0.5 < out["up_share"] < 1.0
