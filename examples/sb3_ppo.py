@@ -3,7 +3,8 @@
     pip install -e '.[env,sb3]'
     python examples/sb3_ppo.py [--steps 4096] [--duration 120]
 
-The agent sets one bid per device slot for every auction (centralised control). After training it
+The agent sets one bid per device slot for every auction, plus a ``keep`` switch that leaves the
+stage on its host (centralised control; all in [-1, 1]). After training it
 is evaluated on a held-out seed against the heuristic auction. A minute of PPO will not beat the
 auction; the point is that an off-the-shelf agent plugs in unchanged.
 """
