@@ -1,0 +1,137 @@
+"""The exact one-line message for each kind of bad scenario input: the path in YAML terms, the
+rule broken, and the value given when it is short enough to show."""
+
+from __future__ import annotations
+
+import copy
+import json
+from collections.abc import Callable
+from typing import Any
+
+import pytest
+import yaml
+
+from cohortsim.config.errors import ConfigError, format_loc, join_key, one_line
+from cohortsim.config.loading import bundled_scenarios, load_scenario, validate_scenario
+
+BASE: dict[str, Any] = json.loads(json.dumps(yaml.safe_load(bundled_scenarios()["paper-3robots"].read_text())))
+
+Edit = Callable[[dict[str, Any]], object]
+
+
+def _phy(**kw: Any) -> Edit:
+    return lambda d: d["network"].setdefault("phy", {}).update(kw)
+
+
+def _first(**kw: Any) -> Edit:
+    return lambda d: d["fleet"][0].update(kw)
+
+
+def _pipeline(**kw: Any) -> Edit:
+    return lambda d: d["fleet"][0]["pipelines"][0].update(kw)
+
+
+CASES: dict[str, tuple[Edit, list[str]]] = {
+    "missing": (lambda d: d["fleet"][0].pop("role"), ["fleet[0].role: required field is missing"]),
+    "missing at the top": (lambda d: d.pop("fleet"), ["fleet: required field is missing"]),
+    "unknown key": (lambda d: d["area"].update(depth_m=3), ["area.depth_m: unknown key"]),
+    "odd key": (lambda d: d["area"].update({"my key": 3}), ["area['my key']: unknown key"]),
+    "line break in a key": (lambda d: d["area"].update({"a\nb": 1}), ["area['a\\nb']: unknown key"]),
+    "gt": (lambda d: d["area"].update(width_m=0), ["area.width_m: must be > 0 (got 0)"]),
+    "gt, a float": (lambda d: d["area"].update(width_m=-2.5), ["area.width_m: must be > 0 (got -2.5)"]),
+    "ge": (lambda d: d["network"].update(link_refresh_s=-1), ["network.link_refresh_s: must be >= 0 (got -1)"]),
+    "le": (_first(initial_soc=1.5), ["fleet[0].initial_soc: must be <= 1 (got 1.5)"]),
+    "lt": (_first(battery={"cutoff_soc": 1}), ["fleet[0].battery.cutoff_soc: must be < 1 (got 1)"]),
+    "le, an integer": (_phy(spatial_streams=5), ["network.phy.spatial_streams: must be <= 4 (got 5)"]),
+    "too short": (_first(position_m=[1.0]), ["fleet[0].position_m: must have at least 2 items (got [1.0])"]),
+    "too long": (_first(position_m=[1.0, 2.0, 3.0]),
+                 ["fleet[0].position_m: must have at most 2 items (got [1.0, 2.0, 3.0])"]),
+    "one item": (_pipeline(stages=[]), ["fleet[0].pipelines[0].stages: must have at least 1 item (got [])"]),
+    "empty string": (_first(profile=""), ["fleet[0].profile: must not be empty (got '')"]),
+    "pattern": (_first(id="a b"), ["fleet[0].id: must match the pattern '^[A-Za-z0-9_-]+$' (got 'a b')"]),
+    "literal": (_first(role="boss"), ["fleet[0].role: must be 'host' or 'executor' (got 'boss')"]),
+    "integer literal": (_phy(channel_width_mhz=30), ["network.phy.channel_width_mhz: must be 20, 40 or 80 (got 30)"]),
+    "number": (lambda d: d["area"].update(width_m="wide"), ["area.width_m: must be a number (got 'wide')"]),
+    "number, a list": (lambda d: d["area"].update(width_m=[1]), ["area.width_m: must be a number (got [1])"]),
+    "a long value is not shown": (lambda d: d["area"].update(width_m="x" * 60), ["area.width_m: must be a number"]),
+    "integer": (lambda d: d["network"].update(channels="two"), ["network.channels: must be an integer (got 'two')"]),
+    "integer, a fraction": (lambda d: d["network"].update(channels=1.5), ["network.channels: must be an integer (got 1.5)"]),
+    "bool": (_first(mobility={"kind": "waypoints", "points_m": [[1, 1]], "speed_mps": 1, "loop": "maybe"}),
+             ["fleet[0].mobility.loop: must be true or false (got 'maybe')"]),
+    "string": (_first(profile=5), ["fleet[0].profile: must be a string (got 5)"]),
+    "list": (_first(pipelines="clip"), ["fleet[0].pipelines: must be a list (got 'clip')"]),
+    "mapping": (_pipeline(input_bytes=[1]), ["fleet[0].pipelines[0].input_bytes: must be a mapping (got [1])"]),
+    "model": (lambda d: d.update(area=5), ["area: must be a mapping (got 5)"]),
+    "unknown union tag": (_first(mobility={"kind": "teleport"}),
+                          ["fleet[0].mobility.kind: unknown kind 'teleport' (expected one of 'static', "
+                           "'waypoints', 'random_waypoint')"]),
+    "missing union tag": (_first(mobility={"speed_mps": 1}), ["fleet[0].mobility.kind: required field is missing"]),
+    "inside a union member": (_first(mobility={"kind": "waypoints", "points_m": [], "speed_mps": 1}),
+                              ["fleet[0].mobility.points_m: must have at least 1 item (got [])"]),
+    "a key that is not a string": (_pipeline(input_bytes={5: 3}),
+                                   ["fleet[0].pipelines[0].input_bytes.5: key must be a string (got 5)"]),
+    "a mapping's value": (_pipeline(input_bytes={"clip_text": "big"}),
+                          ["fleet[0].pipelines[0].input_bytes.clip_text: must be an integer (got 'big')"]),
+    "a model check": (_first(mobility={"kind": "random_waypoint", "speed_min_mps": 2, "speed_max_mps": 1}),
+                      ["fleet[0].mobility: speed_max_mps must be >= speed_min_mps"]),
+    "two problems": (lambda d: (d["area"].update(width_m=0), d["fleet"][1].pop("id")),
+                     ["area.width_m: must be > 0 (got 0)", "fleet[1].id: required field is missing"]),
+}
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_each_kind_of_problem_has_its_exact_message(name):
+    edit, expected = CASES[name]
+    data = copy.deepcopy(BASE)
+    edit(data)
+    with pytest.raises(ConfigError) as info:
+        validate_scenario(data)
+    assert info.value.problems == expected
+
+
+def test_the_source_prefixes_every_line_and_line_breaks_are_escaped():
+    err = ConfigError(["a.b: bad", "c: worse\nstill"], source="my\nfile.yaml")
+    assert err.problems == ["a.b: bad", "c: worse\\nstill"]
+    assert str(err) == "my\\nfile.yaml: a.b: bad\nmy\\nfile.yaml: c: worse\\nstill"
+    assert str(ConfigError(["x: y"])) == "x: y"
+    assert one_line("a\rb\u2028c") == "a\\rb\\u2028c"
+    with pytest.raises(ConfigError, match="^\\(top level\\): expected a mapping of scenario fields$"):
+        validate_scenario([1, 2])
+
+
+def test_paths_follow_the_data():
+    assert format_loc(()) == "(top level)"
+    assert format_loc(("fleet", 2, "battery", "capacity_wh")) == "fleet[2].battery.capacity_wh"
+    data = {"fleet": [{"mobility": {"kind": "waypoints", "points_m": []}}]}
+    # the union tag pydantic puts in the location is dropped where it is the mapping's kind
+    assert format_loc(("fleet", 0, "mobility", "waypoints", "points_m"), data) == "fleet[0].mobility.points_m"
+    # a key literally named like a tag is kept when the data says it is a key
+    keyed = {"waypoints": {"x": 1}}
+    assert format_loc(("waypoints", "x"), keyed) == "waypoints.x"
+    # an integer key of a mapping is a key, not an index; past the data, ints are indices
+    assert format_loc(("m", 3), {"m": {3: "v"}}) == "m.3"
+    assert format_loc(("m", 3, "k"), {"m": []}) == "m[3].k"
+    assert format_loc(("a", "[key]", "b")) == "a.b"
+    assert format_loc(("a", "function-after", "b")) == "a.b"
+    assert format_loc(("odd key", 1)) == "['odd key'][1]"
+    assert join_key("", "a") == "a" and join_key("a", "b") == "a.b" and join_key("a", "b c") == "a['b c']"
+
+
+YAML_CASES = {
+    "a tab": ("a:\n\tb: 1\n", "line 2, column 1: malformed YAML (found character '\\t' that cannot start any token)"),
+    "an unclosed bracket": ("a: [1, 2\nb: 3\n",
+                            "line 2, column 2: malformed YAML (expected ',' or ']', but got ':'; while parsing "
+                            "a flow sequence at line 1, column 4)"),
+    "a bad indent": ("a: 1\n b: 2\n", "line 2, column 3: malformed YAML (mapping values are not allowed here)"),
+}
+
+
+@pytest.mark.parametrize("name", list(YAML_CASES))
+def test_malformed_yaml_names_its_line_column_and_context(tmp_path, name):
+    text, expected = YAML_CASES[name]
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    with pytest.raises(ConfigError) as info:
+        load_scenario(path)
+    assert info.value.problems == [expected]
+    assert str(info.value) == f"{path}: {expected}"
