@@ -4,7 +4,7 @@ VENV := .venv
 PIP := $(VENV)/bin/pip
 BIN := $(VENV)/bin
 
-.PHONY: demo paper policy test test-slow bench lint clean
+.PHONY: demo paper policy test test-slow bench mutation lint clean
 
 $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PY) -m venv $(VENV)
@@ -33,6 +33,17 @@ test-slow: $(VENV)/.installed  ## the long paper-length checks
 bench: $(VENV)/.installed  ## stages per wall second vs a bare SimPy loop; env steps per second
 	$(BIN)/python benchmarks/bench_kernel.py --memory --rl
 	$(BIN)/python benchmarks/bench_env.py
+
+mutation: $(VENV)/.installed  ## mutation testing of models, metrics, protocol, config, kernel (docs/testing.md)
+	$(PIP) install -q -c constraints.txt -e '.[mutation]'
+	rm -rf mutants
+	# mutmut 3.8.1's test-to-function mapping (its first phase) now and then crashes CPython 3.11 in
+	# contextvars (a segfault or a LookupError); nothing is half-done then, so it is simply retried
+	for i in 1 2 3; do $(BIN)/mutmut run --max-children 2 && break; done
+	$(BIN)/mutmut export-cicd-stats
+	$(BIN)/python -c "import json; s = json.load(open('mutants/mutmut-cicd-stats.json')); \
+	  k = s['killed'] + s['timeout']; n = s['total'] - s['skipped']; print(f'killed {k} of {n}: {100 * k / n:.1f} %')"
+	$(BIN)/mutmut results
 
 lint: $(VENV)/.installed
 	$(BIN)/ruff check .

@@ -82,3 +82,60 @@ def test_a_flat_battery_cannot_join():
     s = cs.run(sc, "auction", seed=0)
     assert not any(d == "jackal" for _, d, _ in s.events)
     assert s.devices["jackal"]["stages_run"] == 0 and s.devices["jackal"]["total_energy_wh"] == 0.0
+
+
+def _one_host(faults_cfg: dict, duration_s: float = 300.0) -> cs.Scenario:
+    return validate_scenario({
+        "name": "one-host", "duration_s": duration_s,
+        "area": {"width_m": 20, "height_m": 20},
+        "network": {"topology": "ad_hoc"},
+        "fleet": [
+            {"id": "husky", "profile": "husky", "role": "host", "position_m": [5, 5],
+             "pipelines": [{"name": "clip", "stages": ["clip_text"], "fps": 1.0, "latency_budget_s": 2.0}]},
+            {"id": "jackal", "profile": "jackal", "role": "executor", "position_m": [8, 5]},
+        ],
+        "faults": faults_cfg,
+    })
+
+
+def test_random_crashes_and_repairs_follow_the_devices_own_stream():
+    """Up for Exp(1/MTBF), down for Exp(1/MTTR), alternating, drawn from the stream
+    ("faults", device, rule index) of the run's root seed and from nothing else."""
+    sc = _one_host({"random": [{"device": "jackal", "mtbf_s": 40.0, "mttr_s": 10.0}]})
+    world = cs.World(sc, "auction", seed=3)
+    world.run()
+    rng = cs.rng.Streams(3).py("faults", "jackal", "0")
+    expected, t = [], 0.0
+    while True:
+        t += rng.expovariate(1.0 / 40.0)
+        if t >= 300.0:
+            break
+        expected.append((round(t, 6), "jackal", "fail:random"))
+        t += rng.expovariate(1.0 / 10.0)
+        if t >= 300.0:
+            break
+        expected.append((round(t, 6), "jackal", "repair"))
+    got = [(round(e[0], 6), e[1], e[2]) for e in world.events]
+    assert got == expected and len(expected) >= 6
+    assert world.by_id["jackal"].failures == sum(k == "fail:random" for _, _, k in expected)
+
+
+def test_a_leave_departs_once_its_work_is_done_and_a_join_brings_the_device_back():
+    sc = _one_host({"scheduled": [{"at_s": 10.0, "kind": "leave", "device": "jackal"},
+                                  {"at_s": 10.01, "kind": "join", "device": "jackal"},
+                                  {"at_s": 30.0, "kind": "leave", "device": "jackal"}]}, 60.0)
+    world = cs.World(sc, "auction", seed=0)
+    jackal = world.by_id["jackal"]
+    world.env.run(until=10.005)
+    assert not jackal.accepting and not jackal.present  # it held no work: gone at once
+    world.env.run(until=20.0)
+    assert jackal.accepting and jackal.present and jackal.alive
+    world.env.run(until=35.0)
+    assert not jackal.present and not jackal.accepting  # this one went through
+    world.run()
+    # (husky, alone once jackal is gone, has no ad-hoc link: it goes out of range 5 s later)
+    assert [(t, k) for t, d, k in world.events if d == "jackal"] == [(10.0, "leave"), (10.01, "join"),
+                                                                      (30.0, "leave")]
+    faults.join(world, jackal)  # joining twice logs once: a join of a device that is up does nothing
+    faults.join(world, jackal)
+    assert [k for _, d, k in world.events if d == "jackal"].count("join") == 2

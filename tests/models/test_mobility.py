@@ -63,3 +63,26 @@ def test_a_leg_clamps_outside_its_span_and_a_pause_stays_put():
     assert leg.at(12.0) == pytest.approx((2.0, 1.5, 9.5))
     pause = Leg(3.0, 3.0, 1.0, 2.0, 1.0, 2.0, 4.0)
     assert pause.fraction(3.0) == 0.0 and pause.at(3.0) == (1.0, 2.0, 4.0)
+
+
+def test_random_waypoint_legs_follow_the_draws_in_order():
+    """The legs, redrawn by hand from the same stream: destination x then y, then the speed,
+    then a pause of pause_s; positions on a leg are linear in time."""
+    cfg = RandomWaypointMobility(kind="random_waypoint", speed_min_mps=0.5, speed_max_mps=2.0,
+                                 pause_s=3.0)
+    mob = RandomWaypoint((4.0, 6.0), cfg, 50.0, 20.0, random.Random(11))
+    assert mob.max_speed_mps == 2.0
+    rng = random.Random(11)
+    x0, y0, t0, d0 = 4.0, 6.0, 0.0, 0.0
+    for _ in range(3):
+        x1, y1 = rng.uniform(0, 50.0), rng.uniform(0, 20.0)
+        v = rng.uniform(0.5, 2.0)
+        length = math.hypot(x1 - x0, y1 - y0)
+        t1 = t0 + length / v
+        mid = (t0 + t1) / 2
+        assert mob.state(mid) == pytest.approx(((x0 + x1) / 2, (y0 + y1) / 2, d0 + length / 2), abs=1e-9)
+        assert mob.state(t1 + 1.5) == pytest.approx((x1, y1, d0 + length), abs=1e-9)  # pausing
+        x0, y0, t0, d0 = x1, y1, t1 + 3.0, d0 + length
+    # the clock is in the last pause: a query 0.1 s before that pause began is answered from the
+    # previous leg, the move (one leg behind is as far back as legs are kept)
+    assert mob.state(t0 - 3.0 - 0.1)[2] == pytest.approx(d0 - 0.1 * v, abs=1e-9)

@@ -1,0 +1,84 @@
+"""The bidder's observation o_t^i, field by field, and the auction's winner rule at its edges."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from cohortsim.config.loading import load_scenario
+from cohortsim.kernel.world import World
+from cohortsim.models.radio import LinkState
+from cohortsim.models.route import NO_ROUTE, SAME, Route
+from cohortsim.protocol.auction import BID_MAX, clip_bid, winner_index
+from cohortsim.protocol.observation import OBS_DIM, OBS_FIELDS, STAGE_ONEHOT, BidderView
+from cohortsim.protocol.request import StageRequest
+
+LINK = LinkState(True, -48.5, 2e8, 0.004, 7)
+
+
+@pytest.fixture(scope="module")
+def world():
+    return World(load_scenario("fault-sprint"), "auction", 0)
+
+
+def request(world, stage="sam_encoder", slack_s=0.75, input_bytes=921_600):
+    host = world.devices[0]
+    return StageRequest(frame_id=7, host=host, pipeline="sam", stage=stage, stage_index=1,
+                        chain_length=3, input_bytes=input_bytes, output_bytes=64, source=host,
+                        deadline_t=10.0 + slack_s, now=10.0)
+
+
+def view(world, route, dev=1, wait_s=0.0, **req):
+    return BidderView(world.devices[dev], request(world, **req), None, route, LINK, wait_s)
+
+
+def test_the_network_part_is_rssi_and_rtt_to_the_input(world):
+    # the input is here: the bidder's own link, nothing to wait for
+    assert view(world, SAME).network() == (-48.5, 0.0)
+    assert not view(world, SAME).moves_input
+    # elsewhere: the weakest hop, and the route's RTT plus the airtime queued ahead, in ms
+    r = Route(True, 4e-8, 0.012, -61.0)
+    v = view(world, r, wait_s=0.03)
+    assert v.moves_input
+    assert v.network() == (-61.0, pytest.approx(1000.0 * (0.012 + 0.03)))
+    assert (v.rssi_dbm, v.rtt_ms) == v.network()
+    # a route with only RTT still moves the input; an unreachable input reads 1e4 ms
+    assert view(world, Route(True, 0.0, 0.002, -50.0)).network() == (-50.0, pytest.approx(2.0))
+    assert view(world, NO_ROUTE, wait_s=5.0).network() == (-200.0, 1e4)
+
+
+def test_the_vector_holds_every_field_in_order(world):
+    v = view(world, Route(True, 4e-8, 0.012, -61.0), wait_s=0.03, slack_s=0.25)
+    d = world.devices[1]
+    vec = v.vector()
+    assert vec.dtype == np.float32 and vec.shape == (OBS_DIM,)
+    got = dict(zip(OBS_FIELDS, vec.tolist(), strict=True))
+    expected = {"battery_horizon_s": min(d.battery.horizon_s(d.mean_power_w), 604_800.0),
+                "soc": d.battery.soc, "power_w": d.power_w, "temp_c": d.thermal.temp_c,
+                "cpu": d.cpu_util, "gpu": d.gpu_util, "ram": d.ram_util, "queue": 0.0,
+                "rssi_dbm": -61.0, "rtt_ms": 42.0, "deadline_ms": 250.0, "tensor_bytes": 921_600.0}
+    for k, x in expected.items():
+        assert got[k] == pytest.approx(x, rel=1e-6), k
+    stages = [got[f] for f in OBS_FIELDS if f.startswith("stage_")]
+    assert stages == list(STAGE_ONEHOT["sam_encoder"]) and sum(stages) == 1.0
+    out = np.full(OBS_DIM, 9.0, np.float32)
+    assert v.vector(out) is out and out.tolist() == vec.tolist()
+    assert v.values() == pytest.approx(vec.tolist(), rel=1e-6)
+
+
+def test_a_late_stage_has_negative_slack(world):
+    v = view(world, SAME, slack_s=-0.5)
+    assert v.deadline_ms == -500.0 and v.request.slack_s == -0.5
+
+
+def test_the_lowest_clipped_bid_wins_and_the_first_wins_ties():
+    assert winner_index([3.0, 1.0, 2.0]) == 1
+    assert winner_index([5.0, 5.0]) == 0 and winner_index([7.0, 5.0, 5.0]) == 1
+    assert winner_index([400.0, 399.5]) == 1  # just under the top of the range still wins
+    assert winner_index([BID_MAX, BID_MAX]) == 0
+    assert winner_index([500.0, 450.0]) == 0  # both clip to 400: a tie, to the first
+    assert winner_index([math.nan, 399.0]) == 1 and winner_index([-3.0, 0.0]) == 0
+    assert clip_bid(math.nan) == BID_MAX and clip_bid(-1.0) == 0.0 and clip_bid(401.0) == BID_MAX
+    assert clip_bid(12.5) == 12.5
