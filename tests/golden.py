@@ -17,6 +17,7 @@ from typing import Any
 import cohortsim as cs
 
 PATH = Path(__file__).parent / "data" / "kernel-golden.json"
+SHORT_PATH = Path(__file__).parent / "data" / "kernel-golden-short.json"
 SCHEDULERS = ("local", "auction", "ga")
 SEEDS = (0, 1)
 DURATION_S = {  # long enough for each scenario's events (faults, joins, the battery cutoff)
@@ -51,9 +52,17 @@ def fingerprint(s: cs.Summary) -> dict[str, Any]:
     return {"counts": counts, "floats": floats}
 
 
-def run_case(scenario: str, scheduler: str, seed: int) -> dict[str, Any]:
+def run_case(scenario: str, scheduler: str, seed: int, duration_s: float | None = None) -> dict[str, Any]:
     sc = cs.load_scenario(scenario)
-    return fingerprint(cs.run(sc, scheduler, seed=seed, duration_s=DURATION_S[scenario]))
+    return fingerprint(cs.run(sc, scheduler, seed=seed, duration_s=duration_s or DURATION_S[scenario]))
+
+
+SHORT = (("paper-3robots", "auction", 0, 30.0), ("paper-4devices", "ga", 1, 20.0),
+         ("fault-sprint", "auction", 1, 60.0), ("fault-sprint", "local", 0, 60.0),
+         ("congested-channel", "auction", 0, 30.0), ("fault-storm", "auction", 0, 130.0))
+"""A few seconds of the golden: short runs that still cross a crash, a join, a leave, a random
+failure and a congested channel. The default suite and the mutation runs check these; the full
+golden is too long for a mutation run, where every call costs several times more."""
 
 
 EXTRA = (("paper-3robots", "rl", 0), ("fault-storm", "rl", 0))
@@ -73,6 +82,13 @@ def record() -> None:
     out = {key(*c): run_case(*c) for c in cases()}
     PATH.write_text(json.dumps(out, indent=0, sort_keys=True) + "\n")
     print(f"wrote {PATH} ({len(out)} runs)")
+    short = {short_key(c): run_case(*c) for c in SHORT}
+    SHORT_PATH.write_text(json.dumps(short, indent=0, sort_keys=True) + "\n")
+    print(f"wrote {SHORT_PATH} ({len(short)} runs)")
+
+
+def short_key(case: tuple[str, str, int, float]) -> str:
+    return f"{key(*case[:3])} {case[3]:g}s"
 
 
 if __name__ == "__main__":

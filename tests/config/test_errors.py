@@ -135,3 +135,33 @@ def test_malformed_yaml_names_its_line_column_and_context(tmp_path, name):
         load_scenario(path)
     assert info.value.problems == [expected]
     assert str(info.value) == f"{path}: {expected}"
+
+
+def test_paths_through_tags_indices_and_wrappers_with_the_data():
+    # a tag first of all: the data's own kind
+    assert format_loc(("waypoints", "points_m"), {"kind": "waypoints"}) == "points_m"
+    # a tag right after a list index is skipped too
+    assert format_loc(("l", 0, "waypoints", "x"), {"l": [{"kind": "waypoints", "x": 1}]}) == "l[0].x"
+    # once a tag is skipped, the same word next is a real key
+    assert format_loc(("m", "waypoints", "waypoints"), {"m": {"kind": "waypoints", "waypoints": 5}}) == "m.waypoints"
+    # a wrapper marker is dropped unless the mapping really has such a key
+    assert format_loc(("a", "function-after", "w"), {"a": {"w": 1}}) == "a.w"
+    assert format_loc(("a", "function-after"), {"a": {"function-after": 1}}) == "a.function-after"
+    # past the data: an unknown key, then an index, is rendered without resolving
+    assert format_loc(("a", "zz", 0), {"a": {"b": [1]}}) == "a.zz[0]"
+    assert format_loc(("l", 1), {"l": [5]}) == "l[1]"  # one past the end is not an element
+
+
+def test_a_long_unknown_tag_is_cut_and_a_short_missing_parent_is_not_shown():
+    data = copy.deepcopy(BASE)
+    data["fleet"][0]["mobility"] = {"kind": "teleport" * 8}
+    with pytest.raises(ConfigError) as info:
+        validate_scenario(data)
+    assert info.value.problems == [
+        "fleet[0].mobility.kind: unknown kind 'teleportteleportteleportteleporttele... (expected "
+        "one of 'static', 'waypoints', 'random_waypoint')"]
+    data = copy.deepcopy(BASE)
+    data["area"] = {"width_m": 5}
+    with pytest.raises(ConfigError) as info:
+        validate_scenario(data)
+    assert info.value.problems == ["area.height_m: required field is missing"]

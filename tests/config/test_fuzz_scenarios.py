@@ -12,6 +12,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+import pytest
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -121,6 +122,7 @@ def test_unmutated_scenario_validates() -> None:
     assert isinstance(validate_scenario(json.loads(json.dumps(BASE)), source="x.yaml"), Scenario)
 
 
+@pytest.mark.heavy
 @settings(max_examples=5, deadline=None, database=None,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 @given(mutated_scenarios())

@@ -10,6 +10,7 @@ import cohortsim as cs
 from cohortsim.kernel.world import ConservationError
 
 
+@pytest.mark.heavy
 @pytest.mark.parametrize("name", sorted(cs.bundled_scenarios()))
 @pytest.mark.parametrize("scheduler", ["local", "auction"])
 def test_every_bundled_scenario_conserves_frames(name, scheduler):

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 import cohortsim as cs
 
 
@@ -13,12 +15,14 @@ def _doc(summary) -> str:
     return json.dumps(d, sort_keys=True)
 
 
+@pytest.mark.heavy
 def test_same_seed_gives_identical_summary():
     a = cs.run("paper-3robots", "auction", seed=5, duration_s=120)
     b = cs.run("paper-3robots", "auction", seed=5, duration_s=120)
     assert _doc(a) == _doc(b)
 
 
+@pytest.mark.heavy
 def test_different_seeds_differ():
     a = cs.run("paper-3robots", "auction", seed=5, duration_s=120)
     b = cs.run("paper-3robots", "auction", seed=6, duration_s=120)

@@ -39,6 +39,21 @@ def test_the_grid_finds_exactly_the_nearest_k(seed):
             assert grid.nearest(host, hx, hy, k) == _scan(positions, host, hx, hy, k)
 
 
+@pytest.mark.parametrize("seed", range(4))
+def test_the_grid_is_exact_in_a_dense_crowd_too(seed):
+    """150 devices in 10 m x 10 m: cells well under a metre, where a stopping rule written in
+    the wrong units (metres for squared metres) would stop before the true k-th neighbour."""
+    rng = random.Random(100 + seed)
+    devs = [_Dev(i, True) for i in range(150)]
+    pts = [(rng.uniform(0, 10), rng.uniform(0, 10)) for _ in devs]
+    positions = [(x, y, d) for (x, y), d in zip(pts, devs, strict=True)]
+    for k in (3, 8, 20):
+        grid = NeighbourGrid(positions, k)
+        for host in devs[::7]:
+            hx, hy = pts[host.index]
+            assert grid.nearest(host, hx, hy, k) == _scan(positions, host, hx, hy, k)
+
+
 def test_slots_serve_fifo_with_c_servers_and_pass_on_a_cancelled_turn():
     env = simpy.Environment()
     line = Slots(env, 2)

@@ -17,6 +17,7 @@ def _run(tmp_path, service, duration_s=20_000.0):
     return cs.run(sc, "local")
 
 
+@pytest.mark.heavy
 def test_mm1_mean_wait_and_utilisation(tmp_path):
     s = _run(tmp_path, {"kind": "exponential", "mean_s": 1 / MU})
     pipe = s.hosts["dev"]["pipelines"]["p"]
@@ -28,6 +29,7 @@ def test_mm1_mean_wait_and_utilisation(tmp_path):
     assert pipe["latency_mean_s"] == pytest.approx(wq_theory + 1 / MU, rel=0.05)
 
 
+@pytest.mark.heavy
 def test_md1_matches_pollaczek_khinchine(tmp_path):
     s = _run(tmp_path, {"kind": "deterministic", "value_s": 1 / MU})
     pipe = s.hosts["dev"]["pipelines"]["p"]
@@ -36,6 +38,7 @@ def test_md1_matches_pollaczek_khinchine(tmp_path):
     assert pipe["service_mean_s"] == pytest.approx(1 / MU, rel=1e-9)
 
 
+@pytest.mark.heavy
 def test_lognormal_service_mean_and_pk(tmp_path):
     cv = 0.5
     s = _run(tmp_path, {"kind": "lognormal", "mean_s": 1 / MU, "cv": cv})

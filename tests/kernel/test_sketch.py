@@ -33,6 +33,7 @@ def test_an_empty_sketch_and_zeros():
     assert sk.quantile(0.5) == 0.0 and sk.quantile(1.0) == pytest.approx(2.0, rel=0.01)
 
 
+@pytest.mark.heavy
 def test_the_summary_latency_quantiles_match_the_runs_frames():
     world = cs.World(cs.load_scenario("paper-3robots"), "auction", seed=0)
     lat: dict[tuple[str, str], list[float]] = {}
