@@ -2,14 +2,23 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 from typing import Any
 
 import pytest
 import yaml
+from hypothesis import Phase, settings
 
 from cohortsim.config.loading import validate_scenario
 from cohortsim.config.scenario import Scenario
+
+if "mutmut" in sys.modules:
+    # Under mutmut (make mutation): no "explain" phase. Its line tracer, stacked on mutmut's
+    # own call tracking, crashed CPython 3.11 (segfaults in the tracer and in contextvars).
+    settings.register_profile("mutation", phases=[Phase.explicit, Phase.reuse, Phase.generate,
+                                                  Phase.target, Phase.shrink], database=None)
+    settings.load_profile("mutation")
 
 
 def textbook_profile(service: dict[str, Any], *, capacity_wh: float = 1000.0,
