@@ -32,9 +32,8 @@ import numpy as np
 from gymnasium import spaces
 
 from cohortsim.kernel.world import World
-from cohortsim.protocol.auction import BID_MAX, BID_MIN
+from cohortsim.protocol.auction import BID_MAX, BID_MIN, BID_SCALE
 from cohortsim.protocol.observation import STAGES
-from cohortsim.rl.networks import BID_SCALE
 from cohortsim.rl.spec import AGENT_FIELDS, ROBOT_TYPES
 
 ActionMode = Literal["unit", "bids"]

@@ -27,6 +27,9 @@ OFFER_RULES = ("device", "processor")
 
 BID_MIN = 0.0
 BID_MAX = 400.0
+BID_SCALE = (BID_MAX - BID_MIN) / 2
+"""u = bid / BID_SCALE - 1 maps the bid range onto [-1, 1]: the actor's output and the envs'
+default action space."""
 
 
 def clip_bid(bid: float) -> float:

@@ -22,7 +22,8 @@ import numpy as np
 import torch
 from torch import nn
 
-BID_SCALE = 200.0  # u = bid / 200 - 1 maps [0, 400] onto [-1, 1]
+from cohortsim.protocol.auction import BID_SCALE
+
 TAU_INIT = 0.05  # Gumbel scale of the bid noise at the start of training, in units of u
 
 

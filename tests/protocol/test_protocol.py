@@ -57,7 +57,7 @@ def check_rule(seen: list, offer: str) -> None:
 
 
 @pytest.mark.parametrize("offer", ["device", "processor"])
-@pytest.mark.parametrize("name", ["auction", "ga", "rl"])
+@pytest.mark.parametrize("name", ["auction", "ga", pytest.param("rl", marks=pytest.mark.torch)])
 def test_every_scheduler_sees_the_scenarios_offers(name, offer):
     sched = spy(make_scheduler(name))
     cs.run(scenario(offer), sched, seed=0, duration_s=30)
@@ -97,6 +97,7 @@ def test_the_paper_scenarios_use_the_papers_rule():
         assert cs.load_scenario(name).protocol.offer == "device", name
 
 
+@pytest.mark.torch
 def test_a_contradicting_scheduler_option_is_refused():
     with pytest.raises(ConfigError, match=r"protocol\.offer: the scenario says 'device' but the "
                                           r"scheduler option cpu_offers=true asks for 'processor'"):
@@ -116,6 +117,7 @@ def cli(*args: str):  # noqa: ANN202 - tests/clirun.Result
     return run_cli(*args)
 
 
+@pytest.mark.torch  # the CLI imports the trainer
 def test_set_reaches_the_scenario_and_bad_sets_exit_2(tmp_path):
     p = cli("run", "-s", "auction", "--set", "protocol.offer=processor", "--duration", "60", "--json")
     assert p.returncode == 0, p.stderr
