@@ -1,0 +1,68 @@
+"""``with_changes`` (what ``--set`` and sweeps use) and device-profile validation: each path step
+and each refusal, with its exact message."""
+
+from __future__ import annotations
+
+import pytest
+import yaml
+
+from cohortsim.config.errors import ConfigError
+from cohortsim.config.loading import load_scenario, validate_device, with_changes
+from tests.paths import ROOT
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return load_scenario("paper-3robots")
+
+
+def test_paths_address_fields_ids_names_and_indices(paper):
+    sc = with_changes(paper, {"fleet.jackal.battery.capacity_wh": 50.0,  # created: battery was null
+                              "fleet.spot.pipelines.clip.fps": 2.5,
+                              "fleet.0.initial_soc": 0.5, "fleet.-1.position_m": [1.0, 2.0],
+                              "duration_s": 12.0})
+    by_id = {m.id: m for m in sc.fleet}
+    assert by_id["jackal"].battery.capacity_wh == 50.0
+    assert next(p for p in by_id["spot"].pipelines if p.name == "clip").fps == 2.5
+    assert sc.fleet[0].initial_soc == 0.5 and sc.fleet[-1].position_m == [1.0, 2.0]
+    assert sc.duration_s == 12.0
+    assert paper.duration_s != 12.0 and paper.fleet[0].initial_soc == 1.0  # the original is untouched
+    assert sc.base_dir == paper.base_dir
+    # a list element set as a whole, by index
+    sc = with_changes(paper, {"fleet.husky.position_m.1": 9.0})
+    assert sc.fleet[0].position_m[1] == 9.0
+
+
+@pytest.mark.parametrize("path,value,message", [
+    ("nope.x", 1, "nope: no such field"),
+    ("fleet.rover.initial_soc", 1, "fleet.rover: no element with id or name 'rover'"),
+    ("fleet.3.initial_soc", 1, "fleet.3: index out of range"),
+    ("fleet.-4.initial_soc", 1, "fleet.-4: index out of range"),
+    ("duration_s.x.y", 1, "duration_s.x: cannot descend into a float"),
+    ("fleet.husky.position_m.2", 1.0, "fleet.husky.position_m.2: index out of range"),
+    ("area.depth_m", 1, "area.depth_m: unknown key"),
+    ("fleet.husky.initial_soc", 2, "fleet[0].initial_soc: must be <= 1 (got 2)"),
+])
+def test_bad_paths_and_values_are_refused_by_name(paper, path, value, message):
+    with pytest.raises(ConfigError) as info:
+        with_changes(paper, {path: value})
+    assert info.value.problems == [message]
+
+
+def test_device_profiles_are_validated_with_their_stage_names():
+    jackal = yaml.safe_load((ROOT / "devices" / "jackal.yaml").read_text())
+    assert validate_device(jackal, source="j.yaml").name == "jackal"
+    with pytest.raises(ConfigError) as info:
+        validate_device([1], source="j.yaml")
+    assert str(info.value) == "j.yaml: (top level): expected a mapping of device fields"
+    bad = dict(jackal, stages={**jackal["stages"], "teleport": jackal["stages"]["clip_text"]})
+    with pytest.raises(ConfigError) as info:
+        validate_device(bad, source="j.yaml")
+    assert len(info.value.problems) == 1
+    assert info.value.problems[0].startswith("stages.teleport: unknown stage (known: clip_text, clip_vision, ")
+    assert info.value.source == "j.yaml"
+    broken = dict(jackal, battery={**jackal["battery"], "capacity_wh": -1})
+    with pytest.raises(ConfigError) as info:
+        validate_device(broken, source="j.yaml")
+    assert info.value.problems == ["battery.capacity_wh: must be > 0 (got -1)"]
+    assert str(info.value).startswith("j.yaml: ")
