@@ -41,6 +41,7 @@ def test_a_lost_frame_is_a_conservation_error():
         world.check_conservation()
 
 
+@pytest.mark.heavy
 def test_failure_mid_stage_is_reauctioned_and_nothing_vanishes():
     s = cs.run("fault-storm", "auction", trace=True)
     lost = [r for r in s.trace if r["outcome"] == "lost"]

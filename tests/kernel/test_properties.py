@@ -5,6 +5,7 @@ byte-identical."""
 from __future__ import annotations
 
 import json
+import sys
 from collections import Counter
 from typing import Any
 
@@ -83,7 +84,9 @@ def _down_intervals(events: list) -> dict[str, list[tuple[float, float]]]:  # no
     return down
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+# fewer examples under mutmut (make mutation), where every call costs ~5x more
+@settings(max_examples=8 if "mutmut" in sys.modules else 25, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow])
 @given(data=scenarios(), scheduler=st.sampled_from(["local", "auction", "ga"]))
 def test_kernel_properties_hold_on_random_scenarios(data, scheduler):
     world, summary, rows, ends = _run(data, scheduler)

@@ -64,6 +64,7 @@ def test_every_scheduler_sees_the_scenarios_offers(name, offer):
     check_rule(sched.seen, offer)
 
 
+@pytest.mark.heavy
 @pytest.mark.parametrize("offer", ["device", "processor"])
 def test_the_collector_and_the_env_see_the_same_offers(offer):
     pytest.importorskip("pettingzoo")
@@ -81,6 +82,7 @@ def test_the_collector_and_the_env_see_the_same_offers(offer):
     check_rule(seen, offer)
 
 
+@pytest.mark.heavy
 @pytest.mark.parametrize("key", ["auction device", "auction processor", "ga device"])
 def test_moving_the_rule_changed_no_result(key):
     """Recorded before the rule moved from the schedulers' cpu_offers option to the scenario."""
