@@ -56,3 +56,31 @@ def test_an_unreachable_member_is_masked_out_and_keeps_the_host_waiting_the_whol
     ids, _, wait, _ = _call(world)
     assert ids == ["host", "a"]
     assert wait == 0.05
+
+
+def test_a_limited_call_goes_to_the_nearest_neighbours_at_the_link_refresh_tick():
+    """network.max_bidders: the host calls its k nearest devices that are up, as a scan of
+    everyone's position at the current link-refresh tick finds them, and never itself."""
+    from cohortsim.fleetgen import generate_fleet
+
+    data = generate_fleet(14, executors=4, seed=5)
+    data["network"]["max_bidders"] = 3
+    data["duration_s"] = 60.0
+    world = cs.World(validate_scenario(data), "auction", seed=1)
+    window, step = world.bid_window, world.scenario.network.link_refresh_s
+    for t in (0.0, 7.33, 7.38, 19.95, 41.2):
+        if t > world.env.now:
+            world.env.run(until=t)
+        tick = (t // step) * step
+        for host in world.devices[::3]:
+            got = window._candidates(host, t)
+            hx, hy = host.position(tick)
+            others = sorted((((x - hx) ** 2 + (y - hy) ** 2), d.index, d)
+                            for d in world.devices if d is not host and d.present and d.alive
+                            for x, y in [d.position(tick)])
+            assert got == [d for _, _, d in others[:3]], (t, host.id)
+    # a fleet no bigger than k + 1 calls everyone
+    assert window._candidates(world.devices[0], 41.2) is not window.devices
+    small = cs.World(validate_scenario(generate_fleet(3, executors=0, seed=0)), "auction", seed=0)
+    small.bid_window.max_bidders = 2
+    assert small.bid_window._candidates(small.devices[0], 0.0) is small.bid_window.devices
