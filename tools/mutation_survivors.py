@@ -34,8 +34,13 @@ def survivors() -> list[str]:
 
 
 def change(name: str) -> list[str]:
-    """The removed and added lines of one mutant's diff."""
-    return [line for line in mutmut("show", name).splitlines()
+    """The removed and added lines of one mutant's diff (mutmut 3.8.1 cannot show every one)."""
+    try:
+        shown = mutmut("show", name)
+    except subprocess.CalledProcessError as exc:
+        last = (exc.stderr or "").strip().splitlines()[-1:] or ["mutmut show failed"]
+        return [f"# (no diff: {last[0]})"]
+    return [line for line in shown.splitlines()
             if line.startswith(("-", "+")) and not line.startswith(("---", "+++"))]
 
 

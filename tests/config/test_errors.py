@@ -165,3 +165,31 @@ def test_a_long_unknown_tag_is_cut_and_a_short_missing_parent_is_not_shown():
     with pytest.raises(ConfigError) as info:
         validate_scenario(data)
     assert info.value.problems == ["area.height_m: required field is missing"]
+
+
+def test_files_that_cannot_be_read_are_refused_in_one_line(tmp_path):
+    from cohortsim.config.loading import read_yaml
+
+    def problem(path):
+        with pytest.raises(ConfigError) as info:
+            read_yaml(path)
+        return str(info.value)
+
+    assert problem(tmp_path / "absent.yaml") == f"file not found: {tmp_path / 'absent.yaml'}"
+    latin = tmp_path / "latin.yaml"
+    latin.write_bytes(b"name: caf\xe9\n")
+    assert problem(latin) == f"cannot read {latin}: not UTF-8 text"
+    assert problem(tmp_path) == f"cannot read {tmp_path}: Is a directory"
+    deep = tmp_path / "deep.yaml"
+    deep.write_text("[" * 20_000 + "]" * 20_000)
+    assert problem(deep) == f"{deep}: (top level): malformed YAML (nested too deeply)"
+    fine = tmp_path / "fine.yaml"
+    fine.write_text("a: [1, 2]\nb: héllo\n", encoding="utf-8")
+    assert read_yaml(fine) == {"a": [1, 2], "b": "héllo"}
+
+
+def test_a_yaml_error_without_a_position_is_at_the_top_level():
+    from cohortsim.config.loading import _yaml_problem
+
+    assert _yaml_problem(yaml.YAMLError("boom")) == "(top level): malformed YAML (boom)"
+    assert _yaml_problem(yaml.YAMLError()) == "(top level): malformed YAML (unreadable)"
