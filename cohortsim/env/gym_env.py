@@ -21,19 +21,17 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
 
 from cohortsim.config.loading import load_scenario, with_changes
 from cohortsim.config.scenario import Scenario
 from cohortsim.env import render as rendering
 from cohortsim.env.core import STAGE_NAMES, FleetSimulation, PicklesByReplay
 from cohortsim.env.spaces import (
-    OBSERVATION_MODES,
     ActionMap,
     ActionMode,
     ObservationBounds,
+    ObservationMap,
     ObservationMode,
-    check_mode,
 )
 from cohortsim.protocol.auction import winner_index
 from cohortsim.rl.reward import RewardWeights
@@ -66,19 +64,15 @@ class FleetEnv(PicklesByReplay, gym.Env):
         self.scenario = sc
         self.weights = reward_weights
         self.render_mode = rendering.check_render_mode(render_mode)
-        self.observations = check_mode("observations", observations, OBSERVATION_MODES)
         probe = FleetSimulation(sc, 0, reward_weights)
         self.device_ids = [d.id for d in probe.devices]
         self.stage_names, self.pipeline_names = STAGE_NAMES, probe.pipeline_names
         self.reward_term_names = probe.reward.term_names()
         self.slots = len(self.device_ids)
         self._sdim = state_dim(self.slots)
-        self._low, self._high = state_bounds(ObservationBounds.of(probe.world), self.slots)
-        self._mid, self._half = (self._high + self._low) / 2, (self._high - self._low) / 2
-        if observations == "normalised":
-            self.observation_space = spaces.Box(-1.0, 1.0, shape=self._low.shape, dtype=np.float32)
-        else:
-            self.observation_space = spaces.Box(self._low, self._high, dtype=np.float32)
+        low, high = state_bounds(ObservationBounds.of(probe.world), self.slots)
+        self.obs_map = ObservationMap(ObservationBounds(low, high), observations)
+        self.observation_space = self.obs_map.space
         self.act_map = ActionMap(actions, count=self.slots)
         self.action_space = self.act_map.space
         self.sim: FleetSimulation | None = None
@@ -94,9 +88,7 @@ class FleetEnv(PicklesByReplay, gym.Env):
             out[: self._sdim] = sim.state(obs, m)
             mask[:] = m
             out[self._sdim:] = mask
-        np.clip(out, self._low, self._high, out=out)
-        if self.observations == "normalised":
-            out = np.clip((out - self._mid) / self._half, -1.0, 1.0).astype(np.float32)
+        out = self.obs_map(out)
         info = {"available": mask, "up": np.array(sim.up, dtype=bool),
                 "lives": np.array(sim.lives, dtype=np.int64), **sim.context_info(),
                 **{f"reward_{k}": float(v) for k, v in terms.items()}}
@@ -121,11 +113,7 @@ class FleetEnv(PicklesByReplay, gym.Env):
         kept = host is not None and self.act_map.keep(action)
         winner = host if kept else winner_index(offered)
         if self.render_mode is not None:
-            self._last = rendering.LastAuction(
-                time_s=d.request.now, stage=d.request.stage, host=d.request.host.id,
-                mask={dev: i in sim.bidder_slots(d) for i, dev in enumerate(self.device_ids)},
-                bids={self.device_ids[i]: b for i, b in zip(sim.bidder_slots(d), offered, strict=True)},
-                winner=d.bidders[winner].device.id, kept=kept)
+            self._last = rendering.LastAuction.of(d, self.device_ids, offered, winner, kept)
         sim.resolve(winner)
         sim.next_decision()
         reward, terms = sim.reward.take()

@@ -121,7 +121,7 @@ class FleetParallelEnv(PicklesByReplay, ParallelEnv):
         kept = host is not None and host_action is not None and self.act_map.keep(host_action)
         winner = host if kept else winner_index(bids)
         if self.render_mode is not None:
-            self._last = self._auction(d, bids, winner, kept)
+            self._last = rendering.LastAuction.of(d, agents, bids, winner, kept)
         sim.resolve(winner)
         sim.next_decision()
         reward, terms = sim.reward.take()
@@ -161,11 +161,3 @@ class FleetParallelEnv(PicklesByReplay, ParallelEnv):
         up, lives = sim.up, sim.lives
         return {a: {"available": i in mask, "up": up[i], "lives": lives[i], **ctx}
                 for i, a in enumerate(self.possible_agents)}
-
-    def _auction(self, d, bids: list[float], winner: int, kept: bool) -> rendering.LastAuction:  # noqa: ANN001
-        ids = self.possible_agents
-        by_slot = {b.device.index: bid for b, bid in zip(d.bidders, bids, strict=True)}
-        return rendering.LastAuction(
-            time_s=d.request.now, stage=d.request.stage, host=d.request.host.id,
-            mask={ids[i]: i in by_slot for i in range(len(ids))},
-            bids={ids[i]: by_slot[i] for i in by_slot}, winner=d.bidders[winner].device.id, kept=kept)

@@ -27,6 +27,18 @@ class LastAuction:
     winner: str = ""
     kept: bool = False
 
+    @classmethod
+    def of(cls, decision: Any, device_ids: list[str], bids: list[float], winner: int,  # noqa: ANN401
+           kept: bool) -> LastAuction:
+        """The auction of ``decision`` (an env Decision), given each bidder's bid in bidder order,
+        the winner's index among the bidders and whether the host kept the stage."""
+        by_slot = {b.device.index: bid for b, bid in zip(decision.bidders, bids, strict=True)}
+        req = decision.request
+        return cls(time_s=req.now, stage=req.stage, host=req.host.id,
+                   mask={dev: i in by_slot for i, dev in enumerate(device_ids)},
+                   bids={device_ids[i]: bid for i, bid in by_slot.items()},
+                   winner=decision.bidders[winner].device.id, kept=kept)
+
 
 def check_render_mode(mode: str | None) -> str | None:
     if mode is not None and mode not in RENDER_MODES:

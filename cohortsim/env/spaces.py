@@ -95,14 +95,15 @@ class ObservationBounds:
 
 
 class ObservationMap:
-    """Clips raw observations into their bounds and, in normalised mode, maps them onto [-1, 1]."""
+    """Clips raw observations into their bounds and, in normalised mode, maps them onto [-1, 1]
+    (an agent's observation, or any vector with bounds of its own: the Gym env's state)."""
 
     def __init__(self, bounds: ObservationBounds, mode: ObservationMode) -> None:
         self.bounds, self.mode = bounds, check_mode("observations", mode, OBSERVATION_MODES)
         self._mid = (bounds.high + bounds.low) / 2
         self._half = (bounds.high - bounds.low) / 2
         if mode == "normalised":
-            self.space = spaces.Box(-1.0, 1.0, shape=(OBS_DIM,), dtype=np.float32)
+            self.space = spaces.Box(-1.0, 1.0, shape=bounds.low.shape, dtype=np.float32)
         else:
             self.space = spaces.Box(bounds.low, bounds.high, dtype=np.float32)
 
