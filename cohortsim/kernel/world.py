@@ -66,7 +66,6 @@ class World:
                                  area.height_m, self.streams.py("mobility", m.id))
             self.devices.append(Device(self.env, i, m, profiles[m.id], mob))
         self.by_id = {d.id: d for d in self.devices}
-        self.hosts = [d for d in self.devices if d.role == "host"]  # the team reward's per-host terms
         self.network = Network(self.env, scenario.network, self.streams, self.collector)
         self.bid_window = BidWindow(self.network, self.devices, scenario.network.bid_window_s,
                                     scenario.network.max_bidders, scenario.protocol.offer)

@@ -46,7 +46,7 @@ class TeamReward:
         self.successes = 0
         self.misses = 0
         self.device_ids = [d.id for d in world.devices]
-        self.host_ids = [d.id for d in world.hosts]
+        self.host_ids = [d.id for d in world.devices if d.role == "host"]
         self.pipeline_names = sorted({s.pipeline for s in world.sources})
         self.by_host = {h: [0, 0] for h in self.host_ids}  # successes, misses of its frames
         self.by_pipeline = {p: [0, 0] for p in self.pipeline_names}

@@ -1,0 +1,74 @@
+"""Short runs pinned record by record (``tests.kernel.micro``): the trace, telemetry, events,
+timelines, frame-hook arguments and progress calls of each case, and the stage hook and the
+scheduler feedback checked against the trace they must repeat."""
+
+from __future__ import annotations
+
+import functools
+import json
+import math
+
+import pytest
+
+from tests.kernel.micro import CASES, CHUNKS, LIGHT, PATH, differences, golden_part, record
+
+GOLDEN = json.loads(PATH.read_text(encoding="utf-8"))
+
+
+@functools.cache
+def run(name: str) -> dict:
+    return json.loads(json.dumps(record(*CASES[name])))  # tuples to lists, NaN to null
+
+
+def test_the_micro_golden_covers_every_case():
+    assert sorted(GOLDEN) == sorted(CASES)
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_a_short_run_hands_its_observers_the_recorded_values(name):
+    off = differences(GOLDEN[name], golden_part(name, run(name)))
+    assert not off, f"{name} moved: " + "; ".join(off)
+
+
+@pytest.mark.parametrize("name", sorted(set(CASES) - LIGHT))
+def test_the_stage_hook_and_feedback_repeat_the_trace(name):
+    """Each executed stage is one trace row, one stage-hook call and one on_stage_done record,
+    with the same frame, executor and times."""
+    g = run(name)
+    done = [r for r in g["trace"] if r[-1] == "done"]
+    assert len(done) == len(g["hooks"]["stage"]) == len(g["feedback"]["stage_done"]) > 0
+    for row, hook, fb in zip(done, g["hooks"]["stage"], g["feedback"]["stage_done"], strict=True):
+        fid, host, pipeline, stage, executor, t_req, t_s, t_e, wait, service, transfer, met, _ = row
+        assert hook == [fid, fb["stage_index"], executor, t_req, t_e]
+        assert (fb["frame_id"], fb["host"], fb["pipeline"], fb["stage"], fb["executor"]) == (
+            fid, host, pipeline, stage, executor)
+        assert (fb["t_request"], fb["t_start"], fb["t_end"], fb["deadline_met"]) == (t_req, t_s, t_e, met)
+        assert (fb["queue_wait_s"], fb["service_s"], fb["transfer_s"]) == (wait, service, transfer)
+        assert math.isclose(service, t_e - t_s, abs_tol=1e-12) and wait >= 0.0 and transfer >= 0.0
+
+
+@pytest.mark.parametrize("name", sorted(set(CASES) - LIGHT))
+def test_the_frame_feedback_repeats_the_frame_hook_and_adds_up_to_the_summary(name):
+    g = run(name)
+    frames, feedback = g["hooks"]["frame"], g["feedback"]["frame_done"]
+    assert len(frames) == len(feedback) > 0
+    for hook, fb in zip(frames, feedback, strict=True):
+        assert hook == [fb["host"], fb["pipeline"], fb["frame_id"], fb["outcome"], fb["latency_s"],
+                        fb["success"]]
+        assert (fb["latency_s"] is None) == (fb["outcome"] != "completed")
+        assert (fb["frame_id"] is None) == (fb["outcome"] == "dropped")
+        assert fb["success"] is False or fb["outcome"] == "completed"
+    for host, entry in g["summary"]["hosts"].items():
+        for pipeline, p in entry["pipelines"].items():
+            mine = [fb for fb in feedback if (fb["host"], fb["pipeline"]) == (host, pipeline)]
+            for outcome in ("completed", "failed", "dropped"):
+                assert sum(fb["outcome"] == outcome for fb in mine) == p[outcome]
+            assert sum(fb["success"] for fb in mine) == p["successes"]
+            arrivals = [a for a in g["hooks"]["arrival"] if a[:2] == [host, pipeline]]
+            assert len(arrivals) >= p["generated"]  # arrivals are drawn while a host is down too
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_progress_is_called_once_per_chunk_up_to_the_end(name):
+    end = CASES[name][3]["duration_s"]
+    assert run(name)["progress"] == pytest.approx([end * k / CHUNKS for k in range(1, CHUNKS + 1)])

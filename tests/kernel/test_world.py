@@ -1,0 +1,86 @@
+"""The World's own duties: its defaults, where it reads profiles from, its refusal of a
+scheduler that contradicts the protocol, ``run``'s end and progress, and ``every``."""
+
+from __future__ import annotations
+
+import shutil
+
+import pytest
+
+import cohortsim as cs
+from cohortsim.config.errors import ConfigError
+from cohortsim.config.loading import with_changes
+from cohortsim.kernel.world import World
+from cohortsim.schedulers.auction import AuctionScheduler
+
+
+@pytest.fixture(scope="module")
+def sprint():
+    return cs.load_scenario("fault-sprint")
+
+
+def test_the_default_scheduler_is_the_auction_and_the_default_seed_the_scenarios(sprint):
+    w = World(with_changes(sprint, {"seed": 7}))
+    assert w.scheduler.name == "auction" and w.seed == 7
+    assert World(sprint, seed=3).seed == 3
+
+
+def test_run_stops_at_until_or_at_the_scenarios_end(sprint):
+    w = World(sprint, "local", 0)
+    w.run(until=2.5)
+    assert w.env.now == 2.5
+    w = World(with_changes(sprint, {"duration_s": 1.5}), "local", 0)
+    w.run()
+    assert w.env.now == 1.5
+
+
+def test_progress_is_reported_a_hundred_times_by_default(sprint):
+    w, seen = World(with_changes(sprint, {"duration_s": 2.0}), "local", 0), []
+    w.run(progress=seen.append)
+    assert seen == pytest.approx([0.02 * k for k in range(1, 101)])
+    w, seen = World(sprint, "local", 0), []
+    w.run(until=3.0, progress=seen.append, chunks=4)
+    assert seen == pytest.approx([0.75, 1.5, 2.25, 3.0]) and w.env.now == 3.0
+
+
+def test_a_run_in_chunks_is_the_run_in_one_go(sprint):
+    sc = with_changes(sprint, {"duration_s": 12.0})
+    whole, chunked = World(sc, "auction", 1), World(sc, "auction", 1)
+    whole.run()
+    chunked.run(progress=lambda t: None, chunks=9)
+    assert cs.summarize(whole).to_dict() | {"wall_s": 0} == cs.summarize(chunked).to_dict() | {"wall_s": 0}
+
+
+def test_a_scheduler_that_contradicts_the_protocol_is_refused(sprint):
+    assert sprint.protocol.offer == "device"
+    with pytest.raises(ConfigError, match=r"protocol\.offer: .*cpu_offers"):
+        World(sprint, AuctionScheduler(cpu_offers=True), 0)
+    per_processor = with_changes(sprint, {"protocol.offer": "processor"})
+    with pytest.raises(ConfigError, match=r"protocol\.offer: .*cpu_offers"):
+        World(per_processor, AuctionScheduler(cpu_offers=False), 0)
+    World(per_processor, AuctionScheduler(cpu_offers=True), 0)
+
+
+def test_profiles_are_read_from_base_dir_when_given(tmp_path, sprint):
+    """A member's profile path is relative to ``base_dir`` if given, else to the scenario's."""
+    src = cs.load_scenario("fault-sprint").fleet[0].profile
+    (tmp_path / "devs").mkdir()
+    shutil.copy(cs.config.loading.data_dir("devices") / f"{src}.yaml", tmp_path / "devs" / "mine.yaml")
+    sc = with_changes(sprint, {"fleet.0.profile": "devs/mine.yaml"}, base_dir=tmp_path)
+    w = World(sc, "local", 0, base_dir=tmp_path)
+    assert w.devices[0].profile == World(sprint, "local", 0).devices[0].profile
+    w = World(sc, "local", 0)  # the scenario's own base_dir
+    assert w.devices[0].profile.name == World(sprint, "local", 0).devices[0].profile.name
+    with pytest.raises(ConfigError, match="mine.yaml"):
+        World(sc, "local", 0, base_dir=tmp_path / "elsewhere")
+
+
+def test_every_calls_at_zero_then_each_interval_and_refuses_a_bad_interval(sprint):
+    w, ticks = World(sprint, "local", 0), []
+    w.scheduler_ctx.every(0.75, lambda: ticks.append(w.env.now))
+    w.run(until=3.0)  # the tick due at 3.0 is not run: the run ends before it
+    assert ticks == pytest.approx([0.0, 0.75, 1.5, 2.25])
+    for bad in (0.0, -1.0, float("nan")):
+        with pytest.raises(ValueError, match=r"^interval_s must be > 0$"):
+            w.scheduler_ctx.every(bad, lambda: None)
+    w.scheduler_ctx.every(0.5, lambda: None)  # below 1 s is fine
