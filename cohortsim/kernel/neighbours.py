@@ -34,7 +34,10 @@ class NeighbourGrid:
         span_x, span_y = max(xs) - min(xs), max(ys) - min(ys)
         # half the expected distance to the k-th neighbour in a uniform fleet: the search then
         # usually stops after ring 2, having looked at about 25 cells of under one device each
-        area = max(span_x * span_y, 1e-6)
+        # a fleet on a line has no area: its thin side is given the long side's spacing, or
+        # the cells would shrink to millimetres and the rings to be scanned grow past millions
+        thin = max(span_x, span_y) / math.sqrt(len(positions))
+        area = max(max(span_x, thin) * max(span_y, thin), 1e-6)
         self._cell = max(0.5 * math.sqrt(area * k / (math.pi * len(positions))), 1e-3)
         self._cells: dict[tuple[int, int], list[tuple[float, float, Device]]] = {}
         for p in positions:

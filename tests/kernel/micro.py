@@ -123,33 +123,6 @@ def golden_part(name: str, run: dict[str, Any]) -> dict[str, Any]:
     return _rounded(keep)
 
 
-def differences(want: Any, got: Any, where: str = "", out: list[str] | None = None,
-                limit: int = 8) -> list[str]:
-    """Where ``got`` departs from ``want``: exact for everything but floats (1e-9 relative)."""
-    out = [] if out is None else out
-    if len(out) >= limit:
-        return out
-    if isinstance(want, dict) and isinstance(got, dict):
-        if list(want) != list(got):
-            out.append(f"{where}: keys {list(want)} != {list(got)}")
-            return out
-        for k in want:
-            differences(want[k], got[k], f"{where}.{k}", out, limit)
-    elif isinstance(want, list) and isinstance(got, list | tuple):
-        if len(want) != len(got):
-            out.append(f"{where}: {len(want)} items != {len(got)}")
-        for i, (a, b) in enumerate(zip(want, got, strict=False)):
-            differences(a, b, f"{where}[{i}]", out, limit)
-    elif isinstance(want, float) and isinstance(got, float) and not isinstance(got, bool):
-        if not math.isclose(want, got, rel_tol=1e-9, abs_tol=1e-12):
-            out.append(f"{where}: {want!r} != {got!r}")
-    elif type(want) is not type(got) or want != got:
-        if not (isinstance(want, int) and isinstance(got, float) and want == got
-                and not isinstance(want, bool)):
-            out.append(f"{where}: {want!r} != {got!r}")
-    return out
-
-
 def main(argv: list[str]) -> int:
     if argv != ["--record"]:
         print("usage: python -m tests.kernel.micro --record", file=sys.stderr)

@@ -84,3 +84,69 @@ def test_a_limited_call_goes_to_the_nearest_neighbours_at_the_link_refresh_tick(
     small = cs.World(validate_scenario(generate_fleet(3, executors=0, seed=0)), "auction", seed=0)
     small.bid_window.max_bidders = 2
     assert small.bid_window._candidates(small.devices[0], 0.0) is small.bid_window.devices
+
+
+def test_a_host_that_cannot_take_the_stage_is_not_an_offer_and_every_bid_is_a_message():
+    world = _world([("a", 60.0), ("b", 90.0)])
+    world.by_id["host"].set_state(0.0, accepting=False)
+    ids, _, _, messages = _call(world)
+    assert ids == ["a", "b"] and messages == 2 + 2
+
+
+def test_a_host_the_input_cannot_reach_is_not_an_offer():
+    """The input sits on a far device: the host cannot fetch it, and only reachable bidders
+    that the input can reach stay in."""
+    world = _world([("a", 60.0), ("far", 2900.0)])
+    host, far = world.by_id["host"], world.by_id["far"]
+    req = StageRequest(1, host, "p", "yolo", 1, 2, 921_600, 1_024, far, 1.0, 0.0)
+    offers, _, messages = world.bid_window.call(req)
+    assert offers.entries == [] and messages == 2
+
+
+def test_a_silent_member_early_in_the_fleet_does_not_silence_the_rest():
+    world = _world([("c", 55.0), ("a", 60.0), ("b", 90.0)])
+    world.by_id["c"].set_state(0.0, accepting=False)
+    ids, _, _, messages = _call(world)
+    assert ids == ["host", "a", "b"] and messages == 2 + 2
+
+
+def _moving(refresh_s: float, max_bidders: int = 1) -> cs.World:
+    """A static host at x = 0, an executor at x = 30 and one driving in from x = 100 at
+    1.5 m/s: it is the nearer from t = 46.67 s on."""
+    fleet = [{"id": "host", "profile": "linux-laptop", "role": "host", "position_m": [0.0, 50.0],
+              "pipelines": [{"name": "p", "stages": ["yolo"], "fps": 1e-6, "latency_budget_s": 1.0}]},
+             {"id": "a", "profile": "linux-laptop", "role": "executor", "position_m": [30.0, 50.0]},
+             {"id": "b", "profile": "jackal", "role": "executor", "position_m": [100.0, 50.0],
+              "mobility": {"kind": "waypoints", "points_m": [[0.0, 50.0]], "speed_mps": 1.5,
+                           "loop": False}},
+             {"id": "z", "profile": "linux-laptop", "role": "executor", "position_m": [200.0, 50.0]}]
+    data = {"name": "moving", "duration_s": 60.0, "area": {"width_m": 300, "height_m": 100},
+            "network": {"topology": "access_point", "access_point_position_m": [0, 50],
+                        "shadowing": {"sigma_db": 0.0}, "link_refresh_s": refresh_s,
+                        "max_bidders": max_bidders},
+            "fleet": fleet}
+    return cs.World(validate_scenario(data), "auction", seed=0)
+
+
+def test_neighbours_are_found_where_devices_were_at_the_last_refresh_tick():
+    """All four devices on one line, too: the grid of a fleet without area stays coarse."""
+    world = _moving(1.0)
+    host = world.by_id["host"]
+    # at 46.9 s the tick is 46 s: b is still at 31 m, farther than a
+    assert [d.id for d in world.bid_window._candidates(host, 46.9)] == ["a"]
+    assert [d.id for d in world.bid_window._candidates(host, 47.1)] == ["b"]  # b at 29.5 m
+    world = _moving(2.5)
+    assert [d.id for d in world.bid_window._candidates(world.by_id["host"], 47.4)] == ["a"]  # tick 45
+    assert [d.id for d in world.bid_window._candidates(world.by_id["host"], 47.5)] == ["b"]
+
+
+def test_with_no_refresh_grid_neighbours_are_found_where_devices_are_now():
+    world = _moving(0.0)
+    host = world.by_id["host"]
+    assert [d.id for d in world.bid_window._candidates(host, 46.6)] == ["a"]
+    assert [d.id for d in world.bid_window._candidates(host, 46.7)] == ["b"]
+
+
+def test_a_fleet_one_larger_than_the_call_is_already_cut_to_the_nearest():
+    world = _moving(1.0, max_bidders=2)  # four devices: the host and its 2 nearest of 3
+    assert [d.id for d in world.bid_window._candidates(world.by_id["host"], 0.0)] == ["a", "b"]

@@ -54,6 +54,23 @@ def test_the_grid_is_exact_in_a_dense_crowd_too(seed):
             assert grid.nearest(host, hx, hy, k) == _scan(positions, host, hx, hy, k)
 
 
+@pytest.mark.parametrize("shape", ["row", "column", "point"])
+def test_a_fleet_without_area_keeps_a_coarse_grid(shape):
+    """Devices on one line (or one spot) have a bounding box of zero area. The grid must stay
+    exact and coarse: cells sized from the spacing along the line, not millimetres."""
+    rng = random.Random(7)
+    devs = [_Dev(i, True) for i in range(60)]
+    at = {"row": lambda: (rng.uniform(0, 500), 20.0), "column": lambda: (3.0, rng.uniform(0, 500)),
+          "point": lambda: (8.0, 8.0)}[shape]
+    positions = [(*at(), d) for d in devs]
+    for k in (1, 5):
+        grid = NeighbourGrid(positions, k)
+        assert grid._rings <= 2 * len(devs)  # it was 500,000 with millimetre cells
+        for host in devs[::9]:
+            hx, hy = positions[host.index][:2]
+            assert grid.nearest(host, hx, hy, k) == _scan(positions, host, hx, hy, k)
+
+
 def test_slots_serve_fifo_with_c_servers_and_pass_on_a_cancelled_turn():
     env = simpy.Environment()
     line = Slots(env, 2)

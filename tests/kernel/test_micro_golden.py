@@ -10,7 +10,8 @@ import math
 
 import pytest
 
-from tests.kernel.micro import CASES, CHUNKS, LIGHT, PATH, differences, golden_part, record
+from tests.jsondiff import differences
+from tests.kernel.micro import CASES, CHUNKS, LIGHT, PATH, golden_part, record
 
 GOLDEN = json.loads(PATH.read_text(encoding="utf-8"))
 
@@ -26,8 +27,8 @@ def test_the_micro_golden_covers_every_case():
 
 @pytest.mark.parametrize("name", list(CASES))
 def test_a_short_run_hands_its_observers_the_recorded_values(name):
-    off = differences(GOLDEN[name], golden_part(name, run(name)))
-    assert not off, f"{name} moved: " + "; ".join(off)
+    off = differences(golden_part(name, run(name)), GOLDEN[name])
+    assert not off, f"{name} moved: " + "; ".join(off[:8])
 
 
 @pytest.mark.parametrize("name", sorted(set(CASES) - LIGHT))

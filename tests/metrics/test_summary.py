@@ -5,10 +5,10 @@ to 1e-9, the timelines and the event log included. Re-record with
 from __future__ import annotations
 
 import json
-import math
 from typing import Any
 
 import cohortsim as cs
+from tests.jsondiff import differences
 from tests.paths import DATA
 
 GOLDEN = DATA / "summary-golden.json"
@@ -20,21 +20,6 @@ def document() -> dict[str, Any]:
     runs = {"fault-sprint": cs.run("fault-sprint", "auction", seed=2, duration_s=40.0),
             "paper-3robots": cs.run("paper-3robots", "local", seed=0, duration_s=20.0)}
     return {name: {k: v for k, v in s.to_dict().items() if k not in UNPINNED} for name, s in runs.items()}
-
-
-def differences(got: Any, want: Any, path: str = "") -> list[str]:
-    """Where two JSON documents differ: floats beyond 1e-9 relative, anything else at all."""
-    if isinstance(want, dict) and isinstance(got, dict):
-        if list(got) != list(want):
-            return [f"{path}: keys {list(got)} != {list(want)}"]
-        return [x for k in want for x in differences(got[k], want[k], f"{path}.{k}")]
-    if isinstance(want, list) and isinstance(got, list):
-        if len(got) != len(want):
-            return [f"{path}: {len(got)} items != {len(want)}"]
-        return [x for i, (g, w) in enumerate(zip(got, want, strict=True)) for x in differences(g, w, f"{path}[{i}]")]
-    if isinstance(want, float) and isinstance(got, float) and type(got) is type(want):
-        return [] if math.isclose(got, want, rel_tol=1e-9, abs_tol=1e-12) else [f"{path}: {got!r} != {want!r}"]
-    return [] if (got == want and type(got) is type(want)) else [f"{path}: {got!r} != {want!r}"]
 
 
 def test_the_summary_is_the_recorded_document():
