@@ -6,7 +6,6 @@ can print them and exit 2 without a traceback.
 
 from __future__ import annotations
 
-import copy
 import functools
 import math
 from importlib import resources
@@ -276,7 +275,7 @@ def with_changes(scenario: Scenario, changes: dict[str, Any], base_dir: Path | N
     Paths address list elements by id or name, e.g. ``fleet.jackal.battery.capacity_wh`` or
     ``fleet.spot.pipelines.clip.fps``. A missing optional sub-mapping (``battery``) is created.
     """
-    data = copy.deepcopy(scenario.model_dump(mode="python"))
+    data = scenario.model_dump()  # a fresh tree of plain values: editing it leaves the scenario alone
     for dotted, value in changes.items():
         parts = dotted.split(".")
         node: Any = data
@@ -292,4 +291,4 @@ def with_changes(scenario: Scenario, changes: dict[str, Any], base_dir: Path | N
         else:
             container, key = _step(node, last, dotted)
             container[key] = value
-    return validate_scenario(data, source=None, base_dir=base_dir or scenario.base_dir)
+    return validate_scenario(data, base_dir=base_dir or scenario.base_dir)

@@ -7,7 +7,8 @@ import pytest
 import yaml
 
 from cohortsim.config.errors import ConfigError
-from cohortsim.config.loading import load_scenario, validate_device, with_changes
+from cohortsim.config.loading import (load_device, load_scenario, resolve_profiles, resolve_scenario_path,
+                                     validate_device, validate_scenario, with_changes)
 from tests.paths import ROOT
 
 
@@ -66,3 +67,46 @@ def test_device_profiles_are_validated_with_their_stage_names():
         validate_device(broken, source="j.yaml")
     assert info.value.problems == ["battery.capacity_wh: must be > 0 (got -1)"]
     assert str(info.value).startswith("j.yaml: ")
+
+
+def test_an_id_that_looks_like_a_number_is_an_id_and_the_first_index_from_the_end_is_valid(paper):
+    data = paper.model_dump(mode="python")
+    data["fleet"][1]["id"] = "X0"
+    data["faults"] = {"scheduled": [], "random": []}
+    data["constraints"] = {}
+    sc = with_changes(validate_scenario(data, base_dir=paper.base_dir), {
+        "fleet.X0.initial_soc": 0.25, "fleet.-3.initial_soc": 0.75})
+    assert [m.initial_soc for m in sc.fleet] == [0.75, 0.25, 1.0]
+
+
+def test_battery_overrides_apply_over_the_profile_and_keep_its_other_fields():
+    sc = load_scenario("jackal-battery-dies")
+    profiles = resolve_profiles(sc, sc.base_dir)
+    own = load_device("jackal", sc.base_dir).battery
+    assert profiles["jackal"].battery.capacity_wh == 25.0 != own.capacity_wh
+    assert profiles["jackal"].battery.model_dump(exclude={"capacity_wh"}) == own.model_dump(
+        exclude={"capacity_wh"})
+    assert profiles["husky"] == load_device("husky", sc.base_dir)
+
+
+def test_a_yml_path_is_a_file_and_an_unknown_name_lists_the_bundled(tmp_path):
+    with pytest.raises(ConfigError) as info:
+        resolve_scenario_path(tmp_path / "absent.yml")
+    assert info.value.problems == [f"file not found: {tmp_path / 'absent.yml'}"]
+    with pytest.raises(ConfigError) as info:
+        resolve_scenario_path("paper-5robots")
+    (line,) = info.value.problems
+    assert line.startswith("unknown scenario 'paper-5robots': not a file and not bundled (bundled: ")
+    assert "(bundled: paper-3robots, paper-4devices, " in line and line.endswith(", spot-out-of-range)")
+
+
+def test_bundled_data_is_read_from_the_wheel_when_installed_else_from_the_checkout(tmp_path, monkeypatch):
+    from importlib import resources
+
+    from cohortsim.config import loading
+
+    assert loading.data_dir("devices") == ROOT / "devices"
+    (tmp_path / "_data" / "devices").mkdir(parents=True)
+    monkeypatch.setattr(resources, "files", lambda pkg: tmp_path if pkg == "cohortsim" else None)
+    assert loading.data_dir("devices") == tmp_path / "_data" / "devices"
+    assert loading.data_dir("scenarios") == ROOT / "scenarios"  # not in this wheel: the checkout's

@@ -190,3 +190,18 @@ def test_a_moving_device_pays_motion_energy_per_metre_while_its_platform_is_on()
     d.set_state(10.0, present=False)  # off the fleet: the platform is off, so no motion energy
     d.advance(20.0)
     assert d.total_j == pytest.approx(p * 10.0 + 11.0 * 15.0)
+
+
+def test_a_transfer_moves_the_radio_term_only_while_the_device_is_up():
+    d = device()
+    d.set_state(0.0, alive=False)  # crashed: a transfer still in flight changes nothing
+    d.radio(0.0, 1, 0)
+    assert (d.radio_w, d.power_w) == (0.0, 40.0)
+    d = device()
+    d.set_state(0.0, present=False)
+    d.radio(0.0, 0, 1)
+    assert (d.radio_w, d.power_w) == (0.0, 0.0)
+    d = device()
+    d.set_state(0.0, dead_battery=True)  # the platform is off: compute and radio only
+    d.radio(0.0, 1, 1)
+    assert d.power_w == pytest.approx(d.compute_w + 1.5 + 0.75) and d.radio_w == pytest.approx(2.25)

@@ -86,3 +86,26 @@ def test_random_waypoint_legs_follow_the_draws_in_order():
     # the clock is in the last pause: a query 0.1 s before that pause began is answered from the
     # previous leg, the move (one leg behind is as far back as legs are kept)
     assert mob.state(t0 - 3.0 - 0.1)[2] == pytest.approx(d0 - 0.1 * v, abs=1e-9)
+
+
+def test_a_path_of_several_points_run_once_ends_at_the_last():
+    cfg = WaypointMobility(kind="waypoints", points_m=[[3.0, 0.0], [3.0, 4.0]], speed_mps=1.0, loop=False)
+    path = WaypointPath((0.0, 0.0), cfg)
+    assert path.state(5.0) == pytest.approx((3.0, 2.0, 5.0))
+    for t in (7.0, 8.0, 50.0):  # 7 s is the whole path
+        assert path.state(t) == pytest.approx((3.0, 4.0, 7.0)) and path.distance_m(t) == pytest.approx(7.0)
+
+
+def test_a_short_loop_of_under_a_second_still_moves():
+    cfg = WaypointMobility(kind="waypoints", points_m=[[0.2, 0.0]], speed_mps=1.0, loop=True)
+    path = WaypointPath((0.0, 0.0), cfg)
+    assert path.cycle_s == pytest.approx(0.4)
+    assert path.state(0.1) == pytest.approx((0.1, 0.0, 0.1))
+    assert path.distance_m(0.5) == pytest.approx(0.5)
+
+
+def test_a_path_that_never_leaves_its_start_stays_there_with_no_distance():
+    cfg = WaypointMobility(kind="waypoints", points_m=[[2.0, 3.0]], speed_mps=1.0, loop=True)
+    path = WaypointPath((2.0, 3.0), cfg)
+    assert path.cycle_s == 0.0
+    assert path.state(10.0) == (2.0, 3.0, 0.0) and path.distance_m(10.0) == 0.0

@@ -64,6 +64,7 @@ def test_battery_horizon_is_usable_energy_over_mean_power_capped_at_a_week():
     usable = (0.6 - 0.1) * 36_000.0
     assert bat.usable_j == pytest.approx(usable) and bat.soc == pytest.approx(0.6)
     assert bat.horizon_s(50.0) == pytest.approx(usable / 50.0)
+    assert bat.horizon_s(0.5) == pytest.approx(usable / 0.5)  # under a watt is not "no draw"
     assert bat.horizon_s(0.0) == 604_800.0 and bat.horizon_s(1e-6) == 604_800.0
     bat.drain(usable + 100.0)
     assert bat.usable_j == 0.0 and bat.soc < 0.1

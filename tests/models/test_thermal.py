@@ -33,6 +33,6 @@ def test_segments_compose_exactly():
 
 def test_slowdown_is_linear_above_the_threshold_and_capped():
     th = Thermal(SPEC)
-    for temp, want in [(25.0, 1.0), (70.0, 1.0), (80.0, 1.2), (90.0, 1.4), (120.0, 1.5)]:
+    for temp, want in [(25.0, 1.0), (70.0, 1.0), (70.5, 1.01), (71.0, 1.02), (80.0, 1.2), (90.0, 1.4), (120.0, 1.5)]:
         th.temp_c = temp
         assert th.slowdown() == pytest.approx(want, rel=1e-12), temp
