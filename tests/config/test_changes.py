@@ -7,8 +7,15 @@ import pytest
 import yaml
 
 from cohortsim.config.errors import ConfigError
-from cohortsim.config.loading import (load_device, load_scenario, resolve_profiles, resolve_scenario_path,
-                                     validate_device, validate_scenario, with_changes)
+from cohortsim.config.loading import (
+    load_device,
+    load_scenario,
+    resolve_profiles,
+    resolve_scenario_path,
+    validate_device,
+    validate_scenario,
+    with_changes,
+)
 from tests.paths import ROOT
 
 
