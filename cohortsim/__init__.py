@@ -22,16 +22,21 @@ from cohortsim.config.scenario import Scenario
 from cohortsim.conformance import check_scheduler
 from cohortsim.kernel.world import ConservationError, World
 from cohortsim.metrics.summary import Summary, summarize
+from cohortsim.protocol.observation import OBS_FIELDS, BidderView
+from cohortsim.protocol.request import StageRequest
 from cohortsim.schedulers import Scheduler, SchedulerContext, available_schedulers, make_scheduler
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "OBS_FIELDS",
+    "BidderView",
     "ConfigError",
     "ConservationError",
     "Scenario",
     "Scheduler",
     "SchedulerContext",
+    "StageRequest",
     "Summary",
     "World",
     "__version__",

@@ -6,16 +6,20 @@ Each (scheduler, seed) run is independent and deterministic, and results are col
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
-import os
+import re
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
+from cohortsim import atomic
 from cohortsim.api import run
 from cohortsim.config.loading import with_changes
 from cohortsim.config.scenario import Scenario
+from cohortsim.workers import Interrupted, run_all
 
 # two-sided 95 % Student t critical values by degrees of freedom (1..30); normal beyond
 _T95 = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179,
@@ -79,27 +83,78 @@ class Comparison:
                 "table": self.table()}
 
 
+def run_file_name(scheduler: str, seed: int) -> str:
+    """``auction-seed0.json``; a plugin's ``module:Class`` becomes ``module_Class``, a name
+    every file system accepts."""
+    return f"{re.sub(r'[^A-Za-z0-9_.-]', '_', scheduler)}-seed{seed}.json"
+
+
+def run_key(scenario: Scenario, scheduler: str, seed: int) -> str:
+    """What a stored run was computed from: the whole resolved scenario, the scheduler, the
+    seed and the release. A stored run with another key is computed again."""
+    from cohortsim import __version__
+
+    text = json.dumps([scenario.model_dump(mode="json"), scheduler, seed, __version__], sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
 def compare(scenario: Scenario, schedulers: Sequence[str], seeds: Sequence[int], *,
             jobs: int | None = None, duration_s: float | None = None,
-            progress: Callable[[int, int], None] | None = None) -> Comparison:
-    """Run every scheduler x seed; ``jobs`` worker processes (default: the core count)."""
+            progress: Callable[[int, int], None] | None = None,
+            runs_dir: Path | None = None) -> Comparison:
+    """Run every scheduler x seed; ``jobs`` worker processes (default: the core count).
+
+    With ``runs_dir`` each finished run is stored there at once (one JSON file per run), and
+    runs already stored for the same scenario, scheduler, seed and release are read back instead
+    of computed: an interrupted comparison resumes where it stopped. Ctrl-C raises
+    :class:`cohortsim.workers.Interrupted` after the pending runs are cancelled.
+    """
     if duration_s is not None:
         scenario = with_changes(scenario, {"duration_s": float(duration_s)})
     tasks = [(scenario, s, seed) for s in schedulers for seed in seeds]
-    jobs = max(1, min(jobs or os.cpu_count() or 1, len(tasks)))
-    out: list[dict[str, Any]] = []
-    if jobs == 1:
-        for k, t in enumerate(tasks, 1):
-            out.append(_one(t))
-            if progress:
-                progress(k, len(tasks))
-    else:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            for k, res in enumerate(pool.map(_one, tasks), 1):
-                out.append(res)
-                if progress:
-                    progress(k, len(tasks))
+    out: list[dict[str, Any] | None] = [None] * len(tasks)
+    keys = [run_key(*t) for t in tasks] if runs_dir is not None else []
+    if runs_dir is not None:
+        runs_dir.mkdir(parents=True, exist_ok=True)
+        for i, (_, sched, seed) in enumerate(tasks):
+            stored = _read_run(runs_dir / run_file_name(sched, seed), keys[i])
+            if stored is not None:
+                out[i] = stored
+    todo = [i for i, r in enumerate(out) if r is None]
+    resumed = len(tasks) - len(todo)
+    if progress:
+        progress(resumed, len(tasks))
+
+    def finished(j: int, summary: dict[str, Any]) -> None:
+        i = todo[j]
+        out[i] = summary
+        if runs_dir is not None:
+            _, sched, seed = tasks[i]
+            atomic.write_text(runs_dir / run_file_name(sched, seed),
+                              json.dumps({"key": keys[i], "summary": summary}))
+        if progress:
+            progress(sum(r is not None for r in out), len(tasks))
+
+    try:
+        run_all(_one, [tasks[i] for i in todo], jobs=jobs, on_result=finished)
+    except Interrupted as stop:
+        done = resumed + stop.done
+        kept = (f"{done} kept in {runs_dir}; run the same command again to resume"
+                if runs_dir is not None else "nothing kept (give --out to keep finished runs and resume)")
+        raise Interrupted(done, len(tasks), kept) from None
     results: dict[str, list[dict[str, Any]]] = {s: [] for s in schedulers}
     for (_, sched, _), res in zip(tasks, out, strict=True):
         results[sched].append(res)
     return Comparison(scenario.name, list(seeds), results)
+
+
+def _read_run(path: Path, key: str) -> dict[str, Any] | None:
+    """A stored run's summary if it was computed from ``key``; None if absent, unreadable
+    (a run killed while writing leaves no file: writes are atomic) or from other inputs."""
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    if not isinstance(doc, dict) or doc.get("key") != key or not isinstance(doc.get("summary"), dict):
+        return None
+    return doc["summary"]

@@ -3,7 +3,9 @@
 ``check_scheduler("mypkg.sched:MyScheduler")`` runs a short scenario twice and returns the
 problems it found (an empty list means the plugin conforms):
 
-- ``choose`` returns an int index into ``bidders`` (or a simpy.Event, for deferred decisions);
+- ``choose`` returns an int index into ``bidders`` (or a simpy.Event, for deferred decisions),
+  and ``bids`` one bid per bidder;
+- nothing it does raises (a failure is reported with the line of the plugin that raised);
 - the run is deterministic under the seed (identical summaries, wall time aside);
 - the scheduler draws from its own stream (``ctx.rng`` / ``ctx.np_rng``), not from the global
   ``random`` or ``numpy.random`` state;
@@ -33,6 +35,7 @@ def check_scheduler(scheduler: str | type[Scheduler], scenario: str = "paper-3ro
     """Problems found with a scheduler plugin (empty when it conforms)."""
     from cohortsim.api import run
     from cohortsim.kernel.world import ConservationError
+    from cohortsim.protocol.registry import SchedulerError
 
     problems: list[str] = []
 
@@ -44,6 +47,17 @@ def check_scheduler(scheduler: str | type[Scheduler], scenario: str = "paper-3ro
     def guarded() -> Scheduler:
         inner = make()
         original = inner.choose
+        if type(inner).choose is Scheduler.choose:  # bid-based: check the bids themselves
+            own_bids = inner.bids
+
+            def bids(request, bidders):  # noqa: ANN001, ANN202
+                out = own_bids(request, bidders)
+                if len(out) != len(bidders):
+                    problems.append(f"bids() returned {len(out)} bids for {len(bidders)} bidders")
+                    return [0.0] * len(bidders)
+                return out
+
+            inner.bids = bids  # type: ignore[method-assign]
 
         def choose(request, bidders):  # noqa: ANN001, ANN202
             pick = original(request, bidders)
@@ -66,6 +80,8 @@ def check_scheduler(scheduler: str | type[Scheduler], scenario: str = "paper-3ro
         second = run(scenario, guarded(), seed, duration_s=duration_s)
     except ConservationError as exc:
         return [*problems, f"frames not conserved: {exc}"]
+    except SchedulerError as exc:
+        return [*problems, f"the run stopped: {exc}"]
     if random.getstate() != py_state:
         problems.append("it drew from the global `random` module; use ctx.rng")
     if not _np_states_equal(np.random.get_state(), np_state):  # noqa: NPY002

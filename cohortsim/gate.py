@@ -10,6 +10,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Literal
 from xml.etree import ElementTree as ET
@@ -19,6 +20,9 @@ from cohortsim.config.documents import Document, read_document
 from cohortsim.config.errors import ConfigError
 from cohortsim.config.scenario import Scenario
 from cohortsim.metrics.catalogue import Metric, metric
+
+Progress = Callable[[int, int], None] | None
+"""Called with (runs finished, runs in all) as the runs finish."""
 
 BASELINE_KIND = "cohortsim-qos-baseline"
 SCHEMA_VERSION = 1
@@ -63,10 +67,10 @@ def _stats(values: list[float]) -> dict[str, Any]:
 
 
 def _collect(scenario: Scenario, schedulers: dict[str, str], seeds: list[int],
-             jobs: int | None) -> dict[str, dict[str, dict[str, list[float]]]]:
+             jobs: int | None, progress: Progress = None) -> dict[str, dict[str, dict[str, list[float]]]]:
     """label -> robot -> metric -> per-seed values."""
     impls = list(dict.fromkeys(schedulers.values()))
-    result = compare(scenario, impls, seeds, jobs=jobs).results
+    result = compare(scenario, impls, seeds, jobs=jobs, progress=progress).results
     out: dict[str, dict[str, dict[str, list[float]]]] = {}
     for label, impl in schedulers.items():
         per_seed = [robot_metrics(s) for s in result[impl]]
@@ -76,10 +80,10 @@ def _collect(scenario: Scenario, schedulers: dict[str, str], seeds: list[int],
 
 
 def make_baseline(scenario: Scenario, schedulers: dict[str, str], seeds: list[int],
-                  jobs: int | None = None) -> dict[str, Any]:
+                  jobs: int | None = None, progress: Progress = None) -> dict[str, Any]:
     from cohortsim import __version__
 
-    values = _collect(scenario, schedulers, seeds, jobs)
+    values = _collect(scenario, schedulers, seeds, jobs, progress)
     return {
         "kind": BASELINE_KIND, "schema_version": SCHEMA_VERSION, "cohortsim_version": __version__,
         "scenario": scenario.name, "scenario_fingerprint": fingerprint(scenario),
@@ -122,6 +126,10 @@ def validate_baseline(data: Any, scenario: Scenario, source: str) -> None:
         raise ConfigError([f"{source}: not a cohortsim QoS baseline (kind != {BASELINE_KIND!r})"])
     read_document(QosBaseline, data, source, what="QoS baseline", version_field="schema_version",
                   version=SCHEMA_VERSION)
+    if data["duration_s"] != scenario.duration_s:
+        raise ConfigError([f"{source}: baseline was recorded over {data['duration_s']:g} s and this "
+                           f"check would run {scenario.duration_s:g} s; drop --duration (the check "
+                           "uses the baseline's) or record a baseline of that duration"])
     fp = fingerprint(scenario)
     if data.get("scenario_fingerprint") != fp:
         raise ConfigError([f"{source}: baseline was recorded for scenario {data.get('scenario')!r} "
@@ -149,7 +157,8 @@ class Finding:
 
 
 def check(baseline: dict[str, Any], scenario: Scenario, tolerance: dict[str, float],
-          schedulers: dict[str, str] | None = None, jobs: int | None = None) -> list[Finding]:
+          schedulers: dict[str, str] | None = None, jobs: int | None = None,
+          progress: Progress = None) -> list[Finding]:
     """Rerun the baseline's schedulers (or replacements, by label) on its seeds and compare."""
     labels = {label: entry["scheduler"] for label, entry in baseline["schedulers"].items()}
     if schedulers:
@@ -158,7 +167,7 @@ def check(baseline: dict[str, Any], scenario: Scenario, tolerance: dict[str, flo
             raise ConfigError([f"--schedulers: {', '.join(sorted(unknown))} not in the baseline "
                                f"(it has {', '.join(labels)})"])
         labels.update(schedulers)
-    values = _collect(scenario, labels, list(baseline["seeds"]), jobs)
+    values = _collect(scenario, labels, list(baseline["seeds"]), jobs, progress)
     findings = []
     for label, entry in baseline["schedulers"].items():
         for robot, metrics in entry["robots"].items():

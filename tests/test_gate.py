@@ -52,7 +52,10 @@ def test_gate_passes_on_itself_fails_on_a_regression_and_refuses_other_scenarios
     p = _cli("check", "paper-4devices", "--baseline", str(qos))
     assert p.returncode == 2 and "recorded for scenario 'paper-3robots'" in p.stderr
     p = _cli("check", "--baseline", str(qos), "--duration", "60")
-    assert p.returncode == 2 and "fingerprint" in p.stderr
+    assert p.returncode == 2
+    assert p.stderr.strip() == (f"error: {qos}: baseline was recorded over 120 s and this check would run "
+                                "60 s; drop --duration (the check uses the baseline's) or record a "
+                                "baseline of that duration")
 
 
 def test_gate_bad_input_exits_2(tmp_path):

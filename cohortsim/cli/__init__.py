@@ -7,7 +7,7 @@ without a traceback.
 from __future__ import annotations
 
 import sys
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
@@ -18,12 +18,46 @@ except ImportError:  # pragma: no cover - depends on the installed typer
 
 from cohortsim.config.errors import ConfigError, one_line
 from cohortsim.protocol.registry import SchedulerError
+from cohortsim.workers import Interrupted
 
 if TYPE_CHECKING:
     from cohortsim.config.scenario import Scenario
 
+def _flags_as_flags() -> None:
+    """Show ``--json`` as a flag in help, not as ``--json <bool>``: the type column made
+    ``--json true`` look right, and the ``true`` was then read as the scenario."""
+    from typer.core import TyperOption
+
+    shown = TyperOption.display_type_rich
+    if getattr(shown, "_cohortsim", False):
+        return
+
+    def display_type_rich(self: TyperOption, ctx: object) -> str | None:
+        return "" if self.is_flag and self.metavar is None else shown(self, ctx)
+
+    display_type_rich._cohortsim = True  # type: ignore[attr-defined]
+    TyperOption.display_type_rich = display_type_rich  # type: ignore[method-assign]
+
+
+_flags_as_flags()
+
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+                  context_settings={"help_option_names": ["-h", "--help"]},
                   help="cohortsim: simulate heterogeneous robot fleets sharing DNN perception work.")
+
+
+def _version(value: bool) -> None:
+    if value:
+        from cohortsim import __version__
+
+        typer.echo(f"cohortsim {__version__}")
+        raise typer.Exit(0)
+
+
+@app.callback()
+def _root(version: Annotated[bool, typer.Option("--version", callback=_version, is_eager=True,
+                                                help="Print the version and exit.")] = False) -> None:
+    """cohortsim: simulate heterogeneous robot fleets sharing DNN perception work."""
 
 
 def _register() -> None:
@@ -90,6 +124,9 @@ def main(argv: list[str] | None = None) -> None:
         raise SystemExit(getattr(exc, "exit_code", 1)) from None
     except BrokenPipeError:
         raise SystemExit(0) from None
+    except Interrupted as stop:
+        print(stop.line(), file=sys.stderr)
+        raise SystemExit(130) from None
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)
         raise SystemExit(130) from None

@@ -14,6 +14,7 @@ from rich.table import Table
 
 from cohortsim import atomic
 from cohortsim.cli import SET_HELP, app, apply_sets, check_duration
+from cohortsim.cli.progress import RunProgress
 from cohortsim.compare import compare as run_compare
 from cohortsim.config.loading import load_scenario
 from cohortsim.protocol.registry import SchedulerError, make_scheduler, resolve_scheduler
@@ -58,7 +59,7 @@ def compare(
     seeds: Annotated[str, typer.Option(help="N (seeds 0..N-1) or a comma list, e.g. 5,6,7.")] = "3",
     jobs: Annotated[int | None, typer.Option(help="Worker processes (default: the core count).", min=1)] = None,
     duration: Annotated[float | None, typer.Option(help="Simulated seconds (default: the scenario's).")] = None,
-    out: Annotated[Path | None, typer.Option(help="Folder for results.json and the figures (PNG + SVG).")] = None,
+    out: Annotated[Path | None, typer.Option(help="Folder for results.json, the figures (PNG + SVG) and each finished run (runs/); rerunning resumes.")] = None,
     json_out: Annotated[bool, typer.Option("--json", help="Print the comparison JSON and nothing else.")] = False,
     set_: Annotated[list[str] | None, typer.Option("--set", help=SET_HELP)] = None,
 ) -> None:
@@ -83,17 +84,11 @@ def compare(
     if out is not None and out.exists() and not out.is_dir():
         raise typer.BadParameter(f"--out {out} exists and is not a folder")
     sc = apply_sets(load_scenario(scenario), set_)
-    err = Console(stderr=True)
-    show = not json_out and sys.stderr.isatty()
-    status = err.status("running") if show else None
-    if status:
-        status.start()
-    try:
+    total = len(chosen) * len(seed_list)
+    with RunProgress("compare", total, enabled=not json_out) as bar:
         result = run_compare(sc, chosen, seed_list, jobs=jobs or os.cpu_count(), duration_s=duration,
-                             progress=(lambda k, n: status.update(f"runs done: {k}/{n}")) if status else None)
-    finally:
-        if status:
-            status.stop()
+                             progress=lambda k, n: bar.update(k),
+                             runs_dir=out / "runs" if out is not None else None)
     data = result.to_dict()
     if set_:
         data["set"] = list(set_)  # the scenario changes, for the record

@@ -15,6 +15,7 @@ from rich.table import Table
 from cohortsim import atomic
 from cohortsim.cli import SET_HELP, app, apply_sets, check_duration
 from cohortsim.cli.compare import parse_seeds
+from cohortsim.cli.progress import RunProgress
 from cohortsim.config.errors import ConfigError
 from cohortsim.config.loading import load_scenario, with_changes
 from cohortsim.gate import (
@@ -73,7 +74,10 @@ def baseline(
 ) -> None:
     """Record per-robot success, p95 latency, energy and SoC drop (with their spread)."""
     sc = _scenario(scenario, duration, set_)
-    data = make_baseline(sc, _labels(schedulers), parse_seeds(seeds), jobs=jobs or os.cpu_count())
+    labels, seed_list = _labels(schedulers), parse_seeds(seeds)
+    with RunProgress("baseline", len(set(labels.values())) * len(seed_list)) as bar:
+        data = make_baseline(sc, labels, seed_list, jobs=jobs or os.cpu_count(),
+                             progress=lambda k, n: bar.update(k))
     out.parent.mkdir(parents=True, exist_ok=True)
     atomic.write_text(out, json.dumps(data, indent=2) + "\n")
     typer.echo(f"wrote {out}: {', '.join(data['schedulers'])} on {sc.name}, seeds {data['seeds']}")
@@ -101,8 +105,11 @@ def check_cmd(
     sc = _scenario(scenario, duration if duration is not None else
                    (data.get("duration_s") if isinstance(data, dict) else None), set_)
     validate_baseline(data, sc, str(baseline_file))
-    findings = check(data, sc, tol, _labels(schedulers) if schedulers else None,
-                     jobs=jobs or os.cpu_count())
+    replaced = _labels(schedulers) if schedulers else None
+    impls = {**{k: v["scheduler"] for k, v in data["schedulers"].items()}, **(replaced or {})}
+    with RunProgress("check", len(set(impls.values())) * len(data["seeds"])) as bar:
+        findings = check(data, sc, tol, replaced, jobs=jobs or os.cpu_count(),
+                         progress=lambda k, n: bar.update(k))
     table = Table(title=f"QoS check: {sc.name} against {baseline_file} (seeds {data['seeds']})")
     for col in ("scheduler", "robot", "metric", "baseline", "now", "paired change", "spread", "limit", "verdict"):
         table.add_column(col, justify="left" if col in ("scheduler", "robot", "metric", "verdict") else "right")

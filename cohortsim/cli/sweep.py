@@ -19,16 +19,7 @@ def sweep(
     out: Annotated[Path | None, typer.Option(help="Rows file (CSV); default results/<sweep name>.csv. Rerunning resumes it.")] = None,
 ) -> None:
     """Run every point x scheduler x seed; append one row per run as it finishes."""
-    import sys
-
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeRemainingColumn,
-    )
-
+    from cohortsim.cli.progress import RunProgress
     from cohortsim.sweep.runner import run_sweep
     from cohortsim.sweep.spec import load_sweep
 
@@ -41,12 +32,13 @@ def sweep(
             raise typer.BadParameter("--backend ray needs the ray extra: pip install 'cohortsim[ray]'") from None
     spec, base, resolved = load_sweep(sweep_file)
     rows_path = out or Path("results") / f"{spec.name}.csv"
-    with Progress(TextColumn(f"[bold]{spec.name}"), BarColumn(), MofNCompleteColumn(),
-                  TimeRemainingColumn(), disable=not sys.stderr.isatty()) as bar:
-        task = bar.add_task("runs", total=None)
+    with RunProgress(spec.name, 0) as bar:
+        def report(done: int, total: int) -> None:
+            bar.total = total
+            bar.update(done)
+
         ran, skipped = run_sweep(spec, base, resolved, rows_path, jobs=jobs, backend=backend,
-                                 ray_address=ray_address,
-                                 progress=lambda k, n: bar.update(task, completed=k, total=n))
+                                 ray_address=ray_address, progress=report)
     typer.echo(f"{spec.name}: {ran} runs done, {skipped} already in {rows_path}")
 
 

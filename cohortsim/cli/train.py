@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import shlex
 import sys
+import time
 from pathlib import Path
 from typing import Annotated, Any
 
 import typer
 
 from cohortsim.cli import SET_HELP, app, apply_sets
+from cohortsim.workers import Interrupted
 
 
 def parse_limits(text: str | None) -> dict[str, float]:
@@ -60,6 +62,10 @@ class _Progress:
                             transient=False)
         self.updates = updates
         self.task: Any = None
+        # not on a terminal (a CI log) the bar is not drawn: a plain line every few seconds
+        self.plain = not self.console.is_terminal and not quiet
+        self._t0: float | None = None
+        self._last = 0.0
 
     def __enter__(self) -> _Progress:
         self.bar.__enter__()
@@ -84,10 +90,27 @@ class _Progress:
         elif kind == "resume":
             log(f"resuming at update {info['update']} (episode {info['episode']}; done: {info['done'] or 'none'})")
         elif kind == "update":
+            if self.plain:
+                self._plain_update(info)
+                return
             if self.task is None:
                 self.task = self.bar.add_task("Phase C", total=self.updates, completed=info["update"] - 1, info="")
             self.bar.update(self.task, completed=info["update"],
                             info=f"team reward {info['mean_reward']:+.2f}/s  success {info['success_rate']:.2f}")
+
+
+    def _plain_update(self, info: dict[str, Any]) -> None:
+        now = time.monotonic()
+        if self._t0 is None:
+            self._t0, self._first = now, info["update"] - 1
+        if now - self._last < 5.0 and info["update"] < self.updates:
+            return
+        self._last = now
+        done = info["update"] - self._first
+        eta = (now - self._t0) / done * (self.updates - info["update"]) if done > 0 else 0.0
+        self.console.print(f"Phase C: update {info['update']}/{self.updates}, team reward "
+                           f"{info['mean_reward']:+.2f}/s, success {info['success_rate']:.2f}, "
+                           f"{now - self._t0:.0f}s elapsed, ETA {eta:.0f}s")
 
 
 @app.command()
@@ -164,7 +187,14 @@ def train(
         command=shlex.join(["cohortsim", *sys.argv[1:]]))
     with _Progress(updates, quiet) as progress:
         trainer = Trainer(settings, out, progress)
-        trainer.run(resume=resume)
+        try:
+            trainer.run(resume=resume)
+        except KeyboardInterrupt:
+            again = shlex.join(["cohortsim", *[a for a in sys.argv[1:] if a not in ("--resume", "--force")],
+                                "--resume"])
+            kept = (f"the last checkpoint in {out} is kept; resume with: {again}"
+                    if (out / "train_state.pt").is_file() else f"no checkpoint was written yet in {out}")
+            raise Interrupted(trainer.update, updates, kept, unit="updates") from None
     m = trainer.metrics
     typer.echo(f"wrote {out}: phases {','.join(trainer.card()['phases'])}, {trainer.update} updates")
     for who in ("A", "B", "C", "auction"):

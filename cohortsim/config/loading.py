@@ -6,6 +6,7 @@ can print them and exit 2 without a traceback.
 
 from __future__ import annotations
 
+import difflib
 import functools
 import math
 from importlib import resources
@@ -94,8 +95,14 @@ def resolve_scenario_path(name_or_path: str | Path | None) -> Path:
     bundled = bundled_scenarios()
     if str(name_or_path) in bundled:
         return bundled[str(name_or_path)]
-    raise ConfigError([f"unknown scenario {str(name_or_path)!r}: not a file and not bundled "
-                       f"(bundled: {', '.join(bundled)})"])
+    name = str(name_or_path)
+    if name.lower() in ("true", "false", "yes", "no", "on", "off"):
+        raise ConfigError([f"unknown scenario {name!r}: flags such as --json take no value "
+                           f"(write --json, not --json {name})"])
+    close = difflib.get_close_matches(name, list(bundled), n=1)
+    hint = f"; did you mean {close[0]!r}?" if close else ""
+    raise ConfigError([f"unknown scenario {name!r}: not a file and not bundled "
+                       f"(bundled: {', '.join(bundled)}){hint}"])
 
 
 _PROFILES: dict[tuple[str, int, int], DeviceProfile] = {}

@@ -30,6 +30,7 @@ from typing import TYPE_CHECKING, Any
 import simpy
 
 from cohortsim.protocol.contract import Scheduler
+from cohortsim.protocol.registry import SchedulerError, failure
 from cohortsim.protocol.request import StageRequest
 
 if TYPE_CHECKING:
@@ -139,10 +140,13 @@ class StagePath:
         if self.frame_hook is not None:
             self.frame_hook(src, frame, outcome, latency, success)
         if self.frame_feedback:
-            self.scheduler.on_frame_done({
-                "frame_id": frame.id if frame is not None else None, "host": src.host.id,
-                "pipeline": src.pipeline, "outcome": outcome, "latency_s": latency,
-                "success": success, "t": now})
+            try:
+                self.scheduler.on_frame_done({
+                    "frame_id": frame.id if frame is not None else None, "host": src.host.id,
+                    "pipeline": src.pipeline, "outcome": outcome, "latency_s": latency,
+                    "success": success, "t": now})
+            except Exception as exc:
+                raise failure(self.scheduler, "on_frame_done", exc) from None
 
     def stage_done(self, frame: Frame, i: int, winner: Device, t_req: float, t_x: float,
                    t_q: float, t_s: float, t_e: float) -> None:
@@ -163,12 +167,15 @@ class StagePath:
         if self.stage_hook is not None:
             self.stage_hook(frame, i, winner, t_req, t_e)
         if self.stage_feedback:
-            self.scheduler.on_stage_done({
-                "frame_id": frame.id, "host": src.host.id, "pipeline": src.pipeline,
-                "stage": src.stages[i], "stage_index": i, "executor": winner.id,
-                "t_request": t_req, "t_start": t_s, "t_end": t_e, "queue_wait_s": t_s - t_q,
-                "service_s": t_e - t_s, "transfer_s": t_q - t_x,
-                "deadline_met": t_e <= frame.deadline_t})
+            try:
+                self.scheduler.on_stage_done({
+                    "frame_id": frame.id, "host": src.host.id, "pipeline": src.pipeline,
+                    "stage": src.stages[i], "stage_index": i, "executor": winner.id,
+                    "t_request": t_req, "t_start": t_s, "t_end": t_e, "queue_wait_s": t_s - t_q,
+                    "service_s": t_e - t_s, "transfer_s": t_q - t_x,
+                    "deadline_met": t_e <= frame.deadline_t})
+            except Exception as exc:
+                raise failure(self.scheduler, "on_stage_done", exc) from None
 
     def stage_lost(self, frame: Frame, i: int, winner: Device | None) -> None:
         """Book work lost to a failure: a re-auction after the heartbeat timeout."""
@@ -330,12 +337,18 @@ def call_for_bids(k: StagePath, frame: Frame, i: int,
     if not offers:
         return UNREACHABLE if source is not host else NOBODY
     scheduler = k.scheduler
-    pick = scheduler.decide(req, offers)
+    try:
+        pick = scheduler.decide(req, offers)
+    except Exception as exc:  # a plugin's bug: one line naming its code, not a SimPy traceback
+        raise failure(scheduler, "decide", exc) from None
     if isinstance(pick, simpy.Event):  # a deferred decision (an outside agent decides)
         pick = yield pick
-    pick = operator.index(pick)
+    try:
+        pick = operator.index(pick)
+    except TypeError:
+        raise SchedulerError(f"scheduler {scheduler.name!r} chose {pick!r}, not a bidder index") from None
     if not 0 <= pick < len(offers):
-        raise IndexError(f"scheduler {scheduler.name!r} chose bidder {pick} of {len(offers)}")
+        raise SchedulerError(f"scheduler {scheduler.name!r} chose bidder {pick} of {len(offers)}")
     winner, place, _, _ = offers.entries[pick]
     if wait > 0.0:
         yield k.env.timeout(wait)

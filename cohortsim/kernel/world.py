@@ -34,7 +34,7 @@ from cohortsim.protocol.contract import (
     SchedulerContext,
     StageFacts,
 )
-from cohortsim.protocol.registry import make_scheduler
+from cohortsim.protocol.registry import failure, make_scheduler
 from cohortsim.rng import Streams
 
 
@@ -126,7 +126,10 @@ class World:
         # scheduled at t = 0 already sees the first broadcast
         env.process(sampler(self, sc.telemetry_interval_s, telemetry))
         env.process(timeline_sampler(self, sc.timeline_bin_s))
-        self.scheduler.start(self.scheduler_ctx)
+        try:
+            self.scheduler.start(self.scheduler_ctx)
+        except Exception as exc:
+            raise failure(self.scheduler, "start", exc) from None
         for s in self.sources:
             key = (s.host.id, s.pipeline)
             env.process(s.run(self.streams.py("arrivals", *key), self.streams.py("service", *key)))

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+
 from rich.console import Console
 from rich.table import Table
 
@@ -35,7 +37,8 @@ def summary_tables(s: Summary) -> list[Table]:
 
 
 def print_summary(s: Summary, console: Console | None = None) -> None:
-    console = console or Console()
+    # piped (a file, a CI log), rich would cut the tables at 80 columns
+    console = console or Console(width=None if sys.stdout.isatty() else 200)
     for t in summary_tables(s):
         console.print(t)
     n = s.network

@@ -116,10 +116,42 @@ class PipelineFacts:
 
 
 class Scheduler:
-    """Base class of all schedulers; subclass and override ``bids`` or ``choose``."""
+    """Base class of all schedulers; subclass and override ``bids`` or ``choose``.
+
+    The contract, in types:
+
+    - ``bids(request, bidders) -> Sequence[float]``: exactly one bid per bidder, in the order
+      of ``bidders``; lower wins, each is clipped to [0, 400], ties go to the earlier bidder
+      (the host first). Returning another number of bids is an error.
+    - ``choose(request, bidders) -> int``: an index into ``bidders`` (or a ``simpy.Event``
+      succeeded later with one).
+    - ``request`` is a :class:`~cohortsim.protocol.request.StageRequest`: ``host`` (a device),
+      ``pipeline``, ``stage``, ``stage_index``, ``chain_length``, ``input_bytes``,
+      ``output_bytes``, ``source`` (the device holding the input), ``deadline_t`` (a clock
+      time, s) and ``now``.
+    - ``bidders`` is a list of :class:`~cohortsim.protocol.observation.BidderView`: ``.device``
+      (``.id``, ``.role``), ``.placement`` (``.processor``, ``"gpu"`` or ``"cpu"``), ``is_host``,
+      every name of ``OBS_FIELDS`` as an attribute (``soc``, ``queue``, ``rtt_ms``, ...),
+      ``vector()`` (the paper's o_t^i in ``OBS_FIELDS`` order), ``options`` (every processor
+      it could use), ``cost_on(placement)`` (expected wait + service, s) and ``route`` (from
+      the stage's input to this bidder).
+    - ``ctx`` (from ``start``) is a :class:`SchedulerContext`: ``rng`` (``random.Random``),
+      ``np_rng`` (``numpy.random.Generator``), ``now()``, ``every(interval_s, fn)``, ``fleet``
+      (:class:`FleetEntry` per device), ``telemetry`` (device id -> latest broadcast fields),
+      ``pipelines``, ``network`` and ``offer``.
+
+    ``name`` is what summaries, tables and figures call the scheduler; it defaults to the
+    class name. An exception raised by any of these methods stops the run with one line that
+    names the scheduler and the line of its code that raised.
+    """
 
     name: ClassVar[str] = "base"
     uses_auction: ClassVar[bool] = True
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if "name" not in cls.__dict__:
+            cls.name = cls.__name__  # a plugin without a name is called after its class
 
     def __init__(self, **options: Any) -> None:
         if options:
@@ -143,8 +175,11 @@ class Scheduler:
         raise NotImplementedError(f"{type(self).__name__} must implement bids() or choose()")
 
     def choose(self, request: StageRequest, bidders: Sequence[BidderView]) -> int:
-        """Index of the winning bidder."""
-        return winner_index(self.bids(request, bidders))
+        """Index of the winning bidder: the lowest of ``bids`` after clipping."""
+        bids = self.bids(request, bidders)
+        if len(bids) != len(bidders):
+            raise ValueError(f"bids() returned {len(bids)} bids for {len(bidders)} bidders")
+        return winner_index(bids)
 
     def on_stage_done(self, record: dict[str, Any]) -> None:
         """Feedback after each executed stage (optional)."""

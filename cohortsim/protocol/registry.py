@@ -5,7 +5,12 @@ from __future__ import annotations
 
 import difflib
 import importlib
+import importlib.util
+import os
+import sys
+import traceback
 from importlib.metadata import entry_points
+from pathlib import Path
 from typing import Any
 
 from cohortsim.protocol.contract import Scheduler
@@ -22,7 +27,23 @@ ENTRY_POINT_GROUP = "cohortsim.schedulers"
 
 
 class SchedulerError(ValueError):
-    """An unknown or broken scheduler name, or bad scheduler options."""
+    """An unknown or broken scheduler name, bad scheduler options, or a scheduler that failed
+    during a run (the CLI prints it as one line, exit 2)."""
+
+
+_OWN = (str(Path(__file__).resolve().parents[1]), str(Path(importlib.util.find_spec("simpy").origin).parent))
+
+
+def failure(scheduler: Scheduler, call: str, exc: BaseException) -> SchedulerError:
+    """A scheduler's exception as one line naming the scheduler and the line of its own code
+    that raised (the innermost frame outside cohortsim and SimPy), not a SimPy traceback."""
+    frames = traceback.extract_tb(exc.__traceback__)
+    theirs = [f for f in frames if not str(Path(f.filename).resolve()).startswith(_OWN)]
+    where = (theirs or frames)[-1] if frames else None
+    at = f" at {where.filename}:{where.lineno} in {where.name}()" if where else ""
+    what = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
+    return SchedulerError(f"scheduler {scheduler.name!r} ({type(scheduler).__module__}."
+                          f"{type(scheduler).__qualname__}) failed in {call}(){at}: {what}")
 
 
 def _plugins() -> dict[str, Any]:
@@ -35,11 +56,23 @@ def available_schedulers() -> list[str]:
 
 
 def _import(target: str) -> type:
+    """``module:Class``; the module may sit in the current folder (a plugin being written)."""
     module, _, attr = target.partition(":")
+    here = os.getcwd()
+    if here not in sys.path and "" not in sys.path:
+        sys.path.append(here)  # after the installed packages: a local file cannot shadow them
     try:
         obj = getattr(importlib.import_module(module), attr)
     except (ImportError, AttributeError) as exc:
         raise SchedulerError(f"cannot import scheduler {target!r}: {exc}") from None
+    except Exception as exc:  # the plugin's own module failed while importing
+        if isinstance(exc, SyntaxError):
+            what = f"SyntaxError: {exc.msg} ({exc.filename}, line {exc.lineno})"
+        else:
+            frames = traceback.extract_tb(exc.__traceback__)
+            at = f" ({frames[-1].filename}, line {frames[-1].lineno})" if frames else ""
+            what = f"{type(exc).__name__}: {exc}{at}"
+        raise SchedulerError(f"cannot import scheduler {target!r}: {what}") from None
     return obj
 
 

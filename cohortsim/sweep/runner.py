@@ -7,9 +7,7 @@ same whichever backend or number of jobs produced them (only their order differs
 
 from __future__ import annotations
 
-import os
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
@@ -17,6 +15,7 @@ from cohortsim.api import run
 from cohortsim.config.scenario import Scenario
 from cohortsim.sweep.rows import KEY_COLUMNS, RowFile, SweepRow, flatten, metric_columns
 from cohortsim.sweep.spec import SweepSpec
+from cohortsim.workers import Interrupted, run_all
 
 Task = tuple[int, dict[str, Any], Scenario, str, int]
 
@@ -67,21 +66,20 @@ def run_sweep(spec: SweepSpec, base: Scenario, resolved: list[tuple[dict[str, An
 
 
 def _run_local(todo: list[Task], rows: RowFile, jobs: int | None, progress, done0: int, total: int) -> None:  # noqa: ANN001
-    jobs = max(1, min(jobs or os.cpu_count() or 1, len(todo)))
     done = done0
-    if jobs == 1:
-        for t in todo:
-            rows.append(_execute(t))
-            done += 1
-            if progress:
-                progress(done, total)
-        return
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
-        for fut in as_completed([pool.submit(_execute, t) for t in todo]):
-            rows.append(fut.result())
-            done += 1
-            if progress:
-                progress(done, total)
+
+    def finished(_: int, row: dict[str, Any]) -> None:
+        nonlocal done
+        rows.append(row)
+        done += 1
+        if progress:
+            progress(done, total)
+
+    try:
+        run_all(_execute, todo, jobs=jobs, on_result=finished)
+    except Interrupted:
+        raise Interrupted(done, total, f"{done} rows kept in {rows.path}; run the same command "
+                                       "again to resume") from None
 
 
 def _run_ray(todo: list[Task], rows: RowFile, address: str | None, jobs: int | None,
@@ -91,6 +89,7 @@ def _run_ray(todo: list[Task], rows: RowFile, address: str | None, jobs: int | N
     except ImportError:
         raise ValueError("--backend ray needs the ray extra: pip install 'cohortsim[ray]'") from None
     started = False
+    done = done0
     if not ray.is_initialized():
         kwargs: dict[str, Any] = {"log_to_driver": False, "include_dashboard": False}
         if address:
@@ -102,13 +101,15 @@ def _run_ray(todo: list[Task], rows: RowFile, address: str | None, jobs: int | N
     try:
         remote = ray.remote(_execute)
         pending = [remote.remote(t) for t in todo]
-        done = done0
         while pending:
             ready, pending = ray.wait(pending, num_returns=1)
             rows.append(ray.get(ready[0]))
             done += 1
             if progress:
                 progress(done, total)
+    except KeyboardInterrupt:
+        raise Interrupted(done, total, f"{done} rows kept in {rows.path}; run the same command "
+                                       "again to resume") from None
     finally:
         if started:
             ray.shutdown()

@@ -1,0 +1,87 @@
+"""Independent runs on a process pool that stops promptly on Ctrl-C and keeps what finished.
+
+``compare``, ``sweep``, ``baseline`` and ``check`` hand their (scenario, scheduler, seed) runs
+to :func:`run_all`. Results are reported one by one as they finish, so the caller can store
+each at once; on Ctrl-C the pending runs are cancelled, the workers are terminated (they
+ignore SIGINT themselves, so a terminal's Ctrl-C, which reaches the whole process group,
+cannot kill them half-way through reporting), and :class:`Interrupted` says how many finished.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+from collections.abc import Callable, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from typing import Any, TypeVar
+
+T = TypeVar("T")
+R = TypeVar("R")
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C during a batch of runs: ``done`` of ``total`` finished and were reported."""
+
+    def __init__(self, done: int, total: int, kept: str = "", unit: str = "runs") -> None:
+        super().__init__(done, total)
+        self.done, self.total, self.kept, self.unit = done, total, kept, unit
+
+    def line(self) -> str:
+        """The one line the CLI prints: what finished, and what was kept where."""
+        text = f"interrupted: {self.done} of {self.total} {self.unit} finished"
+        return f"{text}; {self.kept}" if self.kept else text
+
+
+def _ignore_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def run_all(fn: Callable[[T], R], tasks: Sequence[T], *, jobs: int | None,
+            on_result: Callable[[int, R], None]) -> None:
+    """Call ``fn`` on every task, ``jobs`` at a time, and ``on_result(index, result)`` in the
+    parent as each finishes (in completion order). A task's exception propagates after the
+    pool has stopped. Ctrl-C raises :class:`Interrupted` within about a second."""
+    total = len(tasks)
+    jobs = max(1, min(jobs or os.cpu_count() or 1, total or 1))
+    done = 0
+    if jobs == 1:
+        try:
+            for i, task in enumerate(tasks):
+                on_result(i, fn(task))
+                done += 1
+        except KeyboardInterrupt:
+            raise Interrupted(done, total) from None
+        return
+    pool = ProcessPoolExecutor(max_workers=jobs, initializer=_ignore_sigint)
+    futures: dict[Future, int] = {}
+    try:
+        futures = {pool.submit(fn, task): i for i, task in enumerate(tasks)}
+        pending = set(futures)
+        while pending:
+            # a timeout keeps the main thread waking up, so Ctrl-C is seen at once
+            finished, pending = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
+            for fut in finished:
+                on_result(futures[fut], fut.result())
+                done += 1
+    except KeyboardInterrupt:
+        _stop(pool)
+        raise Interrupted(done, total) from None
+    except BaseException:
+        _stop(pool)
+        raise
+    pool.shutdown(wait=True)
+
+
+def _stop(pool: ProcessPoolExecutor) -> None:
+    """Cancel what has not started and terminate what has; a second Ctrl-C cannot interrupt
+    this (it takes a few milliseconds), which is what once left a process hanging."""
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        processes: dict[Any, Any] = dict(getattr(pool, "_processes", None) or {})
+        pool.shutdown(wait=False, cancel_futures=True)
+        for proc in processes.values():
+            proc.terminate()
+        for proc in processes.values():
+            proc.join(timeout=2.0)
+    finally:
+        signal.signal(signal.SIGINT, previous)

@@ -1,0 +1,117 @@
+"""Ctrl-C on long commands, as a terminal sends it: SIGINT to the whole process group. The
+command stops within seconds, keeps what finished, says so in one line, exits 130, and a rerun
+resumes. Also the plain progress lines written when stderr is not a terminal."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from tests.paths import ROOT
+
+pytestmark = pytest.mark.heavy
+
+COMPARE = ["compare", "paper-3robots", "--schedulers", "local,auction", "--seeds", "6", "--jobs", "2",
+           "--duration", "240"]
+
+
+def _start(args: list[str], cwd: Path) -> subprocess.Popen:
+    env = dict(os.environ, NO_COLOR="1", PYTHONPATH=str(ROOT))
+    return subprocess.Popen([sys.executable, "-m", "cohortsim", *args], cwd=cwd, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)  # its own group: killpg is the terminal's Ctrl-C
+
+
+def _wait_for(cond, timeout_s: float = 90.0) -> None:  # noqa: ANN001
+    end = time.monotonic() + timeout_s
+    while not cond():
+        if time.monotonic() > end:
+            raise AssertionError("timed out waiting")
+        time.sleep(0.05)
+
+
+def _interrupt(proc: subprocess.Popen, times: int = 1) -> tuple[int, str, float]:
+    t0 = time.monotonic()
+    for _ in range(times):
+        os.killpg(proc.pid, signal.SIGINT)
+        time.sleep(0.05)
+    _, err = proc.communicate(timeout=30)
+    return proc.returncode, err, time.monotonic() - t0
+
+
+@pytest.mark.parametrize("times", [1, 2])
+def test_ctrl_c_on_compare_keeps_finished_runs_and_a_rerun_resumes(tmp_path, times):
+    out = tmp_path / "cmp"
+    proc = _start([*COMPARE, "--out", str(out)], tmp_path)
+    _wait_for(lambda: len(list((out / "runs").glob("*.json"))) >= 1 if (out / "runs").is_dir() else False)
+    rc, err, took = _interrupt(proc, times)
+    assert rc == 130 and took < 5.0, (rc, took, err)
+    last = err.strip().splitlines()[-1]
+    kept = len(list((out / "runs").glob("*.json")))
+    assert 1 <= kept < 12
+    assert last == (f"interrupted: {kept} of 12 runs finished; {kept} kept in {out / 'runs'}; "
+                    "run the same command again to resume"), err
+    assert "Traceback" not in err and not (out / "results.json").exists()
+    # no worker is left behind
+    _wait_for(lambda: subprocess.run(["pgrep", "-g", str(proc.pid)], capture_output=True).returncode != 0, 10)
+    again = subprocess.run([sys.executable, "-m", "cohortsim", *COMPARE, "--out", str(out), "--json"],
+                           cwd=tmp_path, capture_output=True, text=True, env=dict(os.environ, PYTHONPATH=str(ROOT)))
+    assert again.returncode == 0, again.stderr
+    resumed = json.loads(again.stdout)
+    fresh = subprocess.run([sys.executable, "-m", "cohortsim", *COMPARE, "--json"], cwd=tmp_path,
+                           capture_output=True, text=True, env=dict(os.environ, PYTHONPATH=str(ROOT)))
+    want = json.loads(fresh.stdout)
+
+    def strip(d: dict) -> dict:
+        for runs in d["results"].values():
+            for r in runs:
+                r.pop("wall_time_s")
+        return d
+
+    assert strip(resumed) == strip(want)
+
+
+def test_ctrl_c_on_compare_without_out_says_nothing_was_kept(tmp_path):
+    proc = _start(COMPARE, tmp_path)
+    time.sleep(3.0)  # imports done, the first runs under way
+    assert proc.poll() is None
+    rc, err, took = _interrupt(proc)
+    assert rc == 130 and took < 5.0
+    assert err.strip().splitlines()[-1].endswith(
+        "runs finished; nothing kept (give --out to keep finished runs and resume)"), err
+
+
+def test_ctrl_c_on_sweep_keeps_its_rows_and_a_rerun_finishes_them(tmp_path):
+    spec = tmp_path / "s.yaml"
+    spec.write_text("name: s\nbase: paper-3robots\nduration_s: 240\nschedulers: [local]\nseeds: 3\n"
+                    "parameters:\n  - {path: fleet.jackal.battery.capacity_wh, values: [100, 150, 200, 250]}\n")
+    rows = tmp_path / "rows.csv"
+    proc = _start(["sweep", str(spec), "--jobs", "2", "--out", str(rows)], tmp_path)
+    _wait_for(lambda: rows.is_file() and len(rows.read_text().splitlines()) >= 2)
+    rc, err, took = _interrupt(proc)
+    assert rc == 130 and took < 5.0, err
+    kept = len(rows.read_text().splitlines()) - 1
+    assert err.strip().splitlines()[-1] == (
+        f"interrupted: {kept} of 12 runs finished; {kept} rows kept in {rows}; run the same command again to resume")
+    again = subprocess.run([sys.executable, "-m", "cohortsim", "sweep", str(spec), "--out", str(rows)],
+                           cwd=tmp_path, capture_output=True, text=True, env=dict(os.environ, PYTHONPATH=str(ROOT)))
+    assert again.returncode == 0, again.stderr
+    assert again.stdout.strip().endswith(f"s: {12 - kept} runs done, {kept} already in {rows}")
+    assert len(rows.read_text().splitlines()) == 13
+
+
+def test_progress_without_a_terminal_is_a_plain_line(tmp_path):
+    done = subprocess.run([sys.executable, "-m", "cohortsim", "compare", "fault-sprint", "--schedulers",
+                           "local", "--seeds", "2", "--jobs", "1", "--duration", "5"],
+                          cwd=tmp_path, capture_output=True, text=True, env=dict(os.environ, PYTHONPATH=str(ROOT)))
+    assert done.returncode == 0, done.stderr
+    lines = done.stderr.strip().splitlines()
+    assert lines[0] == "compare: 0/2 runs (0 %), 0s elapsed"
+    assert lines[-1].startswith("compare: 2/2 runs (100 %), ") and "ETA" not in lines[-1]

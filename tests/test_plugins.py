@@ -1,0 +1,91 @@
+"""What a plugin author meets: the exports, a plugin imported from the current folder, one
+clear line when the plugin fails (naming its file and line), the bids-count check, the
+default name; and the CLI's conventions (--version, -h, flags shown as flags)."""
+
+from __future__ import annotations
+
+import textwrap
+
+import pytest
+
+import cohortsim as cs
+from tests.clirun import run_cli
+
+PLUGIN = '''
+import cohortsim as cs
+
+
+class Broken(cs.Scheduler):
+    def bids(self, request, bidders):
+        return [b.queue / 0 for b in bidders]
+
+
+class FewBids(cs.Scheduler):
+    def bids(self, request, bidders):
+        return [1.0]
+
+
+class ShortestQueue(cs.Scheduler):
+    def bids(self, request, bidders):
+        return [b.queue for b in bidders]
+'''
+
+
+@pytest.fixture
+def plugin_dir(tmp_path, request):
+    """A plugin module in its own folder, under a name no other test imports."""
+    name = f"plug_{request.node.name[5:25]}"
+    (tmp_path / f"{name}.py").write_text(textwrap.dedent(PLUGIN))
+    return tmp_path, name
+
+
+def test_what_a_plugin_needs_is_exported():
+    assert cs.OBS_FIELDS[:2] == ("battery_horizon_s", "soc") and len(cs.OBS_FIELDS) == 19
+    assert {"BidderView", "StageRequest", "OBS_FIELDS", "Scheduler", "SchedulerContext"} <= set(cs.__all__)
+    assert cs.BidderView.__module__ == "cohortsim.protocol.observation"
+
+
+def test_a_plugin_in_the_current_folder_runs_and_is_called_after_its_class(plugin_dir):
+    folder, name = plugin_dir
+    p = run_cli("run", "fault-sprint", "-s", f"{name}:ShortestQueue", "--duration", "3", "--json", cwd=folder)
+    assert p.returncode == 0, p.stderr
+    assert '"scheduler": "ShortestQueue"' in p.stdout
+
+
+def test_a_failing_plugin_is_one_line_naming_its_own_line(plugin_dir):
+    folder, name = plugin_dir
+    p = run_cli("run", "fault-sprint", "-s", f"{name}:Broken", "--duration", "3", cwd=folder)
+    assert p.returncode == 2
+    assert p.stderr.strip() == (f"error: scheduler 'Broken' ({name}.Broken) failed in decide() at "
+                                f"{folder / f'{name}.py'}:7 in <listcomp>(): ZeroDivisionError: division by zero")
+
+
+def test_a_plugin_that_cannot_be_imported_names_the_line(tmp_path):
+    (tmp_path / "plug_syntax.py").write_text("import cohortsim\n\nclass X(cohortsim.Scheduler)\n    pass\n")
+    p = run_cli("run", "-s", "plug_syntax:X", "--duration", "1", cwd=tmp_path)
+    assert p.returncode == 2
+    assert p.stderr.strip() == (f"error: cannot import scheduler 'plug_syntax:X': SyntaxError: expected ':' "
+                                f"({tmp_path / 'plug_syntax.py'}, line 3)")
+
+
+def test_the_conformance_check_counts_the_bids(plugin_dir, monkeypatch):
+    folder, name = plugin_dir
+    monkeypatch.chdir(folder)
+    assert cs.check_scheduler(f"{name}:FewBids", duration_s=5) == ["bids() returned 1 bids for 3 bidders"]
+    assert cs.check_scheduler(f"{name}:ShortestQueue", duration_s=5) == []
+    (problem,) = cs.check_scheduler(f"{name}:Broken", duration_s=5)
+    assert problem.startswith("the run stopped: scheduler 'Broken' ") and "ZeroDivisionError" in problem
+
+
+def test_version_and_short_help():
+    p = run_cli("--version")
+    assert (p.returncode, p.stdout) == (0, f"cohortsim {cs.__version__}\n")
+    p = run_cli("run", "-h")
+    assert p.returncode == 0 and "--json" in p.stdout and "<bool>" not in p.stdout
+
+
+def test_a_flag_given_a_value_says_flags_take_none():
+    p = run_cli("run", "--json", "true")
+    assert p.returncode == 2
+    assert p.stderr.strip() == ("error: unknown scenario 'true': flags such as --json take no value "
+                                "(write --json, not --json true)")
