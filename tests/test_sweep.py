@@ -111,3 +111,27 @@ def test_plot_sweep_draws_the_metric(tmp_path):
     assert (tmp_path / "rows.png").stat().st_size > 5_000
     p = run_cli("plot-sweep", str(tmp_path / "rows.csv"), "--metric", "nosuch", "--param", "x")
     assert p.returncode == 2 and "not a column" in p.stderr
+
+
+def test_validate_knows_a_sweep_file_and_dry_run_lists_its_points(tmp_path):
+    from tests.clirun import run_cli
+    from tests.paths import ROOT
+
+    sweep = ROOT / "sweeps" / "jackal-battery.yaml"
+    p = run_cli("validate", str(sweep))
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.strip() == (f"ok: sweep 'jackal-battery' on 'paper-3robots': 6 points x 2 schedulers x "
+                                f"2 seeds = 24 runs ({sweep})")
+    p = run_cli("sweep", str(sweep), "--dry-run", "--out", str(tmp_path / "rows.csv"))
+    assert p.returncode == 0, p.stderr
+    lines = p.stdout.strip().splitlines()
+    assert lines[0] == "point 0: fleet.jackal.battery.capacity_wh=10.0, network.path_loss.exponent=3.0"
+    assert lines[5] == "point 5: fleet.jackal.battery.capacity_wh=270.0, network.path_loss.exponent=3.5"
+    assert lines[6] == (f"jackal-battery: 6 points x 2 schedulers (local, auction) x 2 seeds [0, 1] = 24 runs "
+                        f"of 600 s, rows to {tmp_path / 'rows.csv'}")
+    assert not (tmp_path / "rows.csv").exists()
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: b\nbase: paper-3robots\nschedulers: [local]\nseeds: 1\n"
+                   "parameters:\n  - {path: fleet.jackal.battery.nope, values: [1]}\n")
+    p = run_cli("validate", str(bad))
+    assert p.returncode == 2 and "fleet.jackal.battery.nope" in p.stderr

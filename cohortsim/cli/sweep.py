@@ -17,6 +17,7 @@ def sweep(
     backend: Annotated[str, typer.Option(help="local (process pool) or ray.")] = "local",
     ray_address: Annotated[str | None, typer.Option(help="Address of an existing Ray cluster (default: start a local one).")] = None,
     out: Annotated[Path | None, typer.Option(help="Rows file (CSV); default results/<sweep name>.csv. Rerunning resumes it.")] = None,
+    dry_run: Annotated[bool, typer.Option("--dry-run", help="List the points and the runs, and run nothing.")] = False,
 ) -> None:
     """Run every point x scheduler x seed; append one row per run as it finishes."""
     from cohortsim.cli.progress import RunProgress
@@ -32,6 +33,15 @@ def sweep(
             raise typer.BadParameter("--backend ray needs the ray extra: pip install 'cohortsim[ray]'") from None
     spec, base, resolved = load_sweep(sweep_file)
     rows_path = out or Path("results") / f"{spec.name}.csv"
+    if dry_run:
+        for i, (params, _) in enumerate(resolved):
+            typer.echo(f"point {i}: " + ", ".join(f"{k}={v!r}" for k, v in params.items()))
+        seeds = spec.seed_list()
+        typer.echo(f"{spec.name}: {len(resolved)} points x {len(spec.schedulers)} schedulers "
+                   f"({', '.join(spec.schedulers)}) x {len(seeds)} seeds {seeds} = "
+                   f"{len(resolved) * len(spec.schedulers) * len(seeds)} runs of {base.duration_s:g} s, "
+                   f"rows to {rows_path}")
+        return
     with RunProgress(spec.name, 0) as bar:
         def report(done: int, total: int) -> None:
             bar.total = total

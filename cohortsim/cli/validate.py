@@ -21,15 +21,26 @@ _DEVICE_KEYS = {"compute", "stages", "power", "thermal", "radio"}
 """Top-level keys that only a device profile has."""
 _SCENARIO_KEYS = {"fleet", "area", "duration_s", "network", "faults"}
 """Top-level keys that only a scenario has."""
+_SWEEP_KEYS = {"base", "parameters"}
+"""Top-level keys that only a sweep file has."""
 
 
 @app.command()
 def validate(
-    file: Annotated[str, typer.Argument(help="Scenario YAML (or bundled name), or a device profile YAML.")],
+    file: Annotated[str, typer.Argument(help="Scenario YAML (or bundled name), a device profile or a sweep file.")],
 ) -> None:
-    """Check a scenario or device profile; print each problem with its YAML path (exit 2)."""
+    """Check a scenario, device profile or sweep file; print each problem with its YAML path (exit 2)."""
     path = resolve_scenario_path(file)
     data = read_yaml(path)
+    if isinstance(data, dict) and _SWEEP_KEYS <= data.keys() and "fleet" not in data:
+        from cohortsim.sweep.runner import plan
+        from cohortsim.sweep.spec import load_sweep
+
+        spec, base, resolved = load_sweep(path)
+        typer.echo(f"ok: sweep {spec.name!r} on {base.name!r}: {len(resolved)} points x "
+                   f"{len(spec.schedulers)} schedulers x {len(spec.seed_list())} seeds = "
+                   f"{len(plan(spec, resolved))} runs ({path})")
+        return
     if isinstance(data, dict) and _DEVICE_KEYS & data.keys() and not _SCENARIO_KEYS & data.keys():
         profile = validate_device(data, source=str(path))
         typer.echo(f"ok: device profile {profile.name!r} ({path})")
