@@ -19,6 +19,7 @@ from cohortsim import atomic
 from cohortsim.api import run
 from cohortsim.config.loading import with_changes
 from cohortsim.config.scenario import Scenario
+from cohortsim.protocol.registry import make_scheduler
 from cohortsim.workers import Interrupted, run_all
 
 # two-sided 95 % Student t critical values by degrees of freedom (1..30); normal beyond
@@ -40,9 +41,9 @@ def mean_ci95(values: Sequence[float]) -> tuple[float, float]:
     return mean, t * math.sqrt(var / n)
 
 
-def _one(args: tuple[Scenario, str, int]) -> dict[str, Any]:
-    scenario, scheduler, seed = args
-    return run(scenario, scheduler, seed).to_dict()
+def _one(args: tuple[Scenario, str, int, dict[str, Any]]) -> dict[str, Any]:
+    scenario, scheduler, seed, options = args
+    return run(scenario, make_scheduler(scheduler, **options), seed).to_dict()
 
 
 @dataclass
@@ -89,20 +90,23 @@ def run_file_name(scheduler: str, seed: int) -> str:
     return f"{re.sub(r'[^A-Za-z0-9_.-]', '_', scheduler)}-seed{seed}.json"
 
 
-def run_key(scenario: Scenario, scheduler: str, seed: int) -> str:
-    """What a stored run was computed from: the whole resolved scenario, the scheduler, the
-    seed and the release. A stored run with another key is computed again."""
+def run_key(scenario: Scenario, scheduler: str, seed: int, options: dict[str, Any] | None = None) -> str:
+    """What a stored run was computed from: the whole resolved scenario, the scheduler and its
+    options, the seed and the release. A stored run with another key is computed again."""
     from cohortsim import __version__
 
-    text = json.dumps([scenario.model_dump(mode="json"), scheduler, seed, __version__], sort_keys=True)
+    text = json.dumps([scenario.model_dump(mode="json"), scheduler, options or {}, seed, __version__],
+                      sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()
 
 
 def compare(scenario: Scenario, schedulers: Sequence[str], seeds: Sequence[int], *,
             jobs: int | None = None, duration_s: float | None = None,
             progress: Callable[[int, int], None] | None = None,
-            runs_dir: Path | None = None) -> Comparison:
+            runs_dir: Path | None = None,
+            options: dict[str, dict[str, Any]] | None = None) -> Comparison:
     """Run every scheduler x seed; ``jobs`` worker processes (default: the core count).
+    ``options`` gives a scheduler its options by name (``{"ga": {"population": 64}}``).
 
     With ``runs_dir`` each finished run is stored there at once (one JSON file per run), and
     runs already stored for the same scenario, scheduler, seed and release are read back instead
@@ -111,12 +115,18 @@ def compare(scenario: Scenario, schedulers: Sequence[str], seeds: Sequence[int],
     """
     if duration_s is not None:
         scenario = with_changes(scenario, {"duration_s": float(duration_s)})
-    tasks = [(scenario, s, seed) for s in schedulers for seed in seeds]
+    options = options or {}
+    unknown = sorted(set(options) - set(schedulers))
+    if unknown:
+        raise ValueError(f"options for {', '.join(unknown)}, which is not compared")
+    for name in schedulers:  # bad options fail here, before anything runs
+        make_scheduler(name, **options.get(name, {}))
+    tasks = [(scenario, s, seed, options.get(s, {})) for s in schedulers for seed in seeds]
     out: list[dict[str, Any] | None] = [None] * len(tasks)
     keys = [run_key(*t) for t in tasks] if runs_dir is not None else []
     if runs_dir is not None:
         runs_dir.mkdir(parents=True, exist_ok=True)
-        for i, (_, sched, seed) in enumerate(tasks):
+        for i, (_, sched, seed, _) in enumerate(tasks):
             stored = _read_run(runs_dir / run_file_name(sched, seed), keys[i])
             if stored is not None:
                 out[i] = stored
@@ -129,7 +139,7 @@ def compare(scenario: Scenario, schedulers: Sequence[str], seeds: Sequence[int],
         i = todo[j]
         out[i] = summary
         if runs_dir is not None:
-            _, sched, seed = tasks[i]
+            _, sched, seed, _ = tasks[i]
             atomic.write_text(runs_dir / run_file_name(sched, seed),
                               json.dumps({"key": keys[i], "summary": summary}))
         if progress:
@@ -143,7 +153,7 @@ def compare(scenario: Scenario, schedulers: Sequence[str], seeds: Sequence[int],
                 if runs_dir is not None else "nothing kept (give --out to keep finished runs and resume)")
         raise Interrupted(done, len(tasks), kept) from None
     results: dict[str, list[dict[str, Any]]] = {s: [] for s in schedulers}
-    for (_, sched, _), res in zip(tasks, out, strict=True):
+    for (_, sched, _, _), res in zip(tasks, out, strict=True):
         results[sched].append(res)
     return Comparison(scenario.name, list(seeds), results)
 

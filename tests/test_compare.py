@@ -106,3 +106,21 @@ def test_the_interval_covers_the_true_mean_95_percent_of_the_time():
             mean, half = mean_ci95([rng.gauss(10.0, 2.0) for _ in range(n)])
             hits += abs(mean - 10.0) <= half
         assert hits / 4000 == pytest.approx(0.95, abs=0.012), n
+
+
+def test_compare_gives_each_scheduler_its_own_options(tmp_path):
+    from tests.clirun import run_cli
+
+    p = run_cli("compare", "fault-sprint", "--schedulers", "local,ga", "--seeds", "1", "--duration", "5",
+                "--jobs", "1", "-o", "ga.population=8", "-o", "ga.generations=3", "--json")
+    assert p.returncode == 0, p.stderr
+    data = json.loads(p.stdout)
+    assert [r["scheduler"] for r in data["results"]["ga"]] == ["ga"]
+    p = run_cli("compare", "fault-sprint", "--schedulers", "local,ga", "-o", "auction.x=1")
+    assert p.returncode == 2 and "SCHEDULER one of local, ga (got 'auction.x=1')" in p.stderr
+    p = run_cli("compare", "fault-sprint", "--schedulers", "local,ga", "-o", "ga.nope=1")
+    assert p.returncode == 2 and p.stderr.strip() == "error: scheduler 'ga': nope: unknown key"
+    a = compare(cs.load_scenario("fault-sprint"), ["ga"], [0], jobs=1, duration_s=5.0,
+                options={"ga": {"population": 8}})
+    b = compare(cs.load_scenario("fault-sprint"), ["ga"], [0], jobs=1, duration_s=5.0)
+    assert a.results["ga"][0]["hosts"] != b.results["ga"][0]["hosts"]  # the option took effect

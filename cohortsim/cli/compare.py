@@ -37,6 +37,23 @@ def parse_seeds(text: str) -> list[int]:
     return seeds
 
 
+def scheduler_options(items: list[str], schedulers: list[str]) -> dict[str, dict[str, object]]:
+    """``ga.population=64`` -> {"ga": {"population": 64}}; the scheduler is the longest compared
+    name before the dot (plugin names hold dots of their own), and each is checked at once."""
+    from cohortsim.cli.run import parse_options
+
+    out: dict[str, dict[str, object]] = {}
+    for item in items:
+        owner = max((s for s in schedulers if item.startswith(s + ".")), key=len, default=None)
+        if owner is None:
+            raise typer.BadParameter(f"--option must be SCHEDULER.KEY=VALUE with SCHEDULER one of "
+                                     f"{', '.join(schedulers)} (got {item!r})")
+        out.setdefault(owner, {}).update(parse_options([item[len(owner) + 1:]]))
+    for name, opts in out.items():
+        make_scheduler(name, **opts)  # a bad option fails here, naming the scheduler
+    return out
+
+
 def table_of(data: dict) -> Table:
     t = Table(title=f"{data['scenario']}: {len(data['seeds'])} seed(s) {data['seeds']}")
     for col in ("robot", "scheduler", "success % (95% CI)", "FPS", "latency p50/p95 s",
@@ -62,6 +79,7 @@ def compare(
     out: Annotated[Path | None, typer.Option(help="Folder for results.json, the figures (PNG + SVG) and each finished run (runs/); rerunning resumes.")] = None,
     json_out: Annotated[bool, typer.Option("--json", help="Print the comparison JSON and nothing else.")] = False,
     set_: Annotated[list[str] | None, typer.Option("--set", help=SET_HELP)] = None,
+    option: Annotated[list[str] | None, typer.Option("--option", "-o", help="A scheduler's option SCHEDULER.KEY=VALUE (repeatable), e.g. -o ga.population=64.")] = None,
 ) -> None:
     """Run every scheduler x seed in parallel and print the paper-shaped table."""
     check_duration(duration)
@@ -81,6 +99,7 @@ def compare(
         chosen.append(name)
     if not chosen:
         raise typer.BadParameter("no scheduler left to run")
+    per_scheduler = scheduler_options(option or [], chosen)
     if out is not None and out.exists() and not out.is_dir():
         raise typer.BadParameter(f"--out {out} exists and is not a folder")
     sc = apply_sets(load_scenario(scenario), set_)
@@ -88,7 +107,8 @@ def compare(
     with RunProgress("compare", total, enabled=not json_out) as bar:
         result = run_compare(sc, chosen, seed_list, jobs=jobs or os.cpu_count(), duration_s=duration,
                              progress=lambda k, n: bar.update(k),
-                             runs_dir=out / "runs" if out is not None else None)
+                             runs_dir=out / "runs" if out is not None else None,
+                             options=per_scheduler)
     data = result.to_dict()
     if set_:
         data["set"] = list(set_)  # the scenario changes, for the record
