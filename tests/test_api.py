@@ -29,7 +29,7 @@ def test_with_changes_validates_again_and_leaves_the_original_alone():
     half = cs.with_changes(sc, {"fleet.jackal.battery.capacity_wh": 135.0})
     assert half.member("jackal").battery.capacity_wh == 135.0
     assert sc.member("jackal").battery is None
-    with pytest.raises(cs.ConfigError, match=r"fleet\[1\]\.battery\.capacity_wh: must be > 0"):
+    with pytest.raises(cs.ConfigError, match=r"fleet\.jackal\.battery\.capacity_wh: must be > 0"):
         cs.with_changes(sc, {"fleet.jackal.battery.capacity_wh": 0})
     with pytest.raises(cs.ConfigError, match="fleet.nosuch: no element"):
         cs.with_changes(sc, {"fleet.nosuch.initial_soc": 0.5})

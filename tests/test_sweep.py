@@ -84,11 +84,11 @@ def test_killed_sweep_resumes_without_duplicates_or_gaps(tmp_path):
 
 @pytest.mark.parametrize("change,needle", [
     ({"parameters": [{"path": "fleet.jackal.battery.capacity_kwh", "values": [1.0]}]},
-     "(fleet.jackal.battery.capacity_kwh=1.0): fleet[1].battery.capacity_kwh: unknown key"),
+     "(fleet.jackal.battery.capacity_kwh=1.0): fleet.jackal.battery.capacity_kwh: unknown key"),
     ({"parameters": [{"path": "fleet.nosuch.initial_soc", "values": [0.5]}]},
      "fleet.nosuch: no element with id or name 'nosuch'"),
     ({"parameters": [{"path": "fleet.jackal.battery.capacity_wh", "values": [100.0, -5.0]}]},
-     "fleet[1].battery.capacity_wh: must be > 0"),
+     "fleet.jackal.battery.capacity_wh: must be > 0"),
     ({"schedulers": ["local", "aucton"]}, "did you mean 'auction'"),
     ({"parameters": [{"path": "network.path_loss.exponent"}]}, "exactly one of values or random"),
 ])

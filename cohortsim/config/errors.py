@@ -49,8 +49,23 @@ def join_key(path: str, key: object) -> str:
     return path + _key(key, not path)
 
 
+def member(items: Sequence[Any], i: int, first: bool = False) -> str:
+    """A list element as a path step: ``.jackal`` for an element with a unique plain ``id``
+    (or ``name``), the same step ``--set`` and sweeps take; ``[i]`` otherwise."""
+    item = items[i]
+    for field in ("id", "name"):
+        label = item.get(field) if isinstance(item, dict) else getattr(item, field, None)
+        if isinstance(label, str) and _PLAIN_KEY.match(label) and not label.lstrip("-").isdigit():
+            same = sum(1 for x in items if (x.get(field) if isinstance(x, dict) else getattr(x, field, None)) == label)
+            if same == 1:
+                return label if first else "." + label
+            break
+    return f"[{i}]"
+
+
 def format_loc(loc: Iterable[object], data: Any = _NO_DATA) -> str:
-    """Render a pydantic location tuple as a YAML path: ``fleet[2].battery.capacity_wh``.
+    """Render a pydantic location tuple as a YAML path: ``fleet.jackal.battery.capacity_wh``
+    (``fleet[2].battery.capacity_wh`` without the data, or for a member without a unique id).
 
     With ``data`` (the validated input) the path is resolved against it, so a union tag is only
     dropped where it really is the tag of the mapping (a key literally named ``waypoints`` is
@@ -73,7 +88,7 @@ def format_loc(loc: Iterable[object], data: Any = _NO_DATA) -> str:
                 known = False
             continue
         if known and isinstance(node, list) and isinstance(part, int) and 0 <= part < len(node):
-            out += f"[{part}]"
+            out += member(node, part, not out)
             node, tag_skipped = node[part], False
             continue
         known = False

@@ -17,7 +17,7 @@ import yaml
 from pydantic import ValidationError
 
 from cohortsim.config.device import DeviceProfile
-from cohortsim.config.errors import ConfigError, format_validation_error, join_key
+from cohortsim.config.errors import ConfigError, format_validation_error, join_key, member
 from cohortsim.config.scenario import Scenario, WaypointMobility
 from cohortsim.config.workload import STAGES
 
@@ -195,7 +195,7 @@ def cross_check(scenario: Scenario, base_dir: Path | None) -> list[str]:
         return all(math.isfinite(v) for v in p) and 0 <= p[0] <= w and 0 <= p[1] <= h
 
     for i, m in enumerate(scenario.fleet):
-        where = f"fleet[{i}]"
+        where = "fleet" + member(scenario.fleet, i)
         if m.id in seen:
             problems.append(f"{where}.id: duplicate device id {m.id!r}")
         seen.add(m.id)
@@ -221,17 +221,16 @@ def cross_check(scenario: Scenario, base_dir: Path | None) -> list[str]:
             problems.append(f"{where}.pipelines: a host needs at least one pipeline")
         names: set[str] = set()
         for j, p in enumerate(m.pipelines):
+            at = f"{where}.pipelines{member(m.pipelines, j)}"
             if p.name in names:
-                problems.append(f"{where}.pipelines[{j}].name: duplicate pipeline {p.name!r}")
+                problems.append(f"{at}.name: duplicate pipeline {p.name!r}")
             names.add(p.name)
             for k, s in enumerate(p.stages):
                 if s not in STAGES:
-                    problems.append(f"{where}.pipelines[{j}].stages[{k}]: unknown stage {s!r} "
-                                    f"(known: {', '.join(STAGES)})")
+                    problems.append(f"{at}.stages[{k}]: unknown stage {s!r} (known: {', '.join(STAGES)})")
             for s in p.input_bytes:
                 if s not in p.stages:
-                    problems.append(f"{join_key(f'{where}.pipelines[{j}].input_bytes', s)}: "
-                                    f"not a stage of this pipeline")
+                    problems.append(f"{join_key(f'{at}.input_bytes', s)}: not a stage of this pipeline")
     net = scenario.network
     if net.topology == "access_point":
         if net.access_point_position_m is None:

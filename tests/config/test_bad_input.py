@@ -74,27 +74,27 @@ def _add_fault(d: dict) -> None:
 SCENARIO_CASES: dict[str, tuple[Callable[[dict], None], list[str]]] = {
     "unknown top-level key": (_set("bogus", value=1), [": bogus: unknown key"]),
     "unknown nested key": (_set("fleet", 1, "mobility", "sped", value=1.0),
-                           ["fleet[1].mobility.sped: unknown key"]),
+                           ["fleet.jackal.mobility.sped: unknown key"]),
     "wrong type": (_set("fleet", 0, "pipelines", 0, "fps", value="fast"),
-                   ["fleet[0].pipelines[0].fps: must be a number (got 'fast')"]),
+                   ["fleet.husky.pipelines.clip.fps: must be a number (got 'fast')"]),
     "zero fps": (_set("fleet", 0, "pipelines", 0, "fps", value=0),
-                 ["fleet[0].pipelines[0].fps: must be > 0"]),
+                 ["fleet.husky.pipelines.clip.fps: must be > 0"]),
     "negative fps": (_set("fleet", 0, "pipelines", 0, "fps", value=-4.0),
-                     ["fleet[0].pipelines[0].fps: must be > 0 (got -4.0)"]),
+                     ["fleet.husky.pipelines.clip.fps: must be > 0 (got -4.0)"]),
     "unknown device profile": (_set("fleet", 1, "profile", value="roomba"),
-                               ["fleet[1].profile: unknown device profile 'roomba'", "bundled: husky"]),
+                               ["fleet.jackal.profile: unknown device profile 'roomba'", "bundled: husky"]),
     "unknown stage": (_set("fleet", 0, "pipelines", 1, "stages", 1, value="sam_encodr"),
-                      ["fleet[0].pipelines[1].stages[1]: unknown stage 'sam_encodr'"]),
+                      ["fleet.husky.pipelines.sam.stages[1]: unknown stage 'sam_encodr'"]),
     "empty fleet": (_set("fleet", value=[]), ["fleet: must have at least 1 item"]),
     "duplicate device id": (_set("fleet", 2, "id", value="husky"),
                             ["fleet[2].id: duplicate device id 'husky'"]),
     "fault names an unknown device": (_add_fault, ["faults.scheduled[0].device: unknown device 'ghost'"]),
     "waypoint outside the area": (_set("fleet", 1, "mobility", "points_m", 1, value=[100.0, 20.0]),
-                                  ["fleet[1].mobility.points_m[1]: waypoint [100.0, 20.0] is outside the area"]),
+                                  ["fleet.jackal.mobility.points_m[1]: waypoint [100.0, 20.0] is outside the area"]),
     "zero battery capacity": (_set("fleet", 2, "battery", value={"capacity_wh": 0}),
-                              ["fleet[2].battery.capacity_wh: must be > 0"]),
+                              ["fleet.spot.battery.capacity_wh: must be > 0"]),
     "unknown mobility kind": (_set("fleet", 0, "mobility", "kind", value="teleport"),
-                              ["fleet[0].mobility.kind: unknown kind 'teleport'"]),
+                              ["fleet.husky.mobility.kind: unknown kind 'teleport'"]),
     "infinite duration": (_set("duration_s", value=float("inf")), [": duration_s: must be a finite number"]),
     "string for a number": (_set("seed", value="3"), [": seed: must be an integer (got '3')"]),
 }
@@ -130,10 +130,10 @@ def test_one_line_per_problem(tmp_path: Path) -> None:
         m["battery"] = {"capacity_wh": -1}
     data["fleet"][0]["pipelines"][0]["fps"] = 0
     lines = assert_bad(cli("validate", write(tmp_path, data)),
-                       "fleet[0].battery.capacity_wh: must be > 0",
-                       "fleet[1].battery.capacity_wh: must be > 0",
-                       "fleet[2].battery.capacity_wh: must be > 0",
-                       "fleet[0].pipelines[0].fps: must be > 0")
+                       "fleet.husky.battery.capacity_wh: must be > 0",
+                       "fleet.jackal.battery.capacity_wh: must be > 0",
+                       "fleet.spot.battery.capacity_wh: must be > 0",
+                       "fleet.husky.pipelines.clip.fps: must be > 0")
     assert len(lines) == 4
 
 
@@ -172,7 +172,7 @@ def test_bad_device_profile_referenced_by_a_scenario(tmp_path: Path) -> None:
     data["fleet"][1]["profile"] = "bad-jackal.yaml"  # relative to the scenario's folder
     path = write(tmp_path, data)
     assert_bad(cli("validate", path),
-               "fleet[1].profile: ", "bad-jackal.yaml: power.radio_tx_w: must be >= 0")
+               "fleet.jackal.profile: ", "bad-jackal.yaml: power.radio_tx_w: must be >= 0")
 
 
 FLAG_CASES: dict[str, tuple[list[str], list[str]]] = {

@@ -32,7 +32,7 @@ def _pipeline(**kw: Any) -> Edit:
 
 
 CASES: dict[str, tuple[Edit, list[str]]] = {
-    "missing": (lambda d: d["fleet"][0].pop("role"), ["fleet[0].role: required field is missing"]),
+    "missing": (lambda d: d["fleet"][0].pop("role"), ["fleet.husky.role: required field is missing"]),
     "missing at the top": (lambda d: d.pop("fleet"), ["fleet: required field is missing"]),
     "unknown key": (lambda d: d["area"].update(depth_m=3), ["area.depth_m: unknown key"]),
     "odd key": (lambda d: d["area"].update({"my key": 3}), ["area['my key']: unknown key"]),
@@ -40,16 +40,16 @@ CASES: dict[str, tuple[Edit, list[str]]] = {
     "gt": (lambda d: d["area"].update(width_m=0), ["area.width_m: must be > 0 (got 0)"]),
     "gt, a float": (lambda d: d["area"].update(width_m=-2.5), ["area.width_m: must be > 0 (got -2.5)"]),
     "ge": (lambda d: d["network"].update(link_refresh_s=-1), ["network.link_refresh_s: must be >= 0 (got -1)"]),
-    "le": (_first(initial_soc=1.5), ["fleet[0].initial_soc: must be <= 1 (got 1.5)"]),
-    "lt": (_first(battery={"cutoff_soc": 1}), ["fleet[0].battery.cutoff_soc: must be < 1 (got 1)"]),
+    "le": (_first(initial_soc=1.5), ["fleet.husky.initial_soc: must be <= 1 (got 1.5)"]),
+    "lt": (_first(battery={"cutoff_soc": 1}), ["fleet.husky.battery.cutoff_soc: must be < 1 (got 1)"]),
     "le, an integer": (_phy(spatial_streams=5), ["network.phy.spatial_streams: must be <= 4 (got 5)"]),
-    "too short": (_first(position_m=[1.0]), ["fleet[0].position_m: must have at least 2 items (got [1.0])"]),
+    "too short": (_first(position_m=[1.0]), ["fleet.husky.position_m: must have at least 2 items (got [1.0])"]),
     "too long": (_first(position_m=[1.0, 2.0, 3.0]),
-                 ["fleet[0].position_m: must have at most 2 items (got [1.0, 2.0, 3.0])"]),
-    "one item": (_pipeline(stages=[]), ["fleet[0].pipelines[0].stages: must have at least 1 item (got [])"]),
-    "empty string": (_first(profile=""), ["fleet[0].profile: must not be empty (got '')"]),
+                 ["fleet.husky.position_m: must have at most 2 items (got [1.0, 2.0, 3.0])"]),
+    "one item": (_pipeline(stages=[]), ["fleet.husky.pipelines.clip.stages: must have at least 1 item (got [])"]),
+    "empty string": (_first(profile=""), ["fleet.husky.profile: must not be empty (got '')"]),
     "pattern": (_first(id="a b"), ["fleet[0].id: must match the pattern '^[A-Za-z0-9_-]+$' (got 'a b')"]),
-    "literal": (_first(role="boss"), ["fleet[0].role: must be 'host' or 'executor' (got 'boss')"]),
+    "literal": (_first(role="boss"), ["fleet.husky.role: must be 'host' or 'executor' (got 'boss')"]),
     "integer literal": (_phy(channel_width_mhz=30), ["network.phy.channel_width_mhz: must be 20, 40 or 80 (got 30)"]),
     "number": (lambda d: d["area"].update(width_m="wide"), ["area.width_m: must be a number (got 'wide')"]),
     "number, a list": (lambda d: d["area"].update(width_m=[1]), ["area.width_m: must be a number (got [1])"]),
@@ -57,23 +57,23 @@ CASES: dict[str, tuple[Edit, list[str]]] = {
     "integer": (lambda d: d["network"].update(channels="two"), ["network.channels: must be an integer (got 'two')"]),
     "integer, a fraction": (lambda d: d["network"].update(channels=1.5), ["network.channels: must be an integer (got 1.5)"]),
     "bool": (_first(mobility={"kind": "waypoints", "points_m": [[1, 1]], "speed_mps": 1, "loop": "maybe"}),
-             ["fleet[0].mobility.loop: must be true or false (got 'maybe')"]),
-    "string": (_first(profile=5), ["fleet[0].profile: must be a string (got 5)"]),
-    "list": (_first(pipelines="clip"), ["fleet[0].pipelines: must be a list (got 'clip')"]),
-    "mapping": (_pipeline(input_bytes=[1]), ["fleet[0].pipelines[0].input_bytes: must be a mapping (got [1])"]),
+             ["fleet.husky.mobility.loop: must be true or false (got 'maybe')"]),
+    "string": (_first(profile=5), ["fleet.husky.profile: must be a string (got 5)"]),
+    "list": (_first(pipelines="clip"), ["fleet.husky.pipelines: must be a list (got 'clip')"]),
+    "mapping": (_pipeline(input_bytes=[1]), ["fleet.husky.pipelines.clip.input_bytes: must be a mapping (got [1])"]),
     "model": (lambda d: d.update(area=5), ["area: must be a mapping (got 5)"]),
     "unknown union tag": (_first(mobility={"kind": "teleport"}),
-                          ["fleet[0].mobility.kind: unknown kind 'teleport' (expected one of 'static', "
+                          ["fleet.husky.mobility.kind: unknown kind 'teleport' (expected one of 'static', "
                            "'waypoints', 'random_waypoint')"]),
-    "missing union tag": (_first(mobility={"speed_mps": 1}), ["fleet[0].mobility.kind: required field is missing"]),
+    "missing union tag": (_first(mobility={"speed_mps": 1}), ["fleet.husky.mobility.kind: required field is missing"]),
     "inside a union member": (_first(mobility={"kind": "waypoints", "points_m": [], "speed_mps": 1}),
-                              ["fleet[0].mobility.points_m: must have at least 1 item (got [])"]),
+                              ["fleet.husky.mobility.points_m: must have at least 1 item (got [])"]),
     "a key that is not a string": (_pipeline(input_bytes={5: 3}),
-                                   ["fleet[0].pipelines[0].input_bytes.5: key must be a string (got 5)"]),
+                                   ["fleet.husky.pipelines.clip.input_bytes.5: key must be a string (got 5)"]),
     "a mapping's value": (_pipeline(input_bytes={"clip_text": "big"}),
-                          ["fleet[0].pipelines[0].input_bytes.clip_text: must be an integer (got 'big')"]),
+                          ["fleet.husky.pipelines.clip.input_bytes.clip_text: must be an integer (got 'big')"]),
     "a model check": (_first(mobility={"kind": "random_waypoint", "speed_min_mps": 2, "speed_max_mps": 1}),
-                      ["fleet[0].mobility: speed_max_mps must be >= speed_min_mps"]),
+                      ["fleet.husky.mobility: speed_max_mps must be >= speed_min_mps"]),
     "two problems": (lambda d: (d["area"].update(width_m=0), d["fleet"][1].pop("id")),
                      ["area.width_m: must be > 0 (got 0)", "fleet[1].id: required field is missing"]),
 }
@@ -101,10 +101,15 @@ def test_the_source_prefixes_every_line_and_line_breaks_are_escaped():
 
 def test_paths_follow_the_data():
     assert format_loc(()) == "(top level)"
-    assert format_loc(("fleet", 2, "battery", "capacity_wh")) == "fleet[2].battery.capacity_wh"
+    assert format_loc(("fleet", 2, "battery", "capacity_wh")) == "fleet[2].battery.capacity_wh"  # without the data: indices
     data = {"fleet": [{"mobility": {"kind": "waypoints", "points_m": []}}]}
     # the union tag pydantic puts in the location is dropped where it is the mapping's kind
     assert format_loc(("fleet", 0, "mobility", "waypoints", "points_m"), data) == "fleet[0].mobility.points_m"
+    # a member with a unique plain id is named by it, as --set names it; else by its index
+    ids = {"fleet": [{"id": "a"}, {"id": "b"}, {"id": "b"}, {"id": "7"}, {"name": "p q"}, {"name": "cam"}]}
+    assert [format_loc(("fleet", i, "x"), ids) for i in range(6)] == [
+        "fleet.a.x", "fleet[1].x", "fleet[2].x", "fleet[3].x", "fleet[4].x", "fleet.cam.x"]
+    assert format_loc((0, "x"), [{"id": "a"}]) == "a.x"
     # a key literally named like a tag is kept when the data says it is a key
     keyed = {"waypoints": {"x": 1}}
     assert format_loc(("waypoints", "x"), keyed) == "waypoints.x"
@@ -158,7 +163,7 @@ def test_a_long_unknown_tag_is_cut_and_a_short_missing_parent_is_not_shown():
     with pytest.raises(ConfigError) as info:
         validate_scenario(data)
     assert info.value.problems == [
-        "fleet[0].mobility.kind: unknown kind 'teleportteleportteleportteleporttele... (expected "
+        "fleet.husky.mobility.kind: unknown kind 'teleportteleportteleportteleporttele... (expected "
         "one of 'static', 'waypoints', 'random_waypoint')"]
     data = copy.deepcopy(BASE)
     data["area"] = {"width_m": 5}
