@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import difflib
 import re
+import typing
 from collections.abc import Iterable, Sequence
 from typing import Any
 
-from pydantic import ValidationError
+from pydantic import BaseModel, ValidationError
 
 # Characters that ``str.splitlines`` breaks on: escaped so that one problem stays one line.
 _LINE_BREAKS = {c: repr(chr(c))[1:-1] for c in
@@ -148,14 +150,54 @@ _MESSAGES = {
 }
 
 
+def _models_in(annotation: Any) -> list[type[BaseModel]]:
+    """The models an annotation can hold: through Optional, unions, lists, mappings, Annotated."""
+    out, stack = [], [annotation]
+    while stack:
+        t = stack.pop()
+        if isinstance(t, type) and issubclass(t, BaseModel):
+            out.append(t)
+        else:
+            stack.extend(typing.get_args(t))
+    return out
+
+
+def fields_at(model: type[BaseModel], loc: Sequence[object]) -> list[str]:
+    """The field names allowed at ``loc`` (a pydantic location, without its last step) under
+    ``model``: what an unknown key there is compared against for a "did you mean"."""
+    models = [model]
+    for part in loc:
+        if isinstance(part, int) or part in _TAGS or part in _WRAPPERS or part == "[key]":
+            continue  # list indices, union tags and wrappers stay with the same models
+        nxt = []
+        for m in models:
+            f = m.model_fields.get(part) if isinstance(part, str) else None
+            if f is not None:
+                nxt.extend(_models_in(f.annotation))
+        if not nxt:
+            return []
+        models = nxt
+    return sorted({f.alias or n for m in models for n, f in m.model_fields.items()})
+
+
+def _did_you_mean(loc: Sequence[object], model: type[BaseModel] | None) -> str:
+    key = loc[-1] if loc else None
+    if model is None or not isinstance(key, str):
+        return ""
+    close = difflib.get_close_matches(key, fields_at(model, loc[:-1]), n=1, cutoff=0.6)
+    return f"; did you mean {close[0]!r}?" if close else ""
+
+
 def _discriminator(ctx: dict) -> str:
     return str(ctx.get("discriminator", "kind")).strip("'\"")
 
 
-def format_validation_error(exc: ValidationError, data: Any = _NO_DATA) -> list[str]:
+def format_validation_error(exc: ValidationError, data: Any = _NO_DATA,
+                            model: type[BaseModel] | None = None) -> list[str]:
     """Turn a pydantic ``ValidationError`` into one ``path: message`` line per problem.
 
-    ``data`` is the input that was validated; passing it makes the paths exact.
+    ``data`` is the input that was validated; passing it makes the paths exact. With ``model``
+    (the class validated against) an unknown key gets the closest field name as a hint.
     """
     lines = []
     for err in exc.errors():
@@ -180,6 +222,8 @@ def format_validation_error(exc: ValidationError, data: Any = _NO_DATA) -> list[
                 msg = _MESSAGES[kind](ctx)
             except (KeyError, IndexError, TypeError):
                 msg = err["msg"]
+            if kind == "extra_forbidden":
+                msg += _did_you_mean(err["loc"], model)
         else:
             msg = err["msg"]
             if msg.startswith("Value error, "):

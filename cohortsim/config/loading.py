@@ -142,7 +142,7 @@ def validate_device(data: Any, source: str | None = None) -> DeviceProfile:
     try:
         profile = DeviceProfile.model_validate(data)
     except ValidationError as exc:
-        raise ConfigError(format_validation_error(exc, data), source=source) from None
+        raise ConfigError(format_validation_error(exc, data, DeviceProfile), source=source) from None
     bad = [f"{join_key('stages', s)}: unknown stage (known: {', '.join(STAGES)})" for s in profile.stages if s not in STAGES]
     if bad:
         raise ConfigError(bad, source=source)
@@ -163,7 +163,7 @@ def validate_scenario(data: Any, source: str | None = None, base_dir: Path | Non
     try:
         scenario = Scenario.model_validate(data)
     except ValidationError as exc:
-        raise ConfigError(format_validation_error(exc, data), source=source) from None
+        raise ConfigError(format_validation_error(exc, data, Scenario), source=source) from None
     if base_dir is None and source is not None:
         base_dir = Path(source).parent
     problems = cross_check(scenario, base_dir)

@@ -118,7 +118,7 @@ def load_sweep(path: str | Path) -> tuple[SweepSpec, Scenario, list[tuple[dict[s
     try:
         spec = SweepSpec.model_validate(data)
     except ValidationError as exc:
-        raise ConfigError(format_validation_error(exc), source=str(path)) from None
+        raise ConfigError(format_validation_error(exc, data, SweepSpec), source=str(path)) from None
     base_ref = spec.base
     candidate = path.parent / base_ref
     base = load_scenario(candidate if candidate.suffix in (".yaml", ".yml") else base_ref)

@@ -48,7 +48,7 @@ def test_paths_address_fields_ids_names_and_indices(paper):
     ("fleet.-4.initial_soc", 1, "fleet.-4: index out of range"),
     ("duration_s.x.y", 1, "duration_s.x: cannot descend into a float"),
     ("fleet.husky.position_m.2", 1.0, "fleet.husky.position_m.2: index out of range"),
-    ("area.depth_m", 1, "area.depth_m: unknown key"),
+    ("area.depth_m", 1, "area.depth_m: unknown key; did you mean 'width_m'?"),
     ("fleet.husky.initial_soc", 2, "fleet.husky.initial_soc: must be <= 1 (got 2)"),
 ])
 def test_bad_paths_and_values_are_refused_by_name(paper, path, value, message):

@@ -34,7 +34,7 @@ def _pipeline(**kw: Any) -> Edit:
 CASES: dict[str, tuple[Edit, list[str]]] = {
     "missing": (lambda d: d["fleet"][0].pop("role"), ["fleet.husky.role: required field is missing"]),
     "missing at the top": (lambda d: d.pop("fleet"), ["fleet: required field is missing"]),
-    "unknown key": (lambda d: d["area"].update(depth_m=3), ["area.depth_m: unknown key"]),
+    "unknown key": (lambda d: d["area"].update(depth_m=3), ["area.depth_m: unknown key; did you mean 'width_m'?"]),
     "odd key": (lambda d: d["area"].update({"my key": 3}), ["area['my key']: unknown key"]),
     "line break in a key": (lambda d: d["area"].update({"a\nb": 1}), ["area['a\\nb']: unknown key"]),
     "gt": (lambda d: d["area"].update(width_m=0), ["area.width_m: must be > 0 (got 0)"]),
@@ -198,3 +198,21 @@ def test_a_yaml_error_without_a_position_is_at_the_top_level():
 
     assert _yaml_problem(yaml.YAMLError("boom")) == "(top level): malformed YAML (boom)"
     assert _yaml_problem(yaml.YAMLError()) == "(top level): malformed YAML (unreadable)"
+
+
+def test_an_unknown_key_gets_the_closest_field_of_its_own_level():
+    def problems(change: Callable[[dict], None]) -> list[str]:
+        data = copy.deepcopy(BASE)
+        change(data)
+        with pytest.raises(ConfigError) as info:
+            validate_scenario(data)
+        return info.value.problems
+
+    assert problems(lambda d: d.update(duraton_s=5)) == ["duraton_s: unknown key; did you mean 'duration_s'?"]
+    assert problems(lambda d: d["fleet"][1].update(mobility={"kind": "waypoints", "points_m": [[1, 1]],
+                                                             "sped_mps": 1.0, "speed_mps": 1.0})) == [
+        "fleet.jackal.mobility.sped_mps: unknown key; did you mean 'speed_mps'?"]
+    # the fields of the level, not of the whole schema: 'seed' is a top-level field only
+    assert problems(lambda d: d["area"].update(seed=1)) == ["area.seed: unknown key"]
+    assert problems(lambda d: d["fleet"][0]["pipelines"][0].update(fpss=2)) == [
+        "fleet.husky.pipelines.clip.fpss: unknown key; did you mean 'fps'?"]
