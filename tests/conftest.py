@@ -21,6 +21,19 @@ if "mutmut" in sys.modules:
     settings.load_profile("mutation")
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _fresh_caches_under_mutmut():
+    """mutmut forks each mutant from a process that has already run the tests: the profile
+    cache and the bundled-file tables would hand a mutant what the unmutated code read. Each
+    mutant's session starts them empty (outside mutmut there is nothing to clear)."""
+    if "mutmut" in sys.modules:
+        from cohortsim.config import loading
+
+        loading._PROFILES.clear()
+        loading.bundled_devices.cache_clear()
+    yield
+
+
 def textbook_profile(service: dict[str, Any], *, capacity_wh: float = 1000.0,
                      mains: bool = True, cpu_service: dict[str, Any] | None = None) -> dict[str, Any]:
     """A one-GPU device whose 'yolo' stage has the given service distribution; no throttling."""

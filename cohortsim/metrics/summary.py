@@ -132,7 +132,7 @@ class Summary:
         }
 
     def to_json(self, indent: int | None = 2) -> str:
-        return json.dumps(self.to_dict(), indent=indent, sort_keys=False)
+        return json.dumps(self.to_dict(), indent=indent)  # keys in the order of to_dict
 
     def success(self, host: str) -> float:
         """A host's success rate (fraction)."""
@@ -142,14 +142,15 @@ class Summary:
 def summarize(world: World, wall_time_s: float = 0.0) -> Summary:
     """Collect per-host, per-pipeline and per-device metrics from a finished world."""
     t = world.env.now
-    hosts: dict[str, dict[str, Any]] = {}
+    tally: dict[str, list[int]] = {}  # host -> [successes, frames resolved], over its pipelines
+    pipelines: dict[str, dict[str, Any]] = {}
     for src in world.sources:
         s = src.stats
-        entry = hosts.setdefault(s.host, {"success_rate": 0.0, "pipelines": {}, "_ok": 0, "_n": 0})
         resolved = s.completed + s.dropped + s.failed
-        entry["_ok"] += s.successes
-        entry["_n"] += resolved
-        entry["pipelines"][s.name] = {
+        counts = tally.setdefault(s.host, [0, 0])
+        counts[0] += s.successes
+        counts[1] += resolved
+        pipelines.setdefault(s.host, {})[s.name] = {
             "generated": s.generated,
             "completed": s.completed,
             "dropped": s.dropped,
@@ -170,8 +171,7 @@ def summarize(world: World, wall_time_s: float = 0.0) -> Summary:
             "transfer_mean_s": _ratio(s.transfer_s, s.stages_total),
             "reauctions": s.reauctions,
         }
-    for entry in hosts.values():
-        entry["success_rate"] = _ratio(entry.pop("_ok"), entry.pop("_n"))
+    hosts = {h: {"success_rate": _ratio(*tally[h]), "pipelines": p} for h, p in pipelines.items()}
     devices: dict[str, dict[str, Any]] = {}
     used = sorted({st for src in world.sources for st in src.stages})
     for d in world.devices:

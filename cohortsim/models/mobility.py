@@ -6,6 +6,7 @@ only its current leg (memory stays flat in run length).
 
 from __future__ import annotations
 
+import itertools
 import math
 import random
 
@@ -78,7 +79,7 @@ class WaypointPath(Mobility):
         self.loop = cfg.loop
         self.legs: list[Leg] = []
         t = d = 0.0
-        for (xa, ya), (xb, yb) in zip(pts, pts[1:], strict=False):
+        for (xa, ya), (xb, yb) in itertools.pairwise(pts):
             dt = math.hypot(xb - xa, yb - ya) / cfg.speed_mps
             self.legs.append(Leg(t, t + dt, xa, ya, xb, yb, d))
             t += dt

@@ -4,7 +4,6 @@ scheduler feedback checked against the trace they must repeat."""
 
 from __future__ import annotations
 
-import functools
 import json
 import math
 
@@ -16,9 +15,21 @@ from tests.kernel.micro import CASES, CHUNKS, LIGHT, PATH, golden_part, record
 GOLDEN = json.loads(PATH.read_text(encoding="utf-8"))
 
 
-@functools.cache
-def run(name: str) -> dict:
-    return json.loads(json.dumps(record(*CASES[name])))  # tuples to lists, NaN to null
+@pytest.fixture(scope="module")
+def runs() -> dict[str, dict]:
+    """Each case run once per session. Not a module-level cache: a mutation run forks its
+    mutants from a process that has run the tests once, and a cache would hand them the
+    results of the unmutated code."""
+    return {}
+
+
+@pytest.fixture
+def run(runs):  # noqa: ANN001, ANN201
+    def get(name: str) -> dict:
+        if name not in runs:
+            runs[name] = json.loads(json.dumps(record(*CASES[name])))  # tuples to lists, NaN to null
+        return runs[name]
+    return get
 
 
 def test_the_micro_golden_covers_every_case():
@@ -26,13 +37,13 @@ def test_the_micro_golden_covers_every_case():
 
 
 @pytest.mark.parametrize("name", list(CASES))
-def test_a_short_run_hands_its_observers_the_recorded_values(name):
+def test_a_short_run_hands_its_observers_the_recorded_values(name, run):
     off = differences(golden_part(name, run(name)), GOLDEN[name])
     assert not off, f"{name} moved: " + "; ".join(off[:8])
 
 
 @pytest.mark.parametrize("name", sorted(set(CASES) - LIGHT))
-def test_the_stage_hook_and_feedback_repeat_the_trace(name):
+def test_the_stage_hook_and_feedback_repeat_the_trace(name, run):
     """Each executed stage is one trace row, one stage-hook call and one on_stage_done record,
     with the same frame, executor and times."""
     g = run(name)
@@ -49,7 +60,7 @@ def test_the_stage_hook_and_feedback_repeat_the_trace(name):
 
 
 @pytest.mark.parametrize("name", sorted(set(CASES) - LIGHT))
-def test_the_frame_feedback_repeats_the_frame_hook_and_adds_up_to_the_summary(name):
+def test_the_frame_feedback_repeats_the_frame_hook_and_adds_up_to_the_summary(name, run):
     g = run(name)
     frames, feedback = g["hooks"]["frame"], g["feedback"]["frame_done"]
     assert len(frames) == len(feedback) > 0
@@ -70,6 +81,6 @@ def test_the_frame_feedback_repeats_the_frame_hook_and_adds_up_to_the_summary(na
 
 
 @pytest.mark.parametrize("name", list(CASES))
-def test_progress_is_called_once_per_chunk_up_to_the_end(name):
+def test_progress_is_called_once_per_chunk_up_to_the_end(name, run):
     end = CASES[name][3]["duration_s"]
     assert run(name)["progress"] == pytest.approx([end * k / CHUNKS for k in range(1, CHUNKS + 1)])

@@ -89,11 +89,11 @@ def test_random_waypoint_legs_follow_the_draws_in_order():
 
 
 def test_a_path_of_several_points_run_once_ends_at_the_last():
-    cfg = WaypointMobility(kind="waypoints", points_m=[[3.0, 0.0], [3.0, 4.0]], speed_mps=1.0, loop=False)
+    cfg = WaypointMobility(kind="waypoints", points_m=[[3.0, 0.0], [6.0, 4.0]], speed_mps=1.0, loop=False)
     path = WaypointPath((0.0, 0.0), cfg)
-    assert path.state(5.0) == pytest.approx((3.0, 2.0, 5.0))
-    for t in (7.0, 8.0, 50.0):  # 7 s is the whole path
-        assert path.state(t) == pytest.approx((3.0, 4.0, 7.0)) and path.distance_m(t) == pytest.approx(7.0)
+    assert path.state(5.0) == pytest.approx((4.2, 1.6, 5.0))
+    for t in (8.0, 9.0, 50.0):  # 8 s is the whole path: 3 m, then 5 m
+        assert path.state(t) == pytest.approx((6.0, 4.0, 8.0)) and path.distance_m(t) == pytest.approx(8.0)
 
 
 def test_a_short_loop_of_under_a_second_still_moves():
