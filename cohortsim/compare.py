@@ -9,7 +9,6 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,7 +18,7 @@ from cohortsim import atomic
 from cohortsim.api import run
 from cohortsim.config.loading import with_changes
 from cohortsim.config.scenario import Scenario
-from cohortsim.protocol.registry import make_scheduler
+from cohortsim.protocol.registry import file_label, make_scheduler
 from cohortsim.workers import Interrupted, run_all
 
 # two-sided 95 % Student t critical values by degrees of freedom (1..30); normal beyond
@@ -87,7 +86,7 @@ class Comparison:
 def run_file_name(scheduler: str, seed: int) -> str:
     """``auction-seed0.json``; a plugin's ``module:Class`` becomes ``module_Class``, a name
     every file system accepts."""
-    return f"{re.sub(r'[^A-Za-z0-9_.-]', '_', scheduler)}-seed{seed}.json"
+    return f"{file_label(scheduler)}-seed{seed}.json"
 
 
 def run_key(scenario: Scenario, scheduler: str, seed: int, options: dict[str, Any] | None = None) -> str:

@@ -17,6 +17,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from cohortsim.plots.bars import energy_figure, offload_figure, success_figure  # noqa: E402
 from cohortsim.plots.fleet_map import fleet_map_figure  # noqa: E402
 from cohortsim.plots.timeline import timeline_figure  # noqa: E402
+from cohortsim.protocol.registry import file_label  # noqa: E402
 
 __all__ = ["energy_figure", "fleet_map_figure", "offload_figure", "success_figure",
            "timeline_figure", "write_all"]
@@ -42,7 +43,7 @@ def write_all(data: dict[str, Any], out_dir: Path) -> list[Path]:
     others = [s for s in results if s != "local"]
     base = "local" if "local" in results else None
     for other in others or list(results)[:1]:
-        paths += _save(timeline_figure(data, base, other), out_dir, f"timeline-{other}")
+        paths += _save(timeline_figure(data, base, other), out_dir, f"timeline-{file_label(other)}")
     for sched in results:
-        paths += _save(fleet_map_figure(results[sched][0]), out_dir, f"fleet-map-{sched}")
+        paths += _save(fleet_map_figure(results[sched][0]), out_dir, f"fleet-map-{file_label(sched)}")
     return paths

@@ -7,6 +7,7 @@ import difflib
 import importlib
 import importlib.util
 import os
+import re
 import sys
 import traceback
 from importlib.metadata import entry_points
@@ -48,6 +49,12 @@ def failure(scheduler: Scheduler, call: str, exc: BaseException) -> SchedulerErr
 
 def _plugins() -> dict[str, Any]:
     return {ep.name: ep for ep in entry_points(group=ENTRY_POINT_GROUP)}
+
+
+def file_label(scheduler: str) -> str:
+    """A scheduler name as part of a file name: a plugin's ``module:Class`` as ``module_Class``
+    (a colon is not allowed in every file system)."""
+    return re.sub(r"[^A-Za-z0-9_.-]", "_", scheduler)
 
 
 def available_schedulers() -> list[str]:
