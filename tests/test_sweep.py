@@ -135,3 +135,32 @@ def test_validate_knows_a_sweep_file_and_dry_run_lists_its_points(tmp_path):
                    "parameters:\n  - {path: fleet.jackal.battery.nope, values: [1]}\n")
     p = run_cli("validate", str(bad))
     assert p.returncode == 2 and "fleet.jackal.battery.nope" in p.stderr
+
+
+def _rows(seeds: int, exponents: list[float]) -> list[dict[str, str]]:
+    """Rows in a rows file's column order: keys, version, two parameters, then metrics."""
+    out = []
+    for cap in (10.0, 270.0):
+        for exp in exponents:
+            for sched in ("local", "auction"):
+                for seed in range(seeds):
+                    out.append({"point": "0", "scheduler": sched, "seed": str(seed), "cohortsim_version": "x",
+                                "fleet.jackal.battery.capacity_wh": str(cap), "network.path_loss.exponent": str(exp),
+                                "sim_time_s": "60", "stages_executed": "5",
+                                "jackal.clip.fps": str(cap / 100 + exp + seed)})
+    return out
+
+
+def test_plot_sweep_gives_a_second_parameter_its_own_panels_and_no_ci_for_one_seed():
+    from cohortsim.plots.sweep import sweep_figure
+
+    fig = sweep_figure(_rows(2, [3.0, 3.5]), "jackal.clip.fps", "fleet.jackal.battery.capacity_wh")
+    assert len(fig.axes) == 2
+    assert [ax.get_title() for ax in fig.axes] == ["network.path_loss.exponent = 3.0",
+                                                    "network.path_loss.exponent = 3.5"]
+    assert fig._suptitle.get_text().endswith("(mean and 95 % CI band over 2 seeds)")
+    fig = sweep_figure(_rows(1, [3.0]), "jackal.clip.fps", "fleet.jackal.battery.capacity_wh")
+    assert len(fig.axes) == 1 and fig._suptitle.get_text().endswith("(one seed: no confidence interval)")
+    # the series are the per-level means: nothing of the other level is pooled in
+    line = fig.axes[0].get_lines()[0]
+    assert list(line.get_ydata()) == [0.1 + 3.0, 2.7 + 3.0]

@@ -1,6 +1,7 @@
 """Run a tutorial page (docs/tutorials/*.md) as a student would, block by block.
 
-- ```python file=NAME``` writes the block to NAME in the work folder (``append`` adds to it);
+- a block with ``file=NAME`` (```python file=my.py```, ```yaml file=s.yaml```) writes itself
+  to NAME in the work folder (``append`` adds to it);
 - ```python``` runs the block in that folder, in one namespace per page, and must not raise;
 - ```sh``` runs each line with bash; it must exit 0, or the code in a trailing ``# exit N``;
 - any other block (```text```, ```yaml```) is shown, not run.
@@ -46,7 +47,7 @@ def run_page(page: Path, work: Path) -> None:
     written: set[str] = set()  # modules the page wrote: imported afresh by each python block
     for b in blocks(page):
         where = f"{page.name}:{b.line}"
-        if b.lang == "python" and any(a.startswith("file=") for a in b.args):
+        if any(a.startswith("file=") for a in b.args):
             name = next(a for a in b.args if a.startswith("file="))[5:]
             target = work / name
             target.parent.mkdir(parents=True, exist_ok=True)

@@ -14,6 +14,7 @@ from matplotlib.figure import Figure
 from cohortsim.compare import mean_ci95
 from cohortsim.metrics.catalogue import for_column
 from cohortsim.plots.style import color, label
+from cohortsim.sweep.rows import parameter_columns
 
 
 def _numeric(values: set[str]) -> bool:
@@ -55,21 +56,40 @@ def _panel(ax, groups: dict[str, dict[str, list[float]]], numeric: bool, xs: lis
 
 
 def sweep_figure(rows: list[dict[str, str]], metric: str | list[str], param: str, title: str = "") -> Figure:
-    """Rows from a sweep file; other parameters (if any) are averaged over, like seeds."""
+    """Rows from a sweep file: ``metric`` (one panel each) against ``param``, one series per
+    scheduler. A second swept parameter gives one row of panels per value, rather than being
+    averaged in silently; any further ones are averaged over, and the title says so."""
     metrics = [metric] if isinstance(metric, str) else list(metric)
     values = {r[param] for r in rows if r.get(param, "") != ""}
     numeric = _numeric(values)
     xs = sorted(values, key=float) if numeric else sorted(values)
-    fig = Figure(figsize=(max(7.0, 4.2 * len(metrics)), 4.2), layout="constrained")
-    axes = fig.subplots(1, len(metrics), squeeze=False)[0]
-    for ax, m in zip(axes, metrics, strict=True):
-        _panel(ax, _groups(rows, m, param), numeric, xs)
-        ax.set_xlabel(param)
-        ax.set_title(m if len(metrics) > 1 else "")
-        ax.grid(alpha=0.3, axis="y" if not numeric else "both")
-        known = for_column(m)  # the catalogue's unit, when the column is one of its metrics
-        ax.set_ylabel(f"{m} ({known.unit})" if known is not None and known.unit else m)
-    axes[-1].legend(fontsize=8)
-    what = "95 % CI band" if numeric else "95 % CI whiskers"
-    fig.suptitle(title or f"{', '.join(metrics)} against {param} (mean, {what} over seeds)")
+    swept = parameter_columns(list(rows[0])) if rows else []
+    others = [c for c in swept if c != param and len({r.get(c) for r in rows}) > 1]
+    facet = others[0] if others else None
+    pooled = others[1:]
+    levels = sorted({r[facet] for r in rows}, key=lambda v: (not _numeric({v}), float(v) if _numeric({v}) else 0, v)) \
+        if facet else [None]
+    fig = Figure(figsize=(max(7.0, 4.2 * len(metrics)), 3.4 * len(levels) + 0.8), layout="constrained")
+    grid = fig.subplots(len(levels), len(metrics), squeeze=False)
+    for row, level in zip(grid, levels, strict=True):
+        part = rows if facet is None else [r for r in rows if r[facet] == level]
+        for ax, m in zip(row, metrics, strict=True):
+            _panel(ax, _groups(part, m, param), numeric, xs)
+            ax.set_xlabel(param)
+            heading = [m] if len(metrics) > 1 else []
+            if facet is not None:
+                heading.append(f"{facet} = {level}")
+            ax.set_title(", ".join(heading), fontsize=10)
+            ax.grid(alpha=0.3, axis="y" if not numeric else "both")
+            known = for_column(m)  # the catalogue's unit, when the column is one of its metrics
+            ax.set_ylabel(f"{m} ({known.unit})" if known is not None and known.unit else m)
+    grid[0][-1].legend(fontsize=8)
+    seeds = {r.get("seed") for r in rows}
+    if len(seeds) > 1:
+        what = f"mean and 95 % CI {'band' if numeric else 'whiskers'} over {len(seeds)} seeds"
+    else:
+        what = "one seed: no confidence interval"
+    if pooled:
+        what += f"; averaged over {', '.join(pooled)}"
+    fig.suptitle(title or f"{', '.join(metrics)} against {param} ({what})")
     return fig

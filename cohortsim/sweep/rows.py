@@ -55,9 +55,20 @@ def flatten(summary: dict[str, Any]) -> dict[str, Any]:
     return row
 
 
+RUN_COLUMNS = ("sim_time_s", "stages_executed")
+"""The first metric columns of every rows file: the parameters sit between the version and these."""
+
+
+def parameter_columns(header: list[str]) -> list[str]:
+    """The swept parameters of a rows file, from its header (in the order of the sweep file)."""
+    start = header.index("cohortsim_version") + 1 if "cohortsim_version" in header else len(KEY_COLUMNS)
+    end = header.index(RUN_COLUMNS[0]) if RUN_COLUMNS[0] in header else len(header)
+    return header[start:end]
+
+
 def metric_columns(scenario: Any) -> list[str]:
     """Metric column names for a scenario's hosts, pipelines and devices (the fixed header)."""
-    cols = ["sim_time_s", "stages_executed"]
+    cols = list(RUN_COLUMNS)
     for m in scenario.fleet:
         if m.pipelines:
             cols += [f"{m.id}.{k}" for k in sweep_metrics("host")]
