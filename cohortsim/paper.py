@@ -15,6 +15,13 @@ SUCCESS_PCT: dict[str, dict[str, float]] = {
 """Success rate per scheduler and host on the 3-robot mission, % (Fig. 8)."""
 
 
+OFFLOAD_PCT: dict[str, dict[str, float]] = {
+    "rl": {"husky": 14.2, "jackal": 55.7, "spot": 67.6},
+}
+"""Share of each host's stages run on another device on the 3-robot mission, % (Fig. 7; the
+paper gives it for its RL scheduler only)."""
+
+
 class ResourceRow(NamedTuple):
     """One row of Table I: a host's resource use over the 70-minute mission."""
 

@@ -69,5 +69,5 @@ def test_files_of_another_schema_version_are_refused_in_one_line(tmp_path):
     (out / "results.json").write_text(json.dumps(data))
     p = _cli("plot", str(out))
     assert p.returncode == 2
-    assert p.stderr.strip().count("\n") == 0 and "schema_version 7 is not 1" in p.stderr
+    assert p.stderr.strip().count("\n") == 0 and "schema_version 7 is not 2" in p.stderr
     assert "results.local[0]" in p.stderr

@@ -48,6 +48,7 @@ CATALOGUE: tuple[Metric, ...] = (
        "Successes over resolved frames (completed + dropped + failed)."),
     _M("fps", "pipeline", "FPS", True, "Completed frames per simulated second."),
     _M("fps_goal", "pipeline", "FPS", None, "The pipeline's frame-rate goal."),
+    _M("latency_budget_s", "pipeline", "s", None, "The pipeline's end-to-end latency budget (its deadline after arrival)."),
     _M("latency_p50_s", "pipeline", "s", False, "Median end-to-end latency of completed frames (1 % sketch)."),
     _M("latency_p95_s", "pipeline", "s", False, "95th percentile end-to-end latency (1 % sketch)."),
     _M("latency_p99_s", "pipeline", "s", False, "99th percentile end-to-end latency (1 % sketch)."),

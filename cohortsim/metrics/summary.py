@@ -11,7 +11,7 @@ from cohortsim.config.documents import Document, read_document
 if TYPE_CHECKING:
     from cohortsim.kernel.world import World
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 
 
 class PipelineResult(Document):
@@ -27,6 +27,7 @@ class PipelineResult(Document):
     success_rate: float
     fps: float
     fps_goal: float
+    latency_budget_s: float
     latency_p50_s: float
     latency_p95_s: float
     latency_p99_s: float
@@ -71,7 +72,7 @@ class NetworkResult(Document):
 class SummaryDocument(Document):
     """``summary.json`` (README, "Summary JSON")."""
 
-    schema_version: Literal[1]
+    schema_version: Literal[2]
     scenario: str
     scheduler: str
     seed: int
@@ -161,6 +162,7 @@ def summarize(world: World, wall_time_s: float = 0.0) -> Summary:
             "success_rate": _ratio(s.successes, resolved),
             "fps": _ratio(s.completed, t),
             "fps_goal": s.fps_goal,
+            "latency_budget_s": src.budget_s,
             "latency_p50_s": s.latency.quantile(0.50),
             "latency_p95_s": s.latency.quantile(0.95),
             "latency_p99_s": s.latency.quantile(0.99),

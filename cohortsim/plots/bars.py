@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from cohortsim.paper import SUCCESS_PCT
+from cohortsim.paper import OFFLOAD_PCT, SUCCESS_PCT
 from cohortsim.plots.style import color, label
 
 
@@ -27,66 +27,81 @@ def _grouped(ax, rows: list[dict], hosts: list[str], scheds: list[str], key: str
     ax.grid(axis="y", alpha=0.3)
 
 
+def _paper_markers(ax, hosts: list[str], scheds: list[str], ref: dict[str, dict[str, float]],  # noqa: ANN001
+                   what: str) -> None:
+    """The paper's values as white diamonds on the bars they correspond to."""
+    width = 0.8 / max(1, len(scheds))
+    first = True
+    for j, s in enumerate(scheds):
+        mine = ref.get(s, {})
+        xs = [i + (j - (len(scheds) - 1) / 2) * width for i, h in enumerate(hosts) if h in mine]
+        ys = [mine[h] for h in hosts if h in mine]
+        if xs:
+            ax.scatter(xs, ys, marker="D", facecolor="white", edgecolor="black", zorder=3,
+                       label=f"paper ({what})" if first else None)
+            first = False
+
+
+def _spread(n: int) -> str:
+    return f"mean of {n} seeds, whiskers = 95 % CI" if n > 1 else "one seed: no confidence interval"
+
+
 def success_figure(data: dict[str, Any]) -> Figure:
     rows, scheds = data["table"], list(data["results"])
     hosts = list(dict.fromkeys(r["host"] for r in rows))
-    fig = Figure(figsize=(7.5, 4.2))
+    fig = Figure(figsize=(8.5, 4.2), layout="constrained")
     ax = fig.subplots()
     _grouped(ax, rows, hosts, scheds, "success_pct", "success_ci95_pct")
-    width = 0.8 / max(1, len(scheds))
-    # the paper's Fig. 8 numbers, as markers, only where they apply: its 3-host experiment
-    paper = SUCCESS_PCT if data["scenario"] == "paper-3robots" else {}
-    for j, s in enumerate(scheds):
-        ref = paper.get(s, {})
-        xs = [i + (j - (len(scheds) - 1) / 2) * width for i, h in enumerate(hosts) if h in ref]
-        ys = [ref[h] for h in hosts if h in ref]
-        if xs:
-            ax.scatter(xs, ys, marker="D", facecolor="white", edgecolor="black", zorder=3,
-                       label="paper (Fig. 8)" if j == 0 else None)
-    n = len(data["seeds"])
+    # the paper's Fig. 8 numbers, only where they apply: its 3-robot experiment
+    if data["scenario"] == "paper-3robots":
+        _paper_markers(ax, hosts, scheds, SUCCESS_PCT, "Fig. 8")
     ax.set_ylabel("success rate (%)")
     ax.set_ylim(0, 100)
     ax.set_title(f"{data['scenario']}: frames meeting goal FPS and latency budget\n"
-                 f"mean of {n} seed{'s' if n > 1 else ''}, whiskers = 95 % CI")
-    ax.legend(fontsize=8, ncol=2)
+                 f"{_spread(len(data['seeds']))}")
+    fig.legend(loc="outside right upper", fontsize=8)  # beside the bars, never over them
     return fig
 
 
 def offload_figure(data: dict[str, Any]) -> Figure:
     rows, scheds = data["table"], [s for s in data["results"] if s != "local"] or list(data["results"])
     hosts = list(dict.fromkeys(r["host"] for r in rows))
-    fig = Figure(figsize=(7.5, 4.0))
+    fig = Figure(figsize=(8.5, 4.0), layout="constrained")
     ax = fig.subplots()
     _grouped(ax, rows, hosts, scheds, "offload_pct")
+    if data["scenario"] == "paper-3robots":
+        _paper_markers(ax, hosts, scheds, OFFLOAD_PCT, "Fig. 7")
     ax.set_ylabel("stages run on another device (%)")
     ax.set_ylim(0, 100)
-    ax.set_title(f"{data['scenario']}: offload share per host (paper Fig. 7; RL there: "
-                 "Husky 14.2, Jackal 55.7, Spot 67.6 %)", fontsize=10)
-    ax.legend(fontsize=8)
+    ax.set_title(f"{data['scenario']}: offload share per host ({_spread(len(data['seeds'])).split(',')[0]})",
+                 fontsize=10)
+    fig.legend(loc="outside right upper", fontsize=8)
     return fig
 
 
 def energy_figure(data: dict[str, Any]) -> Figure:
-    """SoC over time per robot (first seed) and compute energy per scheduler (Table I)."""
+    """SoC over time, one panel per robot (first seed), and compute energy per scheduler
+    (Table I)."""
     rows, scheds = data["table"], list(data["results"])
     hosts = list(dict.fromkeys(r["host"] for r in rows))
-    fig = Figure(figsize=(11, 4.2))
-    ax_soc, ax_e = fig.subplots(1, 2)
-    styles = ["-", "--", ":", "-."]
-    for j, s in enumerate(scheds):
-        devs = data["results"][s][0]["timeline"]["devices"]
-        for k, h in enumerate(hosts):
-            d = devs[h]
-            ax_soc.plot(np.array(d["t"]) / 60, 100 * np.array(d["soc"]), styles[k % 4], color=color(s, j),
-                        label=f"{h.capitalize()} / {label(s)}")
-    ax_soc.set_xlabel("time (min)")
-    ax_soc.set_ylabel("state of charge (%)")
-    ax_soc.set_title(f"battery SoC over the mission (seed {data['seeds'][0]})")
-    ax_soc.grid(alpha=0.3)
-    ax_soc.legend(fontsize=7, ncol=2)
+    fig = Figure(figsize=(3.2 * len(hosts) + 4.5, 4.2), layout="constrained")
+    axes = fig.subplots(1, len(hosts) + 1, squeeze=False)[0]
+    for k, h in enumerate(hosts):
+        ax = axes[k]
+        for j, s in enumerate(scheds):
+            d = data["results"][s][0]["timeline"]["devices"][h]
+            ax.plot(np.array(d["t"]) / 60, 100 * np.array(d["soc"]), color=color(s, j), lw=1.4,
+                    label=label(s))
+        ax.set_title(h.capitalize(), fontsize=10)
+        ax.set_xlabel("time (min)")
+        ax.grid(alpha=0.3)
+        if k == 0:
+            ax.set_ylabel(f"state of charge (%), seed {data['seeds'][0]}")
+    ax_e = axes[-1]
     _grouped(ax_e, rows, hosts, scheds, "energy_wh")
     ax_e.set_ylabel("compute energy (Wh)")
-    ax_e.set_title("compute energy per robot (paper Table I)")
-    ax_e.legend(fontsize=8)
+    ax_e.set_title("compute energy per robot (paper Table I)", fontsize=10)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside right upper", fontsize=8)
     fig.suptitle(data["scenario"])
     return fig

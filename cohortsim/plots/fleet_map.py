@@ -1,4 +1,5 @@
-"""A map of the fleet: paths over the area, radio link quality along them, failures marked."""
+"""A map of the fleet: paths over the area, radio link quality along them, and every membership
+event (crash, battery cutoff, repair, join, leave, out of range and back) where it happened."""
 
 from __future__ import annotations
 
@@ -6,6 +7,9 @@ from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+
+from cohortsim.plots.events import STYLES, event_class, legend_handles
 
 MARKERS = ["o", "s", "^", "D", "v", "P", "X", "*"]
 
@@ -13,7 +17,7 @@ MARKERS = ["o", "s", "^", "D", "v", "P", "X", "*"]
 def fleet_map_figure(summary: dict[str, Any]) -> Figure:
     """Paths (sampled per timeline bin) coloured by the device's RSSI; failures as red crosses."""
     devs = summary["timeline"]["devices"]
-    fig = Figure(figsize=(8, 5.5))
+    fig = Figure(figsize=(9, 6), layout="constrained")
     ax = fig.subplots()
     sc = None
     for k, (dev_id, d) in enumerate(devs.items()):
@@ -22,26 +26,23 @@ def fleet_map_figure(summary: dict[str, Any]) -> Figure:
         ax.plot(x, y, "-", color="lightgrey", lw=1, zorder=1)
         sc = ax.scatter(x, y, c=r, cmap="viridis", vmin=-85, vmax=-35, s=14, zorder=2,
                         marker=MARKERS[k % len(MARKERS)])
-        ax.annotate(dev_id, (x[0], y[0]), textcoords="offset points", xytext=(6, 6), fontsize=9,
-                    weight="bold")
+        # names alternate above and below their start, so neighbours' names do not overlap
+        ax.annotate(dev_id, (x[0], y[0]), textcoords="offset points", xytext=(6, 6 if k % 2 == 0 else -14),
+                    fontsize=9, weight="bold", zorder=6,
+                    bbox={"facecolor": "white", "alpha": 0.7, "edgecolor": "none", "pad": 0.5})
         down = ~np.array(d["up"], dtype=bool)
         if down.any():
             ax.scatter(x[down], y[down], facecolor="none", edgecolor="black", s=40, lw=0.6, zorder=3)
-    labelled = 0
+    shown = set()
     for t, dev_id, kind in summary["events"]:
-        if dev_id not in devs or not kind.startswith(("fail", "leave")):
+        if dev_id not in devs:
             continue
         d = devs[dev_id]
         i = min(range(len(d["t"])), key=lambda j: abs(d["t"][j] - t))
-        xy = (d["x_m"][i], d["y_m"][i])
-        if kind == "leave:out-of-range":  # radio leaves: many, so small and unlabelled
-            ax.scatter(*xy, marker="|", color="darkorange", s=60, zorder=4)
-            continue
-        ax.scatter(*xy, marker="x", color="red", s=80, zorder=4)
-        if labelled < 8:  # label the first few; the rest are in summary.json "events"
-            ax.annotate(f"{dev_id} {kind} @ {t / 60:.1f} min", xy, fontsize=7, color="red",
-                        textcoords="offset points", xytext=(5, -10 - 9 * (labelled % 3)))
-            labelled += 1
+        key = event_class(kind)
+        st = STYLES[key]
+        ax.scatter(d["x_m"][i], d["y_m"][i], marker=st.marker, color=st.color, s=90, lw=2, zorder=4)
+        shown.add(key)
     tl = summary["timeline"]
     if tl.get("access_point_m"):
         ax.scatter(*tl["access_point_m"], marker="^", s=160, color="black", zorder=5)
@@ -59,7 +60,11 @@ def fleet_map_figure(summary: dict[str, Any]) -> Figure:
     if max(w, h) / min(w, h) <= 3:  # equal axes unless the area is a long corridor
         ax.set_aspect("equal", adjustable="datalim")
     ax.grid(alpha=0.3)
+    handles = legend_handles(shown)
+    handles.append(Line2D([], [], marker="o", ls="none", markerfacecolor="none", markeredgecolor="black",
+                          label="device down"))
+    fig.legend(handles=handles, fontsize=7, loc="outside lower center", ncol=len(handles), title="events",
+               title_fontsize=7)
     ax.set_title(f"{summary['scenario']} / {summary['scheduler']}: positions every "
-                 f"{summary['timeline']['bin_s']:g} s\nopen circle = device down, red x = crash or leave, "
-                 "orange bar = out of radio range", fontsize=10)
+                 f"{summary['timeline']['bin_s']:g} s, events where they happened", fontsize=10)
     return fig
