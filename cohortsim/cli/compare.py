@@ -133,15 +133,29 @@ def _write(data: dict, out: Path) -> None:
 
 @app.command()
 def plot(
-    results_dir: Annotated[Path, typer.Argument(help="A folder written by `cohortsim compare --out`.")],
+    results_dir: Annotated[Path, typer.Argument(help="A folder written by `cohortsim compare --out` or `cohortsim run --out`.")],
 ) -> None:
-    """Redraw every figure from a compare results folder."""
+    """Redraw every figure of a compare folder or of a run folder."""
+    from cohortsim.metrics.summary import read_summary
     from cohortsim.plots import write_all
 
     path = results_dir / "results.json"
+    run_summary = results_dir / "summary.json"
+    if not path.is_file() and run_summary.is_file():
+        from cohortsim.cli.run import write_run_figures_from
+
+        if not (results_dir / "trace.csv").is_file():
+            raise typer.BadParameter(f"{results_dir}/trace.csv not found (a `run --out` folder has one)")
+        try:
+            read_summary(json.loads(run_summary.read_text(encoding="utf-8")), str(run_summary))
+        except json.JSONDecodeError as exc:
+            raise typer.BadParameter(f"{run_summary} is not JSON ({exc})") from None
+        files = write_run_figures_from(results_dir)
+        typer.echo(f"wrote {len(files)} files to {results_dir}")
+        return
     if not path.is_file():
-        raise typer.BadParameter(f"{path} not found (run `cohortsim compare --out {results_dir}` first)")
-    from cohortsim.metrics.summary import read_summary
+        raise typer.BadParameter(f"{path} not found: give a folder written by `cohortsim compare --out` "
+                                 "or `cohortsim run --out`")
 
     try:
         data = json.loads(path.read_text(encoding="utf-8"))

@@ -79,4 +79,18 @@ def run(
         if "policy_profile" in entry:
             typer.echo(f"policy masking: {dev} ({entry['profile']}) bids with the {entry['policy_profile']} policy")
     if out is not None:
-        typer.echo(f"wrote {out}/summary.json, trace.csv, telemetry.csv, scenario.yaml")
+        files = write_run_figures_from(out)
+        typer.echo(f"wrote {out}/summary.json, trace.csv, telemetry.csv, scenario.yaml and "
+                   f"{len(files) // 2} figures (PNG + SVG)")
+
+
+def write_run_figures_from(folder: Path) -> list[Path]:
+    """The figures of a run folder, from its summary.json and trace.csv."""
+    import csv
+    import json
+
+    from cohortsim.plots import write_run_figures
+
+    summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
+    with (folder / "trace.csv").open(newline="", encoding="utf-8") as fh:
+        return write_run_figures(summary, csv.DictReader(fh), folder)

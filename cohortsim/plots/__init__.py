@@ -1,10 +1,12 @@
 """Figures: functions that take comparison data and return matplotlib Figures (never show).
 
-``write_all(data, out_dir)`` renders every figure of a ``compare`` result as PNG and SVG.
+``write_all(data, out_dir)`` renders every figure of a ``compare`` result as PNG and SVG, and
+``write_run_figures(summary, trace_rows, out_dir)`` those of one ``run --out``.
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
@@ -15,12 +17,13 @@ matplotlib.use("Agg")  # headless: figures are files
 from matplotlib.figure import Figure  # noqa: E402
 
 from cohortsim.plots.bars import energy_figure, offload_figure, success_figure  # noqa: E402
+from cohortsim.plots.breakdown import breakdown_figure  # noqa: E402
 from cohortsim.plots.fleet_map import fleet_map_figure  # noqa: E402
 from cohortsim.plots.timeline import timeline_figure  # noqa: E402
 from cohortsim.protocol.registry import file_label  # noqa: E402
 
-__all__ = ["energy_figure", "fleet_map_figure", "offload_figure", "success_figure",
-           "timeline_figure", "write_all"]
+__all__ = ["breakdown_figure", "energy_figure", "fleet_map_figure", "offload_figure", "success_figure",
+           "timeline_figure", "write_all", "write_run_figures"]
 
 
 def _save(fig: Figure, out: Path, stem: str) -> list[Path]:
@@ -46,4 +49,20 @@ def write_all(data: dict[str, Any], out_dir: Path) -> list[Path]:
         paths += _save(timeline_figure(data, base, other), out_dir, f"timeline-{file_label(other)}")
     for sched in results:
         paths += _save(fleet_map_figure(results[sched][0]), out_dir, f"fleet-map-{file_label(sched)}")
+    return paths
+
+
+def run_data(summary: dict[str, Any]) -> dict[str, Any]:
+    """One run's summary in the shape of a comparison, for the figures drawn from both."""
+    return {"scenario": summary["scenario"], "seeds": [summary["seed"]],
+            "results": {summary["scheduler"]: [summary]}}
+
+
+def write_run_figures(summary: dict[str, Any], trace_rows: Iterable[dict[str, Any]], out_dir: Path) -> list[Path]:
+    """The figures of one run (``run --out``): its timeline, fleet map and latency breakdown."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths: list[Path] = []
+    paths += _save(timeline_figure(run_data(summary), None, summary["scheduler"]), out_dir, "timeline")
+    paths += _save(fleet_map_figure(summary), out_dir, "fleet-map")
+    paths += _save(breakdown_figure(summary, trace_rows), out_dir, "latency-breakdown")
     return paths

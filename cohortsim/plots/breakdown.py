@@ -1,0 +1,79 @@
+"""Where a frame's time goes: per host and pipeline, the mean time per frame in each part of
+the per-stage path, from the run's trace.
+
+Each executed stage is a trace row. Its time from the host's call for bids to its end splits
+into the bid window (the call, the wait for bids and the award: ``t_start - t_request`` minus
+the two parts below), the transfer of its input to the executor (``transfer_s``), the wait in
+the executor's queue (``queue_wait_s``) and the service itself (``service_s``). Summed over a
+pipeline's stages and averaged over its frames, the four parts make the bar; the diamond is the
+mean end-to-end latency from the summary (it adds the result's return to the host and any
+re-auction after a failure), and the dashed line the pipeline's latency budget.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from collections.abc import Iterable, Mapping
+from typing import Any
+
+import numpy as np
+from matplotlib.figure import Figure
+
+PARTS = (("bid_window_s", "bid window (call, bids, award)", "#bdbdbd"),
+         ("transfer_s", "input transfer", "#e6550d"),
+         ("queue_wait_s", "queue wait", "#3182bd"),
+         ("service_s", "service", "#31a354"))
+
+
+def breakdown(rows: Iterable[Mapping[str, Any]]) -> dict[tuple[str, str], dict[str, float]]:
+    """(host, pipeline) -> mean seconds per frame in each part, over its executed stages.
+
+    Per frame, each part is summed over the frame's stages; frames are then averaged. ``rows``
+    are trace records (the CSV's strings or a ``ListSink``'s values)."""
+    per_frame: dict[tuple[str, str, str], dict[str, float]] = defaultdict(lambda: dict.fromkeys(
+        (p[0] for p in PARTS), 0.0))
+    for r in rows:
+        if r["outcome"] != "done":
+            continue
+        wait, service, transfer = float(r["queue_wait_s"]), float(r["service_s"]), float(r["transfer_s"])
+        window = float(r["t_start"]) - float(r["t_request"]) - wait - transfer
+        f = per_frame[(r["host"], r["pipeline"], str(r["frame_id"]))]
+        f["bid_window_s"] += max(window, 0.0)
+        f["transfer_s"] += transfer
+        f["queue_wait_s"] += wait
+        f["service_s"] += service
+    grouped: dict[tuple[str, str], list[dict[str, float]]] = defaultdict(list)
+    for (host, pipeline, _), parts in per_frame.items():
+        grouped[(host, pipeline)].append(parts)
+    return {key: {p: float(np.mean([f[p] for f in frames])) for p, _, _ in PARTS}
+            for key, frames in grouped.items()}
+
+
+def breakdown_figure(summary: Mapping[str, Any], rows: Iterable[Mapping[str, Any]]) -> Figure:
+    """Stacked horizontal bars, one per (host, pipeline), in the summary's order."""
+    parts = breakdown(rows)
+    keys = [(h, p) for h, e in summary["hosts"].items() for p in e["pipelines"] if (h, p) in parts]
+    fig = Figure(figsize=(9, 0.55 * len(keys) + 1.8), layout="constrained")
+    ax = fig.subplots()
+    y = np.arange(len(keys))[::-1]
+    left = np.zeros(len(keys))
+    for name, text, colour in PARTS:
+        widths = np.array([parts[k][name] for k in keys])
+        ax.barh(y, widths, left=left, color=colour, label=text, height=0.6)
+        left += widths
+    for yi, (h, p) in zip(y, keys, strict=True):
+        entry = summary["hosts"][h]["pipelines"][p]
+        if entry["completed"]:
+            ax.scatter(entry["latency_mean_s"], yi, marker="D", color="black", zorder=3,
+                       label="mean end-to-end latency" if yi == y[0] else None)
+        budget = entry.get("latency_budget_s")
+        if budget:
+            ax.plot([budget, budget], [yi - 0.4, yi + 0.4], color="black", ls=(0, (3, 2)), lw=1,
+                    label="latency budget" if yi == y[0] else None)
+    ax.set_yticks(y, [f"{h} / {p}" for h, p in keys])
+    ax.set_xlabel("mean time per frame (s)")
+    ax.grid(axis="x", alpha=0.3)
+    fig.legend(loc="outside lower center", ncol=3, fontsize=8)
+    ax.set_title(f"{summary['scenario']} / {summary['scheduler']} (seed {summary['seed']}): where a "
+                 "frame's time goes, summed over its stages", fontsize=10)
+    return fig

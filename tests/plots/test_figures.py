@@ -1,0 +1,85 @@
+"""The figures that explain a run: the latency breakdown's arithmetic, the events drawn with
+their legend, and `run --out` / `plot` writing them for a run folder."""
+
+from __future__ import annotations
+
+import pytest
+
+import cohortsim as cs
+from cohortsim.plots import run_data
+from cohortsim.plots.breakdown import breakdown, breakdown_figure
+from cohortsim.plots.events import event_class, legend_handles
+from cohortsim.plots.fleet_map import fleet_map_figure
+from cohortsim.plots.timeline import timeline_figure
+from tests.clirun import run_cli
+
+
+def _row(fid, t_req, t_start, wait, service, transfer, outcome="done", host="h", pipeline="p"):  # noqa: ANN001, ANN202
+    return {"frame_id": fid, "host": host, "pipeline": pipeline, "t_request": t_req, "t_start": t_start,
+            "queue_wait_s": wait, "service_s": service, "transfer_s": transfer, "outcome": outcome}
+
+
+def test_the_breakdown_sums_each_frames_stages_then_averages_frames():
+    rows = [  # frame 1: two stages; frame 2: one stage; a lost stage counts for nothing
+        _row(1, 0.0, 0.5, 0.2, 0.3, 0.1), _row(1, 0.8, 1.0, 0.0, 0.4, 0.15),
+        _row(2, 2.0, 2.3, 0.1, 0.2, 0.0), _row(2, 2.5, 2.5, 0.0, 0.0, 0.0, outcome="lost"),
+    ]
+    got = breakdown(rows)[("h", "p")]
+    # bid window = t_start - t_request - wait - transfer: frame 1 0.2 + 0.05, frame 2 0.2
+    assert got == pytest.approx({"bid_window_s": (0.25 + 0.2) / 2, "transfer_s": (0.25 + 0.0) / 2,
+                                 "queue_wait_s": (0.2 + 0.1) / 2, "service_s": (0.7 + 0.2) / 2})
+    strings = [{k: str(v) for k, v in r.items()} for r in rows]  # as csv.DictReader gives them
+    assert breakdown(strings)[("h", "p")] == pytest.approx(got)
+
+
+def test_every_event_kind_has_a_style_and_the_legend_lists_what_is_shown():
+    kinds = ["fail:fail", "fail:random", "fail:battery", "repair", "join", "leave",
+             "leave:out-of-range", "join:in-range"]
+    assert [event_class(k) for k in kinds] == ["crash", "crash", "battery", "repair", "join", "leave",
+                                               "out", "back"]
+    assert [h.get_label() for h in legend_handles({"back", "crash"})] == ["crash", "back in range"]
+
+
+@pytest.fixture(scope="module")
+def battery_run():
+    """Jackal's pack of 0.25 Wh runs out at 13.3 s; the laptop joins at 14.5 s."""
+    sc = cs.with_changes(cs.load_scenario("jackal-battery-dies"), {
+        "duration_s": 30.0, "fleet.jackal.battery.capacity_wh": 0.25, "timeline_bin_s": 2.0,
+        "faults.scheduled": [{"at_s": 14.5, "kind": "join", "device": "laptop"}]})
+    return cs.run(sc, "auction", seed=0, trace=True)
+
+
+def test_timeline_and_fleet_map_mark_the_battery_cutoff_and_the_join(battery_run):
+    summary = battery_run.to_dict()
+    fig = timeline_figure(run_data(summary), None, "auction")
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert "battery cutoff" in labels and "join" in labels and "crash" not in labels
+    jackal_fps = fig.axes[1]  # husky, jackal, spot on the first row
+    assert any(abs(line.get_xdata()[0] - 13.342755 / 60) < 1e-6 for line in jackal_fps.get_lines()
+               if len(line.get_xdata()) == 2 and line.get_xdata()[0] == line.get_xdata()[1])
+    fig = fleet_map_figure(summary)
+    assert {"battery cutoff", "join", "device down"} <= {t.get_text() for t in fig.legends[0].get_texts()}
+
+
+def test_the_breakdown_figure_has_a_bar_per_pipeline_and_the_budget(battery_run):
+    summary = battery_run.to_dict()
+    fig = breakdown_figure(summary, battery_run.trace)
+    ax = fig.axes[0]
+    assert [t.get_text() for t in ax.get_yticklabels()] == [
+        "husky / clip", "husky / sam", "jackal / clip", "jackal / sam", "spot / clip", "spot / sam"]
+    assert len(ax.patches) == 4 * 6  # four parts per bar
+
+
+def test_run_out_writes_the_figures_and_plot_redraws_a_run_folder(tmp_path):
+    out = tmp_path / "run"
+    p = run_cli("run", "fault-sprint", "--duration", "20", "--out", str(out))
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.strip().endswith("scenario.yaml and 3 figures (PNG + SVG)")
+    names = {"timeline", "fleet-map", "latency-breakdown"}
+    assert {f.name for f in out.iterdir()} >= {f"{n}.{e}" for n in names for e in ("png", "svg")}
+    for f in out.glob("*.png"):
+        f.unlink()
+    p = run_cli("plot", str(out))
+    assert p.returncode == 0 and p.stdout.strip() == f"wrote 6 files to {out}"
+    p = run_cli("plot", str(tmp_path))
+    assert p.returncode == 2 and "give a folder written by `cohortsim compare --out` or `cohortsim run --out`" in p.stderr
