@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -19,6 +20,36 @@ if "mutmut" in sys.modules:
     settings.register_profile("mutation", phases=[Phase.explicit, Phase.reuse, Phase.generate,
                                                   Phase.target, Phase.shrink], database=None)
     settings.load_profile("mutation")
+
+
+# The sharpest checks first. mutmut hands each mutant the tests that reach its function in no
+# useful order and stops at the first failure, so a kernel mutant would otherwise run dozens of
+# simulations before the one that sees it. It names the mutant in MUTANT_UNDER_TEST: the tests
+# of the mutant's own package go first, and for the simulation's packages the micro golden
+# (every record of seven short runs, fastest case first) goes before them.
+_MICRO = "tests/kernel/test_micro_golden.py::test_a_short_run"
+_SHORT = "tests/kernel/test_kernel_short_golden.py::test_short_runs"
+_FIRST_FOR = {"kernel": (_MICRO, _SHORT, "tests/kernel/"), "models": (_MICRO, "tests/models/", _SHORT),
+              "metrics": (_MICRO, "tests/metrics/"), "protocol": ("tests/protocol/", _MICRO),
+              "config": ("tests/config/",)}
+_MICRO_SPEED = ("congested-channel", "fault-sprint local", "paper-4devices", "jackal-battery-dies",
+                "fault-sprint auction", "fault-storm", "spot-out-of-range")
+
+
+def _priority(item: pytest.Item, first: tuple[str, ...]) -> tuple[int, int]:
+    for rank, prefix in enumerate(first):
+        if item.nodeid.startswith(prefix):
+            speed = next((i for i, name in enumerate(_MICRO_SPEED) if name in item.nodeid), 0)
+            return rank, speed if prefix == _MICRO else 0
+    return len(first), 0
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    if "mutmut" in sys.modules:
+        mutant = os.environ.get("MUTANT_UNDER_TEST", "")
+        package = mutant.split(".")[1] if mutant.startswith("cohortsim.") else ""
+        first = _FIRST_FOR.get(package, (_MICRO, _SHORT))
+        items.sort(key=lambda item: _priority(item, first))  # stable: the rest keep their order
 
 
 @pytest.fixture(scope="session", autouse=True)
