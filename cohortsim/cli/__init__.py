@@ -6,8 +6,11 @@ without a traceback.
 
 from __future__ import annotations
 
+import functools
+import signal
 import sys
-from typing import TYPE_CHECKING, Annotated
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
@@ -98,6 +101,25 @@ def apply_sets(scenario: Scenario, sets: list[str] | None) -> Scenario:
         raise ConfigError([f"--set: {p}" for p in exc.problems]) from None
 
 
+_REPORTED: list[Interrupted] = []
+
+
+def reports_interrupts(command: Callable[..., Any]) -> Callable[..., Any]:
+    """Under ``@app.command()``: Ctrl-C in the command prints the one line saying what finished
+    and what was kept, and exits 130 (Typer would turn the interrupt into a bare exit 130)."""
+    @functools.wraps(command)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        try:
+            return command(*args, **kwargs)
+        except Interrupted as stop:
+            # the process only exits from here: a second Ctrl-C must not cut that short
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+            _REPORTED.append(stop)
+            print(stop.line(), file=sys.stderr)
+            raise typer.Exit(130) from None
+    return wrapper
+
+
 def fail(lines: list[str] | str) -> None:
     """Print problems to stderr and exit 2."""
     for line in [lines] if isinstance(lines, str) else lines:
@@ -108,6 +130,7 @@ def fail(lines: list[str] | str) -> None:
 def main(argv: list[str] | None = None) -> None:
     """Entry point of the ``cohortsim`` script."""
     _register()
+    _REPORTED.clear()
     try:
         rc = app(args=argv, standalone_mode=False)
     except ConfigError as exc:
@@ -124,10 +147,9 @@ def main(argv: list[str] | None = None) -> None:
         raise SystemExit(getattr(exc, "exit_code", 1)) from None
     except BrokenPipeError:
         raise SystemExit(0) from None
-    except Interrupted as stop:
-        print(stop.line(), file=sys.stderr)
-        raise SystemExit(130) from None
     except KeyboardInterrupt:
-        print("error: interrupted", file=sys.stderr)
+        print("interrupted", file=sys.stderr)
         raise SystemExit(130) from None
+    if rc == 130 and not _REPORTED:  # Ctrl-C in a command that keeps nothing
+        print("interrupted", file=sys.stderr)
     raise SystemExit(rc if isinstance(rc, int) else 0)

@@ -13,11 +13,12 @@ from rich.console import Console
 from rich.table import Table
 
 from cohortsim import atomic
-from cohortsim.cli import SET_HELP, app, apply_sets, check_duration
+from cohortsim.cli import SET_HELP, app, apply_sets, check_duration, reports_interrupts
 from cohortsim.cli.progress import RunProgress
 from cohortsim.compare import compare as run_compare
 from cohortsim.config.loading import load_scenario
 from cohortsim.protocol.registry import SchedulerError, make_scheduler, resolve_scheduler
+from cohortsim.workers import Interrupted
 
 
 def parse_seeds(text: str) -> list[int]:
@@ -70,6 +71,7 @@ def table_of(data: dict) -> Table:
 
 
 @app.command()
+@reports_interrupts
 def compare(
     scenario: Annotated[str | None, typer.Argument(help="Scenario YAML or bundled name (default: paper-3robots).")] = None,
     schedulers: Annotated[str, typer.Option(help="Comma list of schedulers.")] = "local,auction,ga,rl",
@@ -113,7 +115,11 @@ def compare(
     if set_:
         data["set"] = list(set_)  # the scenario changes, for the record
     if out is not None:
-        _write(data, out)
+        try:
+            _write(data, out)
+        except KeyboardInterrupt:
+            raise Interrupted(total, total, f"all {total} kept in {out / 'runs'}; run the same command "
+                                            "again to write results.json and the figures") from None
     if json_out:
         sys.stdout.write(json.dumps(data) + "\n")
         return

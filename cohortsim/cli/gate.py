@@ -13,7 +13,7 @@ from rich.console import Console
 from rich.table import Table
 
 from cohortsim import atomic
-from cohortsim.cli import SET_HELP, app, apply_sets, check_duration
+from cohortsim.cli import SET_HELP, app, apply_sets, check_duration, reports_interrupts
 from cohortsim.cli.compare import parse_seeds
 from cohortsim.cli.progress import RunProgress
 from cohortsim.config.errors import ConfigError
@@ -63,6 +63,7 @@ def _scenario(scenario: str | None, duration: float | None, sets: list[str] | No
 
 
 @app.command()
+@reports_interrupts
 def baseline(
     scenario: Annotated[str | None, typer.Argument(help="Scenario YAML or bundled name (default: paper-3robots).")] = None,
     schedulers: Annotated[str, typer.Option(help="Comma list of schedulers (label=scheduler to rename).")] = "auction",
@@ -84,6 +85,7 @@ def baseline(
 
 
 @app.command("check")
+@reports_interrupts
 def check_cmd(
     scenario: Annotated[str | None, typer.Argument(help="Scenario YAML or bundled name (default: paper-3robots).")] = None,
     baseline_file: Annotated[Path, typer.Option("--baseline", help="A file written by `cohortsim baseline`.")] = Path("qos.json"),

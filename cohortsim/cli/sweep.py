@@ -7,10 +7,11 @@ from typing import Annotated
 
 import typer
 
-from cohortsim.cli import app, check_duration
+from cohortsim.cli import app, check_duration, reports_interrupts
 
 
 @app.command()
+@reports_interrupts
 def sweep(
     sweep_file: Annotated[Path, typer.Argument(help="Sweep YAML (base scenario, parameters, schedulers, seeds).")],
     jobs: Annotated[int | None, typer.Option(help="Worker processes (default: the core count).", min=1)] = None,

@@ -10,7 +10,7 @@ from typing import Annotated, Any
 
 import typer
 
-from cohortsim.cli import SET_HELP, app, apply_sets
+from cohortsim.cli import SET_HELP, app, apply_sets, reports_interrupts
 from cohortsim.workers import Interrupted
 
 
@@ -114,6 +114,7 @@ class _Progress:
 
 
 @app.command()
+@reports_interrupts
 def train(
     scenario: Annotated[str | None, typer.Argument(help="Scenario YAML or bundled name (default: paper-3robots).")] = None,
     out: Annotated[Path, typer.Option(help="Policy folder to write (e.g. policies/NAME).")] = ...,  # type: ignore[assignment]

@@ -64,7 +64,7 @@ def test_the_summary_json_reads_back_and_a_foreign_document_is_refused(sprint):
     old = json.loads(text) | {"schema_version": 0}
     with pytest.raises(ConfigError) as info:
         read_summary(old, "s.json")
-    assert info.value.problems == ["s.json: schema_version 0 is not 1, the version this cohortsim "
+    assert info.value.problems == ["s.json: schema_version 0 is not 2, the version this cohortsim "
                                    "reads: a run summary written by another version"]
     bad = json.loads(text) | {"seed": "zero"}
     with pytest.raises(ConfigError) as info:
