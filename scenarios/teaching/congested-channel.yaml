@@ -10,9 +10,14 @@
 #     moving a frame now costs more than running it at home, so only the tiny CLIP tensors
 #     (tokens, embeddings) still travel; bidders away from the input lose;
 #   - Spot, which needs its peers most, loses the most success, and the auction lands at about
-#     the local Baseline (18 / 9 / 9 % against 20 / 8 / 8 %, seed 0): collaboration has stopped
-#     paying. With --set protocol.offer=processor each robot's own idle CPU still helps.
-#   Try phy.efficiency: 0.6 or channel_width_mhz: 80 to bring offloading back.
+#     the local Baseline (18 / 8.5 / 8.5 % against 20 / 8 / 8 %, seed 0): collaboration has
+#     stopped paying. With --set protocol.offer=processor each robot's own idle CPU takes the
+#     light CLIP stages off its saturated GPU, with no radio involved: 98 / 92 / 80 %.
+# To bring offloading back, widen the channel and clear the air together:
+#     --set network.phy.channel_width_mhz=80 --set network.phy.efficiency=0.6
+#   114 times the bytes travel again, the offload shares roughly double, and Jackal's and
+#   Spot's success more than doubles (23 / 20 / 19 %, seed 0). Either change alone moves many
+#   more bytes (20 or 41 times) but hardly changes who runs what.
 name: congested-channel
 description: paper-3robots on a slow, contended 20 MHz channel where offloading rarely pays.
 duration_s: 600

@@ -5,10 +5,19 @@
 # 2 dBi), RSSI falls below the MCS0 sensitivity (-76 dBm at 80 MHz) at about 44 m:
 #     RSSI(d) = 20 dBm - [46.68 + 30 log10(d)] - shadowing
 # Try:  cohortsim run spot-out-of-range --out results/range   and look at
-#   - events: "leave:out-of-range" / "join:in-range" for spot,
-#   - spot's offload_share: it can only offload while in range,
-#   - reauctions: work Spot held when it lost the link is produced again by the host.
-# Then change network.path_loss.exponent to 2.5 (an open field) and watch the range grow.
+#   - events: "leave:out-of-range" / "join:in-range" for spot: a dozen of each at seed 0, more
+#     than the four round trips, because shadowing makes the link flap near the edge; they are
+#     drawn on results/range/timeline.png and fleet-map.png;
+#   - spot's offload_share: it can only offload while in range, so it is the lowest of the
+#     three (no stage moves to or from Spot while it is out of range);
+#   - reauctions: none at seed 0, and that is the lesson. As Spot walks away its RSSI falls,
+#     its transfers get slower and its bids lose, so by the time the link drops Spot holds
+#     nobody's work; a host never hands work to a bidder it cannot reach (the bid window masks
+#     it out). A crash gives no such warning: compare fault-sprint's re-auctions.
+# Then change network.path_loss.exponent to 2.5 (an open field) and watch the range grow:
+#     cohortsim run spot-out-of-range --set network.path_loss.exponent=2.5
+# Spot then loses its link only once, for 4 s at seed 0, and its success rises from 14.6 % to
+# 20.0 %.
 name: spot-out-of-range
 description: Spot walks out of Wi-Fi range and back while Husky and Jackal stay near the AP.
 duration_s: 900            # 15 minutes: about four round trips

@@ -4,6 +4,7 @@ default name; and the CLI's conventions (--version, -h, flags shown as flags).""
 
 from __future__ import annotations
 
+import sys
 import textwrap
 
 import pytest
@@ -32,11 +33,13 @@ class ShortestQueue(cs.Scheduler):
 
 
 @pytest.fixture
-def plugin_dir(tmp_path, request):
-    """A plugin module in its own folder, under a name no other test imports."""
-    name = f"plug_{request.node.name[5:25]}"
+def plugin_dir(tmp_path):
+    """A plugin module in its own folder, under a name nothing else imports: a process that runs
+    the tests more than once (mutmut does) must not find an earlier folder's module cached."""
+    name = f"plug_{tmp_path.parent.name}_{tmp_path.name}".replace("-", "_")
     (tmp_path / f"{name}.py").write_text(textwrap.dedent(PLUGIN))
-    return tmp_path, name
+    yield tmp_path, name
+    sys.modules.pop(name, None)
 
 
 def test_what_a_plugin_needs_is_exported():
@@ -60,12 +63,13 @@ def test_a_failing_plugin_is_one_line_naming_its_own_line(plugin_dir):
                                 f"{folder / f'{name}.py'}:7 in <listcomp>(): ZeroDivisionError: division by zero")
 
 
-def test_a_plugin_that_cannot_be_imported_names_the_line(tmp_path):
-    (tmp_path / "plug_syntax.py").write_text("import cohortsim\n\nclass X(cohortsim.Scheduler)\n    pass\n")
-    p = run_cli("run", "-s", "plug_syntax:X", "--duration", "1", cwd=tmp_path)
+def test_a_plugin_that_cannot_be_imported_names_the_line(plugin_dir):
+    folder, name = plugin_dir
+    (folder / f"{name}.py").write_text("import cohortsim\n\nclass X(cohortsim.Scheduler)\n    pass\n")
+    p = run_cli("run", "-s", f"{name}:X", "--duration", "1", cwd=folder)
     assert p.returncode == 2
-    assert p.stderr.strip() == (f"error: cannot import scheduler 'plug_syntax:X': SyntaxError: expected ':' "
-                                f"({tmp_path / 'plug_syntax.py'}, line 3)")
+    assert p.stderr.strip() == (f"error: cannot import scheduler '{name}:X': SyntaxError: expected ':' "
+                                f"({folder / f'{name}.py'}, line 3)")
 
 
 def test_the_conformance_check_counts_the_bids(plugin_dir, monkeypatch):
