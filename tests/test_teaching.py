@@ -1,8 +1,18 @@
-"""The teaching scenarios run end to end, conserve frames and show what their comments promise."""
+"""The teaching scenarios run end to end, conserve frames and show what their comments promise,
+claim by claim, at the default seed."""
 
 from __future__ import annotations
 
+import math
+
+import pytest
+
 import cohortsim as cs
+from cohortsim.kernel.telemetry import TELEMETRY_COLUMNS
+from cohortsim.kernel.trace import ListSink
+from cohortsim.kernel.world import World
+
+pytestmark = pytest.mark.heavy
 
 
 def _conserved(s: cs.Summary) -> None:
@@ -12,30 +22,96 @@ def _conserved(s: cs.Summary) -> None:
 
 
 def test_spot_walks_out_of_range_and_back():
-    s = cs.run("spot-out-of-range", "auction", seed=0)
+    sc = cs.load_scenario("spot-out-of-range")
+    s = cs.run(sc, "auction", seed=0, trace=True)
     _conserved(s)
     kinds = [k for _, dev, k in s.events if dev == "spot"]
-    assert kinds.count("leave:out-of-range") >= 3 and kinds.count("join:in-range") >= 3
+    # "a dozen of each at seed 0, more than the four round trips"
+    assert 10 <= kinds.count("leave:out-of-range") <= 14 and 10 <= kinds.count("join:in-range") <= 14
     assert not any(dev != "spot" for _, dev, k in s.events if "range" in k)
+    # "it can only offload while in range, so it is the lowest of the three"
+    assert s.devices["spot"]["offload_share"] < min(s.devices[r]["offload_share"] for r in ("husky", "jackal"))
+    lag = sc.faults.out_of_range_leave_s  # a leave is logged this long after the link dropped
+    away, start = [], None
+    for t, dev, kind in s.events:
+        if dev == "spot" and kind == "leave:out-of-range":
+            start = t - lag
+        elif dev == "spot" and kind == "join:in-range":
+            away.append((start, t))
+    moved = [r for r in s.trace if r["outcome"] == "done" and (r["host"] == "spot") != (r["executor"] == "spot")]
+    assert moved and not [r for r in moved if any(a < r["t_start"] < b for a, b in away)]
+    # "reauctions: none at seed 0"
+    assert sum(p["reauctions"] for h in s.hosts.values() for p in h["pipelines"].values()) == 0
+    # the open field: "loses its link only once, for 4 s, and its success rises 14.6 -> 20.0 %"
+    open_field = cs.run(cs.with_changes(sc, {"network.path_loss.exponent": 2.5}), "auction", seed=0)
+    ranges = [(t, k) for t, d, k in open_field.events if "range" in k]
+    assert [k for _, k in ranges] == ["leave:out-of-range", "join:in-range"] and ranges[1][0] - ranges[0][0] == 4.0
+    assert round(100 * s.success("spot"), 1) == 14.6 and round(100 * open_field.success("spot"), 1) == 20.0
+
+
+def test_spot_loses_its_link_about_44_m_from_the_access_point():
+    """"RSSI falls below the MCS0 sensitivity (-76 dBm at 80 MHz) at about 44 m": where its
+    telemetry first reports no link on each walk out, shadowing (3 dB) spreads it a few metres."""
+    sc = cs.load_scenario("spot-out-of-range")
+    tele = ListSink(TELEMETRY_COLUMNS)
+    World(sc, "local", 0, telemetry=tele).run()
+    ax, ay = sc.network.access_point_position_m
+    col = {c: i for i, c in enumerate(TELEMETRY_COLUMNS)}
+    rows = [r for r in tele.rows if r[col["device"]] == "spot"]
+    drops = [math.hypot(r[col["x_m"]] - ax, r[col["y_m"]] - ay) for prev, r in zip(rows, rows[1:], strict=False)
+             if prev[col["rtt_ms"]] < 1e4 <= r[col["rtt_ms"]]]
+    assert len(drops) >= 4
+    assert 36.0 < sorted(drops)[len(drops) // 2] < 52.0
 
 
 def test_jackal_battery_dies_and_laptop_joins():
-    s = cs.run("jackal-battery-dies", "auction", seed=0)
+    s = cs.run("jackal-battery-dies", "auction", seed=0, trace=True)
     _conserved(s)
     ev = {(dev, k): t for t, dev, k in s.events}
-    assert 900 < ev[("jackal", "fail:battery")] < 1800  # about minute 20
-    assert ev[("laptop", "join")] == 1800.0
-    assert s.devices["jackal"]["final_soc"] < 0.0501
+    cutoff = ev[("jackal", "fail:battery")]
+    assert 900 < cutoff < 1800  # "after roughly 20 minutes"
+    assert ev[("laptop", "join")] == 1800.0  # "join for laptop at 1800 s"
+    assert s.devices["jackal"]["final_soc"] == pytest.approx(0.05, abs=1e-9)  # "the 0.05 cutoff"
     assert s.devices["laptop"]["stages_run"] > 0
+    # "Frames it was executing for others are lost; their hosts ... re-auction them"
+    lost = [r for r in s.trace if r["outcome"] == "lost"]
+    assert lost and all(r["executor"] == "jackal" and r["host"] != "jackal" for r in lost)
+    assert all(abs(r["t_end"] - cutoff) < 1.0 for r in lost)
+    assert sum(p["reauctions"] for h in s.hosts.values() for p in h["pipelines"].values()) == len(lost)
+    # the laptop "starts winning offloaded stages" from its join on
+    assert min(r["t_start"] for r in s.trace if r["executor"] == "laptop") >= 1800.0
+
+
+def _pct(s: cs.Summary) -> list[float]:
+    return [round(100 * s.success(r), 1) for r in ("husky", "jackal", "spot")]
 
 
 def test_congested_channel_makes_offloading_stop_paying():
-    busy = cs.run("congested-channel", "auction", seed=0)
-    clear = cs.run("paper-3robots", "auction", seed=0, duration_s=600)
+    sc = cs.load_scenario("congested-channel")
+    busy = cs.run(sc, "auction", seed=0)
+    clear = cs.run("paper-3robots", "auction", seed=0, duration_s=sc.duration_s)
     _conserved(busy)
-    # only the tiny CLIP tensors still travel: bytes moved collapse, and so does offloading
-    assert busy.network["bytes_moved"] < 0.02 * clear.network["bytes_moved"]
+    # "bytes_moved falls to about 1/280 of paper-3robots' and the offload shares drop"
+    assert 250 < clear.network["bytes_moved"] / busy.network["bytes_moved"] < 310
     for robot in ("husky", "jackal", "spot"):
         assert busy.devices[robot]["offload_share"] < clear.devices[robot]["offload_share"]
-    # Spot, which leans most on its peers, loses the most
-    assert clear.success("spot") - busy.success("spot") > 0.05
+    # "Spot ... loses the most success"
+    drops = {r: clear.success(r) - busy.success(r) for r in ("husky", "jackal", "spot")}
+    assert max(drops, key=drops.get) == "spot"
+    # "the auction lands at about the local Baseline (18 / 8.5 / 8.5 % against 20 / 8 / 8 %)"
+    assert _pct(busy) == [18.0, 8.5, 8.5]
+    assert [round(v) for v in _pct(cs.run(sc, "local", seed=0))] == [20, 8, 8]
+    # "With --set protocol.offer=processor ...: 98 / 92 / 80 %"
+    cpu = cs.run(cs.with_changes(sc, {"protocol.offer": "processor"}), "auction", seed=0)
+    assert [round(v) for v in _pct(cpu)] == [98, 92, 80]
+    # "widen the channel and clear the air together: 114 times the bytes ..., every offload share
+    # rises (Husky's doubles) ... (23 / 20 / 19 %)"; "either change alone moves 20 or 41 times"
+    both = cs.run(cs.with_changes(sc, {"network.phy.channel_width_mhz": 80, "network.phy.efficiency": 0.6}),
+                  "auction", seed=0)
+    assert round(both.network["bytes_moved"] / busy.network["bytes_moved"]) == 114
+    assert [round(v) for v in _pct(both)] == [23, 20, 19]
+    assert all(both.devices[r]["offload_share"] > busy.devices[r]["offload_share"] for r in ("husky", "jackal", "spot"))
+    assert both.devices["husky"]["offload_share"] > 1.9 * busy.devices["husky"]["offload_share"]
+    for change, ratio in (({"network.phy.efficiency": 0.6}, 20), ({"network.phy.channel_width_mhz": 80}, 41)):
+        one = cs.run(cs.with_changes(sc, change), "auction", seed=0)
+        assert round(one.network["bytes_moved"] / busy.network["bytes_moved"]) == ratio

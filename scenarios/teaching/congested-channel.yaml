@@ -15,8 +15,8 @@
 #     light CLIP stages off its saturated GPU, with no radio involved: 98 / 92 / 80 %.
 # To bring offloading back, widen the channel and clear the air together:
 #     --set network.phy.channel_width_mhz=80 --set network.phy.efficiency=0.6
-#   114 times the bytes travel again, the offload shares roughly double, and Jackal's and
-#   Spot's success more than doubles (23 / 20 / 19 %, seed 0). Either change alone moves many
+#   114 times the bytes travel again, every offload share rises (Husky's doubles), and Jackal's
+#   and Spot's success more than doubles (23 / 20 / 19 %, seed 0). Either change alone moves many
 #   more bytes (20 or 41 times) but hardly changes who runs what.
 name: congested-channel
 description: paper-3robots on a slow, contended 20 MHz channel where offloading rarely pays.
