@@ -10,6 +10,7 @@ import functools
 import signal
 import sys
 from collections.abc import Callable
+from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
@@ -118,6 +119,15 @@ def reports_interrupts(command: Callable[..., Any]) -> Callable[..., Any]:
             print(stop.line(), file=sys.stderr)
             raise typer.Exit(130) from None
     return wrapper
+
+
+def record_command(folder: Path) -> None:
+    """``folder/command.txt``: the command line that made the folder (the report page shows it)."""
+    import shlex
+
+    from cohortsim import atomic
+
+    atomic.write_text(folder / "command.txt", shlex.join(["cohortsim", *sys.argv[1:]]) + "\n")
 
 
 def fail(lines: list[str] | str) -> None:

@@ -13,10 +13,17 @@ from rich.console import Console
 from rich.table import Table
 
 from cohortsim import atomic
-from cohortsim.cli import SET_HELP, app, apply_sets, check_duration, reports_interrupts
+from cohortsim.cli import (
+    SET_HELP,
+    app,
+    apply_sets,
+    check_duration,
+    record_command,
+    reports_interrupts,
+)
 from cohortsim.cli.progress import RunProgress
 from cohortsim.compare import compare as run_compare
-from cohortsim.config.loading import load_scenario
+from cohortsim.config.loading import load_scenario, with_changes
 from cohortsim.protocol.registry import SchedulerError, make_scheduler, resolve_scheduler
 from cohortsim.workers import Interrupted
 
@@ -82,6 +89,7 @@ def compare(
     json_out: Annotated[bool, typer.Option("--json", help="Print the comparison JSON and nothing else.")] = False,
     set_: Annotated[list[str] | None, typer.Option("--set", help=SET_HELP)] = None,
     option: Annotated[list[str] | None, typer.Option("--option", "-o", help="A scheduler's option SCHEDULER.KEY=VALUE (repeatable), e.g. -o ga.population=64.")] = None,
+    report: Annotated[bool, typer.Option("--report", help="Also write --out/report.html, one self-contained page.")] = False,
 ) -> None:
     """Run every scheduler x seed in parallel and print the paper-shaped table."""
     check_duration(duration)
@@ -102,6 +110,8 @@ def compare(
     if not chosen:
         raise typer.BadParameter("no scheduler left to run")
     per_scheduler = scheduler_options(option or [], chosen)
+    if report and out is None:
+        raise typer.BadParameter("--report needs --out (the page is written into that folder)")
     if out is not None and out.exists() and not out.is_dir():
         raise typer.BadParameter(f"--out {out} exists and is not a folder")
     sc = apply_sets(load_scenario(scenario), set_)
@@ -116,7 +126,7 @@ def compare(
         data["set"] = list(set_)  # the scenario changes, for the record
     if out is not None:
         try:
-            _write(data, out)
+            _write(data, out, sc if duration is None else with_changes(sc, {"duration_s": duration}))
         except KeyboardInterrupt:
             raise Interrupted(total, total, f"all {total} kept in {out / 'runs'}; run the same command "
                                             "again to write results.json and the figures") from None
@@ -126,14 +136,22 @@ def compare(
     Console(width=None if sys.stdout.isatty() else 180).print(table_of(data))
     if out is not None:
         typer.echo(f"wrote {out}/results.json and figures")
+        if report:
+            from cohortsim.report_page import write_report
+
+            typer.echo(f"wrote {write_report(out)}")
 
 
-def _write(data: dict, out: Path) -> None:
-    """results.json (atomically) and every figure."""
+def _write(data: dict, out: Path, scenario: object) -> None:
+    """results.json (atomically), the resolved scenario, the command, and every figure."""
+    import yaml
+
     from cohortsim.plots import write_all
 
     out.mkdir(parents=True, exist_ok=True)
     atomic.write_text(out / "results.json", json.dumps(data))
+    atomic.write_text(out / "scenario.yaml", yaml.safe_dump(scenario.model_dump(mode="json"), sort_keys=False))
+    record_command(out)
     write_all(data, out)
 
 
@@ -172,3 +190,17 @@ def plot(
     except (json.JSONDecodeError, KeyError, TypeError, IndexError) as exc:
         raise typer.BadParameter(f"{path} is not a compare results file ({exc.__class__.__name__}: {exc})") from None
     typer.echo(f"wrote {len(files)} files to {results_dir}")
+
+
+@app.command("report")
+def report_cmd(
+    folder: Annotated[Path, typer.Argument(help="A folder written by `cohortsim run --out` or `cohortsim compare --out`.")],
+    out: Annotated[Path | None, typer.Option(help="Page to write (default: FOLDER/report.html).")] = None,
+) -> None:
+    """Write one self-contained HTML page of a run or compare folder: tables, figures, events,
+    the resolved scenario and the command. It opens offline, with no server."""
+    from cohortsim.report_page import write_report
+
+    if not folder.is_dir():
+        raise typer.BadParameter(f"{folder} is not a folder")
+    typer.echo(f"wrote {write_report(folder, out)}")

@@ -9,7 +9,7 @@ from typing import Annotated
 import typer
 
 from cohortsim.api import run as run_api
-from cohortsim.cli import SET_HELP, app, apply_sets, check_duration
+from cohortsim.cli import SET_HELP, app, apply_sets, check_duration, record_command
 from cohortsim.config.loading import load_scenario, with_changes
 from cohortsim.metrics.report import print_summary
 from cohortsim.protocol.registry import make_scheduler
@@ -46,9 +46,12 @@ def run(
     json_out: Annotated[bool, typer.Option("--json", help="Print the summary JSON to stdout and nothing else.")] = False,
     option: Annotated[list[str] | None, typer.Option("--option", "-o", help="Scheduler option KEY=VALUE (repeatable), e.g. -o offload_penalty_s=0.05.")] = None,
     set_: Annotated[list[str] | None, typer.Option("--set", help=SET_HELP)] = None,
+    report: Annotated[bool, typer.Option("--report", help="Also write --out/report.html, one self-contained page.")] = False,
 ) -> None:
     """Run a scenario and print its summary."""
     check_duration(duration)
+    if report and out is None:
+        raise typer.BadParameter("--report needs --out (the page is written into that folder)")
     sc = apply_sets(load_scenario(scenario), set_)
     if duration is not None:
         sc = with_changes(sc, {"duration_s": duration})
@@ -79,9 +82,14 @@ def run(
         if "policy_profile" in entry:
             typer.echo(f"policy masking: {dev} ({entry['profile']}) bids with the {entry['policy_profile']} policy")
     if out is not None:
+        record_command(out)
         files = write_run_figures_from(out)
         typer.echo(f"wrote {out}/summary.json, trace.csv, telemetry.csv, scenario.yaml and "
                    f"{len(files) // 2} figures (PNG + SVG)")
+        if report:
+            from cohortsim.report_page import write_report
+
+            typer.echo(f"wrote {write_report(out)}")
 
 
 def write_run_figures_from(folder: Path) -> list[Path]:
