@@ -102,3 +102,32 @@ def write_run_figures_from(folder: Path) -> list[Path]:
     summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
     with (folder / "trace.csv").open(newline="", encoding="utf-8") as fh:
         return write_run_figures(summary, csv.DictReader(fh), folder)
+
+
+@app.command()
+def replay(
+    folder: Annotated[Path, typer.Argument(help="A folder written by `cohortsim run --out`.")],
+    out: Annotated[Path | None, typer.Option(help="GIF to write (default: FOLDER/replay.gif).")] = None,
+    fps: Annotated[int, typer.Option(help="Frames per second of the GIF.", min=1, max=30)] = 4,
+    max_frames: Annotated[int, typer.Option(help="At most this many frames (every k-th timeline bin).", min=2)] = 150,
+) -> None:
+    """An animated replay of a run: positions, the work moving between devices, and events."""
+    import csv
+    import json
+
+    from cohortsim.metrics.summary import read_summary
+    from cohortsim.plots.replay import write_replay
+
+    summary_path, trace_path = folder / "summary.json", folder / "trace.csv"
+    for p in (summary_path, trace_path):
+        if not p.is_file():
+            raise typer.BadParameter(f"{p} not found (a `cohortsim run --out` folder has it)")
+    try:
+        summary = json.loads(summary_path.read_text(encoding="utf-8"))
+    except ValueError:
+        raise typer.BadParameter(f"{summary_path} is not JSON") from None
+    read_summary(summary, str(summary_path))
+    target = out or folder / "replay.gif"
+    with trace_path.open(newline="", encoding="utf-8") as fh:
+        n = write_replay(summary, csv.DictReader(fh), target, fps=fps, max_frames=max_frames)
+    typer.echo(f"wrote {target} ({n} frames)")

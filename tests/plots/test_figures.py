@@ -83,3 +83,30 @@ def test_run_out_writes_the_figures_and_plot_redraws_a_run_folder(tmp_path):
     assert p.returncode == 0 and p.stdout.strip() == f"wrote 6 files to {out}"
     p = run_cli("plot", str(tmp_path))
     assert p.returncode == 2 and "give a folder written by `cohortsim compare --out` or `cohortsim run --out`" in p.stderr
+
+
+def test_replay_writes_one_gif_frame_per_bin_and_names_the_events(tmp_path):
+    from PIL import Image
+
+    from cohortsim.plots.replay import flows, replay_figure_frames
+
+    out = tmp_path / "run"
+    p = run_cli("run", "fault-sprint", "--duration", "20", "--set", "timeline_bin_s=2", "--out", str(out))
+    assert p.returncode == 0, p.stderr
+    p = run_cli("replay", str(out), "--fps", "5")
+    assert p.returncode == 0 and p.stdout.strip() == f"wrote {out / 'replay.gif'} (10 frames)"
+    with Image.open(out / "replay.gif") as gif:
+        assert gif.n_frames == 10 and gif.size == (640, 480)
+    import csv
+    import json
+
+    summary = json.loads((out / "summary.json").read_text())
+    rows = list(csv.DictReader((out / "trace.csv").open()))
+    moved = flows(rows, 2.0)
+    assert sum(sum(c.values()) for c in moved.values()) == sum(r["outcome"] == "done" for r in rows)
+    fig, anim, n = replay_figure_frames(summary, rows, max_frames=4)  # 10 bins thinned to every 3rd
+    assert n == 4
+    anim._func(5)  # from bin 5 (t = 10 s, the crash) over three bins: to 16 s, the laptop's join too
+    assert fig.axes[0].get_title().endswith("t = 10-16 s   husky fail:fail, laptop join")
+    p = run_cli("replay", str(tmp_path))
+    assert p.returncode == 2 and "summary.json not found" in p.stderr

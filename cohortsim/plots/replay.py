@@ -1,0 +1,112 @@
+"""An animated replay of a run (``cohortsim replay``): the fleet moving over the area, bin by
+timeline bin, with the work flowing between devices and every event as it happens.
+
+Each frame is one timeline bin of the summary. A device is drawn where it was, filled by its
+link quality (grey when down), and labelled with the stages it ran in that bin. A line from a
+host to the device that ran its stages carries the stages moved in the bin (thicker = more).
+An event is shown with its marker from the bin it falls in, and named in the frame's caption.
+"""
+
+from __future__ import annotations
+
+from collections import Counter, defaultdict
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.animation import FuncAnimation, PillowWriter
+from matplotlib.figure import Figure
+
+from cohortsim.plots.events import STYLES, event_class
+
+
+def flows(rows: Iterable[Mapping[str, Any]], bin_s: float) -> dict[int, Counter]:
+    """Per timeline bin, stages run per (host, executor), by the bin of their end."""
+    out: dict[int, Counter] = defaultdict(Counter)
+    for r in rows:
+        if r["outcome"] == "done":
+            out[int(float(r["t_end"]) // bin_s)][(r["host"], r["executor"])] += 1
+    return out
+
+
+def replay_figure_frames(summary: Mapping[str, Any], rows: Iterable[Mapping[str, Any]],
+                         max_frames: int = 150) -> tuple[Figure, FuncAnimation, int]:
+    """The figure, its animation and the number of frames (one per bin, thinned to at most
+    ``max_frames`` by taking every k-th bin)."""
+    tl = summary["timeline"]
+    bin_s = tl["bin_s"]
+    devs = tl["devices"]
+    ids = list(devs)
+    n_bins = min(len(d["t"]) for d in devs.values())
+    step = max(1, -(-n_bins // max_frames))
+    frames = list(range(0, n_bins, step))
+    moved = flows(rows, bin_s)
+    events = [(t, d, k) for t, d, k in summary["events"] if d in devs]
+    w, h = tl.get("area_m") or (max(max(d["x_m"]) for d in devs.values()), max(max(d["y_m"]) for d in devs.values()))
+
+    fig = Figure(figsize=(8, 6), layout="constrained")
+    ax = fig.subplots()
+    ax.set_xlim(-0.03 * w, 1.03 * w)
+    ax.set_ylim(-0.03 * h, 1.03 * h)
+    ax.set_aspect("equal" if max(w, h) / min(w, h) <= 3 else "auto")
+    ax.plot([0, w, w, 0, 0], [0, 0, h, h, 0], color="black", lw=0.8)
+    if tl.get("access_point_m"):
+        ax.scatter(*tl["access_point_m"], marker="^", s=140, color="black", zorder=2)
+    ax.grid(alpha=0.3)
+    dots = ax.scatter(np.zeros(len(ids)), np.zeros(len(ids)), s=180, c=np.zeros(len(ids)), cmap="viridis",
+                      vmin=-85, vmax=-35, edgecolor="black", zorder=4)
+    labels = [ax.text(0, 0, "", fontsize=8, zorder=6) for _ in ids]
+    lines: list[Any] = []
+    marks: list[Any] = []
+    caption = ax.set_title("")
+
+    def draw(k: int) -> list[Any]:
+        for artist in lines + marks:
+            artist.remove()
+        lines.clear()
+        marks.clear()
+        xy = np.array([[devs[d]["x_m"][k], devs[d]["y_m"][k]] for d in ids])
+        dots.set_offsets(xy)
+        rssi = np.array([devs[d]["rssi_dbm"][k] if devs[d]["up"][k] else -200.0 for d in ids])
+        dots.set_array(np.where(rssi < -150, -85.0, rssi))
+        dots.set_edgecolor(["black" if devs[d]["up"][k] else "red" for d in ids])
+        pos = {d: xy[i] for i, d in enumerate(ids)}
+        window = Counter()
+        for b in range(k, min(k + step, n_bins)):
+            window.update(moved.get(b, Counter()))
+        ran = Counter()
+        for (host, ex), n in window.items():
+            ran[ex] += n
+            if host != ex and host in pos and ex in pos:
+                (line,) = ax.plot(*zip(pos[host], pos[ex], strict=True), color="#e6550d",
+                                  lw=0.5 + 3.5 * min(1.0, n / (20.0 * step)), alpha=0.7, zorder=3)
+                lines.append(line)
+        for i, d in enumerate(ids):
+            labels[i].set_position((xy[i][0] + 0.015 * w, xy[i][1] + 0.02 * h))
+            labels[i].set_text(f"{d}{'' if devs[d]['up'][k] else ' (down)'}\n{ran[d]} stages")
+        t0, t1 = k * bin_s, min(k + step, n_bins) * bin_s
+        now = [f"{dv} {kind}" for t, dv, kind in events if t0 <= t < t1]
+        for t, dv, kind in events:
+            if t < t1:
+                st = STYLES[event_class(kind)]
+                j = min(int(t // bin_s), n_bins - 1)
+                marks.append(ax.scatter(devs[dv]["x_m"][j], devs[dv]["y_m"][j], marker=st.marker, color=st.color,
+                                        s=70, zorder=5, alpha=1.0 if t0 <= t else 0.35))
+        caption.set_text(f"{summary['scenario']} / {summary['scheduler']}: t = {t0:.0f}-{t1:.0f} s"
+                         + (f"   {', '.join(now)}" if now else ""))
+        return [dots, caption, *labels, *lines, *marks]
+
+    anim = FuncAnimation(fig, draw, frames=frames, blit=False)
+    return fig, anim, len(frames)
+
+
+def write_replay(summary: Mapping[str, Any], rows: Iterable[Mapping[str, Any]], path: Path,
+                 fps: int = 4, max_frames: int = 150) -> int:
+    """Write the replay as an animated GIF; returns the number of frames."""
+    fig, anim, n = replay_figure_frames(summary, list(rows), max_frames)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp.gif")
+    anim.save(tmp, writer=PillowWriter(fps=fps), dpi=80)
+    tmp.replace(path)
+    return n
