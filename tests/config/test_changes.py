@@ -118,3 +118,17 @@ def test_bundled_data_is_read_from_the_wheel_when_installed_else_from_the_checko
     monkeypatch.setattr(resources, "files", lambda pkg: tmp_path if pkg == "cohortsim" else None)
     assert loading.data_dir("devices") == tmp_path / "_data" / "devices"
     assert loading.data_dir("scenarios") == ROOT / "scenarios"  # not in this wheel: the checkout's
+
+
+@pytest.mark.parametrize("word", ["true", "false", "yes", "no", "on", "off", "True", "OFF"])
+def test_a_flag_value_taken_for_the_scenario_says_flags_take_none(word):
+    with pytest.raises(ConfigError) as info:
+        resolve_scenario_path(word)
+    assert info.value.problems == [f"unknown scenario {word!r}: flags such as --json take no value "
+                                   f"(write --json, not --json {word})"]
+
+
+def test_an_unknown_scenario_far_from_any_name_gets_no_hint():
+    with pytest.raises(ConfigError) as info:
+        resolve_scenario_path("zzzzzz")
+    assert info.value.problems[0].endswith(", spot-out-of-range)")

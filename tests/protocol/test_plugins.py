@@ -93,3 +93,42 @@ def test_a_flag_given_a_value_says_flags_take_none():
     assert p.returncode == 2
     assert p.stderr.strip() == ("error: unknown scenario 'true': flags such as --json take no value "
                                 "(write --json, not --json true)")
+
+
+class _Picks(cs.Scheduler):
+    """Chooses whatever it was built with, whatever the bidders."""
+
+    def __init__(self, pick: object) -> None:
+        super().__init__()
+        self.pick = pick
+
+    def choose(self, request, bidders):  # noqa: ANN001, ANN201
+        return len(bidders) if self.pick == "past the end" else self.pick
+
+
+@pytest.mark.parametrize(("pick", "message"), [
+    ("past the end", r"^scheduler '_Picks' chose bidder (\d+) of \1$"),
+    ("x", r"^scheduler '_Picks' chose 'x', not a bidder index$"),
+    (-1, r"^scheduler '_Picks' chose bidder -1 of \d+$"),
+])
+def test_a_pick_that_is_not_a_bidder_stops_the_run_in_one_line(pick, message):
+    from cohortsim.protocol.registry import SchedulerError
+
+    with pytest.raises(SchedulerError, match=message):
+        cs.run("fault-sprint", _Picks(pick), seed=0, duration_s=2.0)
+
+
+def test_a_failure_without_a_message_is_named_by_its_type():
+    from cohortsim.protocol.registry import failure
+
+    class Quiet(cs.Scheduler):
+        pass
+
+    try:
+        raise KeyError()
+    except KeyError as exc:
+        err = failure(Quiet(), "start", exc)
+    text = str(err)
+    assert text.startswith("scheduler 'Quiet' (tests.protocol.test_plugins.")
+    assert f"failed in start() at {__file__}:" in text
+    assert text.endswith(" in test_a_failure_without_a_message_is_named_by_its_type(): KeyError")
