@@ -1,76 +1,120 @@
-"""List the mutants that survived the last ``make mutation`` run, grouped by function.
+"""List the mutants the last ``make mutation`` run did not kill, grouped by function, and count
+the run's results.
 
-    python tools/mutation_survivors.py [--out mutants/survivors.md]
+    python tools/mutation_survivors.py [--mutants mutants] [--out docs/mutation-survivors.md]
 
-Reads mutmut's results in ``mutants/`` (run from the repository root, after ``mutmut run``) and
-writes one Markdown section per function: each surviving mutant's changed line, before and
-after. docs/testing.md says why the ones that remain survive.
+It reads what mutmut 3.8.1 leaves in ``mutants/``: a ``.meta`` file per source file (each
+mutant's exit code and duration) and the mutated source itself, where every mutant is a copy
+of its function named ``x_<function>__mutmut_<n>`` beside ``x_<function>__mutmut_orig``. The
+diff of a mutant is the difference of the two copies. This needs no ``mutmut show``, which
+cannot show every mutant and can overwrite the mutated sources after a run is stopped.
 """
 
 from __future__ import annotations
 
 import argparse
+import ast
+import difflib
+import json
 import re
-import subprocess
 import sys
-from collections import defaultdict
+from collections import Counter, defaultdict
 from pathlib import Path
 
-NAME = re.compile(r"^\s*(\S+__mutmut_\d+): (\w[\w ]*)$")
+KILLED = "killed"
+CODES = {0: "survived", 1: KILLED, 3: KILLED, -24: "timeout", 24: "timeout", 152: "timeout",
+         33: "no tests", 34: "skipped", 37: "type check"}
 
 
-def mutmut(*args: str) -> str:
-    return subprocess.run([sys.executable, "-m", "mutmut", *args], capture_output=True, text=True,
-                          check=True).stdout
+def outcome(code: int | None) -> str:
+    if code is None:
+        return "not tested"
+    return CODES.get(code, KILLED if code else "survived")
 
 
-def survivors() -> list[str]:
-    names = []
-    for line in mutmut("results").splitlines():
-        m = NAME.match(line)
-        if m and m.group(2).strip() in ("survived", "no tests"):
-            names.append(m.group(1))
-    return names
+def functions(source: str) -> dict[str, str]:
+    tree = ast.parse(source)
+    return {n.name: ast.get_source_segment(source, n) or "" for n in ast.walk(tree)
+            if isinstance(n, ast.FunctionDef | ast.AsyncFunctionDef)}
 
 
-def change(name: str) -> list[str]:
-    """The removed and added lines of one mutant's diff (mutmut 3.8.1 cannot show every one)."""
-    try:
-        shown = mutmut("show", name)
-    except subprocess.CalledProcessError as exc:
-        last = (exc.stderr or "").strip().splitlines()[-1:] or ["mutmut show failed"]
-        return [f"# (no diff: {last[0]})"]
-    return [line for line in shown.splitlines()
-            if line.startswith(("-", "+")) and not line.startswith(("---", "+++"))]
+def diff(funcs: dict[str, str], key: str) -> list[str]:
+    """The removed and added lines of one mutant (its name is ``module.x_func__mutmut_N``)."""
+    name = key.split(".")[-1]
+    orig = re.sub(r"__mutmut_\d+$", "__mutmut_orig", name)
+    a, b = funcs.get(orig), funcs.get(name)
+    if a is None or b is None:
+        return ["(source not found)"]
+    a, b = a.replace(orig, "f"), b.replace(name, "f")
+    return [line for line in difflib.unified_diff(a.splitlines(), b.splitlines(), lineterm="", n=0)
+            if line[:1] in "+-" and line[:3] not in ("+++", "---")]
 
 
-def function_of(name: str) -> str:
-    module, _, rest = name.rpartition(".x")
-    func = rest.rsplit("__mutmut_", 1)[0]
-    # mutmut names a method xǁClassǁmethod and a function x_function
-    func = func[1:].replace("ǁ", ".") if func.startswith("ǁ") else func[1:]
-    return f"{module}.{func}"
+def read(root: Path) -> tuple[Counter, dict[str, Counter], dict[str, list[tuple[str, float, list[str]]]]]:
+    """Counts overall and per package, and the not-killed mutants per function."""
+    total: Counter = Counter()
+    per_package: dict[str, Counter] = defaultdict(Counter)
+    left: dict[str, list[tuple[str, float, list[str]]]] = defaultdict(list)
+    for meta in sorted(root.rglob("*.py.meta")):
+        data = json.loads(meta.read_text(encoding="utf-8"))
+        source = meta.with_suffix("")
+        funcs = functions(source.read_text(encoding="utf-8")) if source.is_file() else {}
+        package = source.relative_to(root).parts[1] if len(source.relative_to(root).parts) > 2 else ""
+        for key, code in sorted(data.get("exit_code_by_key", {}).items()):
+            what = outcome(code)
+            total[what] += 1
+            per_package[package][what] += 1
+            if what in ("survived", "no tests"):
+                func = re.sub(r"__mutmut_\d+$", "", key.split(".")[-1]).removeprefix("x_").replace("ǁ", ".")
+                module = ".".join(key.split(".")[:-1])
+                left[f"{module}.{func.strip('.')}"].append(
+                    (key, data.get("durations_by_key", {}).get(key, 0.0), diff(funcs, key)))
+    return total, per_package, left
 
 
-def main() -> None:
+def score(c: Counter) -> tuple[int, int]:
+    """(killed or timed out, tested) where tested excludes the untested and skipped."""
+    tested = sum(n for k, n in c.items() if k not in ("not tested", "skipped"))
+    return c[KILLED] + c["timeout"], tested
+
+
+def markdown(total: Counter, per_package: dict[str, Counter], left: dict) -> str:
+    k, n = score(total)
+    out = ["# Mutants not killed", "",
+           "Written by `python tools/mutation_survivors.py` after a `make mutation` run; "
+           "[testing.md](testing.md) says why they survive.", "",
+           f"Killed (or timed out) {k:,} of {n:,} tested: {100 * k / max(n, 1):.1f} %. "
+           f"Not tested: {total['not tested']:,}.", "",
+           "| package | killed / tested | score |", "|---|---|---|"]
+    for package, c in sorted(per_package.items()):
+        pk, pn = score(c)
+        if pn:
+            out.append(f"| `{package}/` | {pk:,} / {pn:,} | {100 * pk / pn:.1f} % |")
+    out.append("")
+    for func, mutants in sorted(left.items(), key=lambda kv: (-len(kv[1]), kv[0])):
+        out += [f"## `{func}` ({len(mutants)})", ""]
+        for key, seconds, lines in mutants:
+            out.append(f"- `{key.split('__mutmut_')[-1]}` ({seconds:.0f} s):")
+            out += ["  ```diff", *[f"  {line}" for line in lines], "  ```"]
+        out.append("")
+    return "\n".join(out)
+
+
+def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", type=Path, default=Path("mutants/survivors.md"))
-    args = ap.parse_args()
-    groups: dict[str, list[tuple[str, list[str]]]] = defaultdict(list)
-    names = survivors()
-    for k, name in enumerate(names, 1):
-        groups[function_of(name)].append((name.rsplit("__mutmut_", 1)[1], change(name)))
-        if k % 25 == 0:
-            print(f"{k}/{len(names)} read", file=sys.stderr)
-    lines = [f"# Surviving mutants ({len(names)})", ""]
-    for func in sorted(groups):
-        lines += [f"## `{func}` ({len(groups[func])})", "", "```diff"]
-        for number, diff in groups[func]:
-            lines += [f"# mutant {number}", *diff]
-        lines += ["```", ""]
-    args.out.write_text("\n".join(lines))
-    print(f"wrote {args.out}: {len(names)} survivors in {len(groups)} functions")
+    ap.add_argument("--mutants", type=Path, default=Path("mutants"))
+    ap.add_argument("--out", type=Path, default=Path("docs/mutation-survivors.md"))
+    args = ap.parse_args(argv)
+    if not args.mutants.is_dir():
+        print(f"error: {args.mutants} not found (run `make mutation` first)", file=sys.stderr)
+        return 2
+    total, per_package, left = read(args.mutants)
+    args.out.write_text(markdown(total, per_package, left) + "\n", encoding="utf-8")
+    k, n = score(total)
+    print(f"killed {k} of {n} tested ({100 * k / max(n, 1):.1f} %), {total['not tested']} not tested; "
+          f"{sum(len(v) for v in left.values())} not killed, in {args.out}")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main(sys.argv[1:]))

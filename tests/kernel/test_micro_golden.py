@@ -1,6 +1,6 @@
 """Short runs pinned record by record (``tests.kernel.micro``): the trace, telemetry, events,
 timelines, frame-hook arguments and progress calls of each case, and the stage hook and the
-scheduler feedback checked against the trace they must repeat."""
+scheduler feedback checked against the trace they must repeat, all in the test that runs it."""
 
 from __future__ import annotations
 
@@ -38,15 +38,23 @@ def test_the_micro_golden_covers_every_case():
 
 @pytest.mark.parametrize("name", list(CASES))
 def test_a_short_run_hands_its_observers_the_recorded_values(name, run):
-    off = differences(golden_part(name, run(name)), GOLDEN[name])
+    """The recorded values, and (for the cases that keep them) the stage hook, the scheduler
+    feedback and the frame hook against the trace and the summary. All in the one test that
+    runs the case: mutmut maps a test to the functions it calls, and the tests that reuse a
+    session's run would not be given the mutants of the code that made it."""
+    got = run(name)
+    off = differences(golden_part(name, got), GOLDEN[name])
     assert not off, f"{name} moved: " + "; ".join(off[:8])
+    end = CASES[name][3]["duration_s"]  # progress: once per chunk, up to the end
+    assert got["progress"] == pytest.approx([end * k / CHUNKS for k in range(1, CHUNKS + 1)])
+    if name not in LIGHT:
+        stage_hook_and_feedback_repeat_the_trace(got)
+        frame_feedback_repeats_the_frame_hook_and_adds_up_to_the_summary(got)
 
 
-@pytest.mark.parametrize("name", sorted(set(CASES) - LIGHT))
-def test_the_stage_hook_and_feedback_repeat_the_trace(name, run):
+def stage_hook_and_feedback_repeat_the_trace(g: dict) -> None:
     """Each executed stage is one trace row, one stage-hook call and one on_stage_done record,
     with the same frame, executor and times."""
-    g = run(name)
     done = [r for r in g["trace"] if r[-1] == "done"]
     assert len(done) == len(g["hooks"]["stage"]) == len(g["feedback"]["stage_done"]) > 0
     for row, hook, fb in zip(done, g["hooks"]["stage"], g["feedback"]["stage_done"], strict=True):
@@ -59,9 +67,7 @@ def test_the_stage_hook_and_feedback_repeat_the_trace(name, run):
         assert math.isclose(service, t_e - t_s, abs_tol=1e-12) and wait >= 0.0 and transfer >= 0.0
 
 
-@pytest.mark.parametrize("name", sorted(set(CASES) - LIGHT))
-def test_the_frame_feedback_repeats_the_frame_hook_and_adds_up_to_the_summary(name, run):
-    g = run(name)
+def frame_feedback_repeats_the_frame_hook_and_adds_up_to_the_summary(g: dict) -> None:
     frames, feedback = g["hooks"]["frame"], g["feedback"]["frame_done"]
     assert len(frames) == len(feedback) > 0
     for hook, fb in zip(frames, feedback, strict=True):
@@ -78,9 +84,3 @@ def test_the_frame_feedback_repeats_the_frame_hook_and_adds_up_to_the_summary(na
             assert sum(fb["success"] for fb in mine) == p["successes"]
             arrivals = [a for a in g["hooks"]["arrival"] if a[:2] == [host, pipeline]]
             assert len(arrivals) >= p["generated"]  # arrivals are drawn while a host is down too
-
-
-@pytest.mark.parametrize("name", list(CASES))
-def test_progress_is_called_once_per_chunk_up_to_the_end(name, run):
-    end = CASES[name][3]["duration_s"]
-    assert run(name)["progress"] == pytest.approx([end * k / CHUNKS for k in range(1, CHUNKS + 1)])
