@@ -56,7 +56,11 @@ def read(root: Path) -> tuple[Counter, dict[str, Counter], dict[str, list[tuple[
     per_package: dict[str, Counter] = defaultdict(Counter)
     left: dict[str, list[tuple[str, float, list[str]]]] = defaultdict(list)
     for meta in sorted(root.rglob("*.py.meta")):
-        data = json.loads(meta.read_text(encoding="utf-8"))
+        try:
+            data = json.loads(meta.read_text(encoding="utf-8"))
+        except ValueError:  # a run stopped while mutmut was writing it
+            print(f"warning: {meta} is not complete JSON; its mutants are not counted", file=sys.stderr)
+            continue
         source = meta.with_suffix("")
         funcs = functions(source.read_text(encoding="utf-8")) if source.is_file() else {}
         package = source.relative_to(root).parts[1] if len(source.relative_to(root).parts) > 2 else ""
