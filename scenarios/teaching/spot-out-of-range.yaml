@@ -2,8 +2,10 @@
 #
 # Spot patrols a long corridor: from beside the access point to 85 m away and back, over and
 # over. With the defaults below (5 GHz, 80 MHz channel, path-loss exponent 3, Spot at 18 dBm +
-# 2 dBi), RSSI falls below the MCS0 sensitivity (-76 dBm at 80 MHz) at about 44 m:
-#     RSSI(d) = 20 dBm - [46.68 + 30 log10(d)] - shadowing
+# 2 dBi, receiving with 2 dBi), RSSI falls below the MCS0 sensitivity (-76 dBm at 80 MHz) at
+# about 51 m, give or take the shadowing (its telemetry, once a second, first reports no link
+# about 55 m out at seed 0):
+#     RSSI(d) = 20 dBm + 2 dBi - [46.68 + 30 log10(d)] - shadowing
 # Try:  cohortsim run spot-out-of-range --out results/range   and look at
 #   - events: "leave:out-of-range" / "join:in-range" for spot: a dozen of each at seed 0, more
 #     than the four round trips, because shadowing makes the link flap near the edge; they are
