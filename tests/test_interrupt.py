@@ -117,3 +117,19 @@ def test_progress_without_a_terminal_is_a_plain_line(tmp_path):
     lines = done.stderr.strip().splitlines()
     assert lines[0] == "compare: 0/2 runs (0 %), 0s elapsed"
     assert lines[-1].startswith("compare: 2/2 runs (100 %), ") and "ETA" not in lines[-1]
+
+
+def test_plain_progress_counts_the_rate_from_the_first_call_and_adds_the_note():
+    import io
+
+    from cohortsim.cli.progress import RunProgress
+
+    buf = io.StringIO()
+    bar = RunProgress("train", 10, unit="updates", stream=buf, every_s=0.0)
+    bar.update(4)  # a resume: four were done before
+    bar.update(5, "success 0.50")
+    bar.update(10)
+    lines = buf.getvalue().splitlines()
+    assert lines[0] == "train: 4/10 updates (40 %), 0s elapsed"  # no rate yet: no ETA
+    assert lines[1].startswith("train: 5/10 updates (50 %), success 0.50, 0s elapsed, ETA ")
+    assert lines[2] == "train: 10/10 updates (100 %), 0s elapsed"

@@ -55,9 +55,10 @@ class RunProgress:
             self._task = self._bar.add_task(self.label, total=self.total)
         return self
 
-    def update(self, done: int) -> None:
-        """``done`` of ``total`` finished. The first call gives the runs finished before this
-        command started (a resume), which do not count towards the rate behind the ETA."""
+    def update(self, done: int, note: str = "") -> None:
+        """``done`` of ``total`` finished (``note``: more to say on a plain line). The first call
+        gives the runs finished before this command started (a resume), which do not count
+        towards the rate behind the ETA."""
         if self._start_done is None:
             self._start_done = done
         if not self.enabled:
@@ -71,7 +72,9 @@ class RunProgress:
         self._last = now
         elapsed = now - self._t0
         pct = 100.0 * done / self.total if self.total else 100.0
-        line = f"{self.label}: {done}/{self.total} {self.unit} ({pct:.0f} %), {_clock(elapsed)} elapsed"
+        line = f"{self.label}: {done}/{self.total} {self.unit} ({pct:.0f} %)"
+        line += f", {note}" if note else ""
+        line += f", {_clock(elapsed)} elapsed"
         rate_done = done - self._start_done
         if 0 < rate_done and done < self.total:
             line += f", ETA {_clock(elapsed / rate_done * (self.total - done))}"

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import shlex
 import sys
-import time
 from pathlib import Path
 from typing import Annotated, Any
 
 import typer
 
 from cohortsim.cli import SET_HELP, app, apply_sets, reports_interrupts
+from cohortsim.cli.progress import RunProgress
 from cohortsim.workers import Interrupted
 
 
@@ -65,9 +65,9 @@ class _Progress:
         self.updates = updates
         self.task: Any = None
         # not on a terminal (a CI log) the bar is not drawn: a plain line every few seconds
-        self.plain = not self.console.is_terminal and not quiet
-        self._t0: float | None = None
-        self._last = 0.0
+        self.plain = RunProgress("Phase C", updates, unit="updates") \
+            if not self.console.is_terminal and not quiet else None
+        self.plain_begun = False
 
     def __enter__(self) -> _Progress:
         self.bar.__enter__()
@@ -92,27 +92,17 @@ class _Progress:
         elif kind == "resume":
             log(f"resuming at update {info['update']} (episode {info['episode']}; done: {info['done'] or 'none'})")
         elif kind == "update":
-            if self.plain:
-                self._plain_update(info)
+            if self.plain is not None:
+                if not self.plain_begun:  # the updates before a resume do not set the rate
+                    self.plain.update(info["update"] - 1)
+                    self.plain_begun = True
+                self.plain.update(info["update"], f"team reward {info['mean_reward']:+.2f}/s, "
+                                                  f"success {info['success_rate']:.2f}")
                 return
             if self.task is None:
                 self.task = self.bar.add_task("Phase C", total=self.updates, completed=info["update"] - 1, info="")
             self.bar.update(self.task, completed=info["update"],
                             info=f"team reward {info['mean_reward']:+.2f}/s  success {info['success_rate']:.2f}")
-
-
-    def _plain_update(self, info: dict[str, Any]) -> None:
-        now = time.monotonic()
-        if self._t0 is None:
-            self._t0, self._first = now, info["update"] - 1
-        if now - self._last < 5.0 and info["update"] < self.updates:
-            return
-        self._last = now
-        done = info["update"] - self._first
-        eta = (now - self._t0) / done * (self.updates - info["update"]) if done > 0 else 0.0
-        self.console.print(f"Phase C: update {info['update']}/{self.updates}, team reward "
-                           f"{info['mean_reward']:+.2f}/s, success {info['success_rate']:.2f}, "
-                           f"{now - self._t0:.0f}s elapsed, ETA {eta:.0f}s")
 
 
 @app.command()
