@@ -61,23 +61,19 @@ def _table(header: list[str], rows: list[list[Any]], text_cols: int = 1) -> str:
 
 
 def _run_tables(s: dict[str, Any]) -> str:
-    rows = []
-    for host, entry in s["hosts"].items():
-        for name, p in entry["pipelines"].items():
-            rows.append([host, name, 100 * p["success_rate"], p["fps"], p["fps_goal"], p["latency_p50_s"],
-                         p["latency_p95_s"], p["generated"], p["completed"], p["dropped"], p["failed"],
-                         p["deadline_misses"], p["reauctions"], 100 * p["offload_share"]])
-        rows.append([host, "all", 100 * entry["success_rate"], *[""] * 11])
-    qos = _table(["host", "pipeline", "success %", "FPS", "goal", "p50 s", "p95 s", "generated", "completed",
-                  "dropped", "failed", "late", "re-auctions", "offload %"], rows, text_cols=2)
-    dev = _table(["device", "profile", "role", "CPU %", "GPU %", "stages run", "compute Wh", "SoC drop %",
-                  "failures"],
-                 [[d, e["profile"], e["role"], 100 * e["cpu_util"], 100 * e["gpu_util"], e["stages_run"],
-                   e["energy_wh"], e["soc_drop_pct"], e["failures"]] for d, e in s["devices"].items()],
-                 text_cols=3)
+    """The terminal report's two tables (``metrics.report``), as HTML."""
+    from cohortsim.metrics.report import (
+        DEVICE_COLUMNS,
+        PIPELINE_COLUMNS,
+        device_rows,
+        pipeline_rows,
+    )
+
     n = s["network"]
     net = (f"<p>Network: {n['bytes_moved'] / 1e6:.1f} MB moved, {n['control_messages']:,} control "
            f"messages, {n['auctions']:,} auctions.</p>")
+    qos = _table(list(PIPELINE_COLUMNS), pipeline_rows(s["hosts"]), text_cols=2)
+    dev = _table(list(DEVICE_COLUMNS), device_rows(s["devices"]), text_cols=2)
     return f"<h3>Per pipeline</h3>{qos}<h3>Per device</h3>{dev}{net}"
 
 

@@ -3,36 +3,55 @@
 from __future__ import annotations
 
 import sys
+from typing import Any
 
 from rich.console import Console
 from rich.table import Table
 
 from cohortsim.metrics.summary import Summary
 
+PIPELINE_COLUMNS = ("host", "pipeline", "success %", "FPS (goal)", "p50 s", "p95 s", "generated",
+                    "completed", "dropped", "failed", "late", "re-auctions", "offload %")
+DEVICE_COLUMNS = ("device", "profile", "CPU %", "GPU %", "stages run", "compute Wh", "SoC drop %",
+                  "mean W", "failures")
+
+
+def pipeline_rows(hosts: dict[str, Any]) -> list[list[str]]:
+    """The per-pipeline table of a summary's ``hosts`` as text, with an ``all`` row per host
+    (the terminal's table and the report page's)."""
+    rows = []
+    for host, h in hosts.items():
+        for name, p in h["pipelines"].items():
+            rows.append([host, name, f"{100 * p['success_rate']:.1f}", f"{p['fps']:.2f} ({p['fps_goal']:g})",
+                         f"{p['latency_p50_s']:.2f}", f"{p['latency_p95_s']:.2f}", str(p["generated"]),
+                         str(p["completed"]), str(p["dropped"]), str(p["failed"]), str(p["deadline_misses"]),
+                         str(p["reauctions"]), f"{100 * p['offload_share']:.1f}"])
+        rows.append([host, "all", f"{100 * h['success_rate']:.1f}", *[""] * (len(PIPELINE_COLUMNS) - 3)])
+    return rows
+
+
+def device_rows(devices: dict[str, Any]) -> list[list[str]]:
+    """The per-device table of a summary's ``devices`` as text."""
+    return [[dev, d["profile"], f"{100 * d['cpu_util']:.1f}", f"{100 * d['gpu_util']:.1f}", str(d["stages_run"]),
+             f"{d['energy_wh']:.1f}", f"{d['soc_drop_pct']:.1f}", f"{d['mean_power_w']:.0f}", str(d["failures"])]
+            for dev, d in devices.items()]
+
 
 def summary_tables(s: Summary) -> list[Table]:
     """A per-pipeline QoS table and a per-device resource table."""
     qos = Table(title=f"{s.scenario} | scheduler {s.scheduler} | seed {s.seed} | "
                       f"{s.sim_time_s:g} s simulated in {s.wall_time_s:.1f} s")
-    for col in ("host", "pipeline", "success %", "FPS (goal)", "p50 s", "p95 s", "generated",
-                "completed", "dropped", "failed", "late", "offload %"):
+    for col in PIPELINE_COLUMNS:
         qos.add_column(col, justify="right" if col not in ("host", "pipeline") else "left")
-    for host, h in s.hosts.items():
-        for name, p in h["pipelines"].items():
-            qos.add_row(host, name, f"{100 * p['success_rate']:.1f}",
-                        f"{p['fps']:.2f} ({p['fps_goal']:g})", f"{p['latency_p50_s']:.2f}",
-                        f"{p['latency_p95_s']:.2f}", str(p["generated"]), str(p["completed"]),
-                        str(p["dropped"]), str(p["failed"]), str(p["deadline_misses"]),
-                        f"{100 * p['offload_share']:.1f}")
-        qos.add_row(host, "[bold]all", f"[bold]{100 * h['success_rate']:.1f}", *[""] * 9)
+    for row in pipeline_rows(s.hosts):
+        if row[1] == "all":  # the host's success over its pipelines: the paper's number
+            row = [row[0], "[bold]all", f"[bold]{row[2]}", *row[3:]]
+        qos.add_row(*row)
     res = Table(title="devices")
-    for col in ("device", "profile", "CPU %", "GPU %", "stages run", "compute Wh", "SoC drop %",
-                "mean W", "failures"):
+    for col in DEVICE_COLUMNS:
         res.add_column(col, justify="right" if col not in ("device", "profile") else "left")
-    for dev, d in s.devices.items():
-        res.add_row(dev, d["profile"], f"{100 * d['cpu_util']:.1f}", f"{100 * d['gpu_util']:.1f}",
-                    str(d["stages_run"]), f"{d['energy_wh']:.1f}", f"{d['soc_drop_pct']:.1f}",
-                    f"{d['mean_power_w']:.0f}", str(d["failures"]))
+    for row in device_rows(s.devices):
+        res.add_row(*row)
     return [qos, res]
 
 
