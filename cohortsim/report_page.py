@@ -38,6 +38,8 @@ CAPTIONS = {
     "timeline": "Frame rate and latency over time per robot, with the goals, the budget and every event.",
     "fleet-map": "Where each device went, coloured by its link quality, with every event where it happened.",
     "latency-breakdown": "Where a frame's time goes: bid window, input transfer, queue wait and service.",
+    "channel": "The shared Wi-Fi channel: share of time on air, and the airtime queued (what a new "
+               "transfer waits), against the latency budget.",
 }
 
 
@@ -99,7 +101,7 @@ def _events(events: list[list[Any]]) -> str:
 
 def _order(png: Path) -> tuple[int, str]:
     """Figures in reading order: the headline bars, then time, place and the breakdown."""
-    keys = ("success", "offload", "energy", "timeline", "latency-breakdown", "fleet-map")
+    keys = ("success", "offload", "energy", "timeline", "latency-breakdown", "channel", "fleet-map")
     rank = next((i for i, k in enumerate(keys) if png.stem == k or png.stem.startswith(k + "-")), len(keys))
     return rank, png.stem
 

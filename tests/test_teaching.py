@@ -119,3 +119,32 @@ def test_congested_channel_makes_offloading_stop_paying():
     for change, ratio in (({"network.phy.efficiency": 0.6}, 20), ({"network.phy.channel_width_mhz": 80}, 41)):
         one = cs.run(cs.with_changes(sc, change), "auction", seed=0)
         assert round(one.network["bytes_moved"] / busy.network["bytes_moved"]) == ratio
+
+
+@pytest.mark.torch
+def test_congested_channel_ga_and_rl_score_otherwise_and_the_channel_shows_why():
+    import numpy as np
+
+    sc = cs.load_scenario("congested-channel")
+    ga = cs.run(sc, "ga", seed=0, trace=True)
+    # "the GA moves about a tenth of Jackal's stages to Husky and Spot over a channel on air 58 %
+    # of the time: ... (14 / 30 / 11 %)"
+    mine = [r for r in ga.trace if r["host"] == "jackal" and r["outcome"] == "done"]
+    moved = sum(r["executor"] != "jackal" for r in mine) / len(mine)
+    assert 0.08 < moved < 0.12
+    assert round(100 * float(np.mean(ga.timeline["channel"]["utilisation"]))) == 58
+    assert [round(v) for v in _pct(ga)] == [14, 30, 11]
+    # "the RL policy sends Husky's and Spot's SAM stages to Jackal. The channel is then on air 94 %
+    # or more of every bin, with more airtime queued than the 1.8 s budget in most bins ... (64 / 2 / 48 %)"
+    rl = cs.run(sc, "rl", seed=0, trace=True)
+    sam_out = [r["executor"] for r in rl.trace if r["host"] in ("husky", "spot") and r["pipeline"] == "sam"
+               and r["outcome"] == "done" and r["executor"] != r["host"]]
+    assert sam_out.count("jackal") > 0.9 * len(sam_out) > 0
+    ch = rl.timeline["channel"]
+    assert round(100 * min(ch["utilisation"])) == 94
+    assert np.mean(np.array(ch["queued_airtime_mean_s"]) > 1.8) > 0.5
+    assert [round(v) for v in _pct(rl)] == [64, 2, 48]
+    # "... so those SAM frames miss; but ... CLIP ... meets its goal"
+    for robot in ("husky", "spot"):
+        pipes = rl.hosts[robot]["pipelines"]
+        assert pipes["sam"]["success_rate"] < 0.1 < 0.6 < pipes["clip"]["success_rate"]

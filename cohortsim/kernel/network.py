@@ -9,6 +9,10 @@ Link state is held on the link-refresh grid (``network.link_refresh_s``), like a
 control. It lives in a table per grid tick: each link and each route is computed the first time
 it is asked for in a tick, and every later question in that tick is a dictionary read. The
 table is dropped when the clock crosses into the next tick.
+
+For the channel figure it keeps two exact integrals over time, updated only when they change:
+transfers on air (channel-seconds of airtime) and queued airtime (what bidders sense), plus the
+peak queued airtime since the last sample.
 """
 
 from __future__ import annotations
@@ -45,6 +49,12 @@ class Network:
         self.overhead_s = cfg.per_message_overhead_s
         self._refresh = cfg.link_refresh_s
         self._queued_s = 0.0
+        # the channel's integrals (see channel_sample): since = their last update
+        self._since = 0.0
+        self._on_air = 0
+        self._air_int = 0.0
+        self._queued_int = 0.0
+        self._queued_peak = 0.0
         # the table of the current tick: AP links by device index, direct links and routes by
         # index pair. _asked is the last clock reading, so one instant computes its tick once.
         self._asked = -1.0
@@ -141,6 +151,29 @@ class Network:
         """
         return self._queued_s / len(self.channels)
 
+    def _account(self, now: float) -> None:
+        """Carry the channel's integrals up to now (before airtime or queue change)."""
+        dt = now - self._since
+        if dt > 0.0:
+            self._air_int += self._on_air * dt
+            self._queued_int += self._queued_s * dt
+            self._since = now
+
+    def channel_totals(self, now: float) -> tuple[float, float, float]:
+        """Cumulative channel-seconds on air, cumulative queued-airtime integral (s x s), and
+        the peak queued airtime since the last ``channel_sample``.
+
+        Differences of the first two between samples give a bin's utilisation and mean sensed
+        load. All three are summed over the channels (divide by their number)."""
+        self._account(now)
+        return self._air_int, self._queued_int, self._queued_peak
+
+    def channel_sample(self, now: float) -> tuple[float, float, float]:
+        """``channel_totals``, then the next peak starts from the airtime queued now."""
+        totals = self.channel_totals(now)
+        self._queued_peak = self._queued_s
+        return totals
+
     def transfer(self, src: Device, dst: Device, nbytes: int) -> Generator[simpy.Event, object, bool]:
         """Move nbytes from src to dst over the shared channel; False if there is no route."""
         env = self.env
@@ -148,7 +181,10 @@ class Network:
         if not route.up:
             return False
         duration = self.transfer_time_s(route, nbytes)
+        self._account(env.now)
         self._queued_s += duration
+        if self._queued_s > self._queued_peak:
+            self._queued_peak = self._queued_s
         channel = self.channels[src.index % len(self.channels)]
         turn = channel.acquire()
         on_air = False
@@ -158,11 +194,15 @@ class Network:
             now = env.now
             src.radio(now, 1, 0)
             dst.radio(now, 0, 1)
+            self._account(now)
+            self._on_air += 1
             on_air = True
             yield env.timeout(duration)
         finally:
+            now = env.now
+            self._account(now)
             if on_air:
-                now = env.now
+                self._on_air -= 1
                 src.radio(now, -1, 0)
                 dst.radio(now, 0, -1)
             if on_air or turn is None:

@@ -27,6 +27,7 @@ class World(Protocol):
     network: Network
     scheduler_ctx: SchedulerContext
     device_timeline: dict[str, dict[str, list[float]]]
+    channel_timeline: dict[str, list[float]]
 
     def log_membership(self, dev: Device, kind: str) -> None: ...
 
@@ -88,13 +89,20 @@ def _track_range(world: World, dev, up: bool, now: float, leave_after: float,  #
 
 
 def timeline_sampler(world: World, bin_s: float) -> Generator[simpy.Event, object, None]:
-    """Coarse per-device series for the summary's timelines and the fleet map (one per bin)."""
+    """Coarse series for the summary's timelines and the fleet map, sampled at each bin edge:
+    per device its state, and for the channel the cumulative integrals of ``channel_sample``."""
     env = world.env
     series = world.device_timeline
     for dev in world.devices:
         series[dev.id] = {k: [] for k in ("t", "soc", "compute_wh", "x_m", "y_m", "rssi_dbm", "up")}
+    channel = world.channel_timeline
+    channel.update({k: [] for k in ("t", "air_s", "queued_s2", "peak_s")})
     while True:
         now = env.now
+        for key, value in zip(("air_s", "queued_s2", "peak_s"), world.network.channel_sample(now),
+                              strict=True):
+            channel[key].append(value)
+        channel["t"].append(now)
         for dev in world.devices:
             dev.advance(now)
             s = series[dev.id]

@@ -57,6 +57,7 @@ class World:
         self.collector = Collector()
         self.events: list[tuple[float, str, str]] = []
         self.device_timeline: dict[str, dict[str, list[float]]] = {}
+        self.channel_timeline: dict[str, list[float]] = {}  # cumulative, at bin edges
         if profiles is None:
             profiles = resolve_profiles(scenario, base_dir if base_dir is not None else scenario.base_dir)
         area = scenario.area

@@ -84,7 +84,8 @@ class SummaryDocument(Document):
     network: NetworkResult
     events: list[tuple[float, str, str]]
     timeline: dict[str, Any]
-    """Binned series: per pipeline FPS / success / latency, per device SoC / energy / position."""
+    """Binned series: per pipeline FPS / success / latency, per device SoC / energy / position,
+    and the shared channel's utilisation and queued airtime."""
 
 
 def read_summary(data: Any, source: str) -> SummaryDocument:
@@ -138,6 +139,27 @@ class Summary:
     def success(self, host: str) -> float:
         """A host's success rate (fraction)."""
         return self.hosts[host]["success_rate"]
+
+
+def channel_series(world: World, t: float) -> dict[str, Any]:
+    """Per timeline bin up to t: the share of channel time on air (``utilisation``), and the
+    mean and the peak airtime queued or on air (``queued_airtime_mean_s`` / ``_peak_s``: what a
+    new transfer would wait, the load bidders sense). Per channel, averaged over channels."""
+    c = world.channel_timeline
+    times, air, queued, peak = (list(c[k]) for k in ("t", "air_s", "queued_s2", "peak_s"))
+    if times and times[-1] < t:  # close the last bin at the summary's time
+        times.append(t)
+        for series, value in zip((air, queued, peak), world.network.channel_totals(t), strict=True):
+            series.append(value)
+    n = len(world.network.channels)
+    out: dict[str, Any] = {"channels": n, "utilisation": [], "queued_airtime_mean_s": [],
+                           "queued_airtime_peak_s": []}
+    for k in range(len(times) - 1):
+        width = n * (times[k + 1] - times[k])
+        out["utilisation"].append((air[k + 1] - air[k]) / width)
+        out["queued_airtime_mean_s"].append((queued[k + 1] - queued[k]) / width)
+        out["queued_airtime_peak_s"].append(peak[k + 1] / n)
+    return out
 
 
 def summarize(world: World, wall_time_s: float = 0.0) -> Summary:
@@ -203,7 +225,8 @@ def summarize(world: World, wall_time_s: float = 0.0) -> Summary:
     net = world.scenario.network
     timeline = {"bin_s": world.scenario.timeline_bin_s, "pipelines": {}, "devices": world.device_timeline,
                 "area_m": [world.scenario.area.width_m, world.scenario.area.height_m],
-                "access_point_m": net.access_point_position_m if net.topology == "access_point" else None}
+                "access_point_m": net.access_point_position_m if net.topology == "access_point" else None,
+                "channel": channel_series(world, t)}
     nbins = int(t / world.scenario.timeline_bin_s + 1e-9)
     for src in world.sources:
         s = src.stats

@@ -18,11 +18,12 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from cohortsim.plots.bars import energy_figure, offload_figure, success_figure  # noqa: E402
 from cohortsim.plots.breakdown import breakdown_figure  # noqa: E402
+from cohortsim.plots.channel import channel_figure, has_channel  # noqa: E402
 from cohortsim.plots.fleet_map import fleet_map_figure  # noqa: E402
 from cohortsim.plots.timeline import timeline_figure  # noqa: E402
 from cohortsim.protocol.registry import file_label  # noqa: E402
 
-__all__ = ["breakdown_figure", "energy_figure", "fleet_map_figure", "offload_figure", "success_figure",
+__all__ = ["breakdown_figure", "channel_figure", "energy_figure", "fleet_map_figure", "offload_figure", "success_figure",
            "timeline_figure", "write_all", "write_run_figures"]
 
 
@@ -49,6 +50,8 @@ def write_all(data: dict[str, Any], out_dir: Path) -> list[Path]:
         paths += _save(timeline_figure(data, base, other), out_dir, f"timeline-{file_label(other)}")
     for sched in results:
         paths += _save(fleet_map_figure(results[sched][0]), out_dir, f"fleet-map-{file_label(sched)}")
+    if any(has_channel(r[0]) for r in results.values()):
+        paths += _save(channel_figure(data), out_dir, "channel")
     return paths
 
 
@@ -59,10 +62,13 @@ def run_data(summary: dict[str, Any]) -> dict[str, Any]:
 
 
 def write_run_figures(summary: dict[str, Any], trace_rows: Iterable[dict[str, Any]], out_dir: Path) -> list[Path]:
-    """The figures of one run (``run --out``): its timeline, fleet map and latency breakdown."""
+    """The figures of one run (``run --out``): its timeline, fleet map, latency breakdown and
+    channel."""
     out_dir.mkdir(parents=True, exist_ok=True)
     paths: list[Path] = []
     paths += _save(timeline_figure(run_data(summary), None, summary["scheduler"]), out_dir, "timeline")
     paths += _save(fleet_map_figure(summary), out_dir, "fleet-map")
     paths += _save(breakdown_figure(summary, trace_rows), out_dir, "latency-breakdown")
+    if has_channel(summary):
+        paths += _save(channel_figure(run_data(summary)), out_dir, "channel")
     return paths

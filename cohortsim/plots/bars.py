@@ -20,7 +20,8 @@ def _grouped(ax, rows: list[dict], hosts: list[str], scheds: list[str], key: str
         errs = None
         if err is not None:
             errs = [next(r[err] for r in rows if r["host"] == h and r["scheduler"] == s) for h in hosts]
-            errs = [0.0 if e != e else e for e in errs]  # nan (one seed): no whisker
+            # nan (one seed): no whisker, and no cap drawn at the bar's top either
+            errs = None if all(e != e for e in errs) else [0.0 if e != e else e for e in errs]
         ax.bar(x + (j - (len(scheds) - 1) / 2) * width, vals, width, yerr=errs, capsize=3,
                color=color(s, j), label=label(s))
     ax.set_xticks(x, [h.capitalize() for h in hosts])

@@ -18,6 +18,15 @@
 #   114 times the bytes travel again, every offload share rises (Husky's doubles), and Jackal's
 #   and Spot's success more than doubles (23 / 20 / 19 %, seed 0). Either change alone moves many
 #   more bytes (20 or 41 times) but hardly changes who runs what.
+# The GA and the RL policy score otherwise, and the channel figure (run --out) shows why:
+#   - the GA moves about a tenth of Jackal's stages to Husky and Spot over a channel on air 58 %
+#     of the time: Jackal rises to 30 %, Husky falls to 14 % (14 / 30 / 11 %);
+#   - the RL policy sends Husky's and Spot's SAM stages to Jackal. The channel is then on air
+#     94 % or more of every bin, with more airtime queued than the 1.8 s budget in most bins,
+#     so those SAM frames miss; but Husky's and Spot's GPUs are freed for CLIP, which meets its
+#     goal (64 / 2 / 48 %). Jackal, which runs the extra SAM, collapses. A robot's success pools
+#     its frames and CLIP runs at twice SAM's rate, so shedding SAM through the channel scores:
+#     that is load shedding, not collaboration paying.
 name: congested-channel
 description: paper-3robots on a slow, contended 20 MHz channel where offloading rarely pays.
 duration_s: 600

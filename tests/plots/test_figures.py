@@ -70,17 +70,36 @@ def test_the_breakdown_figure_has_a_bar_per_pipeline_and_the_budget(battery_run)
     assert len(ax.patches) == 4 * 6  # four parts per bar
 
 
+def test_the_channel_figure_draws_each_bin_the_budget_and_the_events(battery_run):
+    from cohortsim.plots.channel import channel_figure
+
+    summary = battery_run.to_dict()
+    ch = summary["timeline"]["channel"]
+    fig = channel_figure(run_data(summary))
+    ax_u, ax_q = fig.axes
+    util = next(line for line in ax_u.get_lines() if len(line.get_xdata()) == len(ch["utilisation"]))
+    assert list(util.get_ydata()) == pytest.approx([100 * u for u in ch["utilisation"]])
+    assert list(util.get_xdata()) == pytest.approx([(k + 0.5) * 2.0 / 60 for k in range(15)])
+    assert "1.8 s latency budget" in [t.get_text() for t in ax_q.texts]
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert labels[:3] == ["Auction", "mean over the bin", "peak within the bin"]
+    assert {"battery cutoff", "join"} <= set(labels)
+    del summary["timeline"]["channel"]  # a summary written before the channel was recorded
+    with pytest.raises(ValueError, match="no run in these results has the channel series"):
+        channel_figure(run_data(summary))
+
+
 def test_run_out_writes_the_figures_and_plot_redraws_a_run_folder(tmp_path):
     out = tmp_path / "run"
     p = run_cli("run", "fault-sprint", "--duration", "20", "--out", str(out))
     assert p.returncode == 0, p.stderr
-    assert p.stdout.strip().endswith("scenario.yaml and 3 figures (PNG + SVG)")
-    names = {"timeline", "fleet-map", "latency-breakdown"}
+    assert p.stdout.strip().endswith("scenario.yaml and 4 figures (PNG + SVG)")
+    names = {"timeline", "fleet-map", "latency-breakdown", "channel"}
     assert {f.name for f in out.iterdir()} >= {f"{n}.{e}" for n in names for e in ("png", "svg")}
     for f in out.glob("*.png"):
         f.unlink()
     p = run_cli("plot", str(out))
-    assert p.returncode == 0 and p.stdout.strip() == f"wrote 6 files to {out}"
+    assert p.returncode == 0 and p.stdout.strip() == f"wrote 8 files to {out}"
     p = run_cli("plot", str(tmp_path))
     assert p.returncode == 2 and "give a folder written by `cohortsim compare --out` or `cohortsim run --out`" in p.stderr
 
