@@ -5,6 +5,9 @@
   frames it hosts (+1 per success, -lambda_D per miss; without the Lagrangian prices, which
   change as the duals move), and the dual variables (energy per robot, deadline, pipelines)
   against the update.
+- ``success-constraints.png``: what the duals answer to. Per update, the success of each robot's
+  frames and of each pipeline's, the share of frames missed against its limit, and each robot's
+  compute power as a share of its limit. A dual rises while its quantity is over its limit.
 - ``offline.png``: Phase A / B loss and agreement per epoch.
 
 Curves are drawn raw (faint) and as a moving average over 1/20 of the run (solid).
@@ -74,13 +77,55 @@ def reward_figure(log: list[dict[str, Any]], robots: list[str]) -> Figure:
     ax = axes[-1]
     keys = [k for k in (log[0] if log else {}) if k.startswith("lambda_")]
     for i, k in enumerate(keys):
-        ax.plot(x, _col(log, k), lw=1.4, color=f"C{i}", label=k.removeprefix("lambda_"))
+        y = _col(log, k)
+        still = not np.any(y)  # a dual that never left 0 would hide under the others: dashed
+        ax.plot(x, y, lw=1.4, color=f"C{i}", ls=(0, (4, 2)) if still else "-",
+                label=k.removeprefix("lambda_") + (" (0 throughout)" if still else ""))
     ax.set_title("dual variables")
     ax.set_xlabel("update")
     ax.grid(alpha=0.3)
     if keys:
         ax.legend(fontsize=8)
     fig.suptitle("Phase C mean reward and Lagrangian duals (paper Fig. 5)")
+    return fig
+
+
+def constraints_figure(log: list[dict[str, Any]], robots: list[str], miss_limit: float | None,
+                       pipeline_miss_limit: dict[str, float], energy_limit_w: dict[str, float]) -> Figure:
+    """Success per robot and per pipeline, and each constrained quantity against its limit."""
+    fig = Figure(figsize=(16, 3.6), layout="constrained")
+    ax_r, ax_p, ax_m, ax_e = fig.subplots(1, 4)
+    x = _col(log, "update")
+    for i, rb in enumerate(robots):
+        _curve(ax_r, x, 100 * _col(log, f"success_rate_{rb}"), f"C{i}", rb)
+    pipes = sorted(k.removeprefix("success_rate_") for k in (log[0] if log else {})
+                   if k.startswith("success_rate_") and k.removeprefix("success_rate_") not in robots)
+    for i, p in enumerate(pipes):
+        _curve(ax_p, x, 100 * _col(log, f"success_rate_{p}"), f"C{i + len(robots)}", p)
+    _curve(ax_m, x, 100 * _col(log, "miss_rate"), "black", "all frames")
+    if miss_limit is not None:
+        ax_m.axhline(100 * miss_limit, color="black", lw=0.8, ls=(0, (4, 3)), label="limit (all frames)")
+    for i, (p, limit) in enumerate(sorted(pipeline_miss_limit.items())):
+        c = f"C{pipes.index(p) + len(robots)}" if p in pipes else f"C{i}"
+        _curve(ax_m, x, 100 * (1.0 - _col(log, f"success_rate_{p}")), c, p)
+        ax_m.axhline(100 * limit, color=c, lw=0.8, ls=(0, (4, 3)), label=f"limit ({p})")
+    for i, rb in enumerate(robots):
+        if rb in energy_limit_w:
+            _curve(ax_e, x, _col(log, f"energy_w_{rb}") / energy_limit_w[rb], f"C{i}", rb)
+    ax_e.axhline(1.0, color="black", lw=0.8, ls=(0, (4, 3)), label="limit")
+    titles = ("success per robot (%)", "success per pipeline (%)", "frames missed (%) and the limit",
+              "compute power / its limit")
+    for ax, title in zip((ax_r, ax_p, ax_m, ax_e), titles, strict=True):
+        ax.set_title(title, fontsize=10)
+        ax.set_xlabel("update")
+        ax.grid(alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7)
+    for ax in (ax_r, ax_p, ax_m):
+        ax.set_ylim(0, 100)
+    ax_e.set_ylim(bottom=0)
+    fig.suptitle("Phase C: success, and each constraint against its limit (a dual rises while its "
+                 "quantity is over the limit)")
     return fig
 
 
@@ -106,12 +151,17 @@ def offline_figure(log: list[dict[str, Any]]) -> Figure:
 
 
 def training_figures(log: list[dict[str, Any]], offline: list[dict[str, Any]],
-                     robots: list[str]) -> dict[str, bytes]:
-    """PNG bytes by file name (only the figures that have data)."""
+                     robots: list[str], limits: dict[str, Any] | None = None) -> dict[str, bytes]:
+    """PNG bytes by file name (only the figures that have data). ``limits``: the duals'
+    ``miss_limit``, ``pipeline_miss_limit`` and ``energy_limit_w``."""
     out = {}
     if log:
+        lim = limits or {}
         out["fig4-losses.png"] = _png(loss_figure(log, robots))
         out["fig5-reward-duals.png"] = _png(reward_figure(log, robots))
+        out["success-constraints.png"] = _png(constraints_figure(
+            log, robots, lim.get("miss_limit"), lim.get("pipeline_miss_limit", {}),
+            lim.get("energy_limit_w", {})))
     if offline:
         out["offline.png"] = _png(offline_figure(offline))
     return out

@@ -470,7 +470,10 @@ class Trainer:
         if final:
             from cohortsim.plots.training import training_figures
 
-            extra.update(training_figures(self.log, self.offline_log, self.slot_ids))
+            d = self.duals
+            extra.update(training_figures(self.log, self.offline_log, self.slot_ids, {
+                "miss_limit": d.miss_limit, "pipeline_miss_limit": d.pipeline_miss_limit,
+                "energy_limit_w": d.energy_limit_w}))
         card = self.card()
         if not final:  # the card of an interrupted run says so
             card["in_progress"] = True

@@ -129,3 +129,32 @@ def test_replay_writes_one_gif_frame_per_bin_and_names_the_events(tmp_path):
     assert fig.axes[0].get_title().endswith("t = 10-16 s   husky fail:fail, laptop join")
     p = run_cli("replay", str(tmp_path))
     assert p.returncode == 2 and "summary.json not found" in p.stderr
+
+
+def _training_log(n: int = 4) -> list[dict]:
+    return [{"update": k + 1, "success_rate_a": 0.1 * k, "success_rate_clip": 0.2, "success_rate_sam": 0.5,
+             "miss_rate": 0.6, "energy_w_a": 50.0 + k, "mean_reward_a": float(k), "lambda_deadline": 0.1 * k,
+             "lambda_energy_a": 0.0, "lambda_miss_sam": 0.05 * k} for k in range(n)]
+
+
+def test_the_constraints_figure_draws_each_quantity_against_its_limit():
+    from cohortsim.plots.training import constraints_figure
+
+    fig = constraints_figure(_training_log(), ["a"], 0.4, {"sam": 0.3}, {"a": 100.0})
+    ax_r, ax_p, ax_m, ax_e = fig.axes
+    assert [t.get_text() for t in ax_p.get_legend().get_texts()] == ["clip", "sam"]
+    lines = {line.get_label(): line for line in ax_m.get_lines()}
+    assert list(lines["limit (all frames)"].get_ydata()) == [40, 40]
+    assert list(lines["limit (sam)"].get_ydata()) == pytest.approx([30, 30])
+    assert list(lines["sam"].get_ydata()) == pytest.approx([50] * 4)  # missed = 1 - success
+    assert list(lines["all frames"].get_ydata()) == pytest.approx([60] * 4)
+    energy = {line.get_label(): line for line in ax_e.get_lines()}
+    assert list(energy["a"].get_ydata()) == pytest.approx([0.50, 0.51, 0.52, 0.53])
+
+
+def test_a_dual_that_never_moves_is_dashed_and_says_so():
+    from cohortsim.plots.training import reward_figure
+
+    fig = reward_figure(_training_log(), ["a"])
+    labels = [t.get_text() for t in fig.axes[-1].get_legend().get_texts()]
+    assert labels == ["deadline", "energy_a (0 throughout)", "miss_sam"]

@@ -128,7 +128,7 @@ def test_train_cli_smoke_of_all_three_phases(tmp_path):
     assert 0.0 <= card["held_out"]["A"]["held_out_agreement"] <= 1.0
     assert "in_progress" not in card
     for f in ("actor.pt", "critic.pt", "train_state.pt", "log.csv", "offline.csv",
-              "fig4-losses.png", "fig5-reward-duals.png", "offline.png"):
+              "fig4-losses.png", "fig5-reward-duals.png", "success-constraints.png", "offline.png"):
         assert (out / f).is_file(), f
     header = (out / "log.csv").read_text().splitlines()[0].split(",")
     for col in ("actor_loss_husky", "actor_loss_spot", "critic_loss", "mean_reward", "lambda_deadline",
