@@ -13,7 +13,7 @@ from cohortsim.compare import compare, mean_ci95
 from tests.clirun import run_cli
 
 FIGURES = ["success", "offload", "energy", "timeline-auction", "timeline-ga", "fleet-map-local",
-           "fleet-map-auction", "fleet-map-ga"]
+           "fleet-map-auction", "fleet-map-ga", "channel"]
 
 
 def _cli(*args: str):  # noqa: ANN202 - tests/clirun.Result

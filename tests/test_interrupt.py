@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pytest
 
+import cohortsim as cs
 from tests.paths import ROOT
 
 pytestmark = pytest.mark.heavy
@@ -63,21 +64,19 @@ def test_ctrl_c_on_compare_keeps_finished_runs_and_a_rerun_resumes(tmp_path, tim
     _wait_for(lambda: subprocess.run(["pgrep", "-g", str(proc.pid)], capture_output=True).returncode != 0, 10)
     if times == 2:
         return  # the second Ctrl-C changed nothing; the resume is checked once
+    kept_runs = sorted(f.stem for f in (out / "runs").glob("*.json"))
     again = subprocess.run([sys.executable, "-m", "cohortsim", *COMPARE, "--out", str(out), "--json"],
                            cwd=tmp_path, capture_output=True, text=True, env=dict(os.environ, PYTHONPATH=str(ROOT)))
     assert again.returncode == 0, again.stderr
     resumed = json.loads(again.stdout)
-    fresh = subprocess.run([sys.executable, "-m", "cohortsim", *COMPARE, "--json"], cwd=tmp_path,
-                           capture_output=True, text=True, env=dict(os.environ, PYTHONPATH=str(ROOT)))
-    want = json.loads(fresh.stdout)
-
-    def strip(d: dict) -> dict:
-        for runs in d["results"].values():
-            for r in runs:
-                r.pop("wall_time_s")
-        return d
-
-    assert strip(resumed) == strip(want)
+    assert [len(resumed["results"][s]) for s in ("local", "auction")] == [6, 6]
+    # the runs read back are the runs a fresh process makes (the others were just computed)
+    for stem in kept_runs:
+        sched, seed = stem.rsplit("-seed", 1)
+        fresh = cs.run("paper-3robots", sched, seed=int(seed), duration_s=1200.0).to_dict()
+        got = dict(resumed["results"][sched][int(seed)])
+        fresh.pop("wall_time_s"), got.pop("wall_time_s")
+        assert got == json.loads(json.dumps(fresh)), stem
 
 
 def test_ctrl_c_on_compare_without_out_says_nothing_was_kept(tmp_path):

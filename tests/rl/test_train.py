@@ -51,8 +51,11 @@ def _settings(sc, **kw) -> TrainSettings:
     return TrainSettings(**base)
 
 
+@pytest.mark.slow
 def test_phase_c_learns_beyond_its_phase_a_clone(tmp_path):
-    """Seeded and small: 300 s of auction data, 5 BC epochs, 30 updates of 1024 decisions."""
+    """Seeded and small: 300 s of auction data, 5 BC epochs, 30 updates of 1024 decisions,
+    without constraints. Slow-marked: tutorial 5 (tests/test_tutorials.py) trains the same
+    policy with the scenario's constraints in the default suite and asserts the same gains."""
     sc = cs.load_scenario("paper-3robots")
     tr = Trainer(TrainSettings(scenario=sc, phases=("A", "C"), collect_seeds=1, collect_duration_s=300.0,
                                bc=BCConfig(epochs=5), updates=30, episode_s=300.0,
