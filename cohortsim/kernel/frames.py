@@ -148,8 +148,8 @@ class StagePath:
             except Exception as exc:
                 raise failure(self.scheduler, "on_frame_done", exc) from None
 
-    def stage_done(self, frame: Frame, i: int, winner: Device, t_req: float, t_x: float,
-                   t_q: float, t_s: float, t_e: float) -> None:
+    def stage_done(self, frame: Frame, i: int, winner: Device, processor: str, t_req: float,
+                   t_x: float, t_q: float, t_s: float, t_e: float) -> None:
         """Book an executed stage: counters, the trace, hooks and scheduler feedback."""
         src = frame.source
         stats = src.stats
@@ -163,7 +163,8 @@ class StagePath:
         stats.transfer_s += t_q - t_x
         if self.trace is not None:
             self.trace((frame.id, src.host.id, src.pipeline, src.stages[i], winner.id, t_req, t_s,
-                        t_e, t_s - t_q, t_e - t_s, t_q - t_x, t_e <= frame.deadline_t, "done"))
+                        t_e, t_s - t_q, t_e - t_s, t_q - t_x, t_e <= frame.deadline_t, "done",
+                        processor))
         if self.stage_hook is not None:
             self.stage_hook(frame, i, winner, t_req, t_e)
         if self.stage_feedback:
@@ -171,6 +172,7 @@ class StagePath:
                 self.scheduler.on_stage_done({
                     "frame_id": frame.id, "host": src.host.id, "pipeline": src.pipeline,
                     "stage": src.stages[i], "stage_index": i, "executor": winner.id,
+                    "processor": processor,
                     "t_request": t_req, "t_start": t_s, "t_end": t_e, "queue_wait_s": t_s - t_q,
                     "service_s": t_e - t_s, "transfer_s": t_q - t_x,
                     "deadline_met": t_e <= frame.deadline_t})
@@ -185,7 +187,7 @@ class StagePath:
             now = self.env.now
             self.trace((frame.id, src.host.id, src.pipeline, src.stages[i],
                         winner.id if winner is not None else "", now, now, now, 0.0, 0.0, 0.0,
-                        False, "lost"))
+                        False, "lost", ""))
         frame.backoff_s = self.detect_timeout_s
 
 
@@ -284,7 +286,7 @@ def run_frame(k: StagePath, frame: Frame) -> Generator[simpy.Event, Any, None]:
             t_q, t_s, t_e = yield from serve(k, frame, i, winner, place)
             holdings.occupy(frame)
             frame.keep(i, winner)
-            k.stage_done(frame, i, winner, t_req, t_x, t_q, t_s, t_e)
+            k.stage_done(frame, i, winner, place.processor, t_req, t_x, t_q, t_s, t_e)
             i += 1
         except simpy.Interrupt as intr:
             frame.pending = False

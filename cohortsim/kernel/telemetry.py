@@ -35,7 +35,9 @@ class World(Protocol):
 
 TELEMETRY_COLUMNS = ("t", "device", "present", "alive", "battery_horizon_s", "soc", "power_w",
                      "temp_c", "cpu", "gpu", "ram", "queue", "rssi_dbm", "rtt_ms", "x_m", "y_m",
-                     "compute_energy_wh")
+                     "compute_energy_wh", "total_energy_wh")
+"""``compute_energy_wh`` and ``total_energy_wh`` are cumulative: compute energy, and all the
+energy drawn (radio, platform and motion included), what a battery monitor integrates."""
 
 
 def sampler(world: World, interval_s: float,
@@ -65,7 +67,7 @@ def sampler(world: World, interval_s: float,
             row["up"] = dev.present and dev.alive
             if sink is not None:
                 sink((round(now, 6), dev.id, dev.present, dev.alive, *[row[k] for k in TELEMETRY_COLUMNS[4:16]],
-                      dev.compute_j / 3600.0))
+                      dev.compute_j / 3600.0, dev.total_j / 3600.0))
         yield env.timeout(interval_s)
 
 

@@ -7,8 +7,10 @@ from pathlib import Path
 from typing import IO
 
 TRACE_COLUMNS = ("frame_id", "host", "pipeline", "stage", "executor", "t_request", "t_start",
-                 "t_end", "queue_wait_s", "service_s", "transfer_s", "deadline_met", "outcome")
-"""One row per stage execution (outcome ``done``) or lost stage (outcome ``lost``)."""
+                 "t_end", "queue_wait_s", "service_s", "transfer_s", "deadline_met", "outcome",
+                 "processor")
+"""One row per stage execution (outcome ``done``) or lost stage (outcome ``lost``, with an empty
+``processor``). ``processor`` (gpu / cpu) came last, so older readers by position still work."""
 
 
 class CsvSink:

@@ -55,13 +55,14 @@ def test_a_short_run_hands_its_observers_the_recorded_values(name, run):
 def stage_hook_and_feedback_repeat_the_trace(g: dict) -> None:
     """Each executed stage is one trace row, one stage-hook call and one on_stage_done record,
     with the same frame, executor and times."""
-    done = [r for r in g["trace"] if r[-1] == "done"]
+    done = [r for r in g["trace"] if r[12] == "done"]
     assert len(done) == len(g["hooks"]["stage"]) == len(g["feedback"]["stage_done"]) > 0
     for row, hook, fb in zip(done, g["hooks"]["stage"], g["feedback"]["stage_done"], strict=True):
-        fid, host, pipeline, stage, executor, t_req, t_s, t_e, wait, service, transfer, met, _ = row
+        fid, host, pipeline, stage, executor, t_req, t_s, t_e, wait, service, transfer, met, _, proc = row
         assert hook == [fid, fb["stage_index"], executor, t_req, t_e]
-        assert (fb["frame_id"], fb["host"], fb["pipeline"], fb["stage"], fb["executor"]) == (
-            fid, host, pipeline, stage, executor)
+        assert (fb["frame_id"], fb["host"], fb["pipeline"], fb["stage"], fb["executor"], fb["processor"]) == (
+            fid, host, pipeline, stage, executor, proc)
+        assert proc in ("gpu", "cpu")
         assert (fb["t_request"], fb["t_start"], fb["t_end"], fb["deadline_met"]) == (t_req, t_s, t_e, met)
         assert (fb["queue_wait_s"], fb["service_s"], fb["transfer_s"]) == (wait, service, transfer)
         assert math.isclose(service, t_e - t_s, abs_tol=1e-12) and wait >= 0.0 and transfer >= 0.0

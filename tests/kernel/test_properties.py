@@ -98,8 +98,8 @@ def test_kernel_properties_hold_on_random_scenarios(data, scheduler):
         assert p["generated"] == sum(ends[(*key, o)] for o in ("completed", "dropped", "failed")) + flying
     # no stage ran on its executor while that executor was down
     down = _down_intervals(world.events)
-    for r in rows:  # TRACE_COLUMNS: executor, t_request, t_start, t_end, ..., outcome
-        if r[-1] == "done":
+    for r in rows:  # TRACE_COLUMNS: executor, t_request, t_start, t_end, ..., outcome, processor
+        if r[12] == "done":
             executor, t_start, t_end = r[4], r[6], r[7]
             for a, b in down.get(executor, []):
                 assert not (a < t_end and t_start < b), (executor, t_start, t_end, a, b)
