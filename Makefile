@@ -10,7 +10,7 @@ $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PY) -m venv $(VENV)
 	$(PIP) install -q --upgrade pip
 	$(PIP) install -q -c constraints.txt torch==2.13.0
-	$(PIP) install -q -c constraints.txt -e '.[dev,env,sb3,ray,supersuit,rllib,torchrl,browser]'
+	$(PIP) install -q -c constraints.txt -e '.[dev,env,sb3,ray,supersuit,rllib,torchrl,browser,ros]'
 	touch $@
 
 demo: $(VENV)/.installed  ## install, then compare the schedulers on the paper scenario (table + figures)

@@ -65,7 +65,7 @@ def _root(version: Annotated[bool, typer.Option("--version", callback=_version, 
 
 
 def _register() -> None:
-    from cohortsim.cli import collect, compare, gate, run, sweep, train, validate  # noqa: F401 - commands register on import
+    from cohortsim.cli import collect, compare, gate, recordings, run, sweep, train, validate  # noqa: F401 - commands register on import
 
 
 def check_duration(duration: float | None) -> None:
