@@ -148,3 +148,24 @@ def test_congested_channel_ga_and_rl_score_otherwise_and_the_channel_shows_why()
     for robot in ("husky", "spot"):
         pipes = rl.hosts[robot]["pipelines"]
         assert pipes["sam"]["success_rate"] < 0.1 < 0.6 < pipes["clip"]["success_rate"]
+
+
+def test_spot_follows_its_patrol_trace_out_of_range_and_back():
+    s = cs.run("spot-patrol-trace", "auction", seed=0, trace=True)
+    _conserved(s)
+    # "out of range at 52 s, back at 58 s, out at 63 s, back at 69 s; then out from 75 s to
+    # 172 s ..., and flapping once more at the first stop on the way home (184-200 s)"
+    radio = [(round(t), k) for t, d, k in s.events if d == "spot"]
+    assert radio[:6] == [(52, "leave:out-of-range"), (58, "join:in-range"), (63, "leave:out-of-range"),
+                         (69, "join:in-range"), (75, "leave:out-of-range"), (172, "join:in-range")]
+    assert all(184 <= t <= 200 for t, _ in radio[6:]) and radio[-1][1] == "join:in-range"
+    # "while Spot is out of range (75-172 s) none of its stages runs elsewhere and none of the
+    # others' runs on Spot"
+    done = [r for r in s.trace if r["outcome"] == "done" and 76.0 < r["t_start"] < 172.0]
+    assert not [r for r in done if (r["host"] == "spot") != (r["executor"] == "spot")]
+    assert any(r["host"] == "spot" for r in done)  # Spot kept working, on its own
+    # "Husky and Jackal ... 44 and 43 % success against 20 and 9 % under the local Baseline;
+    # Spot reaches 13 % against 8 %"
+    assert [round(100 * s.success(r)) for r in ("husky", "jackal", "spot")] == [44, 43, 13]
+    local = cs.run("spot-patrol-trace", "local", seed=0)
+    assert [round(100 * local.success(r)) for r in ("husky", "jackal", "spot")] == [20, 9, 8]

@@ -17,8 +17,8 @@ import yaml
 from pydantic import ValidationError
 
 from cohortsim.config.device import DeviceProfile
-from cohortsim.config.errors import ConfigError, format_validation_error, join_key, member
-from cohortsim.config.scenario import Scenario, WaypointMobility
+from cohortsim.config.errors import ConfigError, format_validation_error, join_key, member, one_line
+from cohortsim.config.scenario import FleetMember, Scenario, TraceMobility, WaypointMobility
 from cohortsim.config.workload import STAGES
 
 DEFAULT_SCENARIO = "paper-3robots"
@@ -211,6 +211,8 @@ def cross_check(scenario: Scenario, base_dir: Path | None) -> list[str]:
             for j, p in enumerate(m.mobility.points_m):
                 if not inside(p):
                     problems.append(f"{where}.mobility.points_m[{j}]: waypoint {p} is outside the area {w} x {h} m")
+        if isinstance(m.mobility, TraceMobility):
+            problems.extend(_check_trace(m, where, base_dir, w, h, profile))
         speed = getattr(m.mobility, "speed_mps", None) or getattr(m.mobility, "speed_max_mps", None)
         if profile is not None and speed is not None and speed > profile.mobility.max_speed_mps + 1e-9:
             problems.append(f"{where}.mobility: speed {speed} m/s exceeds the profile's max_speed_mps "
@@ -253,6 +255,32 @@ def cross_check(scenario: Scenario, base_dir: Path | None) -> list[str]:
                             f"(the scenario's: {', '.join(sorted(pipes)) or 'none'})")
     if not any(m.role == "host" for m in scenario.fleet):
         problems.append("fleet: needs at least one host")
+    return problems
+
+
+def _check_trace(m: FleetMember, where: str, base_dir: Path | None, w: float, h: float,
+                 profile: DeviceProfile | None) -> list[str]:
+    """Read a ``trace`` mobility's samples and check them; on success they are kept on the
+    config (from t = 0) and ``file`` becomes the absolute path, so a resolved scenario written
+    elsewhere still finds it."""
+    from cohortsim.config.trace import read_trace, trace_problems
+
+    cfg = m.mobility
+    path = Path(cfg.file).expanduser()
+    if not path.is_absolute() and base_dir is not None:
+        path = base_dir / path
+    if not path.exists():
+        return [f"{where}.mobility.file: {path} not found"]
+    try:
+        samples = read_trace(path, cfg.device or m.id)
+    except ConfigError as exc:
+        return [f"{where}.mobility.file: {one_line(p)}" for p in exc.problems]
+    max_speed = profile.mobility.max_speed_mps if profile is not None else None
+    problems = trace_problems(samples, f"{where}.mobility.file", m.position_m, w, h, max_speed)
+    if not problems:
+        t0 = samples[0][0]
+        cfg._samples = [(t - t0, x, y) for t, x, y in samples]
+        cfg.file = str(path.resolve())
     return problems
 
 

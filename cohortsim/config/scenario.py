@@ -43,8 +43,19 @@ class RandomWaypointMobility(Strict):
         return self
 
 
+class TraceMobility(Strict):
+    """Follow a recorded path: (t, x, y) samples, straight lines at constant speed between
+    them, standing at the last one after the trace ends."""
+
+    kind: Literal["trace"] = Field(description="Mobility model.")
+    file: str = Field(min_length=1, description="A CSV file with columns t, x_m, y_m (s, m; a device column, if any, is filtered on `device`), or a recording (rosbag2 folder, .mcap file, CSV-layout folder) whose /<device>/odom is read. Relative to the scenario's folder.")
+    device: str | None = Field(None, description="Whose samples to read from a file that holds several devices (default: this fleet member's id).")
+    _samples: list[tuple[float, float, float]] = PrivateAttr(default_factory=list)
+    """(t, x, y) from t = 0, read and checked when the scenario is validated."""
+
+
 Mobility = Annotated[
-    StaticMobility | WaypointMobility | RandomWaypointMobility, Field(discriminator="kind")
+    StaticMobility | WaypointMobility | RandomWaypointMobility | TraceMobility, Field(discriminator="kind")
 ]
 
 

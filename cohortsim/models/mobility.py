@@ -6,6 +6,7 @@ only its current leg (memory stays flat in run length).
 
 from __future__ import annotations
 
+import bisect
 import itertools
 import math
 import random
@@ -13,6 +14,7 @@ import random
 from cohortsim.config.scenario import (
     RandomWaypointMobility,
     StaticMobility,
+    TraceMobility,
     WaypointMobility,
 )
 
@@ -176,10 +178,35 @@ class RandomWaypoint(Mobility):
         return self._leg if t >= self._leg.t0 else self._prev
 
 
-def build_mobility(cfg: StaticMobility | WaypointMobility | RandomWaypointMobility,
+class TracePath(Mobility):
+    """A recorded path: straight legs at constant speed between (t, x, y) samples (from t = 0),
+    then standing at the last sample."""
+
+    def __init__(self, samples: list[tuple[float, float, float]]) -> None:
+        self.legs: list[Leg] = []
+        d = 0.0
+        for (ta, xa, ya), (tb, xb, yb) in itertools.pairwise(samples):
+            self.legs.append(Leg(ta, tb, xa, ya, xb, yb, d))
+            d += self.legs[-1].length
+        self.starts = [leg.t0 for leg in self.legs]
+        self.max_speed_mps = max((leg.length / (leg.t1 - leg.t0) for leg in self.legs), default=0.0)
+        last = samples[-1]
+        self._end_t = last[0]
+        self._end = (last[1], last[2], d)
+
+    def state(self, t: float) -> tuple[float, float, float]:
+        if t >= self._end_t:
+            return self._end
+        i = bisect.bisect_right(self.starts, t) - 1
+        return self.legs[max(i, 0)].at(t)
+
+
+def build_mobility(cfg: StaticMobility | WaypointMobility | RandomWaypointMobility | TraceMobility,
                    start: tuple[float, float], width_m: float, height_m: float,
                    rng: random.Random) -> Mobility:
     """The mobility model a fleet member's config asks for."""
+    if isinstance(cfg, TraceMobility):
+        return TracePath(cfg._samples)
     if isinstance(cfg, WaypointMobility):
         return WaypointPath(start, cfg)
     if isinstance(cfg, RandomWaypointMobility):

@@ -105,7 +105,7 @@ def test_a_yml_path_is_a_file_and_an_unknown_name_lists_the_bundled(tmp_path):
     (line,) = info.value.problems
     assert line.startswith("unknown scenario 'paper-5robots': not a file and not bundled (bundled: ")
     assert "(bundled: paper-3robots, paper-4devices, " in line
-    assert line.endswith(", spot-out-of-range); did you mean 'paper-3robots'?")
+    assert line.endswith(", spot-out-of-range, spot-patrol-trace); did you mean 'paper-3robots'?")
 
 
 def test_bundled_data_is_read_from_the_wheel_when_installed_else_from_the_checkout(tmp_path, monkeypatch):
@@ -131,4 +131,4 @@ def test_a_flag_value_taken_for_the_scenario_says_flags_take_none(word):
 def test_an_unknown_scenario_far_from_any_name_gets_no_hint():
     with pytest.raises(ConfigError) as info:
         resolve_scenario_path("zzzzzz")
-    assert info.value.problems[0].endswith(", spot-out-of-range)")
+    assert info.value.problems[0].endswith(", spot-out-of-range, spot-patrol-trace)")

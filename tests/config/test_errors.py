@@ -64,7 +64,7 @@ CASES: dict[str, tuple[Edit, list[str]]] = {
     "model": (lambda d: d.update(area=5), ["area: must be a mapping (got 5)"]),
     "unknown union tag": (_first(mobility={"kind": "teleport"}),
                           ["fleet.husky.mobility.kind: unknown kind 'teleport' (expected one of 'static', "
-                           "'waypoints', 'random_waypoint')"]),
+                           "'waypoints', 'random_waypoint', 'trace')"]),
     "missing union tag": (_first(mobility={"speed_mps": 1}), ["fleet.husky.mobility.kind: required field is missing"]),
     "inside a union member": (_first(mobility={"kind": "waypoints", "points_m": [], "speed_mps": 1}),
                               ["fleet.husky.mobility.points_m: must have at least 1 item (got [])"]),
@@ -164,7 +164,7 @@ def test_a_long_unknown_tag_is_cut_and_a_short_missing_parent_is_not_shown():
         validate_scenario(data)
     assert info.value.problems == [
         "fleet.husky.mobility.kind: unknown kind 'teleportteleportteleportteleporttele... (expected "
-        "one of 'static', 'waypoints', 'random_waypoint')"]
+        "one of 'static', 'waypoints', 'random_waypoint', 'trace')"]
     data = copy.deepcopy(BASE)
     data["area"] = {"width_m": 5}
     with pytest.raises(ConfigError) as info:

@@ -109,3 +109,17 @@ def test_a_path_that_never_leaves_its_start_stays_there_with_no_distance():
     path = WaypointPath((2.0, 3.0), cfg)
     assert path.cycle_s == 0.0
     assert path.state(10.0) == (2.0, 3.0, 0.0) and path.distance_m(10.0) == 0.0
+
+
+def test_a_trace_walks_straight_between_samples_and_stands_at_its_last():
+    from cohortsim.models.mobility import TracePath
+
+    path = TracePath([(0.0, 0.0, 0.0), (10.0, 6.0, 8.0), (20.0, 6.0, 8.0), (25.0, 6.0, 2.0)])
+    assert path.state(0.0) == (0.0, 0.0, 0.0)
+    assert path.state(5.0) == pytest.approx((3.0, 4.0, 5.0))  # half of the 10 m first leg
+    assert path.state(15.0) == pytest.approx((6.0, 8.0, 10.0))  # the stop
+    assert path.state(22.5) == pytest.approx((6.0, 5.0, 13.0))
+    assert path.state(99.0) == (6.0, 2.0, 16.0) and path.distance_m(30.0) == 16.0
+    assert path.max_speed_mps == pytest.approx(1.2)  # 6 m in 5 s on the last leg
+    # queries may go back a little (the link-refresh grid): the same answers
+    assert path.state(5.0) == pytest.approx((3.0, 4.0, 5.0))

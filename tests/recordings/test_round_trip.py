@@ -137,3 +137,14 @@ def test_what_a_recording_cannot_tell_is_refused_naming_it(recording):
     assert cal.profile.power.motion_w_per_mps == husky.power.motion_w_per_mps
     few = [k for k in cal.kept if "samples < 30" in k]
     assert few and all(k.startswith("service ") for k in few)
+
+
+def test_a_run_driven_by_its_own_recorded_odometry_is_the_same_run():
+    """Jackal's waypoints replaced by the odometry of its export (a trace at 0.1 s): the same
+    success to the last frame and the same energy to 1e-9, so the trace kind moves a robot
+    exactly where the recording says it went."""
+    traced = with_changes(SC, {"fleet.jackal.mobility": {"kind": "trace", "file": str(MCAP)}})
+    assert len(traced.fleet[0].mobility._samples) == 3001
+    a, b = cs.run(SC, "auction", seed=0), cs.run(traced, "auction", seed=0)
+    assert b.success("jackal") == a.success("jackal")
+    assert b.devices["jackal"]["total_energy_wh"] == pytest.approx(a.devices["jackal"]["total_energy_wh"], rel=1e-9)
