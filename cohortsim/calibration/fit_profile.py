@@ -185,7 +185,7 @@ def _platform(recordings: list[Tables], device: str, data: dict, done: list[Fit]
         watts.append(_battery_power(b) - np.interp(t, _arr(d["t"]), _arr(d["compute_power_w"])))
         speeds.append(np.interp(t, _arr(o["t"]), _arr(o["speed_mps"])))
     if not watts:
-        kept.append("platform: no battery messages (mains power), kept from the base profile")
+        kept.append("platform: no battery messages to fit it from, kept from the base profile")
         return
     speed, w = np.concatenate(speeds), np.concatenate(watts)
     try:

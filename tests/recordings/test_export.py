@@ -171,3 +171,31 @@ def test_bad_recordings_are_refused_in_one_line(tables, tmp_path):
     (tmp_path / "broken.mcap").write_bytes(b"\x89MCAP0\r\nnot really")
     with pytest.raises(ConfigError, match="cannot read it as a ROS 2 recording"):
         read_recording(tmp_path / "broken.mcap")
+
+
+def test_the_parquet_layout_reads_as_the_csv_one(tables, tmp_path):
+    pq = pytest.importorskip("pyarrow.parquet")
+    import pyarrow as pa
+
+    write_csv(tables, tmp_path / "csv")
+    folder = tmp_path / "parquet"
+    folder.mkdir()
+    for name, cols in COLUMNS.items():
+        data = tables.data[name]
+        pq.write_table(pa.table({c: data[c] for c in cols}), folder / f"{name}.parquet")
+    assert same_tables(read_recording(tmp_path / "csv"), read_recording(folder)) == []
+
+
+def test_calibrating_from_a_recording_without_a_topic_names_it_and_writes_nothing(tables, tmp_path):
+    folder = _csv_folder(tables, tmp_path)
+    (folder / "battery.csv").unlink()
+    out = tmp_path / "j.yaml"
+    p = run_cli("calibrate", str(folder), "--profile", "jackal", "--device", "jackal", "--out", str(out))
+    assert p.returncode == 2 and p.stderr.strip() == (
+        f"error: {folder}: no /jackal/battery messages for jackal (needed for the battery fit; "
+        "--keep battery keeps the base profile's)")
+    assert not out.exists() and not (tmp_path / "j.calibration").exists()
+    p = run_cli("calibrate", str(folder), "--profile", "jackal", "--device", "jackal", "--out", str(out),
+                "--keep", "battery", "--keep", "platform")
+    assert p.returncode == 0, p.stderr
+    assert "- battery: kept from the base profile (--keep)" in (tmp_path / "j.calibration" / "report.md").read_text()
