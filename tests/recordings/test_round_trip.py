@@ -148,3 +148,13 @@ def test_a_run_driven_by_its_own_recorded_odometry_is_the_same_run():
     a, b = cs.run(SC, "auction", seed=0), cs.run(traced, "auction", seed=0)
     assert b.success("jackal") == a.success("jackal")
     assert b.devices["jackal"]["total_energy_wh"] == pytest.approx(a.devices["jackal"]["total_energy_wh"], rel=1e-9)
+
+
+def test_empirical_service_times_are_the_measured_samples(recording):
+    cal = calibrate([recording], "jackal", TRUTH, SC.network, name="j", empirical=True, keep=("radio",))
+    from cohortsim.calibration.fit_profile import service_samples
+
+    measured = service_samples(recording, "jackal")
+    dist = cal.profile.stages["sam_encoder"].gpu
+    assert dist.kind == "empirical" and dist.samples_s == measured[("sam_encoder", "gpu")]
+    assert len(dist.samples_s) == next(f.n for f in cal.fits if f.what == "service sam_encoder on the gpu")
