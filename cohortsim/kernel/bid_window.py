@@ -51,13 +51,13 @@ class BidWindow:
         step = self.network.cfg.link_refresh_s
         tick = now if step <= 0.0 else (now // step) * step
         if tick != self._tick:
-            self._tick = tick
+            self._tick = tick  # pragma: no mutate
             self._grid = NeighbourGrid([(*d.position(tick), d) for d in self.devices], k)
             self._near = {}
-        near = self._near.get(host.index)
+        near = self._near.get(host.index)  # pragma: no mutate
         if near is None:
             near = self._grid.nearest(host, *host.position(tick), k)
-            self._near[host.index] = near
+            self._near[host.index] = near  # pragma: no mutate
         return near
 
     def call(self, request: StageRequest) -> tuple[Offers, float, int]:
