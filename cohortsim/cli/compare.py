@@ -197,8 +197,9 @@ def report_cmd(
     folder: Annotated[Path, typer.Argument(help="A folder written by `cohortsim run --out` or `cohortsim compare --out`.")],
     out: Annotated[Path | None, typer.Option(help="Page to write (default: FOLDER/report.html).")] = None,
 ) -> None:
-    """Write one self-contained HTML page of a run or compare folder: tables, figures, events,
-    the resolved scenario and the command. It opens offline, with no server."""
+    """Write one self-contained HTML page of a run or compare folder.
+
+    The page holds the tables, figures, events, the resolved scenario and the command. It opens offline, with no server."""
     from cohortsim.report_page import write_report
 
     if not folder.is_dir():

@@ -60,8 +60,9 @@ def plot_sweep(
     param: Annotated[str, typer.Option(help="Parameter column (a swept dotted path).")],
     out: Annotated[Path | None, typer.Option(help="Figure path without extension (PNG and SVG are written).")] = None,
 ) -> None:
-    """Draw metrics against a parameter per scheduler, with 95 % CI over seeds (bars for a
-    categorical parameter)."""
+    """Draw metrics against a swept parameter, one line per scheduler, with 95 % CIs.
+
+    The intervals are over seeds; a categorical parameter gets bars instead of lines."""
     from cohortsim.plots import _save
     from cohortsim.plots.sweep import sweep_figure
     from cohortsim.sweep.rows import read_rows

@@ -71,9 +71,9 @@ SCHEMA_KINDS = ("scenario", "device", "summary", "baseline", "card", "dataset", 
 def schema(
     kind: Annotated[str, typer.Argument(help=f"One of: {', '.join(SCHEMA_KINDS)}.")] = "scenario",
 ) -> None:
-    """Print the JSON Schema of a file cohortsim reads or writes: scenario and device YAML (for
-    editor completion), summary.json, the QoS baseline, a policy card, a dataset header, a
-    sweep row."""
+    """Print the JSON Schema of a file cohortsim reads or writes.
+
+    Kinds: scenario and device YAML (for editor completion), summary.json, the QoS baseline, a policy card, a dataset header, a sweep row."""
     if kind not in SCHEMA_KINDS:
         raise typer.BadParameter(f"KIND must be one of {', '.join(SCHEMA_KINDS)} (got {kind!r})")
     typer.echo(json.dumps(_schemas()[kind].model_json_schema(), indent=2))

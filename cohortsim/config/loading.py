@@ -284,11 +284,19 @@ def _check_trace(m: FleetMember, where: str, base_dir: Path | None, w: float, h:
     return problems
 
 
+def _hint(key: str, known: list[str]) -> str:
+    close = difflib.get_close_matches(key, known, n=1)
+    return f"; did you mean {close[0]!r}?" if close else ""
+
+
 def _step(node: Any, key: str, path: str) -> tuple[Any, Any]:
-    """One dotted-path step: a mapping key, a list index, or a list element's id/name."""
+    """One dotted-path step: a mapping key, a list index, or a list element's id/name.
+
+    A key that is not there is refused as validation refuses it (``unknown key``, with the
+    closest field); an unknown id or name lists the elements' ids (or names)."""
     if isinstance(node, dict):
         if key not in node:
-            raise ConfigError([f"{path}: no such field"])
+            raise ConfigError([f"{path}: unknown key{_hint(key, [str(k) for k in node])}"])
         return node, key
     if isinstance(node, list):
         if key.lstrip("-").isdigit():
@@ -299,7 +307,10 @@ def _step(node: Any, key: str, path: str) -> tuple[Any, Any]:
         for idx, item in enumerate(node):
             if isinstance(item, dict) and key in (item.get("id"), item.get("name")):
                 return node, idx
-        raise ConfigError([f"{path}: no element with id or name {key!r}"])
+        labels = [str(item.get("id") or item.get("name")) for item in node
+                  if isinstance(item, dict) and (item.get("id") or item.get("name"))]
+        known = f" (known: {', '.join(labels)})" if labels else ""
+        raise ConfigError([f"{path}: no element with id or name {key!r}{known}{_hint(key, labels)}"])
     raise ConfigError([f"{path}: cannot descend into a {type(node).__name__}"])
 
 

@@ -8,7 +8,12 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from cohortsim.paper import OFFLOAD_PCT, SUCCESS_PCT
+from cohortsim.plots.events import run_duration_s, time_axis
 from cohortsim.plots.style import color, label
+
+DASHES = ["-", (0, (4, 3)), (0, (1, 2)), (0, (6, 2, 1, 2)), (0, (3, 3))]
+"""Line styles by scheduler on the SoC panels: lines that coincide (schedulers that draw the
+same power) stay distinguishable. The first, solid, is drawn wide and underneath."""
 
 
 def _grouped(ax, rows: list[dict], hosts: list[str], scheds: list[str], key: str,  # noqa: ANN001
@@ -82,19 +87,20 @@ def offload_figure(data: dict[str, Any]) -> Figure:
 
 def energy_figure(data: dict[str, Any]) -> Figure:
     """SoC over time, one panel per robot (first seed), and compute energy per scheduler
-    (Table I)."""
+    (Table I). Each scheduler has its own colour and dash style; the legend sits below."""
     rows, scheds = data["table"], list(data["results"])
     hosts = list(dict.fromkeys(r["host"] for r in rows))
-    fig = Figure(figsize=(3.2 * len(hosts) + 4.5, 4.2), layout="constrained")
+    scale_s, unit = time_axis(run_duration_s(data["results"][scheds[0]][0]))
+    fig = Figure(figsize=(3.2 * len(hosts) + 4.5, 4.4), layout="constrained")
     axes = fig.subplots(1, len(hosts) + 1, squeeze=False)[0]
     for k, h in enumerate(hosts):
         ax = axes[k]
         for j, s in enumerate(scheds):
             d = data["results"][s][0]["timeline"]["devices"][h]
-            ax.plot(np.array(d["t"]) / 60, 100 * np.array(d["soc"]), color=color(s, j), lw=1.4,
-                    label=label(s))
+            ax.plot(np.array(d["t"]) / scale_s, 100 * np.array(d["soc"]), color=color(s, j),
+                    lw=3.2 if j == 0 else 1.5, ls=DASHES[j % len(DASHES)], label=label(s), zorder=2 + j)
         ax.set_title(h.capitalize(), fontsize=10)
-        ax.set_xlabel("time (min)")
+        ax.set_xlabel(unit)
         ax.grid(alpha=0.3)
         if k == 0:
             ax.set_ylabel(f"state of charge (%), seed {data['seeds'][0]}")
@@ -103,6 +109,7 @@ def energy_figure(data: dict[str, Any]) -> Figure:
     ax_e.set_ylabel("compute energy (Wh)")
     ax_e.set_title("compute energy per robot (paper Table I)", fontsize=10)
     handles, labels = axes[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside right upper", fontsize=8)
+    fig.legend(handles, labels, loc="outside lower center", ncol=len(handles), fontsize=8,
+               handlelength=3.5)  # lines on the left, the same colours on the bars
     fig.suptitle(data["scenario"])
     return fig

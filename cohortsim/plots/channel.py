@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from cohortsim.plots.events import legend_handles, mark_times
+from cohortsim.plots.events import legend_handles, mark_times, run_duration_s, time_axis
 from cohortsim.plots.style import color, label
 
 
@@ -32,11 +32,12 @@ def channel_figure(data: dict[str, Any]) -> Figure:
         raise ValueError("no run in these results has the channel series; re-run them")
     first = next(iter(runs.values()))
     bin_s = first["timeline"]["bin_s"]
+    scale_s, unit = time_axis(run_duration_s(first))
     fig = Figure(figsize=(9, 5.8), layout="constrained")
     ax_u, ax_q = fig.subplots(2, 1, sharex=True)
     for j, (sched, run) in enumerate(runs.items()):
         ch = run["timeline"]["channel"]
-        t = (np.arange(len(ch["utilisation"])) + 0.5) * bin_s / 60
+        t = (np.arange(len(ch["utilisation"])) + 0.5) * bin_s / scale_s
         c = color(sched, j)
         ax_u.plot(t, 100 * np.asarray(ch["utilisation"]), color=c, lw=1.4, label=label(sched))
         ax_q.plot(t, ch["queued_airtime_mean_s"], color=c, lw=1.4)
@@ -51,10 +52,10 @@ def channel_figure(data: dict[str, Any]) -> Figure:
               transform=ax_q.get_yaxis_transform(), bbox=box, zorder=5)
     ax_q.set_ylim(bottom=0)
     ax_q.set_ylabel("airtime queued or on air (s)")
-    ax_q.set_xlabel("time (min)")
+    ax_q.set_xlabel(unit)
     shown: set[str] = set()
     for ax in (ax_u, ax_q):
-        shown |= mark_times(ax, first["events"])
+        shown |= mark_times(ax, first["events"], scale_s, names=ax is ax_u)
         ax.grid(alpha=0.3)
     handles, labels = ax_u.get_legend_handles_labels()
     handles += [ax_q.plot([], [], color="grey", lw=1.4, label="mean over the bin")[0],

@@ -2,7 +2,9 @@
 
 The event log (``summary.events``) holds ``fail:<cause>``, ``repair``, ``join``, ``leave``,
 ``leave:out-of-range`` and ``join:in-range``. Timelines draw them as vertical lines at their
-time, fleet maps as markers where the device was; both add a legend of the kinds shown.
+time, each named by its device at its top, fleet maps as markers where the device was; both add
+a legend of the kinds shown. Events at the same time are drawn a few points apart, so no line
+hides another. Time axes are in seconds for runs under ten minutes and in minutes otherwise.
 """
 
 from __future__ import annotations
@@ -11,6 +13,7 @@ from collections.abc import Iterable
 from typing import Any, NamedTuple
 
 from matplotlib.lines import Line2D
+from matplotlib.transforms import ScaledTranslation
 
 
 class EventStyle(NamedTuple):
@@ -52,12 +55,61 @@ def legend_handles(classes: Iterable[str]) -> list[Line2D]:
             for key, st in STYLES.items() if key in shown]
 
 
-def mark_times(ax: Any, events: Iterable[tuple[float, str, str]], scale_s: float = 60.0) -> set[str]:
-    """Vertical lines at each event's time (in units of ``scale_s``); returns the kinds drawn."""
+SHORT_RUN_S = 600.0
+"""Runs shorter than this (10 minutes) get time axes in seconds; longer ones in minutes."""
+SPREAD_PT = 3.0  # points between vertical lines drawn at the same time
+
+
+def time_axis(duration_s: float) -> tuple[float, str]:
+    """Seconds per axis unit and the axis label for a run of ``duration_s``."""
+    return (1.0, "time (s)") if duration_s < SHORT_RUN_S else (60.0, "time (min)")
+
+
+def run_duration_s(summary: dict[str, Any]) -> float:
+    """A run's simulated length (its timeline's extent when the summary does not say)."""
+    if summary.get("sim_time_s"):
+        return float(summary["sim_time_s"])
+    tl = summary["timeline"]
+    return max((len(d["t"]) for d in tl["devices"].values()), default=0) * tl["bin_s"]
+
+
+def mark_times(ax: Any, events: Iterable[tuple[float, str, str]], scale_s: float = 60.0,  # noqa: ANN401
+               names: bool = False) -> set[str]:
+    """Vertical lines at each event's time (in units of ``scale_s``); returns the kinds drawn.
+
+    Lines less than half a percent of the axis apart are spread a few points, so both show.
+    With ``names``, each line is labelled with its device at the top of the axes (beside the
+    line; a pair at one time is labelled left and right)."""
+    events = sorted(events, key=lambda e: e[0])
+    if not events:
+        return set()
+    lo, hi = ax.get_xlim() if ax.lines else (0.0, events[-1][0] / scale_s)
+    tol = 0.005 * max(hi - lo, events[-1][0] / scale_s, 1e-9)
+    groups: list[list[tuple[float, str, str]]] = []
+    for e in events:
+        if groups and e[0] / scale_s - groups[-1][0][0] / scale_s <= tol:
+            groups[-1].append(e)
+        else:
+            groups.append([e])
     drawn = set()
-    for t, _, kind in events:
-        key = event_class(kind)
-        st = STYLES[key]
-        ax.axvline(t / scale_s, color=st.color, ls=st.line, lw=1.0, alpha=0.9, zorder=1.5)
-        drawn.add(key)
+    fig = ax.figure
+    box = {"facecolor": "white", "alpha": 0.7, "edgecolor": "none", "pad": 0.3}
+    for group in groups:
+        n = len(group)
+        for k, (t, dev, kind) in enumerate(group):
+            key = event_class(kind)
+            st = STYLES[key]
+            dx = SPREAD_PT * (k - (n - 1) / 2) / 72.0
+            shift = ScaledTranslation(dx, 0.0, fig.dpi_scale_trans)
+            line = ax.axvline(t / scale_s, color=st.color, ls=st.line, lw=1.0, alpha=0.9, zorder=1.5)
+            if dx:
+                line.set_transform(line.get_transform() + shift)
+            drawn.add(key)
+            if names and (n <= 2 or k == n - 1):
+                left = n == 2 and k == 0
+                text = dev if n <= 2 else " / ".join(e[1] for e in group)
+                pad = ScaledTranslation((-2.0 if left else 2.0) / 72.0, 0.0, fig.dpi_scale_trans)
+                ax.text(t / scale_s, 0.98, text, rotation=90, va="top", ha="right" if left else "left",
+                        fontsize=6.5, color="black", bbox=box, zorder=5, clip_on=True,
+                        transform=ax.get_xaxis_transform() + shift + pad)
     return drawn

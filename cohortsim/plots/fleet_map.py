@@ -1,5 +1,11 @@
 """A map of the fleet: paths over the area, radio link quality along them, and every membership
-event (crash, battery cutoff, repair, join, leave, out of range and back) where it happened."""
+event (crash, battery cutoff, repair, join, leave, out of range and back) where it happened.
+
+Each device has its own marker shape (the legend maps shapes to devices); the access point is a
+black star, a shape no device uses. Events at the same place (a static robot that crashes and
+rejoins, a laptop that joins and leaves) are fanned out side by side, so none hides another,
+and the rings of the positions at which a device was down are drawn over them.
+"""
 
 from __future__ import annotations
 
@@ -8,63 +14,96 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
+from matplotlib.transforms import offset_copy
 
 from cohortsim.plots.events import STYLES, event_class, legend_handles
 
-MARKERS = ["o", "s", "^", "D", "v", "P", "X", "*"]
+MARKERS = ["o", "s", "^", "D", "h", "p", "8", "d"]
+"""Device markers, in fleet order; none is the access point's star or an event's marker."""
+AP_MARKER = "*"
+DOWN_LABEL = "down, or not in the fleet"
+FAN_PT = 13.0  # points between the centres of events drawn at the same place
+
+
+def _groups(points: list[tuple[float, float]], tol: float) -> list[list[int]]:
+    """Indices of points that lie within ``tol`` of a group's first point, in order."""
+    groups: list[list[int]] = []
+    for i, (x, y) in enumerate(points):
+        for g in groups:
+            gx, gy = points[g[0]]
+            if abs(gx - x) <= tol and abs(gy - y) <= tol:
+                g.append(i)
+                break
+        else:
+            groups.append([i])
+    return groups
 
 
 def fleet_map_figure(summary: dict[str, Any]) -> Figure:
-    """Paths (sampled per timeline bin) coloured by the device's RSSI; failures as red crosses."""
-    devs = summary["timeline"]["devices"]
+    """Paths (sampled per timeline bin) coloured by the device's RSSI, with the events where
+    they happened and a legend of devices, access point and the event kinds shown."""
+    tl = summary["timeline"]
+    devs = tl["devices"]
     fig = Figure(figsize=(9, 6), layout="constrained")
     ax = fig.subplots()
     sc = None
+    handles: list[Line2D] = []
+    any_down = False
     for k, (dev_id, d) in enumerate(devs.items()):
         x, y, r = np.array(d["x_m"]), np.array(d["y_m"]), np.array(d["rssi_dbm"])
         r = np.where(r < -150, np.nan, r)
+        marker = MARKERS[k % len(MARKERS)]
         ax.plot(x, y, "-", color="lightgrey", lw=1, zorder=1)
-        sc = ax.scatter(x, y, c=r, cmap="viridis", vmin=-85, vmax=-35, s=14, zorder=2,
-                        marker=MARKERS[k % len(MARKERS)])
-        # names alternate above and below their start, so neighbours' names do not overlap
-        ax.annotate(dev_id, (x[0], y[0]), textcoords="offset points", xytext=(6, 6 if k % 2 == 0 else -14),
-                    fontsize=9, weight="bold", zorder=6,
-                    bbox={"facecolor": "white", "alpha": 0.7, "edgecolor": "none", "pad": 0.5})
+        sc = ax.scatter(x, y, c=r, cmap="viridis", vmin=-85, vmax=-35, s=18, zorder=2, marker=marker)
+        handles.append(Line2D([], [], marker=marker, ls="none", markerfacecolor="lightgrey",
+                              markeredgecolor="black", markersize=6, label=dev_id))
         down = ~np.array(d["up"], dtype=bool)
         if down.any():
-            ax.scatter(x[down], y[down], facecolor="none", edgecolor="black", s=40, lw=0.6, zorder=3)
-    shown = set()
+            any_down = True
+            ax.scatter(x[down], y[down], facecolor="none", edgecolor="black", s=60, lw=0.7, zorder=5)
+    w, h = tl.get("area_m") or (1.0, 1.0)
+    events = []
     for t, dev_id, kind in summary["events"]:
         if dev_id not in devs:
             continue
         d = devs[dev_id]
         i = min(range(len(d["t"])), key=lambda j: abs(d["t"][j] - t))
-        key = event_class(kind)
-        st = STYLES[key]
-        ax.scatter(d["x_m"][i], d["y_m"][i], marker=st.marker, color=st.color, s=90, lw=2, zorder=4)
-        shown.add(key)
-    tl = summary["timeline"]
+        events.append((d["x_m"][i], d["y_m"][i], event_class(kind)))
+    shown = set()
+    for group in _groups([(x, y) for x, y, _ in events], 0.01 * max(w, h)):
+        for n, i in enumerate(group):
+            x, y, key = events[i]
+            st = STYLES[key]
+            shift = offset_copy(ax.transData, fig=fig, x=FAN_PT * (n - (len(group) - 1) / 2), y=0.0,
+                                units="points")
+            ax.scatter([x], [y], marker=st.marker, color=st.color, s=80, lw=2, alpha=0.9, zorder=4,
+                       transform=shift)
+            shown.add(key)
     if tl.get("access_point_m"):
-        ax.scatter(*tl["access_point_m"], marker="^", s=160, color="black", zorder=5)
+        ax.scatter(*tl["access_point_m"], marker=AP_MARKER, s=260, color="black", zorder=6)
         ax.annotate("access point", tl["access_point_m"], textcoords="offset points",
-                    xytext=(8, -4), fontsize=8)
+                    xytext=(9, -4), fontsize=8, zorder=6)
+        handles.append(Line2D([], [], marker=AP_MARKER, ls="none", color="black", markersize=10,
+                              label="access point"))
     if tl.get("area_m"):
-        w, h = tl["area_m"]
         ax.plot([0, w, w, 0, 0], [0, 0, h, h, 0], color="black", lw=0.8)
     if sc is not None:
         cb = fig.colorbar(sc, ax=ax)
         cb.set_label("RSSI of the device's link (dBm); grey = no link")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    w, h = tl.get("area_m") or (1.0, 1.0)
     if max(w, h) / min(w, h) <= 3:  # equal axes unless the area is a long corridor
         ax.set_aspect("equal", adjustable="datalim")
     ax.grid(alpha=0.3)
-    handles = legend_handles(shown)
-    handles.append(Line2D([], [], marker="o", ls="none", markerfacecolor="none", markeredgecolor="black",
-                          label="device down"))
-    fig.legend(handles=handles, fontsize=7, loc="outside lower center", ncol=len(handles), title="events",
-               title_fontsize=7)
+    handles += legend_handles(shown)
+    if any_down:
+        handles.append(Line2D([], [], marker="o", ls="none", markerfacecolor="none", markeredgecolor="black",
+                              label=DOWN_LABEL))
+    parts = ["devices (marker; colour = RSSI)"] + (["access point"] if tl.get("access_point_m") else []) \
+        + (["events"] if shown or any_down else [])
+    title = parts[0] if len(parts) == 1 else ", ".join(parts[:-1]) + " and " + parts[-1]
+    fig.legend(handles=handles, fontsize=7, loc="outside lower center", ncol=min(len(handles), 6),
+               title=title, title_fontsize=7)
     ax.set_title(f"{summary['scenario']} / {summary['scheduler']}: positions every "
-                 f"{summary['timeline']['bin_s']:g} s, events where they happened", fontsize=10)
+                 f"{tl['bin_s']:g} s, events where they happened", fontsize=10)
     return fig

@@ -52,7 +52,7 @@ def replay_figure_frames(summary: Mapping[str, Any], rows: Iterable[Mapping[str,
     ax.set_aspect("equal" if max(w, h) / min(w, h) <= 3 else "auto")
     ax.plot([0, w, w, 0, 0], [0, 0, h, h, 0], color="black", lw=0.8)
     if tl.get("access_point_m"):
-        ax.scatter(*tl["access_point_m"], marker="^", s=140, color="black", zorder=2)
+        ax.scatter(*tl["access_point_m"], marker="*", s=200, color="black", zorder=2)  # as on the fleet map
     ax.grid(alpha=0.3)
     dots = ax.scatter(np.zeros(len(ids)), np.zeros(len(ids)), s=180, c=np.zeros(len(ids)), cmap="viridis",
                       vmin=-85, vmax=-35, edgecolor="black", zorder=4)

@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 
 def _smooth(y: np.ndarray) -> np.ndarray:
@@ -66,7 +67,7 @@ def loss_figure(log: list[dict[str, Any]], robots: list[str]) -> Figure:
 
 
 def reward_figure(log: list[dict[str, Any]], robots: list[str]) -> Figure:
-    fig = Figure(figsize=(4 * (len(robots) + 1), 3.4), layout="constrained")
+    fig = Figure(figsize=(4 * (len(robots) + 1) + 2.2, 3.4), layout="constrained")
     axes = fig.subplots(1, len(robots) + 1, squeeze=False)[0]
     x = _col(log, "update")
     for j, rb in enumerate(robots):
@@ -84,8 +85,8 @@ def reward_figure(log: list[dict[str, Any]], robots: list[str]) -> Figure:
     ax.set_title("dual variables")
     ax.set_xlabel("update")
     ax.grid(alpha=0.3)
-    if keys:
-        ax.legend(fontsize=8)
+    if keys:  # beside the panel, never over a curve
+        ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
     fig.suptitle("Phase C mean reward and Lagrangian duals (paper Fig. 5)")
     return fig
 
@@ -147,6 +148,7 @@ def offline_figure(log: list[dict[str, Any]]) -> Figure:
     ax2.set_title("Phase A: agreement with the auction (train, %)")
     for ax in (ax1, ax2):
         ax.grid(alpha=0.3)
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))  # epochs are whole numbers
     return fig
 
 

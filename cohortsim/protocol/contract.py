@@ -133,8 +133,13 @@ class Scheduler:
       (``.id``, ``.role``), ``.placement`` (``.processor``, ``"gpu"`` or ``"cpu"``), ``is_host``,
       every name of ``OBS_FIELDS`` as an attribute (``soc``, ``queue``, ``rtt_ms``, ...),
       ``vector()`` (the paper's o_t^i in ``OBS_FIELDS`` order), ``options`` (every processor
-      it could use), ``cost_on(placement)`` (expected wait + service, s) and ``route`` (from
-      the stage's input to this bidder).
+      it could use), ``cost_on(placement)`` (expected wait + service, s), ``moves_input``
+      (True when running the stage here means sending its input over the radio; False on the
+      device that already holds it) and ``route`` (from the stage's input to this bidder: a
+      :class:`~cohortsim.models.route.Route` with ``up``, ``s_per_byte``, the airtime per byte
+      summed over its hops, s, ``rtt_s`` and ``rssi_dbm`` of the weakest hop). A bidder's
+      estimate of moving the input: ``request.input_bytes * route.s_per_byte + rtt_ms / 1000``
+      s (``rtt_ms`` includes the airtime already queued on the shared channel).
     - ``ctx`` (from ``start``) is a :class:`SchedulerContext`: ``rng`` (``random.Random``),
       ``np_rng`` (``numpy.random.Generator``), ``now()``, ``every(interval_s, fn)``, ``fleet``
       (:class:`FleetEntry` per device), ``telemetry`` (device id -> latest broadcast fields),

@@ -56,10 +56,14 @@ def quickest(device: Device, stage: str, offered: Placement) -> tuple[Placement,
 class BidderView:
     """What one device knows when it answers a call for bids.
 
-    ``route`` is the route from the stage's input to this device (what an offload would pay);
-    ``link`` is this device's own radio link (to the AP, or to the calling host when ad hoc).
-    ``placement`` is the processor the bidder offers, as the scenario's ``protocol.offer`` rule
-    set it in the bid window; ``options`` lists every processor it could run the stage on.
+    ``route`` is the route from the stage's input to this device (what an offload would pay),
+    a :class:`~cohortsim.models.route.Route`: ``up``, ``s_per_byte`` (airtime per byte summed
+    over its hops, s), ``rtt_s`` and ``rssi_dbm`` (the weakest hop); all zeros when the input
+    is already here. ``moves_input`` says whether running the stage here means sending its
+    input over the radio. ``link`` is this device's own radio link (to the AP, or to the
+    calling host when ad hoc). ``placement`` is the processor the bidder offers, as the
+    scenario's ``protocol.offer`` rule set it in the bid window; ``options`` lists every
+    processor it could run the stage on.
     """
 
     __slots__ = ("device", "request", "placement", "route", "link", "channel_wait_s")

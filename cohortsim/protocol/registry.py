@@ -6,6 +6,7 @@ from __future__ import annotations
 import difflib
 import importlib
 import importlib.util
+import inspect
 import os
 import re
 import sys
@@ -102,11 +103,43 @@ def resolve_scheduler(name: str) -> type[Scheduler]:
     return cls
 
 
+def option_names(cls: type[Scheduler]) -> list[str] | None:
+    """The keyword options a scheduler class takes, in the order of its ``__init__``; None when
+    it takes any keyword (``**options``) and checks them itself (the GA)."""
+    init = cls.__init__
+    if init is Scheduler.__init__:
+        return []
+    params = list(inspect.signature(init).parameters.values())[1:]
+    if any(p.kind is p.VAR_KEYWORD for p in params):
+        return None
+    return [p.name for p in params if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
+
+
+def _unknown_options(name: str, cls: type[Scheduler], options: dict[str, Any]) -> str | None:
+    """One line naming the scheduler, the options it does not take and the ones it does."""
+    valid = option_names(cls)
+    if valid is None:
+        return None
+    unknown = [k for k in options if k not in valid]
+    if not unknown:
+        return None
+    if not valid:
+        return f"scheduler {name!r} takes no options (got {', '.join(unknown)})"
+    close = difflib.get_close_matches(unknown[0], valid, n=1)
+    hint = f"; did you mean {close[0]!r}?" if close else ""
+    what = f"option {unknown[0]!r}" if len(unknown) == 1 else "options " + ", ".join(map(repr, unknown))
+    return f"scheduler {name!r}: unknown {what} (its options: {', '.join(valid)}){hint}"
+
+
 def make_scheduler(name: str | Scheduler, **options: Any) -> Scheduler:
-    """An instance of the named scheduler (an instance passes through unchanged)."""
+    """An instance of the named scheduler (an instance passes through unchanged). An option the
+    scheduler does not take is refused in one line that lists the options it does take."""
     if isinstance(name, Scheduler):
         return name
     cls = resolve_scheduler(name)
+    refused = _unknown_options(name, cls, options)
+    if refused:
+        raise SchedulerError(refused)
     try:
         return cls(**options)
     except (TypeError, ValueError) as exc:

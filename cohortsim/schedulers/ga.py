@@ -84,7 +84,10 @@ class GAScheduler(Scheduler):
         try:
             self.params = GAParams(**options)
         except ValidationError as exc:
-            raise ValueError("; ".join(format_validation_error(exc))) from None
+            takes = f": unknown key (its options: {', '.join(GAParams.model_fields)})"
+            lines = [line.replace(": unknown key", takes, 1)  # an unknown option: name what it takes
+                     for line in format_validation_error(exc, model=GAParams)]
+            raise ValueError("; ".join(lines)) from None
         p = self.params
         if p.elite >= p.population:
             raise ValueError("elite must be smaller than population")

@@ -201,6 +201,48 @@ def test_bad_flags(tmp_path: Path, case: str) -> None:
     assert list(tmp_path.iterdir()) == []
 
 
+EXACT_CASES: dict[str, tuple[list[str], str]] = {
+    # the README's example, word for word
+    "unknown --set key": (["run", "--set", "network.nope=1"], "error: --set: network.nope: unknown key"),
+    "unknown --set key on the way": (["run", "--set", "network.nope.deeper=1"],
+                                     "error: --set: network.nope: unknown key"),
+    "misspelt --set key on the way": (["run", "--set", "network.path_los.exponent=4"],
+                                      "error: --set: network.path_los: unknown key; did you mean 'path_loss'?"),
+    "misspelt device id": (["run", "--set", "fleet.jackall.battery.capacity_wh=5"],
+                           "error: --set: fleet.jackall: no element with id or name 'jackall' "
+                           "(known: husky, jackal, spot); did you mean 'jackal'?"),
+    "unknown device id": (["run", "--set", "fleet.rover.initial_soc=0.5"],
+                          "error: --set: fleet.rover: no element with id or name 'rover' (known: husky, jackal, spot)"),
+    "misspelt pipeline name": (["run", "--set", "fleet.spot.pipelines.slam.fps=5"],
+                               "error: --set: fleet.spot.pipelines.slam: no element with id or name 'slam' "
+                               "(known: clip, sam); did you mean 'sam'?"),
+    "unknown auction option": (["compare", "--schedulers", "local,auction", "-o", "auction.nope=1"],
+                               "error: scheduler 'auction': unknown option 'nope' "
+                               "(its options: energy_weight, offload_penalty_s, cpu_offers)"),
+    "misspelt auction option": (["run", "-s", "auction", "-o", "energy_weigth=1"],
+                                "error: scheduler 'auction': unknown option 'energy_weigth' (its options: "
+                                "energy_weight, offload_penalty_s, cpu_offers); did you mean 'energy_weight'?"),
+    "unknown rl option": (["compare", "--schedulers", "auction,rl", "-o", "rl.nope=1"],
+                          "error: scheduler 'rl': unknown option 'nope' (its options: policy, sample, cpu_offers)"),
+    "option of a scheduler without options": (["compare", "--schedulers", "local,auction", "-o", "local.nope=1"],
+                                              "error: scheduler 'local' takes no options (got nope)"),
+    "unknown ga option": (["run", "-s", "ga", "-o", "populaton=8"],
+                          "error: scheduler 'ga': populaton: unknown key (its options: population, generations, "
+                          "tournament, crossover_rate, mutation_rate, elite, interval_s, horizon_s, "
+                          "slots_per_pipeline, miss_weight, energy_weight); did you mean 'population'?"),
+}
+
+
+@pytest.mark.parametrize("case", list(EXACT_CASES))
+def test_bad_paths_and_options_are_named_in_one_exact_line(tmp_path: Path, case: str) -> None:
+    args, message = EXACT_CASES[case]
+    out = tmp_path / "out"
+    res = cli(*args, "--duration", "5", "--out", out)
+    assert_bad(res, message, located=False)
+    assert res.stderr == message + "\n"
+    assert not out.exists()
+
+
 def test_out_is_an_existing_file(tmp_path: Path) -> None:
     out = tmp_path / "taken"
     out.write_text("keep me")

@@ -42,8 +42,11 @@ def test_paths_address_fields_ids_names_and_indices(paper):
 
 
 @pytest.mark.parametrize("path,value,message", [
-    ("nope.x", 1, "nope: no such field"),
-    ("fleet.rover.initial_soc", 1, "fleet.rover: no element with id or name 'rover'"),
+    ("nope.x", 1, "nope: unknown key"),  # as validation says it of a last step
+    ("netwrk.path_loss.exponent", 4.0, "netwrk: unknown key; did you mean 'network'?"),
+    ("fleet.rover.initial_soc", 1, "fleet.rover: no element with id or name 'rover' (known: husky, jackal, spot)"),
+    ("fleet.jackall.initial_soc", 1,
+     "fleet.jackall: no element with id or name 'jackall' (known: husky, jackal, spot); did you mean 'jackal'?"),
     ("fleet.3.initial_soc", 1, "fleet.3: index out of range"),
     ("fleet.-4.initial_soc", 1, "fleet.-4: index out of range"),
     ("duration_s.x.y", 1, "duration_s.x: cannot descend into a float"),

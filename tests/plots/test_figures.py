@@ -54,11 +54,42 @@ def test_timeline_and_fleet_map_mark_the_battery_cutoff_and_the_join(battery_run
     fig = timeline_figure(run_data(summary), None, "auction")
     labels = [t.get_text() for t in fig.legends[0].get_texts()]
     assert "battery cutoff" in labels and "join" in labels and "crash" not in labels
-    jackal_fps = fig.axes[1]  # husky, jackal, spot on the first row
-    assert any(abs(line.get_xdata()[0] - 13.342755 / 60) < 1e-6 for line in jackal_fps.get_lines()
+    husky_fps, jackal_fps = fig.axes[0], fig.axes[1]  # husky, jackal, spot on the first row
+    # a 30 s run: the time axis is in seconds, and each event line is named by its device
+    assert fig.axes[4].get_xlabel() == "time (s)"
+    assert any(abs(line.get_xdata()[0] - 13.342755) < 1e-6 for line in jackal_fps.get_lines()
                if len(line.get_xdata()) == 2 and line.get_xdata()[0] == line.get_xdata()[1])
+    assert sorted(t.get_text() for t in jackal_fps.texts) == ["jackal", "laptop"]
+    assert [t.get_text() for t in husky_fps.texts] == ["laptop"]  # the executor, in every column
+    # goal and budget are named on the right-hand axis, outside the data; one latency range
+    (goal_axis,) = husky_fps.child_axes
+    assert [t.get_text() for t in goal_axis.get_yticklabels()] == ["goal 2", "goal 4"]
+    assert [t.get_text() for t in fig.axes[3].child_axes[0].get_yticklabels()] == ["budget 1.8 s"]
+    assert len({ax.get_ylim() for ax in fig.axes[3:6]}) == 1
     fig = fleet_map_figure(summary)
-    assert {"battery cutoff", "join", "device down"} <= {t.get_text() for t in fig.legends[0].get_texts()}
+    texts = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert texts == ["husky", "jackal", "spot", "laptop", "access point", "battery cutoff", "join",
+                     "down, or not in the fleet"]
+
+
+def test_the_fleet_map_lists_only_what_occurs_and_fans_out_events_at_one_place():
+    summary = cs.run(cs.load_scenario("fault-sprint"), "auction", seed=0, duration_s=60).to_dict()
+    fig = fleet_map_figure(summary)
+    texts = [t.get_text() for t in fig.legends[0].get_texts()]
+    # ad hoc: no access point; husky is down 10-25 s and the laptop outside the fleet
+    assert texts == ["husky", "jackal", "spot", "laptop", "crash", "join", "leave",
+                     "down, or not in the fleet"]
+    ax = fig.axes[0]
+    fig.canvas.draw()
+    # husky (static at 20, 20) crashes and rejoins there: two markers side by side, 13 points apart
+    marks = [c for c in ax.collections if c.get_offsets().shape == (1, 2)]
+    at_husky = sorted(c.get_offset_transform().transform(c.get_offsets())[0][0] for c in marks
+                      if tuple(c.get_offsets()[0]) == (20.0, 20.0))
+    assert len(at_husky) == 2 and at_husky[1] - at_husky[0] == pytest.approx(13 * fig.dpi / 72)
+    quiet = cs.run(cs.load_scenario("paper-3robots"), "local", seed=0, duration_s=30).to_dict()
+    fig = fleet_map_figure(quiet)
+    assert [t.get_text() for t in fig.legends[0].get_texts()] == ["husky", "jackal", "spot", "access point"]
+    assert fig.legends[0].get_title().get_text() == "devices (marker; colour = RSSI) and access point"
 
 
 def test_the_breakdown_figure_has_a_bar_per_pipeline_and_the_budget(battery_run):
@@ -79,7 +110,8 @@ def test_the_channel_figure_draws_each_bin_the_budget_and_the_events(battery_run
     ax_u, ax_q = fig.axes
     util = next(line for line in ax_u.get_lines() if len(line.get_xdata()) == len(ch["utilisation"]))
     assert list(util.get_ydata()) == pytest.approx([100 * u for u in ch["utilisation"]])
-    assert list(util.get_xdata()) == pytest.approx([(k + 0.5) * 2.0 / 60 for k in range(15)])
+    assert list(util.get_xdata()) == pytest.approx([(k + 0.5) * 2.0 for k in range(15)])  # seconds
+    assert ax_q.get_xlabel() == "time (s)"
     assert "1.8 s latency budget" in [t.get_text() for t in ax_q.texts]
     labels = [t.get_text() for t in fig.legends[0].get_texts()]
     assert labels[:3] == ["Auction", "mean over the bin", "peak within the bin"]
@@ -158,3 +190,37 @@ def test_a_dual_that_never_moves_is_dashed_and_says_so():
     fig = reward_figure(_training_log(), ["a"])
     labels = [t.get_text() for t in fig.axes[-1].get_legend().get_texts()]
     assert labels == ["deadline", "energy_a (0 throughout)", "miss_sam"]
+
+
+def test_the_energy_figure_tells_coinciding_schedulers_apart_and_keeps_the_legend_below():
+    from cohortsim.compare import compare
+    from cohortsim.plots.bars import energy_figure
+
+    data = compare(cs.load_scenario("paper-3robots"), ["local", "auction", "ga"], [0], duration_s=30).to_dict()
+    fig = energy_figure(data)
+    husky = fig.axes[0]
+    # (the dash pattern itself: get_linestyle() calls every custom pattern '--')
+    styles = [(line.get_color(), line._unscaled_dash_pattern, line.get_linewidth()) for line in husky.get_lines()]
+    assert len({s[1] for s in styles}) == 3  # a dash style per scheduler, not only a colour
+    assert styles[0][2] > styles[1][2]  # the solid first line is wide, underneath the others
+    assert husky.get_xlabel() == "time (s)"
+    fig.canvas.draw()
+    legend = fig.legends[0].get_window_extent()
+    assert [t.get_text() for t in fig.legends[0].get_texts()] == ["Baseline (local)", "Auction", "GA"]
+    assert all(legend.y1 < ax.get_window_extent().y0 for ax in fig.axes)  # below every panel
+
+
+def test_the_dual_legend_sits_beside_its_panel_and_epochs_tick_in_whole_numbers():
+    from cohortsim.plots.training import offline_figure, reward_figure
+
+    fig = reward_figure(_training_log(), ["a"])
+    fig.canvas.draw()
+    duals = fig.axes[-1]
+    assert duals.get_legend().get_window_extent().x0 > duals.get_window_extent().x1  # off the curves
+    offline = [{"phase": "A", "epoch": k, "loss": 1.0 / (k + 1), "train_agreement": 0.69 + 0.003 * k}
+               for k in range(5)]
+    fig = offline_figure(offline)
+    fig.canvas.draw()
+    for ax in fig.axes:
+        ticks = [t for t in ax.get_xticks() if ax.get_xlim()[0] <= t <= ax.get_xlim()[1]]
+        assert ticks == [0, 1, 2, 3, 4]

@@ -88,6 +88,24 @@ def test_version_and_short_help():
     assert p.returncode == 0 and "--json" in p.stdout and "<bool>" not in p.stdout
 
 
+def test_every_command_is_listed_by_a_one_line_sentence():
+    """``cohortsim --help`` lists each command by the first paragraph of its docstring, with
+    its line breaks kept: that paragraph must be one whole sentence on one line."""
+    import typer
+
+    from cohortsim.cli import _register, app
+
+    _register()  # the commands register on import, as main() does
+    group = typer.main.get_command(app)
+    firsts = {name: cmd.help.strip().split("\n\n")[0] for name, cmd in group.commands.items()}
+    assert len(firsts) >= 17 and {"report", "plot-sweep", "schema"} <= set(firsts)
+    bad = {name: first for name, first in firsts.items() if "\n" in first or not first.endswith((".", ")"))}
+    assert bad == {}
+    listing = run_cli("--help").stdout
+    assert "Write one self-contained HTML page of a run or compare folder." in listing
+    assert "tables, figures, events," not in listing
+
+
 def test_a_flag_given_a_value_says_flags_take_none():
     p = run_cli("run", "--json", "true")
     assert p.returncode == 2

@@ -132,7 +132,7 @@ def test_set_reaches_the_scenario_and_bad_sets_exit_2(tmp_path):
     assert bad.returncode == 2 and "Traceback" not in bad.stderr
     assert bad.stderr.startswith("error: --set: protocol.offer:") and len(bad.stderr.splitlines()) == 1
     assert cli("compare", "--set", "network.nope=1", "--seeds", "1,").stderr == "error: --set: network.nope: unknown key\n"
-    assert "no such field" in cli("compare", "--set", "network.nope.deeper=1", "--seeds", "1,").stderr
+    assert cli("compare", "--set", "network.nope.deeper=1", "--seeds", "1,").stderr == "error: --set: network.nope: unknown key\n"
     assert cli("baseline", "--set", "fleet.spott.initial_soc=0.5", "--out", str(tmp_path / "q.json")).returncode == 2
     assert not (tmp_path / "q.json").exists()
     assert "PATH=VALUE" in cli("train", "--out", str(tmp_path / "p"), "--set", "protocol.offer").stderr
