@@ -47,31 +47,39 @@ def service_figure(service: list[Fit]) -> Figure:
     return fig
 
 
+def _panel() -> tuple[Figure, object]:
+    fig = Figure(figsize=(6.4, 4.2), layout="constrained")
+    return fig, fig.subplots()
+
+
+def _finish(ax, f: Fit, xlabel: str, ylabel: str) -> None:  # noqa: ANN001
+    """Labels, grid, legend and the fit's numbers as the title."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7)
+    _title(ax, f)
+
+
 def _scatter(ax, x: np.ndarray, y: np.ndarray) -> None:  # noqa: ANN001
     step = max(1, len(x) // 3000)  # a few thousand points say it all
     ax.scatter(x[::step], y[::step], s=4, alpha=0.35, color="#636363", label="measured")
 
 
 def line_figure(f: Fit, xlabel: str, ylabel: str, x_range: tuple[float, float] | None = None) -> Figure:
-    fig = Figure(figsize=(6.4, 4.2), layout="constrained")
-    ax = fig.subplots()
+    fig, ax = _panel()
     x, y = f.data["x"], f.data["y"]
     _scatter(ax, x, y)
     a, b = f.data["fit"]
     lo, hi = x_range or (float(x.min()), float(x.max()))
     grid = np.linspace(lo, hi, 50)
     ax.plot(grid, a + b * grid, color="#cb181d", lw=1.6, label="fitted line")
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    _title(ax, f)
+    _finish(ax, f, xlabel, ylabel)
     return fig
 
 
 def path_loss_figure(f: Fit) -> Figure:
-    fig = Figure(figsize=(6.4, 4.2), layout="constrained")
-    ax = fig.subplots()
+    fig, ax = _panel()
     d, r = f.data["x"], f.data["y"]
     _scatter(ax, d, r)
     a, b = f.data["fit"]
@@ -88,17 +96,12 @@ def path_loss_figure(f: Fit) -> Figure:
     ax.xaxis.set_major_locator(FixedLocator(ticks))
     ax.xaxis.set_major_formatter(ScalarFormatter())
     ax.xaxis.set_minor_formatter(NullFormatter())
-    ax.set_xlabel("distance to the access point (m, log scale)")
-    ax.set_ylabel("RSSI (dBm)")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=7)
-    _title(ax, f)
+    _finish(ax, f, "distance to the access point (m, log scale)", "RSSI (dBm)")
     return fig
 
 
 def rtt_figure(f: Fit) -> Figure:
-    fig = Figure(figsize=(6.4, 4.2), layout="constrained")
-    ax = fig.subplots()
+    fig, ax = _panel()
     r, y = f.data["x"], f.data["y"]
     _scatter(ax, r, 1000 * y)
     base, knee, slope = f.data["fit"]
@@ -106,11 +109,7 @@ def rtt_figure(f: Fit) -> Figure:
     ax.plot(grid, 1000 * (base + slope * np.maximum(0.0, knee - grid)), color="#cb181d", lw=1.6,
             label="fitted hinge")
     ax.axvline(knee, color="black", lw=0.8, ls=(0, (4, 3)))
-    ax.set_xlabel("RSSI (dBm)")
-    ax.set_ylabel("RTT (ms)")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    _title(ax, f)
+    _finish(ax, f, "RSSI (dBm)", "RTT (ms)")
     return fig
 
 
