@@ -180,16 +180,30 @@ def fields_at(model: type[BaseModel], loc: Sequence[object]) -> list[str]:
     return sorted({f.alias or n for m in models for n, f in m.model_fields.items()})
 
 
+def did_you_mean(word: str, known: Iterable[str]) -> str:
+    """``; did you mean 'closest'?`` for the known word closest to ``word``, or "" when none is
+    close: the hint every "unknown ..." message ends with."""
+    close = difflib.get_close_matches(word, list(known), n=1)  # pragma: no mutate (only the first is read)
+    return f"; did you mean {close[0]!r}?" if close else ""
+
+
 def _did_you_mean(loc: Sequence[object], model: type[BaseModel] | None) -> str:
     key = loc[-1] if loc else None
     if model is None or not isinstance(key, str):
         return ""
-    close = difflib.get_close_matches(key, fields_at(model, loc[:-1]), n=1, cutoff=0.6)
-    return f"; did you mean {close[0]!r}?" if close else ""
+    return did_you_mean(key, fields_at(model, loc[:-1]))
 
 
 def _discriminator(ctx: dict) -> str:
     return str(ctx.get("discriminator", "kind")).strip("'\"")
+
+
+_INPUT_NOT_SHOWN = frozenset({
+    "missing", "extra_forbidden",  # there is no input, or the key is the input
+    "recursion_loop",  # the input contains itself
+    "union_tag_invalid", "union_tag_not_found",  # the message names the tag; the input is a mapping
+})
+"""Kinds of problem whose message does not end with ``(got <input>)``."""
 
 
 def format_validation_error(exc: ValidationError, data: Any = _NO_DATA,
@@ -204,7 +218,7 @@ def format_validation_error(exc: ValidationError, data: Any = _NO_DATA,
         kind = err["type"]
         ctx = err.get("ctx") or {}
         loc = format_loc(err["loc"], data)
-        show_input = kind not in ("missing", "extra_forbidden", "recursion_loop")
+        show_input = kind not in _INPUT_NOT_SHOWN
         if kind == "union_tag_invalid":
             loc = f"{loc}.{_discriminator(ctx)}" if loc != "(top level)" else _discriminator(ctx)
             given = err.get("input")
@@ -212,11 +226,9 @@ def format_validation_error(exc: ValidationError, data: Any = _NO_DATA,
             shown = repr(tag)
             shown = shown if len(shown) <= 40 else shown[:37] + "..."
             msg = f"unknown {_discriminator(ctx)} {shown} (expected one of {ctx.get('expected_tags')})"
-            show_input = False
         elif kind == "union_tag_not_found":
             loc = f"{loc}.{_discriminator(ctx)}" if loc != "(top level)" else _discriminator(ctx)
             msg = "required field is missing"
-            show_input = False
         elif kind in _MESSAGES:
             try:
                 msg = _MESSAGES[kind](ctx)
@@ -228,7 +240,8 @@ def format_validation_error(exc: ValidationError, data: Any = _NO_DATA,
             msg = err["msg"]
             if msg.startswith("Value error, "):
                 msg = msg[len("Value error, "):]
-                show_input = False  # a model check: the input is the whole mapping
+                # a model check: the input is the whole mapping (a None here would be as false)
+                show_input = False  # pragma: no mutate
             msg = msg[:1].lower() + msg[1:]
         if "[key]" in err["loc"]:
             msg = "key " + msg

@@ -6,7 +6,6 @@ can print them and exit 2 without a traceback.
 
 from __future__ import annotations
 
-import difflib
 import functools
 import math
 from importlib import resources
@@ -17,7 +16,14 @@ import yaml
 from pydantic import ValidationError
 
 from cohortsim.config.device import DeviceProfile
-from cohortsim.config.errors import ConfigError, format_validation_error, join_key, member, one_line
+from cohortsim.config.errors import (
+    ConfigError,
+    did_you_mean,
+    format_validation_error,
+    join_key,
+    member,
+    one_line,
+)
 from cohortsim.config.scenario import FleetMember, Scenario, TraceMobility, WaypointMobility
 from cohortsim.config.workload import STAGES
 
@@ -99,10 +105,8 @@ def resolve_scenario_path(name_or_path: str | Path | None) -> Path:
     if name.lower() in ("true", "false", "yes", "no", "on", "off"):
         raise ConfigError([f"unknown scenario {name!r}: flags such as --json take no value "
                            f"(write --json, not --json {name})"])
-    close = difflib.get_close_matches(name, list(bundled), n=1)
-    hint = f"; did you mean {close[0]!r}?" if close else ""
     raise ConfigError([f"unknown scenario {name!r}: not a file and not bundled "
-                       f"(bundled: {', '.join(bundled)}){hint}"])
+                       f"(bundled: {', '.join(bundled)}){did_you_mean(name, bundled)}"])
 
 
 _PROFILES: dict[tuple[str, int, int], DeviceProfile] = {}
@@ -284,11 +288,6 @@ def _check_trace(m: FleetMember, where: str, base_dir: Path | None, w: float, h:
     return problems
 
 
-def _hint(key: str, known: list[str]) -> str:
-    close = difflib.get_close_matches(key, known, n=1)
-    return f"; did you mean {close[0]!r}?" if close else ""
-
-
 def _step(node: Any, key: str, path: str) -> tuple[Any, Any]:
     """One dotted-path step: a mapping key, a list index, or a list element's id/name.
 
@@ -296,7 +295,7 @@ def _step(node: Any, key: str, path: str) -> tuple[Any, Any]:
     closest field); an unknown id or name lists the elements' ids (or names)."""
     if isinstance(node, dict):
         if key not in node:
-            raise ConfigError([f"{path}: unknown key{_hint(key, [str(k) for k in node])}"])
+            raise ConfigError([f"{path}: unknown key{did_you_mean(key, [str(k) for k in node])}"])
         return node, key
     if isinstance(node, list):
         if key.lstrip("-").isdigit():
@@ -310,7 +309,7 @@ def _step(node: Any, key: str, path: str) -> tuple[Any, Any]:
         labels = [str(item.get("id") or item.get("name")) for item in node
                   if isinstance(item, dict) and (item.get("id") or item.get("name"))]
         known = f" (known: {', '.join(labels)})" if labels else ""
-        raise ConfigError([f"{path}: no element with id or name {key!r}{known}{_hint(key, labels)}"])
+        raise ConfigError([f"{path}: no element with id or name {key!r}{known}{did_you_mean(key, labels)}"])
     raise ConfigError([f"{path}: cannot descend into a {type(node).__name__}"])
 
 

@@ -14,7 +14,8 @@ MAX_START_GAP_M = 0.5
 
 
 def _from_csv(path: Path, device: str) -> list[tuple[float, float, float]]:
-    with path.open(newline="", encoding="utf-8") as fh:
+    # csv's own advice for its files; UTF-8 whatever the locale (equal to the default here)
+    with path.open(newline="", encoding="utf-8") as fh:  # pragma: no mutate
         reader = csv.DictReader(fh)
         cols = reader.fieldnames or []
         missing = [c for c in ("t", "x_m", "y_m") if c not in cols]
@@ -38,7 +39,8 @@ def read_trace(path: Path, device: str) -> list[tuple[float, float, float]]:
     from cohortsim.recordings.read import read_recording  # recordings build on config: import late
 
     odom = read_recording(path).of("odom", device)
-    return list(zip(odom["t"], odom["x_m"], odom["y_m"], strict=True))
+    t, x, y = odom["t"], odom["x_m"], odom["y_m"]
+    return list(zip(t, x, y, strict=True))  # pragma: no mutate (one table's columns: equal lengths)
 
 
 def trace_problems(samples: list[tuple[float, float, float]], where: str, start: list[float],

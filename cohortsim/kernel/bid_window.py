@@ -26,7 +26,7 @@ class BidWindow:
     """Collects the bidders of one stage and the time the host waits for them."""
 
     def __init__(self, network: Network, devices: Sequence[Device], window_s: float,
-                 max_bidders: int | None = None, offer: str = "device") -> None:
+                 max_bidders: int | None, offer: str) -> None:
         if offer not in OFFER_RULES:
             raise ValueError(f"protocol.offer must be one of {', '.join(OFFER_RULES)} (got {offer!r})")
         self.network = network
@@ -34,9 +34,11 @@ class BidWindow:
         self.devices = list(devices)
         self.window_s = window_s
         self.max_bidders = max_bidders
-        self._tick = -1.0
-        self._grid: NeighbourGrid | None = None
-        self._near: dict[int, list[Device]] = {}
+        # the neighbour table of the current link-refresh tick, built at the first tick (so
+        # these starting values are never read: any non-tick sentinel would do)
+        self._tick = -1.0  # pragma: no mutate
+        self._grid: NeighbourGrid | None = None  # pragma: no mutate
+        self._near: dict[int, list[Device]] = {}  # pragma: no mutate
 
     def _candidates(self, host: Device, now: float) -> list[Device]:
         """The whole fleet, or only the host's nearest ``max_bidders`` radio neighbours.

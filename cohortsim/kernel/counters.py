@@ -11,6 +11,9 @@ from collections import deque
 
 from cohortsim.kernel.sketch import QuantileSketch
 
+EMPTY_BIN = (0, 0, 0.0, 0.0)
+"""A timeline bin with no completion: [completions, successes, latency sum, latency max]."""
+
 
 class PipelineStats:
     """Counters of one (host, pipeline)."""
@@ -57,7 +60,7 @@ class PipelineStats:
         b = int(now / self.bin_s)
         bins = self.bins
         while len(bins) <= b:
-            bins.append([0, 0, 0.0, 0.0])
+            bins.append(list(EMPTY_BIN))
         row = bins[b]
         row[0] += 1
         row[1] += ok

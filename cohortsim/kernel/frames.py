@@ -22,6 +22,7 @@ is still in flight.
 
 from __future__ import annotations
 
+import math
 import operator
 import random
 from collections.abc import Callable, Generator
@@ -128,7 +129,7 @@ class StagePath:
         stats = src.stats
         now = self.env.now
         success = False
-        latency = float("nan")
+        latency = math.nan
         if frame is not None:
             self.holdings.unhost(frame)
             src.in_flight -= 1

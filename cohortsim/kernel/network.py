@@ -41,7 +41,8 @@ class Network:
         self.model = RadioModel(cfg)
         self.channels = [Slots(env, 1) for _ in range(cfg.channels)]
         self.ap = cfg.topology == "access_point"
-        self.ap_pos = tuple(cfg.access_point_position_m) if cfg.access_point_position_m else (0.0, 0.0)
+        # no position only in ad-hoc Wi-Fi, where nothing links to an access point
+        self.ap_pos = tuple(cfg.access_point_position_m or (0.0, 0.0))  # pragma: no mutate
         self.ap_eirp = cfg.access_point_tx_power_dbm
         self._streams = streams
         self._shadow: dict[tuple[str, ...], ShadowingProcess] = {}
@@ -57,11 +58,12 @@ class Network:
         self._queued_peak = 0.0
         # the table of the current tick: AP links by device index, direct links and routes by
         # index pair. _asked is the last clock reading, so one instant computes its tick once.
+        # The first reading starts the first table, so these starting values are never read.
         self._asked = -1.0
-        self._tick = -1.0
-        self._ap_links: dict[int, LinkState] = {}
-        self._links: dict[tuple[int, int], LinkState] = {}
-        self._routes: dict[tuple[int, int], Route] = {}
+        self._tick = -1.0  # pragma: no mutate
+        self._ap_links: dict[int, LinkState] = {}  # pragma: no mutate
+        self._links: dict[tuple[int, int], LinkState] = {}  # pragma: no mutate
+        self._routes: dict[tuple[int, int], Route] = {}  # pragma: no mutate
 
     def _shadowing(self, key: tuple[str, ...]) -> ShadowingProcess:
         proc = self._shadow.get(key)

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Literal
 
 from cohortsim.config.documents import Document, read_document
+from cohortsim.kernel.counters import EMPTY_BIN
 
 if TYPE_CHECKING:
     from cohortsim.kernel.world import World
@@ -210,7 +211,7 @@ def summarize(world: World, wall_time_s: float = 0.0) -> Summary:
             "stages_run": d.stages_run,
             "energy_wh": d.compute_j / 3600.0,
             "total_energy_wh": d.total_j / 3600.0,
-            "soc_drop_pct": 0.0 if d.battery.mains else 100.0 * (d.battery.initial_soc - d.battery.soc),
+            "soc_drop_pct": 100.0 * (d.battery.initial_soc - d.battery.soc),  # 0 on mains: it never drains
             "final_soc": d.battery.soc,
             "mean_power_w": _ratio(d.total_j, t),
             "failed": d.failures > 0,
@@ -230,7 +231,7 @@ def summarize(world: World, wall_time_s: float = 0.0) -> Summary:
     nbins = int(t / world.scenario.timeline_bin_s + 1e-9)
     for src in world.sources:
         s = src.stats
-        rows = (s.bins + [[0, 0, 0.0, 0.0]] * nbins)[:max(nbins, len(s.bins))]
+        rows = s.bins + [EMPTY_BIN] * (nbins - len(s.bins))  # bins after the last completion
         timeline["pipelines"].setdefault(s.host, {})[s.name] = {
             "fps": [r[0] / s.bin_s for r in rows],
             "success": [_ratio(r[1], r[0]) for r in rows],

@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import difflib
 import importlib
 import importlib.util
 import inspect
@@ -15,6 +14,7 @@ from importlib.metadata import entry_points
 from pathlib import Path
 from typing import Any
 
+from cohortsim.config.errors import did_you_mean
 from cohortsim.protocol.contract import Scheduler
 
 BUILTINS: dict[str, str] = {
@@ -94,9 +94,8 @@ def resolve_scheduler(name: str) -> type[Scheduler]:
         plugins = _plugins()
         if name not in plugins:
             known = available_schedulers()
-            close = difflib.get_close_matches(name, known, n=1)
-            hint = f"; did you mean {close[0]!r}?" if close else ""
-            raise SchedulerError(f"unknown scheduler {name!r} (known: {', '.join(known)}){hint}")
+            raise SchedulerError(f"unknown scheduler {name!r} (known: {', '.join(known)})"
+                                 f"{did_you_mean(name, known)}")
         cls = plugins[name].load()
     if not (isinstance(cls, type) and issubclass(cls, Scheduler)):
         raise SchedulerError(f"{name!r} is not a cohortsim.schedulers.Scheduler subclass")
@@ -125,10 +124,8 @@ def _unknown_options(name: str, cls: type[Scheduler], options: dict[str, Any]) -
         return None
     if not valid:
         return f"scheduler {name!r} takes no options (got {', '.join(unknown)})"
-    close = difflib.get_close_matches(unknown[0], valid, n=1)
-    hint = f"; did you mean {close[0]!r}?" if close else ""
     what = f"option {unknown[0]!r}" if len(unknown) == 1 else "options " + ", ".join(map(repr, unknown))
-    return f"scheduler {name!r}: unknown {what} (its options: {', '.join(valid)}){hint}"
+    return f"scheduler {name!r}: unknown {what} (its options: {', '.join(valid)}){did_you_mean(unknown[0], valid)}"
 
 
 def make_scheduler(name: str | Scheduler, **options: Any) -> Scheduler:

@@ -48,3 +48,48 @@ def test_a_missing_trace_file_is_named(tmp_path):
     sc = cs.load_scenario("spot-patrol-trace")
     with pytest.raises(ConfigError, match=r"fleet.spot.mobility.file: .*nope.csv not found"):
         cs.with_changes(sc, {SPOT: {"kind": "trace", "file": str(tmp_path / "nope.csv")}})
+
+
+def _problems(samples, start=(0.0, 0.0), max_speed=1.0):  # noqa: ANN001, ANN202
+    from cohortsim.config.trace import trace_problems
+
+    return trace_problems(samples, "at", list(start), 10.0, 20.0, max_speed)
+
+
+def test_a_trace_on_the_limits_is_accepted():
+    """The area's edges, the profile's top speed and a start half a metre off are all allowed."""
+    assert _problems([(0.0, 0.0, 0.0), (10.0, 10.0, 0.0), (30.0, 10.0, 20.0), (52.0, 0.0, 20.0)],
+                     max_speed=1.0) == []
+    assert _problems([(5.0, 3.0, 4.0), (6.0, 3.0, 5.0)], start=(3.0, 4.5)) == []  # 1.0 m/s, 0.5 m off
+
+
+@pytest.mark.parametrize("samples, start, problem", [
+    ([(10.0, 0.0, 0.0), (11.0, 0.0, 10.0)], (0.0, 0.0),  # straight up: the y step counts
+     "at: 10 m/s between t = 10 and 11 s exceeds the profile's max_speed_mps 1"),
+    ([(0.0, 0.0, 0.0), (2.0, 3.0, 0.0)], (0.0, 0.0),
+     "at: 1.5 m/s between t = 0 and 2 s exceeds the profile's max_speed_mps 1"),
+    ([(0.0, 1.0, 1.0), (0.0, 1.0, 1.0)], (1.0, 1.0),
+     "at: time must increase: sample 1 at t = 0 s follows t = 0 s"),
+    ([(0.0, 2.0, 5.0), (4.0, 2.0, 1.0)], (2.0, 6.0),  # off in y only
+     "at: the trace starts at (2, 5), not at position_m [2.0, 6.0] (set position_m to it)"),
+    ([(0.0, 2.0, 5.0), (4.0, 2.0, 1.0)], (1.0, 5.0),  # off in x only
+     "at: the trace starts at (2, 5), not at position_m [1.0, 5.0] (set position_m to it)"),
+])
+def test_each_limit_of_a_trace_is_checked_on_both_axes(samples, start, problem):
+    assert _problems(samples, start) == [problem]
+
+
+def test_a_trace_is_read_from_a_recordings_odometry(tmp_path):
+    """A recording folder in the CSV layout: the member's own odometry rows, in order; a CSV
+    trace must be named .csv (any other file is taken for a recording)."""
+    from cohortsim.config.trace import read_trace
+
+    rec = tmp_path / "rec"
+    rec.mkdir()
+    (rec / "odom.csv").write_text("t,device,x_m,y_m,speed_mps\n0,spot,10,10,0\n0,husky,1,2,0\n"
+                                  "2.5,spot,11,10.5,0.4\n2.5,husky,1,3,0.4\n")
+    assert read_trace(rec, "spot") == [(0.0, 10.0, 10.0), (2.5, 11.0, 10.5)]
+    assert read_trace(rec, "husky") == [(0.0, 1.0, 2.0), (2.5, 1.0, 3.0)]
+    (tmp_path / "walk.txt").write_text("t,x_m,y_m\n0,10,10\n1,11,10\n")
+    with pytest.raises(ConfigError, match="walk.txt: not a recording"):
+        read_trace(tmp_path / "walk.txt", "spot")

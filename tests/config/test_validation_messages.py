@@ -106,3 +106,29 @@ def test_the_discriminator_defaults_to_kind_and_loses_its_quotes():
     assert _discriminator({}) == "kind"
     assert _discriminator({"discriminator": "'type'"}) == "type"
     assert _discriminator({"discriminator": '"mode"'}) == "mode"
+
+
+class Node(BaseModel):
+    c: Node | None = None
+
+
+def test_the_input_is_shown_up_to_forty_characters_but_never_when_it_contains_itself():
+    assert lines(Robot, {"motion": {"kind": "static"}, "n": "y" * 38}) == [
+        f"n: must be an integer (got '{'y' * 38}')"]  # 40 characters with the quotes
+    assert lines(Robot, {"motion": {"kind": "static"}, "n": "y" * 39}) == ["n: must be an integer"]
+    loop: dict = {}
+    loop["c"] = loop  # its repr, "{'c': {...}}", is short
+    assert lines(Node, loop) == ["c: refers to itself (recursive YAML alias)"]
+
+
+def test_a_tag_error_on_an_input_that_is_no_mapping_takes_the_tag_from_the_context():
+    exc = ValidationError.from_exception_data("X", [{
+        "type": "union_tag_invalid", "loc": ("motion",), "input": "kind of",
+        "ctx": {"discriminator": "'kind'", "tag": "fly", "expected_tags": "'a', 'b'"}}])
+    assert format_validation_error(exc) == ["motion.kind: unknown kind 'fly' (expected one of 'a', 'b')"]
+
+
+def test_an_error_that_reuses_a_known_kind_without_its_context_keeps_its_own_words():
+    exc = ValidationError.from_exception_data("X", [
+        {"type": PydanticCustomError("greater_than", "Too big for {what}", {"what": "x"}), "loc": ("a",), "input": 0}])
+    assert format_validation_error(exc) == ["a: Too big for x (got 0)"]

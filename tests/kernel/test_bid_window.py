@@ -3,6 +3,8 @@ waits (the slowest bidder's round trip, or the whole window when a member stays 
 
 from __future__ import annotations
 
+import pytest
+
 import cohortsim as cs
 from cohortsim.config.loading import validate_scenario
 from cohortsim.protocol.request import StageRequest
@@ -150,3 +152,13 @@ def test_with_no_refresh_grid_neighbours_are_found_where_devices_are_now():
 def test_a_fleet_one_larger_than_the_call_is_already_cut_to_the_nearest():
     world = _moving(1.0, max_bidders=2)  # four devices: the host and its 2 nearest of 3
     assert [d.id for d in world.bid_window._candidates(world.by_id["host"], 0.0)] == ["a", "b"]
+
+
+def test_an_offer_rule_outside_the_protocol_is_refused_with_the_rules():
+    from cohortsim.kernel.bid_window import BidWindow
+
+    world = _world([("a", 60.0)])
+    with pytest.raises(ValueError) as info:
+        BidWindow(world.network, world.devices, 0.05, None, "cheapest")
+    assert str(info.value) == "protocol.offer must be one of device, processor (got 'cheapest')"
+    assert BidWindow(world.network, world.devices, 0.05, None, "processor").quickest

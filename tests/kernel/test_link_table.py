@@ -39,3 +39,16 @@ def test_an_absent_device_near_empty_is_polled_every_tolerance_not_spun():
     laptop.battery.drain(laptop.battery.usable_j - 1e-6)
     watch = faults.battery_watchdog(world, laptop, tolerance_s=2e-3)
     assert next(watch)._delay == 2e-3
+
+
+def test_the_first_question_at_any_time_gets_the_links_of_that_tick():
+    """A fresh network asked first at t = 1 s answers for the tick of 1 s, as one that was
+    asked at 0 s first does (no starting value of its clock is taken for an answer)."""
+    sc = cs.load_scenario("paper-3robots")
+    fresh, warmed = World(sc, "local", 0), World(sc, "local", 0)
+    step = sc.network.link_refresh_s
+    warmed.network.ap_link(warmed.devices[0], 0.0)
+    for t in (1.0, 1.0 + step):
+        assert fresh.network.ap_link(fresh.devices[0], t) == warmed.network.ap_link(warmed.devices[0], t)
+    moved = fresh.network.ap_link(fresh.devices[0], 1.0 + step)
+    assert moved != warmed.network.ap_link(warmed.devices[0], 0.0)  # Husky drives off at 1 m/s

@@ -84,3 +84,45 @@ def test_every_calls_at_zero_then_each_interval_and_refuses_a_bad_interval(sprin
         with pytest.raises(ValueError, match=r"^interval_s must be > 0$"):
             w.scheduler_ctx.every(bad, lambda: None)
     w.scheduler_ctx.every(0.5, lambda: None)  # below 1 s is fine
+
+
+class _Keeps(cs.Scheduler):
+    """Keeps the context it is started with; bids like the local scheduler."""
+
+    def start(self, ctx):
+        self.ctx = ctx
+        self.first_draw = ctx.rng.random()
+
+    def bids(self, request, bidders):
+        return [0.0 if b.is_host else float("inf") for b in bidders]
+
+
+def test_a_scheduler_starts_with_its_own_stream_the_clock_and_the_offer_rule(sprint):
+    from cohortsim.rng import Streams
+
+    sc = with_changes(sprint, {"protocol.offer": "processor"})
+    keeps = _Keeps()
+    w = World(sc, keeps, 4)
+    # the stream named after the scheduler, from the run's root seed (never the workload's)
+    assert keeps.first_draw == Streams(4).py("scheduler", keeps.name).random()
+    assert keeps.ctx.offer == "processor" and World(sprint, _Keeps(), 4).scheduler_ctx.offer == "device"
+    w.run(until=1.25)
+    assert keeps.ctx.now() == 1.25
+
+
+class _FailsToStart(cs.Scheduler):
+    def start(self, ctx):
+        raise RuntimeError("no model file")
+
+    def bids(self, request, bidders):
+        return [0.0 for _ in bidders]
+
+
+def test_a_scheduler_that_fails_to_start_is_named_with_its_line(sprint):
+    from cohortsim.protocol.registry import SchedulerError
+
+    with pytest.raises(SchedulerError) as info:
+        World(sprint, _FailsToStart(), 0)
+    line = _FailsToStart.start.__code__.co_firstlineno + 1
+    assert str(info.value) == (f"scheduler '_FailsToStart' ({__name__}._FailsToStart) failed in start() at "
+                               f"{__file__}:{line} in start(): RuntimeError: no model file")

@@ -56,6 +56,8 @@ def test_an_ad_hoc_map_has_no_access_point():
     s = cs.run("fault-sprint", "local", seed=0, duration_s=1.0)
     assert cs.load_scenario("fault-sprint").network.topology == "ad_hoc"
     assert s.timeline["access_point_m"] is None
+    positioned = with_changes(cs.load_scenario("fault-sprint"), {"network.access_point_position_m": [5.0, 5.0]})
+    assert cs.run(positioned, "local", seed=0, duration_s=1.0).timeline["access_point_m"] is None
     s = cs.run("paper-3robots", "local", seed=0, duration_s=1.0)
     assert s.timeline["access_point_m"] == [30.0, 20.0]
 
@@ -70,3 +72,21 @@ def test_a_stage_that_does_not_fit_is_an_infeasible_placement():
     placement = cs.summarize(world).devices["laptop"]["placement"]
     assert set(placement.values()) == {"infeasible"} and len(placement) > 0
     assert "infeasible" not in cs.summarize(world).devices["husky"]["placement"].values()
+
+
+class _Masks(cs.Scheduler):
+    """Stands in for the RL policy, which bids for a device of a profile it was not trained on
+    with the policy of another (its ``masked`` table)."""
+
+    masked = {"husky": "jackal"}
+
+    def bids(self, request, bidders):
+        return [0.0 if b.is_host else float("inf") for b in bidders]
+
+
+def test_a_device_bidding_with_another_profiles_policy_says_which():
+    world = World(with_changes(cs.load_scenario("fault-sprint"), {"duration_s": 1.0}), _Masks(), 0)
+    world.run()
+    devices = cs.summarize(world).devices
+    assert devices["husky"]["policy_profile"] == "jackal"
+    assert [d for d in devices if "policy_profile" in devices[d]] == ["husky"]

@@ -1,0 +1,87 @@
+"""A pytest plugin for `make mutation` only: mutmut's trampoline, resolved once per mutant.
+
+mutmut 3 wraps every mutated function in a trampoline that decides, at every call, whether to
+run the original or the active mutant: it reads ``os.environ`` twice, copies the arguments
+into a list and splits the mutant's name. On the simulation's hot path that is millions of
+calls, and the kernel tests ran 3-4x slower under it than without it (the per-survivor cost
+that made the mutation run take an hour).
+
+The active mutant is fixed for the life of a test process: mutmut forks one child per mutant
+and names the mutant once, through ``set_mutant_under_test``, which stores it in a module
+global. So this plugin wraps mutmut's decorator: each wrapped function looks that global up,
+and only when it differs from the one it last saw does it resolve its target again (the
+original or the mutant, by the same rule as mutmut's trampoline). Every other mode (the
+``stats`` phase that records which tests reach which function, the forced-fail check, an
+unset global) goes through mutmut's own trampoline unchanged.
+
+It is loaded with ``-p tests.mutation_trampoline`` from ``[tool.mutmut]`` in pyproject.toml,
+so it patches mutmut before any mutated module is imported. It checks the mutmut version it
+was written against (3.8.1, pinned by the ``mutation`` extra) and leaves mutmut alone on any
+other.
+"""
+
+from __future__ import annotations
+
+import inspect
+from collections.abc import Callable
+from functools import wraps
+from importlib.metadata import version
+from typing import Any
+
+_WRITTEN_FOR = "3.8.1"
+# Modes in which mutmut's trampoline does more than pick a function: record, fail, list.
+_MUTMUT_MODES = frozenset({"stats", "fail", "list_all_tests", "mutant_generation"})
+
+
+def _install() -> None:
+    try:
+        import mutmut.mutation.trampoline as trampoline
+    except ImportError:
+        return
+    if version("mutmut") != _WRITTEN_FOR:
+        return
+    slow_wrap = trampoline.wrap_in_trampoline
+
+    def wrap_in_trampoline(mutants_dict: dict[str, Callable[..., Any]],
+                           is_classmethod: bool = False) -> Callable[[Callable[..., Any]], Any]:
+        slow_decorator = slow_wrap(mutants_dict, is_classmethod)
+
+        def decorator(func: Callable[..., Any]) -> Any:
+            slow = slow_decorator(func)
+            if is_classmethod or inspect.iscoroutinefunction(func) or inspect.isasyncgenfunction(func):
+                return slow
+            module = func.__module__
+            seen: list[Any] = [None, slow]  # the mutant name last seen, and its target
+
+            def resolve(name: str | None) -> Callable[..., Any]:
+                if name is None or name in _MUTMUT_MODES:
+                    chosen = slow
+                else:
+                    owner, _, mutant = name.rpartition(".")
+                    chosen = mutants_dict.get(mutant) if owner == module else None
+                    chosen = chosen or mutants_dict["_mutmut_orig"]
+                seen[0], seen[1] = name, chosen
+                return chosen
+
+            if inspect.isgeneratorfunction(func):
+                @wraps(func)
+                def fast_generator(*args: Any, **kwargs: Any) -> Any:
+                    name = trampoline._mutant_under_test
+                    chosen = seen[1] if name is seen[0] else resolve(name)
+                    return (yield from chosen(*args, **kwargs))
+                return fast_generator
+
+            @wraps(func)
+            def fast(*args: Any, **kwargs: Any) -> Any:
+                name = trampoline._mutant_under_test
+                if name is seen[0]:
+                    return seen[1](*args, **kwargs)
+                return resolve(name)(*args, **kwargs)
+            return fast
+
+        return decorator
+
+    trampoline.wrap_in_trampoline = wrap_in_trampoline
+
+
+_install()
