@@ -1,0 +1,159 @@
+"""The frame's rare paths, each staged on purpose with scheduled crashes: a stage lost twice, an
+executor and the host crashing at the same instant, a stage nobody can run, and the input of a
+stage lost with its holder while the stage's bids are out.
+
+The fleet: a host and two executors of one textbook profile (deterministic 2 s stages, no
+shadowing), side by side; one frame every 10 s from t = 9.02 s (seed 0); a scheduler that
+picks executors by a fixed preference. Crash times are read off the fault-free run."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+import cohortsim as cs
+from cohortsim.config.loading import validate_scenario, with_changes
+from cohortsim.kernel.trace import TRACE_COLUMNS, ListSink
+from cohortsim.kernel.world import World
+from tests.conftest import textbook_profile, write_profile
+
+
+class _Prefers(cs.Scheduler):
+    """Stage i goes to the first device of ``order[i]`` (else of ``order[-1]``) that bids."""
+
+    def __init__(self, order: tuple[tuple[str, ...], ...] = (("e1", "e2", "host"),)) -> None:
+        super().__init__()
+        self.order = order
+
+    def bids(self, request, bidders):
+        order = self.order[min(request.stage_index, len(self.order) - 1)]
+        return [float(order.index(b.device.id)) for b in bidders]
+
+
+def _scenario(tmp_path: Path, stages: tuple[str, ...] = ("yolo",), host_ram_mb: float = 16000.0,
+              faults: list[dict[str, Any]] | None = None) -> cs.Scenario:
+    profile = textbook_profile({"kind": "deterministic", "value_s": 2.0})
+    for stage in stages:
+        profile["stages"][stage] = dict(profile["stages"]["yolo"])
+    path = write_profile(tmp_path, profile)
+    profile["compute"]["ram_mb"] = host_ram_mb
+    host_path = write_profile(tmp_path, profile, "host-profile")
+    fleet = [{"id": "host", "profile": host_path, "role": "host", "position_m": [5, 5],
+              "pipelines": [{"name": "p", "stages": list(stages), "fps": 0.1, "arrival": "periodic",
+                             "latency_budget_s": 100.0}]}]
+    fleet += [{"id": f"e{k}", "profile": path, "role": "executor", "position_m": [5, 5 + k]} for k in (1, 2)]
+    return validate_scenario({
+        "name": "staged", "duration_s": 16.0, "area": {"width_m": 10, "height_m": 10},
+        "network": {"topology": "access_point", "access_point_position_m": [5, 5],
+                    "shadowing": {"sigma_db": 0.0}},
+        "fleet": fleet, "faults": {"scheduled": faults or []}})
+
+
+def _run(sc: cs.Scenario, scheduler: cs.Scheduler | None = None) -> tuple[World, list[dict[str, Any]]]:
+    trace = ListSink(TRACE_COLUMNS)
+    world = World(sc, scheduler or _Prefers(), 0, trace=trace)
+    world.run()
+    return world, [dict(zip(TRACE_COLUMNS, row, strict=True)) for row in trace.rows]
+
+
+def _first_frame(rows: list[dict[str, Any]]) -> list[tuple[str, str, str]]:
+    return [(r["stage"], r["executor"], r["outcome"]) for r in rows if r["frame_id"] == 1]
+
+
+def _fail(at_s: float, device: str) -> dict[str, Any]:
+    return {"at_s": at_s, "kind": "fail", "device": device}
+
+
+def _pipeline(world: World) -> dict[str, Any]:
+    return cs.summarize(world).hosts["host"]["pipelines"]["p"]
+
+
+def test_a_stage_lost_twice_is_auctioned_twice_and_then_runs(tmp_path):
+    """e1 crashes under the stage, the re-auction gives it to e2, e2 crashes too: each loss
+    reaches the frame, and the host runs the stage the third time."""
+    world, rows = _run(_scenario(tmp_path, faults=[_fail(10.0, "e1"), _fail(11.0, "e2")]))
+    assert _first_frame(rows) == [("yolo", "e1", "lost"), ("yolo", "e2", "lost"), ("yolo", "host", "done")]
+    lost_at = [r["t_end"] for r in rows if r["outcome"] == "lost"]
+    assert lost_at == [10.0, 11.0]
+    p = _pipeline(world)
+    assert (p["reauctions"], p["completed"], p["failed"]) == (2, 1, 0)
+
+
+def test_an_executor_and_the_host_crashing_at_one_instant_fail_the_frame(tmp_path):
+    """e1's crash reaches the frame first; the host's, at the same instant, finds the frame
+    already interrupted. Handling e1's loss, the frame finds its host gone: it fails."""
+    world, rows = _run(_scenario(tmp_path, faults=[_fail(10.0, "e1"), _fail(10.0, "host")]))
+    assert _first_frame(rows) == [("yolo", "e1", "lost")]
+    p = _pipeline(world)
+    assert (p["generated"], p["failed"], p["completed"], p["in_flight"]) == (1, 1, 0, 0)
+
+
+def test_a_stage_that_nobody_can_run_fails_its_frame(tmp_path):
+    """The host cannot hold the stage in its RAM and both executors are down before the first
+    frame: every frame fails at its call for bids, and nothing is run or lost."""
+    world, rows = _run(_scenario(tmp_path, host_ram_mb=1.0, faults=[_fail(5.0, "e1"), _fail(5.0, "e2")]))
+    assert rows == []
+    assert cs.summarize(world).devices["host"]["placement"] == {"yolo": "infeasible"}
+    p = _pipeline(world)
+    assert (p["generated"], p["failed"], p["reauctions"], p["in_flight"]) == (1, 1, 0, 0)
+
+
+_TWO = ("yolo", "clip_classify")  # clip_classify reads yolo's output where yolo ran
+_SPLIT = (("e1", "e2", "host"), ("e2", "e1", "host"))  # stage 0 to e1, stage 1 to e2
+
+
+def _calm_stage_1(tmp_path: Path) -> dict[str, Any]:
+    """Stage 1 of the first frame without faults: asked for at t_request, its bids are in after
+    the window's wait, then e1 sends it the input (transfer_s), then it starts."""
+    _, calm = _run(_scenario(tmp_path, _TWO), _Prefers(_SPLIT))
+    assert _first_frame(calm) == [("yolo", "e1", "done"), ("clip_classify", "e2", "done")]
+    return calm[1]
+
+
+def test_an_input_lost_while_its_stage_is_being_auctioned_runs_the_stage_before_again(tmp_path):
+    """e1 keeps stage 0's output and crashes while stage 1's bids are out: nothing was running,
+    so no stage is lost, but stage 1 has no input. Stage 0 runs again (on e2, e1 being down)."""
+    stage_1 = _calm_stage_1(tmp_path)
+    bids_in = stage_1["t_start"] - stage_1["transfer_s"]
+    crash = (stage_1["t_request"] + bids_in) / 2
+    sc = with_changes(_scenario(tmp_path, _TWO), {"faults.scheduled": [_fail(crash, "e1")]})
+    world, rows = _run(sc, _Prefers(_SPLIT))
+    assert _first_frame(rows) == [("yolo", "e1", "done"), ("yolo", "e2", "done"), ("clip_classify", "e2", "done")]
+    p = _pipeline(world)
+    assert (p["reauctions"], p["completed"], p["failed"]) == (0, 1, 0)
+
+
+def test_an_input_lost_while_it_is_being_sent_loses_the_stage_on_its_winner(tmp_path):
+    """e1 crashes halfway through sending stage 1's input to e2: the stage is lost on e2 (which
+    had it), auctioned again after the heartbeat timeout, and stage 0 runs again first."""
+    stage_1 = _calm_stage_1(tmp_path)
+    crash = stage_1["t_start"] - stage_1["transfer_s"] / 2
+    sc = with_changes(_scenario(tmp_path, _TWO), {"faults.scheduled": [_fail(crash, "e1")]})
+    world, rows = _run(sc, _Prefers(_SPLIT))
+    assert _first_frame(rows) == [("yolo", "e1", "done"), ("clip_classify", "e2", "lost"),
+                                  ("yolo", "e2", "done"), ("clip_classify", "e2", "done")]
+    (lost,) = [r for r in rows if r["outcome"] == "lost"]
+    redo = next(r for r in rows if r["frame_id"] == 1 and r["executor"] == "e2" and r["outcome"] == "done")
+    assert lost["t_end"] == crash and redo["t_request"] == pytest.approx(crash + sc.network.failure_detect_timeout_s)
+    assert _pipeline(world)["reauctions"] == 1
+
+
+def test_a_winner_lost_while_its_input_is_being_sent_is_lost_there(tmp_path):
+    """e2 crashes while e1 sends it stage 1's input: the stage is lost on e2 and, e1 still
+    holding stage 0's output, stage 1 alone is auctioned again (to e1, e2 being down)."""
+    stage_1 = _calm_stage_1(tmp_path)
+    crash = stage_1["t_start"] - stage_1["transfer_s"] / 2
+    sc = with_changes(_scenario(tmp_path, _TWO), {"faults.scheduled": [_fail(crash, "e2")]})
+    world, rows = _run(sc, _Prefers(_SPLIT))
+    assert _first_frame(rows) == [("yolo", "e1", "done"), ("clip_classify", "e2", "lost"),
+                                  ("clip_classify", "e1", "done")]
+    assert _pipeline(world)["reauctions"] == 1
+
+
+@pytest.mark.parametrize("stages", [("yolo",), ("yolo", "clip_classify")])
+def test_without_faults_every_frame_runs_where_it_is_sent(tmp_path, stages):
+    world, rows = _run(_scenario(tmp_path, stages))
+    assert {(r["executor"], r["outcome"]) for r in rows} == {("e1", "done")}
+    assert _pipeline(world)["completed"] == 1
