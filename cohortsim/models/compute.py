@@ -30,8 +30,9 @@ class Sampler:
 
     def __init__(self, dist: LogNormal | Exponential | Deterministic | Empirical) -> None:
         self.mean_s = mean_of(dist)
-        self._samples: tuple[float, ...] = ()
-        self._mu = self._sigma = 0.0
+        # each kind reads only what it sets below
+        self._samples: tuple[float, ...] = ()  # pragma: no mutate
+        self._mu = self._sigma = 0.0  # pragma: no mutate
         if isinstance(dist, LogNormal):
             self.kind = "lognormal" if dist.cv > 0 else "deterministic"
             self._sigma = math.sqrt(math.log1p(dist.cv**2))
@@ -41,7 +42,7 @@ class Sampler:
         elif isinstance(dist, Deterministic):
             self.kind = "deterministic"
         else:
-            self.kind = "empirical"
+            self.kind = "empirical"  # pragma: no mutate (__call__ takes every other kind for it)
             self._samples = tuple(dist.samples_s)
 
     def __call__(self, z: float) -> float:

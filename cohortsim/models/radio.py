@@ -50,13 +50,13 @@ class ShadowingProcess:
     __slots__ = ("_sigma", "_rho", "_inn", "_step", "_rng", "_k", "_x0", "_x1")
 
     def __init__(self, cfg: Shadowing, rng: random.Random) -> None:
-        self._sigma = cfg.sigma_db
+        self._sigma = cfg.sigma_db  # pragma: no mutate (only a shortcut: with sigma 0 the walk stays at 0)
         self._step = cfg.step_s
         self._rho = math.exp(-cfg.step_s / cfg.correlation_time_s)
         self._inn = math.sqrt(1.0 - self._rho**2) * cfg.sigma_db
         self._rng = rng
         self._k = 0  # grid index of _x1; _x0 is the value at k - 1
-        x = rng.gauss(0.0, cfg.sigma_db) if cfg.sigma_db > 0 else 0.0
+        x = rng.gauss(0.0, cfg.sigma_db)  # exactly 0.0 when sigma is 0
         self._x0 = self._x1 = x
 
     def at(self, t: float) -> float:

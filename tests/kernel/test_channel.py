@@ -133,3 +133,6 @@ def test_with_two_channels_the_series_are_per_channel():
     air = world.network.channel_totals(20.0)[0]
     assert ch["channels"] == 2
     assert sum(ch["utilisation"]) * 10.0 == pytest.approx(air / 2, rel=1e-12)
+    # the peaks too are per channel: the last bin's is the network's own since its last sample
+    peak = world.network.channel_totals(20.0)[2]
+    assert peak > 0 and ch["queued_airtime_peak_s"][-1] == pytest.approx(peak / 2, rel=1e-12)

@@ -126,3 +126,30 @@ def test_a_scheduler_that_fails_to_start_is_named_with_its_line(sprint):
     line = _FailsToStart.start.__code__.co_firstlineno + 1
     assert str(info.value) == (f"scheduler '_FailsToStart' ({__name__}._FailsToStart) failed in start() at "
                                f"{__file__}:{line} in start(): RuntimeError: no model file")
+
+
+def test_a_scheduler_is_told_the_fleet_and_every_pipeline_as_configured(sprint):
+    """The context's fleet and pipelines are the scenario's, overrides applied: a chain that
+    starts with a stage reading the previous stage's output still reads the host's frame."""
+    sc = with_changes(sprint, {"fleet.laptop.role": "host", "fleet.laptop.pipelines": [
+        {"name": "tail", "stages": ["clip_classify", "yolo"], "fps": 1.0, "latency_budget_s": 2.0,
+         "input_bytes": {"yolo": 1234}, "output_bytes": 77, "fps_goal": 0.5}],
+        "timeline_bin_s": 2.5})
+    keeps = _Keeps()
+    w = World(sc, keeps, 0)
+    fleet = keeps.ctx.fleet
+    assert [(f.id, f.index, f.role, f.profile) for f in fleet] == [
+        ("husky", 0, "host", "husky"), ("jackal", 1, "host", "jackal"), ("spot", 2, "host", "spot"),
+        ("laptop", 3, "host", "linux-laptop")]
+    husky = w.by_id["husky"].placement["clip_vision"]
+    facts = fleet[0].stages["clip_vision"]
+    assert (facts.processor, facts.mean_s, facts.slots, facts.dyn_power_w) == (
+        husky.processor, husky.mean_s, husky.slots, husky.dyn_power_w)
+    assert husky.processor == "gpu"
+    (tail,) = [p for p in keeps.ctx.pipelines if p.host == "laptop"]
+    assert (tail.name, tail.stages, tail.fps, tail.budget_s) == ("tail", ("clip_classify", "yolo"), 1.0, 2.0)
+    assert (tail.input_bytes, tail.from_host, tail.output_bytes) == ((4_096, 1234), (True, True), 77)
+    stats = next(s.stats for s in w.sources if s.pipeline == "tail")
+    assert (stats.fps_goal, stats.bin_s) == (0.5, 2.5)
+    clip = next(p for p in keeps.ctx.pipelines if (p.host, p.name) == ("husky", "clip"))
+    assert (clip.from_host, clip.output_bytes) == ((True, True, False), 64)

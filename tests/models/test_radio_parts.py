@@ -39,6 +39,16 @@ def test_shadowing_has_the_asked_sigma_and_correlation_time():
     assert fresh.at(60_000.25) == pytest.approx(a + 0.25 * (b - a), abs=1e-12)
 
 
+@pytest.mark.parametrize("sigma_db", [0.5, 4.0])
+def test_shadowing_starts_in_its_stationary_spread(sigma_db):
+    """The first value is already a draw of N(0, sigma): a device is not at 0 dB when the run
+    starts (over 4,000 streams, its spread is sigma within 5 %)."""
+    cfg = Shadowing(sigma_db=sigma_db, correlation_time_s=10.0, step_s=1.0)
+    first = [ShadowingProcess(cfg, random.Random(seed)).at(0.0) for seed in range(4000)]
+    assert statistics.pstdev(first) == pytest.approx(sigma_db, rel=0.05)
+    assert abs(statistics.fmean(first)) < 4 * sigma_db / math.sqrt(4000)
+
+
 def test_no_shadowing_is_exactly_zero():
     proc = ShadowingProcess(Shadowing(sigma_db=0.0, correlation_time_s=5.0, step_s=1.0), random.Random(0))
     assert {proc.at(t * 0.7) for t in range(100)} == {0.0}

@@ -14,9 +14,9 @@ from cohortsim.models.compute import Sampler
 N = 200_000
 
 
-def _draws(sampler: Sampler, seed: int = 0) -> list[float]:
+def _draws(sampler: Sampler, seed: int = 0, n: int = N) -> list[float]:
     rng = random.Random(seed)
-    return [sampler(rng.gauss(0.0, 1.0)) for _ in range(N)]
+    return [sampler(rng.gauss(0.0, 1.0)) for _ in range(n)]
 
 
 @pytest.mark.parametrize(("mean", "cv"), [(0.2, 0.3), (1.5, 1.0)])
@@ -36,8 +36,10 @@ def test_exponential_has_mean_and_sd_equal():
 
 
 def test_deterministic_and_cv_zero_are_constant():
-    assert set(_draws(Sampler(Deterministic(kind="deterministic", value_s=0.07)))[:1000]) == {0.07}
-    assert set(_draws(Sampler(LogNormal(kind="lognormal", mean_s=0.3, cv=0.0)))[:1000]) == {0.3}
+    assert set(_draws(Sampler(Deterministic(kind="deterministic", value_s=0.07)), n=1000)) == {0.07}
+    # exactly the mean: exp(log(0.1)) is 0.10000000000000002, so no log-normal of zero spread
+    for mean in (0.3, 0.1, 0.05):
+        assert set(_draws(Sampler(LogNormal(kind="lognormal", mean_s=mean, cv=0.0)), n=1000)) == {mean}
 
 
 def test_empirical_resamples_uniformly():

@@ -1,0 +1,82 @@
+"""A stage on its processor line: queued stages start as the one ahead ends, a stage whose frame
+fails while it waits gives up its place (and nobody else's), and a throttled processor stretches
+the service time by its slowdown. One-slot textbook devices with deterministic 1 s stages."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+import cohortsim as cs
+from cohortsim.config.loading import validate_scenario
+from cohortsim.kernel.trace import TRACE_COLUMNS, ListSink
+from cohortsim.kernel.world import World
+from tests.conftest import textbook_profile, write_profile
+
+
+class _ToTheExecutor(cs.Scheduler):
+    """Every stage to the executor ``x`` while it bids; else to the host."""
+
+    def bids(self, request, bidders):
+        return [0.0 if b.device.id == "x" else 1.0 for b in bidders]
+
+
+def _world(tmp_path: Path, hosts: dict[str, float], faults: list[dict[str, Any]] | None = None,
+           **thermal: float) -> tuple[World, ListSink]:
+    """Hosts at the given frame rates (periodic) send every stage to one executor ``x``."""
+    profile = textbook_profile({"kind": "deterministic", "value_s": 1.0})
+    profile["thermal"].update(thermal)
+    path = write_profile(tmp_path, profile)
+    fleet = [{"id": h, "profile": path, "role": "host", "position_m": [5, 5],
+              "pipelines": [{"name": "p", "stages": ["yolo"], "fps": fps, "arrival": "periodic",
+                             "latency_budget_s": 100.0}]} for h, fps in hosts.items()]
+    fleet.append({"id": "x", "profile": path, "role": "executor", "position_m": [5, 6]})
+    sc = validate_scenario({
+        "name": "line", "duration_s": 6.0, "area": {"width_m": 10, "height_m": 10},
+        "network": {"topology": "access_point", "access_point_position_m": [5, 5],
+                    "shadowing": {"sigma_db": 0.0}},
+        "fleet": fleet, "faults": {"scheduled": faults or []}})
+    trace = ListSink(TRACE_COLUMNS)
+    world = World(sc, _ToTheExecutor(), 0, trace=trace)
+    return world, trace
+
+
+def _rows(trace: ListSink) -> list[dict[str, Any]]:
+    return [dict(zip(TRACE_COLUMNS, row, strict=True)) for row in trace.rows]
+
+
+def test_queued_stages_start_one_after_another_as_the_one_ahead_ends(tmp_path):
+    world, trace = _world(tmp_path, {"h": 2.0})  # two frames a second, one 1 s server
+    world.run()
+    done = [r for r in _rows(trace) if r["outcome"] == "done"]
+    assert len(done) >= 4
+    for ahead, behind in zip(done, done[1:], strict=False):
+        assert behind["t_start"] == ahead["t_end"] and behind["queue_wait_s"] > 0.0
+        assert behind["t_end"] - behind["t_start"] == pytest.approx(1.0, abs=1e-12)
+
+
+def test_a_stage_whose_frame_fails_while_it_waits_gives_up_its_place_only(tmp_path):
+    """a's stage holds the executor; b's waits behind it; b crashes while it waits. a's next
+    stage is the next to start, when a's first ends: b's place went, the server was never
+    handed back twice."""
+    calm, trace = _world(tmp_path, {"a": 0.5, "b": 0.5})
+    calm.run()
+    first = _rows(trace)[:2]
+    assert [r["host"] for r in first] == ["a", "b"] and first[1]["queue_wait_s"] > 0.0
+    waiting = (first[1]["t_start"] - first[1]["queue_wait_s"] + first[1]["t_start"]) / 2
+    world, trace = _world(tmp_path, {"a": 0.5, "b": 0.5}, [{"at_s": waiting, "kind": "fail", "device": "b"}])
+    world.run()
+    rows = _rows(trace)
+    assert [r["host"] for r in rows] == ["a"] * len(rows) and len(rows) >= 2
+    assert rows[1]["t_start"] >= rows[0]["t_end"]  # one at a time on the one slot
+    x = world.by_id["x"]
+    assert x.lines["gpu"].busy <= 1 and x.queued >= 0
+
+
+def test_a_processor_past_its_throttle_point_stretches_service_by_its_largest_slowdown(tmp_path):
+    world, trace = _world(tmp_path, {"h": 0.25}, throttle_c=-200.0, max_slowdown=1.75)
+    world.run()
+    (stage, *_) = _rows(trace)
+    assert stage["service_s"] == 1.75
