@@ -152,6 +152,18 @@ def test_a_winner_lost_while_its_input_is_being_sent_is_lost_there(tmp_path):
     assert _pipeline(world)["reauctions"] == 1
 
 
+def test_two_losses_at_one_instant_reach_the_frame_once(tmp_path):
+    """Sender and receiver crash together halfway through the transfer: one interrupt reaches
+    the frame, one stage is lost, and the host, the last one up, runs both stages again."""
+    stage_1 = _calm_stage_1(tmp_path)
+    crash = stage_1["t_start"] - stage_1["transfer_s"] / 2
+    sc = with_changes(_scenario(tmp_path, _TWO), {"faults.scheduled": [_fail(crash, "e2"), _fail(crash, "e1")]})
+    world, rows = _run(sc, _Prefers(_SPLIT))
+    assert _first_frame(rows) == [("yolo", "e1", "done"), ("clip_classify", "e2", "lost"),
+                                  ("yolo", "host", "done"), ("clip_classify", "host", "done")]
+    assert _pipeline(world)["reauctions"] == 1
+
+
 @pytest.mark.parametrize("stages", [("yolo",), ("yolo", "clip_classify")])
 def test_without_faults_every_frame_runs_where_it_is_sent(tmp_path, stages):
     world, rows = _run(_scenario(tmp_path, stages))

@@ -58,21 +58,23 @@ def test_queued_stages_start_one_after_another_as_the_one_ahead_ends(tmp_path):
 
 
 def test_a_stage_whose_frame_fails_while_it_waits_gives_up_its_place_only(tmp_path):
-    """a's stage holds the executor; b's waits behind it; b crashes while it waits. a's next
-    stage is the next to start, when a's first ends: b's place went, the server was never
-    handed back twice."""
-    calm, trace = _world(tmp_path, {"a": 0.5, "b": 0.5})
+    """Three hosts' stages meet on the executor: one runs, two wait. The host of the second
+    waiter crashes while both wait: its stage leaves the line, and the first waiter still
+    starts only when the running stage ends (one slot: never two stages at once)."""
+    hosts = {"a": 0.5, "b": 0.5, "c": 0.5, "d": 0.5}
+    calm, trace = _world(tmp_path, hosts)
     calm.run()
-    first = _rows(trace)[:2]
-    assert [r["host"] for r in first] == ["a", "b"] and first[1]["queue_wait_s"] > 0.0
-    waiting = (first[1]["t_start"] - first[1]["queue_wait_s"] + first[1]["t_start"]) / 2
-    world, trace = _world(tmp_path, {"a": 0.5, "b": 0.5}, [{"at_s": waiting, "kind": "fail", "device": "b"}])
+    running, first, second = _rows(trace)[:3]
+    queued_at = second["t_start"] - second["queue_wait_s"]  # when it joined the line
+    assert queued_at < running["t_end"] and second["t_start"] == first["t_end"]
+    crash = (queued_at + running["t_end"]) / 2
+    world, trace = _world(tmp_path, hosts, [{"at_s": crash, "kind": "fail", "device": second["host"]}])
     world.run()
-    rows = _rows(trace)
-    assert [r["host"] for r in rows] == ["a"] * len(rows) and len(rows) >= 2
-    assert rows[1]["t_start"] >= rows[0]["t_end"]  # one at a time on the one slot
-    x = world.by_id["x"]
-    assert x.lines["gpu"].busy <= 1 and x.queued >= 0
+    done = sorted((r for r in _rows(trace) if r["outcome"] == "done"), key=lambda r: r["t_start"])
+    assert second["host"] not in {r["host"] for r in done[:2]}
+    assert done[1]["host"] == first["host"] and done[1]["t_start"] == done[0]["t_end"]
+    for ahead, behind in zip(done, done[1:], strict=False):
+        assert behind["t_start"] >= ahead["t_end"]
 
 
 def test_a_processor_past_its_throttle_point_stretches_service_by_its_largest_slowdown(tmp_path):
