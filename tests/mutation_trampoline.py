@@ -23,6 +23,7 @@ other.
 from __future__ import annotations
 
 import inspect
+import sys
 from collections.abc import Callable
 from functools import wraps
 from importlib.metadata import version
@@ -52,6 +53,7 @@ def _install() -> None:
                 return slow
             module = func.__module__
             seen: list[Any] = [None, slow]  # the mutant name last seen, and its target
+            made: list[Any] = []  # the wrapper, once made
 
             def resolve(name: str | None) -> Callable[..., Any]:
                 if name is None or name in _MUTMUT_MODES:
@@ -60,6 +62,8 @@ def _install() -> None:
                     owner, _, mutant = name.rpartition(".")
                     chosen = mutants_dict.get(mutant) if owner == module else None
                     chosen = chosen or mutants_dict["_mutmut_orig"]
+                    if "__mutmut_" in mutant:  # in a mutant's own process: bind the target itself
+                        _rebind(func, made[0], chosen)
                 seen[0], seen[1] = name, chosen
                 return chosen
 
@@ -69,6 +73,7 @@ def _install() -> None:
                     name = trampoline._mutant_under_test
                     chosen = seen[1] if name is seen[0] else resolve(name)
                     return (yield from chosen(*args, **kwargs))
+                made.append(fast_generator)
                 return fast_generator
 
             @wraps(func)
@@ -77,11 +82,28 @@ def _install() -> None:
                 if name is seen[0]:
                     return seen[1](*args, **kwargs)
                 return resolve(name)(*args, **kwargs)
+            made.append(fast)
             return fast
 
         return decorator
 
     trampoline.wrap_in_trampoline = wrap_in_trampoline
+
+
+def _rebind(func: Callable[..., Any], wrapper: Callable[..., Any], target: Callable[..., Any]) -> None:
+    """Put ``target`` where ``wrapper`` is looked up (its module's global, or its class's
+    attribute), so the rest of this mutant's process calls it without the wrapper. Only in a
+    mutant's own process, whose mutant never changes: mutmut forks it from a parent that never
+    names a mutant, so the parent and every other mutant keep the wrappers. References taken
+    earlier (bound methods, imported names) still go through the wrapper, which gives the same
+    target. Properties, class methods and nested functions are left alone."""
+    if "<locals>" in func.__qualname__:
+        return
+    owner: Any = sys.modules.get(func.__module__)
+    for part in func.__qualname__.split(".")[:-1]:
+        owner = getattr(owner, part, None)
+    if owner is not None and vars(owner).get(func.__name__) is wrapper:
+        setattr(owner, func.__name__, target)
 
 
 _install()
