@@ -49,3 +49,13 @@ def test_sweep_columns_and_the_gate_use_catalogue_metrics():
     assert {m: g.higher_is_better for m, g in GATED.items()} == {
         "success_rate": True, "latency_p95_s": False, "energy_wh": False, "soc_drop_pct": False}
     assert metric("device", "energy_wh").unit == "Wh"
+
+
+def test_an_unknown_metric_is_named_with_its_level():
+    import pytest
+
+    from cohortsim.metrics.catalogue import metric
+
+    with pytest.raises(KeyError) as info:
+        metric("host", "joy")
+    assert info.value.args == ("no host metric 'joy' in the catalogue",)

@@ -87,13 +87,14 @@ def format_loc(loc: Iterable[object], data: Any = _NO_DATA) -> str:
             if part in node:
                 node, tag_skipped = node[part], False
             else:
-                known = False
+                known = False  # pragma: no mutate (None is as false)
             continue
         if known and isinstance(node, list) and isinstance(part, int) and 0 <= part < len(node):
             out += member(node, part, not out)
             node, tag_skipped = node[part], False
             continue
-        known = False
+        # no data below here (pydantic names only elements that exist, so True would read the same)
+        known = False  # pragma: no mutate
         if isinstance(part, int):
             out += f"[{part}]"
         elif part in _TAGS or part in _WRAPPERS:

@@ -24,7 +24,7 @@ class PipelineStats:
                  "reauctions", "bin_s", "bins")
 
     def __init__(self, host: str, name: str, fps_goal: float, window_s: float,
-                 bin_s: float = 10.0) -> None:
+                 bin_s: float) -> None:
         self.host, self.name, self.fps_goal, self.window_s = host, name, fps_goal, window_s
         self.bin_s = bin_s
         # timeline: per bin [completions, successes, latency sum, latency max] (fixed per bin_s)
@@ -81,7 +81,7 @@ class Collector:
         self.auctions = 0
 
     def add_pipeline(self, host: str, name: str, fps_goal: float, window_s: float,
-                     bin_s: float = 10.0) -> PipelineStats:
+                     bin_s: float) -> PipelineStats:
         stats = PipelineStats(host, name, fps_goal, window_s, bin_s)
         self.pipelines[(host, name)] = stats
         return stats

@@ -51,6 +51,8 @@ def test_paths_address_fields_ids_names_and_indices(paper):
     ("fleet.-4.initial_soc", 1, "fleet.-4: index out of range"),
     ("duration_s.x.y", 1, "duration_s.x: cannot descend into a float"),
     ("fleet.husky.position_m.2", 1.0, "fleet.husky.position_m.2: index out of range"),
+    # a list of lists has no ids or names to offer
+    ("fleet.jackal.mobility.points_m.foo.x", 1, "fleet.jackal.mobility.points_m.foo: no element with id or name 'foo'"),
     ("area.depth_m", 1, "area.depth_m: unknown key; did you mean 'width_m'?"),
     ("fleet.husky.initial_soc", 2, "fleet.husky.initial_soc: must be <= 1 (got 2)"),
 ])

@@ -119,3 +119,22 @@ def test_a_cross_field_problem_is_refused_in_its_own_words(case: str) -> None:
 @pytest.mark.parametrize("case", list(ACCEPTED))
 def test_a_scenario_on_the_limit_is_accepted(case: str) -> None:
     assert _problems(ACCEPTED[case]) == []
+
+
+def test_a_scenario_error_names_its_file_and_a_member_is_found_by_id() -> None:
+    with pytest.raises(ConfigError) as info:
+        validate_scenario(None, source="mine.yaml")
+    assert str(info.value) == "mine.yaml: (top level): expected a mapping of scenario fields"
+    sc = validate_scenario(_paper())
+    assert sc.member("jackal") is sc.fleet[1]
+    with pytest.raises(KeyError) as missing:
+        sc.member("rover")
+    assert missing.value.args == ("rover",)
+
+
+def test_a_traced_member_with_an_unknown_profile_is_refused_for_the_profile_only(tmp_path) -> None:
+    (tmp_path / "walk.csv").write_text("t,x_m,y_m\n0,35,12\n10,36,12\n")
+    problems = _problems(lambda d: d["fleet"][2].update(
+        profile="robodog", mobility={"kind": "trace", "file": str(tmp_path / "walk.csv")}))
+    assert problems == ["fleet.spot.profile: unknown device profile 'robodog' (bundled: husky, jackal, "
+                        "linux-laptop, spot)"]

@@ -63,3 +63,14 @@ def test_a_name_the_file_system_cannot_hold_is_an_unknown_scenario_or_an_unreada
     with pytest.raises(ConfigError) as info:
         read_yaml(Path("a\0b.yaml"))
     assert info.value.problems == ["cannot read a\x00b.yaml: ValueError"]
+
+
+def test_a_device_profile_with_a_misspelt_key_gets_the_closest_field(tmp_path) -> None:
+    import yaml
+
+    data = yaml.safe_load((ROOT / "devices" / "jackal.yaml").read_text())
+    data["compute"]["gpu_slot"] = data["compute"].pop("gpu_slots")
+    with pytest.raises(ConfigError) as info:
+        loading.validate_device(data, source="bot.yaml")
+    assert info.value.problems == ["compute.gpu_slots: required field is missing",
+                                   "compute.gpu_slot: unknown key; did you mean 'gpu_slots'?"]

@@ -132,3 +132,10 @@ def test_an_error_that_reuses_a_known_kind_without_its_context_keeps_its_own_wor
     exc = ValidationError.from_exception_data("X", [
         {"type": PydanticCustomError("greater_than", "Too big for {what}", {"what": "x"}), "loc": ("a",), "input": 0}])
     assert format_validation_error(exc) == ["a: Too big for x (got 0)"]
+
+
+def test_lengths_are_counted_in_words_one_character_or_many():
+    from cohortsim.config.errors import _chars, _did_you_mean
+
+    assert (_chars(1), _chars(2), _chars(0)) == ("1 character", "2 characters", "0 characters")
+    assert _did_you_mean((), Robot) == ""  # an unknown key of the top level has no parent

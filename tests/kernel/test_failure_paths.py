@@ -169,3 +169,26 @@ def test_without_faults_every_frame_runs_where_it_is_sent(tmp_path, stages):
     world, rows = _run(_scenario(tmp_path, stages))
     assert {(r["executor"], r["outcome"]) for r in rows} == {("e1", "done")}
     assert _pipeline(world)["completed"] == 1
+
+
+def test_the_local_baseline_fails_a_frame_whose_stage_its_host_cannot_hold(tmp_path):
+    world, rows = _run(_scenario(tmp_path, host_ram_mb=1.0), cs.make_scheduler("local"))
+    assert rows == []
+    p = _pipeline(world)
+    assert (p["generated"], p["failed"], p["in_flight"]) == (1, 1, 0)
+
+
+@pytest.mark.parametrize("arrival, cv", [("poisson", 1.0), ("periodic", 0.0)])
+def test_poisson_arrivals_are_irregular_and_periodic_ones_are_not(tmp_path, arrival, cv):
+    """Inter-arrival times of 400 frames at 40 FPS: a CV near 1 for Poisson, 0 for periodic."""
+    import statistics
+
+    sc = with_changes(_scenario(tmp_path), {"duration_s": 10.0, "fleet.host.pipelines.p.fps": 40.0,
+                                            "fleet.host.pipelines.p.arrival": arrival})
+    world = World(sc, cs.make_scheduler("local"), 0)
+    seen: list[float] = []
+    world.stage_path.arrival_hook = lambda *_: seen.append(world.env.now)
+    world.env.run(until=10.0)
+    gaps = [b - a for a, b in zip(seen, seen[1:], strict=False)]
+    assert len(gaps) > 300
+    assert statistics.pstdev(gaps) / statistics.fmean(gaps) == pytest.approx(cv, abs=0.1)

@@ -47,3 +47,23 @@ def test_the_summary_latency_quantiles_match_the_runs_frames():
             exact = float(np.quantile(xs, q, method="lower"))
             assert p[key] == pytest.approx(exact, rel=0.0101), (host, pipe, key)
         assert p["latency_mean_s"] == pytest.approx(float(np.mean(xs)), rel=1e-9)
+
+
+def test_the_largest_value_is_kept_exactly_even_below_one():
+    sk = QuantileSketch()
+    for x in (0.1, 0.25, 0.2):
+        sk.add(x)
+    assert sk.max == 0.25 and sk.count == 3
+    assert QuantileSketch().max == 0.0
+
+
+def test_the_rate_over_the_trailing_window_leaves_out_its_left_edge():
+    """A completion exactly one window ago is outside it: two completions 1 s apart with a 1 s
+    window are a rate of 1 per second at the second, not 2."""
+    from cohortsim.kernel.counters import PipelineStats
+
+    stats = PipelineStats("h", "p", fps_goal=1.0, window_s=1.0, bin_s=10.0)
+    stats.complete(1.0, 0.1, 5.0)
+    stats.complete(2.0, 0.1, 5.0)
+    assert stats.trailing_fps(2.0) == 1.0
+    assert stats.trailing_fps(2.5) == 1.0 and stats.trailing_fps(3.0) == 0.0

@@ -153,3 +153,15 @@ def test_a_scheduler_is_told_the_fleet_and_every_pipeline_as_configured(sprint):
     assert (stats.fps_goal, stats.bin_s) == (0.5, 2.5)
     clip = next(p for p in keeps.ctx.pipelines if (p.host, p.name) == ("husky", "clip"))
     assert (clip.from_host, clip.output_bytes) == ((True, True, False), 64)
+
+
+def test_the_telemetry_a_scheduler_reads_says_who_is_up(sprint):
+    """fault-sprint: husky crashes at 10 s and the laptop joins only at 15 s."""
+    keeps = _Keeps()
+    w = World(sprint, keeps, 0)
+    w.run(until=11.5)
+    up = {dev: row["up"] for dev, row in keeps.ctx.telemetry.items()}
+    assert up == {"husky": False, "jackal": True, "spot": True, "laptop": False}
+    assert set(keeps.ctx.telemetry["jackal"]) == {
+        "battery_horizon_s", "soc", "power_w", "temp_c", "cpu", "gpu", "ram", "queue", "rssi_dbm",
+        "rtt_ms", "x_m", "y_m", "up"}

@@ -90,3 +90,8 @@ def test_a_device_bidding_with_another_profiles_policy_says_which():
     devices = cs.summarize(world).devices
     assert devices["husky"]["policy_profile"] == "jackal"
     assert [d for d in devices if "policy_profile" in devices[d]] == ["husky"]
+
+
+def test_a_hosts_success_is_its_success_rate(absent_host):
+    s = cs.summarize(absent_host)
+    assert s.success("jackal") == s.hosts["jackal"]["success_rate"] > 0.0

@@ -205,3 +205,13 @@ def test_a_transfer_moves_the_radio_term_only_while_the_device_is_up():
     d.set_state(0.0, dead_battery=True)  # the platform is off: compute and radio only
     d.radio(0.0, 1, 1)
     assert d.power_w == pytest.approx(d.compute_w + 1.5 + 0.75) and d.radio_w == pytest.approx(2.25)
+
+
+def test_a_change_of_state_during_a_transfer_keeps_both_radio_terms():
+    d = device()
+    d.radio(0.0, 1, 1)
+    d.set_state(1.0, dead_battery=True)  # recomputes every term
+    assert d.radio_w == pytest.approx(1.5 + 0.75)
+    d.radio(2.0, 0, 1)
+    d.set_state(3.0, dead_battery=False)
+    assert d.radio_w == pytest.approx(1.5 + 2 * 0.75)

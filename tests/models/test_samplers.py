@@ -58,3 +58,11 @@ def test_the_same_z_gives_the_same_quantile_on_every_device():
     for s in (fast, slow):
         out = [s(z) for z in zs]
         assert out == sorted(out)
+
+
+def test_the_mean_of_each_kind_is_its_own_formula():
+    from cohortsim.config.distributions import mean_of
+
+    assert mean_of(Empirical(kind="empirical", samples_s=[0.1, 0.2, 0.6])) == pytest.approx(0.3, rel=1e-12)
+    assert mean_of(Deterministic(kind="deterministic", value_s=0.07)) == 0.07
+    assert mean_of(LogNormal(kind="lognormal", mean_s=0.2, cv=0.5)) == 0.2

@@ -99,3 +99,27 @@ def test_a_legacy_cpu_offers_option_is_refused_only_when_it_contradicts_the_scen
         Scheduler(depth=3, width=2)
     assert str(info.value) == "scheduler 'base' takes no options (got depth, width)"
     assert Scheduler().protocol_conflict("device") is None
+
+
+def test_the_expected_cost_spreads_the_backlog_over_the_slots_and_stretches_the_service(world):
+    from cohortsim.protocol.observation import expected_cost_s, quickest
+
+    dev = world.devices[0]
+    gpu = dev.placement["sam_encoder"]
+    dev.backlog_s[gpu.processor] = 3.0
+    dev.thermal.temp_c = dev.thermal._thr + 50.0  # 50 degrees past throttling
+    slow = dev.thermal.slowdown()
+    assert slow > 1.0
+    assert expected_cost_s(dev, gpu) == pytest.approx(3.0 / gpu.slots + gpu.mean_s * slow, rel=1e-12)
+    two = type(gpu)(gpu.processor, gpu.sampler, gpu.ram_mb, gpu.dyn_power_w, slots=2)
+    assert expected_cost_s(dev, two) == pytest.approx(1.5 + gpu.mean_s * slow, rel=1e-12)
+    dev.backlog_s[gpu.processor] = 0.0
+    dev.thermal.temp_c = dev.thermal._thr
+    # the offered processor wins a tie
+    twin = type(gpu)(gpu.processor, gpu.sampler, gpu.ram_mb, gpu.dyn_power_w, slots=gpu.slots)
+    kept, dev.placements["sam_encoder"] = dev.placements["sam_encoder"], [twin, gpu]
+    try:
+        assert quickest(dev, "sam_encoder", gpu) == (gpu, expected_cost_s(dev, gpu))
+        assert quickest(dev, "sam_encoder", gpu)[0] is gpu
+    finally:
+        dev.placements["sam_encoder"] = kept

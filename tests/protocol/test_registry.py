@@ -140,3 +140,25 @@ def test_a_scheduler_failure_names_the_innermost_line_of_the_schedulers_own_code
     # never raised, so no frames at all: no place
     assert str(registry.failure(local, "bids", RuntimeError("odd"))) == (
         "scheduler 'local' (cohortsim.schedulers.local.LocalScheduler) failed in bids(): RuntimeError: odd")
+
+
+class _Unnamed(cs.Scheduler):
+    def bids(self, request, bidders):
+        return [0.0]
+
+
+class _Named(cs.Scheduler):
+    name = "my-auction"
+
+
+def test_a_scheduler_is_named_after_its_class_unless_it_names_itself() -> None:
+    assert (_Unnamed.name, _Named.name, _Unnamed().name) == ("_Unnamed", "my-auction", "_Unnamed")
+
+
+def test_a_scheduler_that_bids_nothing_or_the_wrong_count_is_told_so() -> None:
+    with pytest.raises(NotImplementedError) as info:
+        _Named().bids(None, [])
+    assert str(info.value) == "_Named must implement bids() or choose()"
+    with pytest.raises(ValueError) as info:
+        _Unnamed().choose(None, [object(), object()])
+    assert str(info.value) == "bids() returned 1 bids for 2 bidders"
