@@ -115,28 +115,26 @@ def test_a_scheduler_name_becomes_a_file_name_by_replacing_what_file_systems_ref
 
 
 def _raises_inside_cohortsim() -> None:
-    from cohortsim.config.loading import validate_scenario
+    # cohortsim.rng is outside the mutated packages: no mutation wrapper stands between
+    from cohortsim.rng import Streams
 
-    validate_scenario(None)
+    Streams(-1)
 
 
 def test_a_scheduler_failure_names_the_innermost_line_of_the_schedulers_own_code() -> None:
-    from cohortsim.config.errors import ConfigError
-
     local = make_scheduler("local")
     try:
         _raises_inside_cohortsim()  # the plugin's code calls into cohortsim, which raises
-    except ConfigError as exc:
+    except ValueError as exc:
         caught = exc
-    line = _raises_inside_cohortsim.__code__.co_firstlineno + 3
+    line = _raises_inside_cohortsim.__code__.co_firstlineno + 4
     expected = (f"scheduler 'local' (cohortsim.schedulers.local.LocalScheduler) failed in decide() at "
-                f"{__file__}:{line} in _raises_inside_cohortsim(): ConfigError: (top level): expected a "
-                f"mapping of scenario fields")
+                f"{__file__}:{line} in _raises_inside_cohortsim(): ValueError: root seed must be >= 0")
     assert str(registry.failure(local, "decide", caught)) == expected
     # only cohortsim's own frames: the innermost of them
     caught.__traceback__ = caught.__traceback__.tb_next.tb_next
     message = str(registry.failure(local, "decide", caught))
-    assert "/cohortsim/config/loading.py:" in message and " in validate_scenario(): ConfigError: " in message
+    assert "/cohortsim/rng.py:" in message and " in __init__(): ValueError: " in message
     # never raised, so no frames at all: no place
     assert str(registry.failure(local, "bids", RuntimeError("odd"))) == (
         "scheduler 'local' (cohortsim.schedulers.local.LocalScheduler) failed in bids(): RuntimeError: odd")
