@@ -3,6 +3,10 @@ the run's results.
 
     python tools/mutation_survivors.py [--mutants mutants] [--out docs/mutation-survivors.md]
 
+Each survivor is shown with the reason it is equivalent (or why no test here can see it), from
+the rules in ``tools/mutation_reasons.py``; a survivor no rule explains is marked so, and the
+count of those is printed: a new one is a test to write or a rule to add.
+
 It reads what mutmut 3.8.1 leaves in ``mutants/``: a ``.meta`` file per source file (each
 mutant's exit code and duration) and the mutated source itself, where every mutant is a copy
 of its function named ``x_<function>__mutmut_<n>`` beside ``x_<function>__mutmut_orig``. The
@@ -20,6 +24,9 @@ import re
 import sys
 from collections import Counter, defaultdict
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from mutation_reasons import reason_for  # noqa: E402 - the rules sit beside this script
 
 KILLED = "killed"
 CODES = {0: "survived", 1: KILLED, 3: KILLED, -24: "timeout", 24: "timeout", 152: "timeout",
@@ -84,11 +91,13 @@ def score(c: Counter) -> tuple[int, int]:
 
 def markdown(total: Counter, per_package: dict[str, Counter], left: dict) -> str:
     k, n = score(total)
+    unexplained = sum(1 for func, mutants in left.items() for _, _, lines in mutants
+                      if reason_for(func, lines) is None)
     out = ["# Mutants not killed", "",
            "Written by `python tools/mutation_survivors.py` after a `make mutation` run; "
            "[testing.md](testing.md) says why they survive.", "",
            f"Killed (or timed out) {k:,} of {n:,} tested: {100 * k / max(n, 1):.1f} %. "
-           f"Not tested: {total['not tested']:,}.", "",
+           f"Not tested: {total['not tested']:,}. Survivors without a recorded reason: {unexplained}.", "",
            "| package | killed / tested | score |", "|---|---|---|"]
     for package, c in sorted(per_package.items()):
         pk, pn = score(c)
@@ -98,7 +107,8 @@ def markdown(total: Counter, per_package: dict[str, Counter], left: dict) -> str
     for func, mutants in sorted(left.items(), key=lambda kv: (-len(kv[1]), kv[0])):
         out += [f"## `{func}` ({len(mutants)})", ""]
         for key, seconds, lines in mutants:
-            out.append(f"- `{key.split('__mutmut_')[-1]}` ({seconds:.0f} s):")
+            why = reason_for(func, lines) or "**not yet explained**"
+            out.append(f"- `{key.split('__mutmut_')[-1]}` ({seconds:.0f} s): {why}")
             out += ["  ```diff", *[f"  {line}" for line in lines], "  ```"]
         out.append("")
     return "\n".join(out)
@@ -115,8 +125,10 @@ def main(argv: list[str]) -> int:
     total, per_package, left = read(args.mutants)
     args.out.write_text(markdown(total, per_package, left) + "\n", encoding="utf-8")
     k, n = score(total)
+    unexplained = sum(1 for func, mutants in left.items() for _, _, lines in mutants
+                      if reason_for(func, lines) is None)
     print(f"killed {k} of {n} tested ({100 * k / max(n, 1):.1f} %), {total['not tested']} not tested; "
-          f"{sum(len(v) for v in left.values())} not killed, in {args.out}")
+          f"{sum(len(v) for v in left.values())} not killed ({unexplained} not yet explained), in {args.out}")
     return 0
 
 

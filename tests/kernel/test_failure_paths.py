@@ -192,3 +192,42 @@ def test_poisson_arrivals_are_irregular_and_periodic_ones_are_not(tmp_path, arri
     gaps = [b - a for a, b in zip(seen, seen[1:], strict=False)]
     assert len(gaps) > 300
     assert statistics.pstdev(gaps) / statistics.fmean(gaps) == pytest.approx(cv, abs=0.1)
+
+
+def test_an_output_whose_holder_crashed_and_came_back_is_gone_all_the_same(tmp_path):
+    """As the bid-window case, but e1 rejoins before the window closes: it is up again, yet
+    what it held died with it (its failure count moved on). Stage 0 runs again, on e1."""
+    stage_1 = _calm_stage_1(tmp_path)
+    bids_in = stage_1["t_start"] - stage_1["transfer_s"]
+    crash = stage_1["t_request"] + (bids_in - stage_1["t_request"]) / 3
+    back = stage_1["t_request"] + 2 * (bids_in - stage_1["t_request"]) / 3
+    sc = with_changes(_scenario(tmp_path, _TWO), {"faults.scheduled": [
+        _fail(crash, "e1"), {"at_s": back, "kind": "join", "device": "e1"}]})
+    world, rows = _run(sc, _Prefers(_SPLIT))
+    assert _first_frame(rows) == [("yolo", "e1", "done"), ("yolo", "e1", "done"), ("clip_classify", "e2", "done")]
+
+
+class _Defers(_Prefers):
+    """Decides later: the pick arrives as an event 0.25 s after the call (an outside agent)."""
+
+    env = None
+
+    def decide(self, request, offers):
+        self.deadlines.append((request.stage_index, request.deadline_t, request.now))
+        return self.env.timeout(0.25, value=0)
+
+
+def test_a_decision_that_arrives_later_is_waited_for_and_the_request_carries_the_deadline(tmp_path):
+    scheduler = _Defers()
+    scheduler.deadlines = []
+    sc = _scenario(tmp_path)
+    trace = ListSink(TRACE_COLUMNS)
+    world = World(sc, scheduler, 0, trace=trace)
+    scheduler.env = world.env
+    world.run()
+    rows = [dict(zip(TRACE_COLUMNS, row, strict=True)) for row in trace.rows]
+    (stage, *_), (asked, *_) = rows, scheduler.deadlines
+    # bidder 0 is the host; the stage starts after the decision and then the window's wait
+    waited = stage["t_start"] - stage["t_request"]
+    assert stage["executor"] == "host" and 0.25 < waited <= 0.25 + sc.network.bid_window_s
+    assert asked == (0, stage["t_request"] + 100.0, stage["t_request"])

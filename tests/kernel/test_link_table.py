@@ -52,3 +52,14 @@ def test_the_first_question_at_any_time_gets_the_links_of_that_tick():
         assert fresh.network.ap_link(fresh.devices[0], t) == warmed.network.ap_link(warmed.devices[0], t)
     moved = fresh.network.ap_link(fresh.devices[0], 1.0 + step)
     assert moved != warmed.network.ap_link(warmed.devices[0], 0.0)  # Husky drives off at 1 m/s
+
+
+def test_with_no_refresh_grid_every_question_gets_the_link_of_its_own_time():
+    sc = cs.with_changes(cs.load_scenario("paper-3robots"), {"network.link_refresh_s": 0.0})
+    world = World(sc, "local", 0)
+    net, husky = world.network, world.devices[0]
+    first = net.ap_link(husky, 1.0)
+    assert net.ap_link(husky, 1.0) is first  # one instant, one answer
+    later = net.ap_link(husky, 1.03)  # Husky drives at 1 m/s: 3 cm on, a new answer
+    assert later != first and later.rssi_dbm != first.rssi_dbm
+    world.run(until=2.0)  # and a run on no grid works

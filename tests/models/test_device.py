@@ -215,3 +215,15 @@ def test_a_change_of_state_during_a_transfer_keeps_both_radio_terms():
     d.radio(2.0, 0, 1)
     d.set_state(3.0, dead_battery=False)
     assert d.radio_w == pytest.approx(1.5 + 2 * 0.75)
+
+
+def test_a_stage_that_exactly_fills_the_memory_fits_and_no_gpu_slot_means_no_gpu():
+    # sam_encoder needs 7500 MiB of VRAM: 8500 - 1000 reserved leaves exactly that
+    exact = profile(compute={"gpu_slots": 2, "vram_mb": 8500, "vram_reserved_mb": 1000, "cpu_slots": 4,
+                             "ram_mb": 300})  # and yolo's 300 MiB of RAM is all there is
+    assert [pl.processor for pl in place_stage(exact, "sam_encoder")] == ["gpu"]
+    assert [pl.processor for pl in place_stage(exact, "yolo")] == ["gpu", "cpu"]
+    # plenty of VRAM but no GPU slot: the CPU only
+    slotless = profile(compute={"gpu_slots": 0, "vram_mb": 8000, "vram_reserved_mb": 0, "cpu_slots": 4,
+                                "ram_mb": 16000})
+    assert [pl.processor for pl in place_stage(slotless, "yolo")] == ["cpu"]

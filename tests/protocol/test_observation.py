@@ -117,7 +117,7 @@ def test_the_expected_cost_spreads_the_backlog_over_the_slots_and_stretches_the_
     dev.thermal.temp_c = dev.thermal._thr
     # the offered processor wins a tie
     twin = type(gpu)(gpu.processor, gpu.sampler, gpu.ram_mb, gpu.dyn_power_w, slots=gpu.slots)
-    kept, dev.placements["sam_encoder"] = dev.placements["sam_encoder"], [twin, gpu]
+    kept, dev.placements["sam_encoder"] = dev.placements["sam_encoder"], [gpu, twin]
     try:
         assert quickest(dev, "sam_encoder", gpu) == (gpu, expected_cost_s(dev, gpu))
         assert quickest(dev, "sam_encoder", gpu)[0] is gpu
