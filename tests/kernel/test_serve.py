@@ -24,14 +24,16 @@ class _ToTheExecutor(cs.Scheduler):
 
 
 def _world(tmp_path: Path, hosts: dict[str, float], faults: list[dict[str, Any]] | None = None,
-           **thermal: float) -> tuple[World, ListSink]:
+           input_bytes: int | None = None, **thermal: float) -> tuple[World, ListSink]:
     """Hosts at the given frame rates (periodic) send every stage to one executor ``x``."""
     profile = textbook_profile({"kind": "deterministic", "value_s": 1.0})
     profile["thermal"].update(thermal)
     path = write_profile(tmp_path, profile)
     fleet = [{"id": h, "profile": path, "role": "host", "position_m": [5, 5],
               "pipelines": [{"name": "p", "stages": ["yolo"], "fps": fps, "arrival": "periodic",
-                             "latency_budget_s": 100.0}]} for h, fps in hosts.items()]
+                             "latency_budget_s": 100.0,
+                             "input_bytes": {"yolo": input_bytes} if input_bytes else {}}]}
+             for h, fps in hosts.items()]
     fleet.append({"id": "x", "profile": path, "role": "executor", "position_m": [5, 6]})
     sc = validate_scenario({
         "name": "line", "duration_s": 6.0, "area": {"width_m": 10, "height_m": 10},
@@ -75,6 +77,31 @@ def test_a_stage_whose_frame_fails_while_it_waits_gives_up_its_place_only(tmp_pa
     assert done[1]["host"] == first["host"] and done[1]["t_start"] == done[0]["t_end"]
     for ahead, behind in zip(done, done[1:], strict=False):
         assert behind["t_start"] >= ahead["t_end"]
+
+
+def test_a_transfer_whose_frame_fails_while_it_waits_for_the_channel_gives_up_its_turn(tmp_path):
+    """As on the processor line, on the radio channel: 20 MB inputs take 0.7 s on air, so the
+    hosts' first inputs queue for the one channel. At 0.8 s d's is on air and a's and b's wait,
+    in that order; b crashes then. The channel still carries one transfer at a time."""
+    hosts = {"a": 0.5, "b": 0.5, "c": 0.5, "d": 0.5}
+    big = 20_000_000
+    calm, _ = _world(tmp_path, hosts, input_bytes=big)
+    calm.run(until=0.8)
+    line = calm.network.channels[0]
+    assert (line.busy, line.waiting) == (1, 2)
+    world, trace = _world(tmp_path, hosts, [{"at_s": 0.8, "kind": "fail", "device": "b"}], input_bytes=big)
+    seen: list[tuple[int, int]] = []
+    world.env.process(_watch(world, seen))
+    world.run()
+    assert max(on_air for on_air, _ in seen) == 1 and min(busy for _, busy in seen) >= 0
+    assert {r["host"] for r in _rows(trace) if r["outcome"] == "done"} == {"a", "c", "d"}
+
+
+def _watch(world: World, seen: list[tuple[int, int]]):
+    """Every 10 ms: transfers on air, and the channel's servers taken."""
+    while True:
+        seen.append((world.network._on_air, world.network.channels[0].busy))
+        yield world.env.timeout(0.01)
 
 
 def test_a_processor_past_its_throttle_point_stretches_service_by_its_largest_slowdown(tmp_path):
