@@ -12,6 +12,213 @@ from __future__ import annotations
 import re
 
 RULES: list[tuple[str, str, str]] = [
+    # --- flags and sentinels whose mutant is read the same way ---
+    ("cohortsim.kernel.frames.run_frame", r"frame\.pending = None",
+     "`pending` is only tested for truth: None reads as False."),
+    ("cohortsim.kernel.frames.x.Frame.__init__", r"self\.(pending|backoff_s) = None",
+     "Only tested for truth (`if frame.backoff_s`, `not self.pending`): None reads as False / 0."),
+    ("cohortsim.kernel.frames.x.Frame.__init__", r"self\.proc: .* = \"\"",
+     "`proc` is set by the source right after the frame is made, before anything can interrupt it."),
+    ("cohortsim.kernel.frames.serve", r"started = None",
+     "Only tested for truth: None reads as False."),
+    ("cohortsim.kernel.network.x.Network.transfer", r"on_air = None",
+     "Only tested for truth: None reads as False."),
+    ("cohortsim.kernel.bid_window.x.BidWindow.call", r"missing = None",
+     "Only tested for truth: None reads as False."),
+    ("cohortsim.kernel.bid_window.x.BidWindow.call", r"host_place = \"\"",
+     "Only compared with None (`host_place is not None` counts the award message): \"\" is not None either, "
+     "and the host's entry is already left out when its route is down."),
+    ("cohortsim.kernel.faults.join", r"hold_down = None",
+     "Only tested for truth: None reads as False."),
+    ("cohortsim.config.loading.resolve_scenario_path", r"exists = None",
+     "Only tested for truth: None reads as False."),
+    ("cohortsim.models.mobility.x.RandomWaypoint.__init__", r"_moving = None",
+     "Only tested for truth: None reads as False."),
+    ("cohortsim.kernel.network.x.Network.__init__", r"_asked = (None|-2\.0)",
+     "A memo of the last clock reading: any starting value that is not a time the run asks at "
+     "(times are >= 0) makes the first question compute its tick. (+1.0 is killed: a first question at 1 s.)"),
+    ("cohortsim.kernel.network.x.Network._at", r"self\._asked = None",
+     "The memo of the last clock reading: without it every question computes its tick again, to the same value."),
+    ("cohortsim.kernel.frames.x.StagePath.__init__", r"self\.trace: .* = \"\"",
+     "The World sets `trace` (its sink or None) right after making the path, before any stage runs."),
+    ("cohortsim.models.mobility.x.WaypointPath.state", r"_last_t = None",
+     "A one-entry cache of the last query: without it the position is computed again, to the same value."),
+    ("cohortsim.models.mobility.x.RandomWaypoint.__init__", r"_prev = None",
+     "The previous leg is read only for a query behind the current leg's start; the first leg starts at "
+     "t = 0, so no query is behind it until a second leg has replaced `_prev`."),
+    ("cohortsim.models.mobility.x.RandomWaypoint.__init__", r"Leg\(1\.0, 0\.0",
+     "The starting leg is a pause at the start point: its start time is never read (queries at t >= 0 "
+     "all return the start point, whatever the leg's t0)."),
+    ("cohortsim.config.loading.load_device", r"key = \"\"",
+     "Reached only when the file cannot be stat'ed: read_yaml then raises before the key is used."),
+    # --- caches: a miss recomputes the same value ---
+    ("cohortsim.kernel.network.x.Network._shadowing", "",
+     "The per-link shadowing cache: a miss makes a fresh process on the same named random stream, which "
+     "walks to the same value at the same time (costly, not different)."),
+    # --- the same lock released either way ---
+    ("cohortsim.kernel.frames.serve", r"if started and turn is None",
+     "A started stage that had waited holds a granted turn: `cancel` of a granted turn releases the "
+     "server, as `release` does. (The other mutant, `turn is not None`, is killed in tests/kernel/test_serve.py.)"),
+    ("cohortsim.kernel.network.x.Network.transfer", r"if on_air and turn is None",
+     "A transfer that went on air after waiting holds a granted turn: `cancel` of a granted turn releases "
+     "the channel, as `release` does."),
+    # --- unreachable by construction ---
+    ("cohortsim.kernel.frames.run_frame", r"outcome = |return",
+     "Unreachable: a frame finds its host gone only by a HOST_DOWN interrupt, because a host's crash "
+     "interrupts each frame it hosts at that instant and a frame's interrupt is handled before the next "
+     "crash's event. The branch is the safe ending if that ever changes."),
+    ("cohortsim.kernel.frames.locate_input", r"return i, \(host if",
+     "Unreachable for the same reason as run_frame's host-gone branch: a frame never looks for its input "
+     "after its host went down without being told (HOST_DOWN)."),
+    ("cohortsim.kernel.frames.x.Frame.interrupt", "",
+     "The one-outstanding-interrupt guard: no two interrupts are raised for a frame before the first is "
+     "handled (each crash runs in its own event; the first interrupt is urgent and handled before the "
+     "next crash). tests/kernel/test_failure_paths.py checks two losses at one instant reach a frame once."),
+    ("cohortsim.kernel.frames.x.StagePath.stage_lost", "",
+     "A lost stage of a chain always has its winner (it is lost on the device that had it): the empty "
+     "executor is for the final result, whose loss writes no trace row."),
+    ("cohortsim.kernel.frames.return_result", r"Interrupt\(None\)",
+     "The frame's handler reads only HOST_DOWN from a cause once the result's holder is known."),
+    ("cohortsim.kernel.frames.return_result", r"reauctions = 1",
+     "Would differ only for a frame whose result fails to get home twice; the result is given up after "
+     "the first and the last stage runs again, so a second failure belongs to a second return."),
+    ("cohortsim.config.loading._check_trace", r"or base_dir is not None",
+     "For an absolute path, pathlib's `base_dir / path` is the path itself."),
+    ("cohortsim.config.loading.validate_device", r"format_validation_error\(exc, None, DeviceProfile\)",
+     "The data only names list members by id; a device profile has no list of members with ids, so its "
+     "paths read the same without it."),
+    ("cohortsim.config.documents.read_document", "",
+     "The data only names list members by id; the documents' lists (rows, curves) have no ids, so "
+     "their paths read the same without it."),
+    # --- zips of equal lengths, defaults restated, case-insensitive names ---
+    ("cohortsim.metrics.summary.channel_series", r"strict=|\(\)",
+     "`strict` only matters for unequal lengths: the three series and the three totals always pair up."),
+    ("cohortsim.kernel.telemetry.timeline_sampler", r"strict=|^\+\s+\):",
+     "`strict` only matters for unequal lengths: the sampled series always pair up."),
+    ("cohortsim.kernel.frames.x.FrameSource.run", r"gauss\(0\.0, \)",
+     "`random.gauss`'s sigma defaults to 1.0."),
+    ("cohortsim.models.radio.x.ShadowingProcess.at", r"gauss\(0\.0, \)",
+     "`random.gauss`'s sigma defaults to 1.0."),
+    ("cohortsim.config.loading.read_yaml", r"encoding=",
+     "Codec names are case-insensitive, and this machine's locale encoding is UTF-8 (encoding=None "
+     "would differ on a machine whose locale is not)."),
+    ("cohortsim.protocol.observation.x.BidderView.network", r"INF",
+     "`float()` reads 'inf' in any case."),
+    ("cohortsim.config.errors._discriminator", "",
+     "Strips characters from the ends of pydantic's discriminator name ('kind', quoted): the added X's "
+     "are never at its ends."),
+    # --- limits at values no run reaches or where both sides agree ---
+    ("cohortsim.kernel.network.x.Network._account", r"dt >= 0\.0",
+     "With dt = 0 the integrals gain 0."),
+    ("cohortsim.kernel.network.x.Network.direct_link", r"a\.id >= b\.id",
+     "Two devices never share an id (the scenario refuses it), so `>=` is `>` here."),
+    ("cohortsim.kernel.network.x.Network.route", r"a\.index <= b\.index",
+     "`route` returns early for a device and itself, so the indices are never equal here."),
+    ("cohortsim.kernel.network.x.Network.transfer", r"_queued_s >= self\._queued_peak",
+     "At equality the peak is set to the value it already has."),
+    ("cohortsim.kernel.network.x.Network.transfer", r"_on_air = 1",
+     "One channel carries one transfer at a time (tests/kernel/test_serve.py checks it), so the count is "
+     "0 before each one goes on air and `+= 1` is `= 1`. It differs only with several channels at once."),
+    ("cohortsim.kernel.bid_window.x.BidWindow.call", r"rtt_s >= (window_s|wait)",
+     "Equality of a continuous round-trip time with the window or the running maximum: both sides give "
+     "the same wait."),
+    ("cohortsim.kernel.bid_window.x.BidWindow.call", r"\(src is host\) and False",
+     "When the input is on the host, the route from it is the route to the host, which the table "
+     "computes once per tick: the second look-up returns the same route."),
+    ("cohortsim.kernel.frames.call_for_bids", r"wait >= 0\.0",
+     "A zero wait becomes a zero timeout: the same instant."),
+    ("cohortsim.kernel.counters.x.PipelineStats.complete", "",
+     "Equality at a float boundary: the trailing rate exactly at the goal (already relaxed by 1e-9), or "
+     "a latency equal to the bin's maximum, which keeps the same maximum."),
+    ("cohortsim.kernel.counters.x.PipelineStats.trailing_fps", r"now > self\.window_s",
+     "At now = window both branches give the window as the span."),
+    ("cohortsim.kernel.sketch.x.QuantileSketch.add", "",
+     "At equality: the maximum set to itself, or a value of exactly 1e-9 counted as zero rather than in "
+     "the lowest bucket (both read back as at most 1e-9)."),
+    ("cohortsim.kernel.sketch.x.QuantileSketch.__init__", r"_a = None",
+     "The accuracy is kept for the record only; the bucket width (gamma) is computed from the argument."),
+    ("cohortsim.kernel.telemetry.sampler", r"round\(now, 7\)",
+     "Sample times are whole multiples of the interval; six or seven decimals round them to the same value."),
+    ("cohortsim.kernel.telemetry.timeline_sampler", r"round\(now, 7\)",
+     "Bin edges are whole multiples of the bin width; six or seven decimals round them to the same value."),
+    ("cohortsim.metrics.summary.channel_series", r"times or times|<= t",
+     "There is always a sample at t = 0 (times is never empty), and the run ends before the sampler's "
+     "event at its last edge, so the last sample is always before t."),
+    ("cohortsim.models.mobility.x.Leg.fraction", "",
+     "At the clamp limits both sides give the same fraction (0 at f = 0, 1 at f = 1)."),
+    ("cohortsim.models.mobility.x.Leg.__init__", r"else 1\.0",
+     "A leg of zero span is a point in time: its fraction is read only at t = t0, where (t - t0) x "
+     "anything is 0."),
+    ("cohortsim.models.mobility.x.RandomWaypoint._leg_at", "",
+     "At a leg boundary the ending leg and the next give the same point."),
+    ("cohortsim.models.mobility.x.TracePath.state", "",
+     "At the trace's end the last leg and the end state give the same point."),
+    ("cohortsim.models.mobility.x.TracePath.__init__", r"default=",
+     "A trace has at least two samples (the scenario check), so there is always a leg and `max` never "
+     "needs its default."),
+    ("cohortsim.models.mobility.x.WaypointPath.__init__", r"pause_s >= 0",
+     "A pause of 0 s adds a leg of zero span: the same positions at every time."),
+    ("cohortsim.models.mobility.x.WaypointPath._state", "",
+     "At the end of a cycle the last leg and the wrap-around give the same point."),
+    ("cohortsim.models.mobility.x.WaypointPath.distance_m", "",
+     "At the end of a cycle both branches count the same distance."),
+    ("cohortsim.models.mobility.build_mobility", r"TracePath\(None\)",
+     "Reached only in tests/recordings and tests/test_teaching (outside the selection): the trace kind's "
+     "runs. Its positions are pinned by tests/recordings/test_round_trip.py's replay."),
+    ("cohortsim.models.radio.x.RadioModel.state", "",
+     "Below the lowest threshold the link is down either way; at exactly a threshold (a continuous RSSI) "
+     "both MCS choices agree to float precision."),
+    ("cohortsim.models.thermal.x.Thermal.slowdown", "",
+     "At exactly the throttle point 1 + slope x 0 is 1."),
+    ("cohortsim.models.device.x.Device._recompute", r"util <= 1\.0",
+     "At a utilisation of exactly 1 both sides give 1."),
+    ("cohortsim.models.compute.x.Sampler.__call__", r"n \+ 1",
+     "(1 - tail) x n is below n for any z (tail > 0), so the index is at most n - 1 and the `min` is "
+     "never taken."),
+    ("cohortsim.protocol.auction.clip_bid", "",
+     "At exactly a limit both sides return the limit."),
+    ("cohortsim.protocol.auction.winner_index", "",
+     "Bids are clipped to [0, 400] first, so the first bid always beats the starting value (401 or 402), "
+     "and the starting index is replaced by the first bid's."),
+    ("cohortsim.protocol.registry._import", "",
+     "A module that raises while importing always leaves at least one frame (the import itself), so "
+     "`frames` is never empty."),
+    ("cohortsim.config.loading.cross_check", r">= profile\.mobility\.max_speed_mps \+ 1e-9",
+     "Equality of a speed with the top speed plus 1e-9: no scenario gives it."),
+    ("cohortsim.config.trace.trace_problems", r"v >= max_speed_mps \+ 1e-6",
+     "Equality of a computed speed with the top speed plus 1e-6: no trace gives it."),
+    ("cohortsim.config.loading._yaml_problem", "",
+     "PyYAML gives a context mark only together with a problem mark, so `mark is None` never holds "
+     "where the context is shown."),
+    ("cohortsim.config.errors.member", r"getattr\(x, field, \)",
+     "Members are pydantic models, which always have the field (None when unset)."),
+    ("cohortsim.config.errors.fields_at", "",
+     "pydantic never puts '[key]' in the location of an unknown-key error (the only error that asks for "
+     "the fields), and a non-string part is an index, which `model_fields.get` misses either way."),
+    ("cohortsim.metrics.report.summary_tables", "",
+     "Styling of the terminal table: rich's plain-text rendering (what the report golden pins) has no "
+     "bold, takes an unknown justify as left, and pads a row that is one blank cell short."),
+    ("cohortsim.metrics.report.pipeline_rows", r"- 4\)",
+     "One blank cell fewer: rich pads the row with a blank cell."),
+    ("cohortsim.kernel.faults.battery_watchdog", r"power_w > 1\.0",
+     "The watchdog waits `tolerance_s` instead only while what is left exceeds `tolerance_s` at the "
+     "draw, so at a steady draw the longer wait still ends before the crossing (checked at 2 W and "
+     "0.5 W in tests/models/test_battery.py); only a draw that jumps during that millisecond could tell."),
+    ("cohortsim.protocol.registry._plugins", "",
+     "No plugin of the `cohortsim.schedulers` group is installed where the tests run, and no entry "
+     "point has the group None: both select nothing. (The tests stand an installed plugin in by "
+     "replacing `_plugins`.)"),
+    ("cohortsim.kernel.faults.crash", r"frame\.interrupt\(None\)",
+     "The frame's handler reads a device cause only when the frame has no winner yet. A frame's work "
+     "sits on a device only once it has a winner, or while its final result goes home, whose loss "
+     "writes no trace row: the cause is never read."),
+    ("cohortsim.kernel.faults.random_failures", r"was_up = dev\.present or dev\.alive",
+     "A repair also needs the device present and down. A device absent at the random crash was not "
+     "crashed (crash returns at once), so at the repair it is still absent, or up after a join: the "
+     "flag differs only where the repair is refused anyway."),
+    ("cohortsim.metrics.report.print_summary", "",
+     "The width of a console the caller did not give: the tests give one (and a pipe gets 200 columns, "
+     "which the report's lines never reach); 1e6 or 1000001 give the same megabytes to one decimal."),
 ]
 
 

@@ -69,7 +69,7 @@ class BidderView:
     __slots__ = ("device", "request", "placement", "route", "link", "channel_wait_s")
 
     def __init__(self, device: Device, request: StageRequest, placement: Placement,
-                 route: Route, link: LinkState, channel_wait_s: float = 0.0) -> None:
+                 route: Route, link: LinkState, channel_wait_s: float) -> None:
         self.device = device
         self.request = request
         self.placement = placement
@@ -167,7 +167,7 @@ class BidderView:
         # under rl, where a property call per field costs more than the actor's forward pass
         d, req, bat = self.device, self.request, self.device.battery
         rssi, rtt = self.network()
-        return [min(bat.horizon_s(d.mean_power_w), 604_800.0), bat.soc, d.power_w,
+        return [bat.horizon_s(d.mean_power_w), bat.soc, d.power_w,
                 d.thermal.temp_c, d.cpu_util, d.gpu_util, d.ram_util, float(d.queued), rssi, rtt,
                 *STAGE_ONEHOT[req.stage], 1000.0 * req.slack_s, float(req.input_bytes)]
 

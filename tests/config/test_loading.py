@@ -60,6 +60,9 @@ def test_a_name_the_file_system_cannot_hold_is_an_unknown_scenario_or_an_unreada
         resolve_scenario_path("a\0b")
     (line,) = info.value.problems
     assert line.startswith("unknown scenario 'a\\x00b': not a file and not bundled (bundled: paper-3robots, ")
+    with pytest.raises(ConfigError) as info:  # too long for the file system to look up
+        resolve_scenario_path("x" * 5000)
+    assert info.value.problems[0].startswith("unknown scenario 'xxxxx") and "not a file and not bundled" in info.value.problems[0]
     with pytest.raises(ConfigError) as info:
         read_yaml(Path("a\0b.yaml"))
     assert info.value.problems == ["cannot read a\x00b.yaml: ValueError"]

@@ -139,3 +139,11 @@ def test_lengths_are_counted_in_words_one_character_or_many():
 
     assert (_chars(1), _chars(2), _chars(0)) == ("1 character", "2 characters", "0 characters")
     assert _did_you_mean((), Robot) == ""  # an unknown key of the top level has no parent
+
+
+def test_a_member_is_named_by_a_plain_id_unless_it_reads_as_an_index():
+    from cohortsim.config.errors import member
+
+    assert [member([{"id": i}], 0) for i in ("-1", "7", "X5", "a-1")] == ["[0]", "[0]", ".X5", ".a-1"]
+    assert member([{"id": "a"}, {"id": "a"}], 1) == "[1]"  # not unique
+    assert member([{"name": "clip"}], 0, first=True) == "clip"

@@ -231,3 +231,17 @@ def test_a_decision_that_arrives_later_is_waited_for_and_the_request_carries_the
     waited = stage["t_start"] - stage["t_request"]
     assert stage["executor"] == "host" and 0.25 < waited <= 0.25 + sc.network.bid_window_s
     assert asked == (0, stage["t_request"] + 100.0, stage["t_request"])
+
+
+def test_a_device_that_rejoins_after_a_scheduled_fail_is_repaired_after_random_crashes(tmp_path):
+    """A scheduled fail keeps e1 down whatever random repairs come, until it joins; once it has
+    joined, its random crashes are repaired again."""
+    sc = with_changes(_scenario(tmp_path, faults=[_fail(1.0, "e1"), {"at_s": 5.0, "kind": "join", "device": "e1"}]),
+                      {"duration_s": 60.0, "faults.random": [{"device": "e1", "mtbf_s": 4.0, "mttr_s": 0.5}]})
+    world = World(sc, _Prefers(), 0)
+    world.run()
+    e1 = [(t, kind) for t, dev, kind in world.events if dev == "e1"]
+    repairs = [t for t, kind in e1 if kind == "repair"]
+    crashes = [t for t, kind in e1 if kind == "fail:random"]
+    assert all(t > 5.0 for t in repairs) and len(repairs) >= 3
+    assert len(crashes) - len(repairs) in (0, 1)  # each crash after the join is repaired

@@ -55,6 +55,9 @@ def test_the_largest_value_is_kept_exactly_even_below_one():
         sk.add(x)
     assert sk.max == 0.25 and sk.count == 3
     assert QuantileSketch().max == 0.0
+    one = QuantileSketch()
+    one.add(2.0)
+    assert one.quantile(0.5) == pytest.approx(2.0, rel=0.01) and one.quantile(0.0) > 0.0
 
 
 def test_the_rate_over_the_trailing_window_leaves_out_its_left_edge():

@@ -97,21 +97,23 @@ def test_soc_never_rises_and_mains_never_drains(tmp_path):
     assert s.devices["dev"]["energy_wh"] > 0
 
 
-def test_a_low_draw_high_peak_device_cuts_off_at_the_exact_crossing(tmp_path):
-    # 2 W idle against a peak of over 350 W: a tolerance sized at the peak would shut it down
-    # 0.18 s early, at a SoC above its cutoff
+@pytest.mark.parametrize("part_w", [0.5, 0.125])  # 2 W and 0.5 W in all: above and below 1 W
+def test_a_low_draw_high_peak_device_cuts_off_at_the_exact_crossing(tmp_path, part_w):
+    # 2 W (or 0.5 W) idle against a peak of over 350 W: a tolerance sized at the peak would
+    # shut it down 0.18 s early, at a SoC above its cutoff
     prof = textbook_profile({"kind": "deterministic", "value_s": 0.01}, capacity_wh=0.01, mains=False)
-    prof["power"].update({"cpu_idle_w": 0.5, "cpu_peak_w": 30.0, "gpu_idle_w": 0.5,
-                          "gpu_peak_w": 300.0, "payload_base_w": 0.5, "platform_base_w": 0.5})
+    prof["power"].update({"cpu_idle_w": part_w, "cpu_peak_w": 30.0, "gpu_idle_w": part_w,
+                          "gpu_peak_w": 300.0, "payload_base_w": part_w, "platform_base_w": part_w})
+    draw_w = 4 * part_w
     sc = single_queue_scenario(write_profile(tmp_path, prof), fps=1e-6, arrival="periodic",
-                               duration_s=60.0)
+                               duration_s=240.0)
     world = cs.World(sc, "local", seed=0)
     world.run()
     dev = world.devices[0]
     capacity_j = 0.01 * 3600.0
-    exact_s = (1.0 - 0.05) * capacity_j / 2.0  # usable energy over a constant 2 W: 17.1 s
+    exact_s = (1.0 - 0.05) * capacity_j / draw_w  # usable energy over a constant draw: 17.1 s at 2 W
     (t, who, kind), = world.events
     assert (who, kind) == ("dev", "fail:battery")
     assert exact_s - 1e-3 <= t <= exact_s + 1e-9  # within 1 ms, and never after the crossing
-    # the energy left above the cutoff is at most 1 ms of the 2 W draw, and never negative
-    assert 0.0 <= dev.battery.energy_j - 0.05 * capacity_j <= 2.0 * 1e-3 + 1e-9
+    # the energy left above the cutoff is at most 1 ms of the draw, and never negative
+    assert 0.0 <= dev.battery.energy_j - 0.05 * capacity_j <= draw_w * 1e-3 + 1e-9

@@ -25,6 +25,17 @@ def test_rssi_follows_log_distance_formula():
     assert m.path_loss_db(0.2) == pytest.approx(46.68)
 
 
+def test_the_reference_distance_and_the_noise_figure_move_the_loss_and_the_thresholds():
+    far = RadioModel(NetworkConfig(topology="ad_hoc", shadowing={"sigma_db": 0.0},
+                                   path_loss={"reference_distance_m": 2.0}))
+    assert far.path_loss_db(20.0) == pytest.approx(46.68 + 30.0, abs=1e-12)  # one decade past d0
+    deaf = RadioModel(NetworkConfig(topology="ad_hoc", shadowing={"sigma_db": 0.0},
+                                    phy={"noise_figure_db": 3.0}))
+    edge = SENSITIVITY_DBM[80][0]
+    assert RadioModel(CFG).state(edge + 1.0).up and not deaf.state(edge + 1.0).up
+    assert deaf.state(edge + 3.0).up
+
+
 def test_rate_adaptation_and_link_down_beyond_range():
     m = RadioModel(CFG)
     sens = SENSITIVITY_DBM[80]

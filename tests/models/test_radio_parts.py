@@ -39,7 +39,7 @@ def test_shadowing_has_the_asked_sigma_and_correlation_time():
     assert fresh.at(60_000.25) == pytest.approx(a + 0.25 * (b - a), abs=1e-12)
 
 
-@pytest.mark.parametrize("sigma_db", [0.5, 4.0])
+@pytest.mark.parametrize("sigma_db", [0.5, 1.0, 4.0])
 def test_shadowing_starts_in_its_stationary_spread(sigma_db):
     """The first value is already a draw of N(0, sigma): a device is not at 0 dB when the run
     starts (over 4,000 streams, its spread is sigma within 5 %)."""
@@ -47,6 +47,16 @@ def test_shadowing_starts_in_its_stationary_spread(sigma_db):
     first = [ShadowingProcess(cfg, random.Random(seed)).at(0.0) for seed in range(4000)]
     assert statistics.pstdev(first) == pytest.approx(sigma_db, rel=0.05)
     assert abs(statistics.fmean(first)) < 4 * sigma_db / math.sqrt(4000)
+
+
+def test_on_a_half_second_grid_values_between_points_are_interpolated():
+    cfg = Shadowing(sigma_db=4.0, correlation_time_s=10.0, step_s=0.5)
+    walk = ShadowingProcess(cfg, random.Random(5))
+    points = [walk.at(t) for t in (0.0, 0.5, 1.0)]
+    between = ShadowingProcess(cfg, random.Random(5))
+    assert between.at(0.25) == pytest.approx((points[0] + points[1]) / 2, abs=1e-12)
+    assert between.at(0.75) == pytest.approx((points[1] + points[2]) / 2, abs=1e-12)
+    assert len(set(points)) == 3
 
 
 def test_no_shadowing_is_exactly_zero():

@@ -150,7 +150,10 @@ class _Named(cs.Scheduler):
 
 
 def test_a_scheduler_is_named_after_its_class_unless_it_names_itself() -> None:
-    assert (_Unnamed.name, _Named.name, _Unnamed().name) == ("_Unnamed", "my-auction", "_Unnamed")
+    # classes made here, not at import: the naming runs when a class is made
+    unnamed = type("Unnamed", (cs.Scheduler,), {})
+    named = type("Named", (cs.Scheduler,), {"name": "my-auction"})
+    assert (unnamed.name, named.name, unnamed().name) == ("Unnamed", "my-auction", "Unnamed")
 
 
 def test_a_scheduler_that_bids_nothing_or_the_wrong_count_is_told_so() -> None:
