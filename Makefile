@@ -39,11 +39,12 @@ mutation: $(VENV)/.installed  ## mutation testing of models, metrics, protocol, 
 	rm -rf mutants
 	# mutmut 3.8.1's test-to-function mapping (its first phase) now and then crashes CPython 3.11 in
 	# contextvars (a segfault or a LookupError); nothing is half-done then, so it is simply retried
-	for i in 1 2 3; do $(BIN)/mutmut run --max-children 2 && break; done
+	start=$$(date +%s); for i in 1 2 3; do $(BIN)/mutmut run --max-children 2 && break; done; rc=$$?; \
+	  echo "mutation run: $$(( $$(date +%s) - start )) s, from the first phase to the last mutant"; exit $$rc
 	$(BIN)/mutmut export-cicd-stats
 	$(BIN)/python -c "import json; s = json.load(open('mutants/mutmut-cicd-stats.json')); \
 	  k = s['killed'] + s['timeout']; n = s['total'] - s['skipped']; print(f'killed {k} of {n}: {100 * k / n:.1f} %')"
-	$(BIN)/mutmut results
+	$(BIN)/python tools/mutation_survivors.py --mutants mutants --out docs/mutation-survivors.md
 
 lint: $(VENV)/.installed
 	$(BIN)/ruff check .

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import os
 import sys
 from pathlib import Path
@@ -63,6 +64,26 @@ def _fresh_caches_under_mutmut():
         loading._PROFILES.clear()
         loading.bundled_devices.cache_clear()
     yield
+
+
+@pytest.fixture(autouse=True)
+def _garbage_collected_between_tests_under_mutmut():
+    """Under mutmut, no garbage collection inside a test: it runs once the test is over.
+
+    An unfinished run's processes (a run stopped at ``until``) are generators in reference
+    cycles; the collector closes them, running their ``finally`` blocks, wherever it happens to
+    start. Inside a call that mutmut's first phase is tracking, those blocks' own tracked calls
+    reset its context variable out of order, and CPython 3.11 raises LookupError (or crashes).
+    Collected between tests, they run outside any tracked call."""
+    if "mutmut" not in sys.modules:
+        yield
+        return
+    gc.disable()
+    try:
+        yield
+    finally:
+        gc.enable()
+        gc.collect()
 
 
 def textbook_profile(service: dict[str, Any], *, capacity_wh: float = 1000.0,

@@ -10,9 +10,11 @@ The active mutant is fixed for the life of a test process: mutmut forks one chil
 and names the mutant once, through ``set_mutant_under_test``, which stores it in a module
 global. So this plugin wraps mutmut's decorator: each wrapped function looks that global up,
 and only when it differs from the one it last saw does it resolve its target again (the
-original or the mutant, by the same rule as mutmut's trampoline). Every other mode (the
-``stats`` phase that records which tests reach which function, the forced-fail check, an
-unset global) goes through mutmut's own trampoline unchanged.
+original or the mutant, by the same rule as mutmut's trampoline). In a mutant's own process
+it then binds the target where the wrapper is looked up (``_rebind``), so later calls skip the
+wrapper too. Every other mode (the ``stats`` phase that records which tests reach which
+function, the forced-fail check, an unset global) goes through mutmut's own trampoline
+unchanged. docs/testing.md has the measured speed-up and the check that no outcome changed.
 
 It is loaded with ``-p tests.mutation_trampoline`` from ``[tool.mutmut]`` in pyproject.toml,
 so it patches mutmut before any mutated module is imported. It checks the mutmut version it
