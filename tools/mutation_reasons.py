@@ -97,6 +97,9 @@ RULES: list[tuple[str, str, str]] = [
      "`strict` only matters for unequal lengths: the sampled series always pair up."),
     ("cohortsim.kernel.frames.x.FrameSource.run", r"gauss\(0\.0, \)",
      "`random.gauss`'s sigma defaults to 1.0."),
+    ("cohortsim.models.radio.x.ShadowingProcess.at", r"pos = t \* self\._step",
+     "Not equivalent: killed by tests/models/test_radio_parts.py's walk on a half-second grid, "
+     "written after this run (the other tests' grids are 1 s, where t / 1 = t x 1)."),
     ("cohortsim.models.radio.x.ShadowingProcess.at", r"gauss\(0\.0, \)",
      "`random.gauss`'s sigma defaults to 1.0."),
     ("cohortsim.config.loading.read_yaml", r"encoding=",
@@ -135,8 +138,6 @@ RULES: list[tuple[str, str, str]] = [
     ("cohortsim.kernel.sketch.x.QuantileSketch.add", "",
      "At equality: the maximum set to itself, or a value of exactly 1e-9 counted as zero rather than in "
      "the lowest bucket (both read back as at most 1e-9)."),
-    ("cohortsim.kernel.sketch.x.QuantileSketch.__init__", r"_a = None",
-     "The accuracy is kept for the record only; the bucket width (gamma) is computed from the argument."),
     ("cohortsim.kernel.telemetry.sampler", r"round\(now, 7\)",
      "Sample times are whole multiples of the interval; six or seven decimals round them to the same value."),
     ("cohortsim.kernel.telemetry.timeline_sampler", r"round\(now, 7\)",
@@ -162,9 +163,12 @@ RULES: list[tuple[str, str, str]] = [
      "At the end of a cycle the last leg and the wrap-around give the same point."),
     ("cohortsim.models.mobility.x.WaypointPath.distance_m", "",
      "At the end of a cycle both branches count the same distance."),
+    ("cohortsim.kernel.sketch.x.QuantileSketch.__init__", r"_a = None",
+     "Not equivalent but dead: the accuracy was stored and never read. The attribute is gone since "
+     "this run."),
     ("cohortsim.models.mobility.build_mobility", r"TracePath\(None\)",
-     "Reached only in tests/recordings and tests/test_teaching (outside the selection): the trace kind's "
-     "runs. Its positions are pinned by tests/recordings/test_round_trip.py's replay."),
+     "Not equivalent: killed by tests/models/test_mobility.py's trace-mobility build, written after "
+     "this run (the trace kind was built only in tests outside the selection)."),
     ("cohortsim.models.radio.x.RadioModel.state", "",
      "Below the lowest threshold the link is down either way; at exactly a threshold (a continuous RSSI) "
      "both MCS choices agree to float precision."),

@@ -14,10 +14,9 @@ import math
 class QuantileSketch:
     """Streaming quantiles of positive values."""
 
-    __slots__ = ("_a", "_lg", "_gamma", "_buckets", "count", "total", "_zeros", "max")
+    __slots__ = ("_lg", "_gamma", "_buckets", "count", "total", "_zeros", "max")
 
     def __init__(self, relative_accuracy: float = 0.01) -> None:
-        self._a = relative_accuracy
         self._gamma = (1 + relative_accuracy) / (1 - relative_accuracy)
         self._lg = 1.0 / math.log(self._gamma)
         self._buckets: dict[int, int] = {}

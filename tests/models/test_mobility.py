@@ -123,3 +123,15 @@ def test_a_trace_walks_straight_between_samples_and_stands_at_its_last():
     assert path.max_speed_mps == pytest.approx(1.2)  # 6 m in 5 s on the last leg
     # queries may go back a little (the link-refresh grid): the same answers
     assert path.state(5.0) == pytest.approx((3.0, 4.0, 5.0))
+
+
+def test_a_trace_mobility_is_built_from_the_samples_the_scenario_read(tmp_path):
+    import random
+
+    from cohortsim.config.scenario import TraceMobility
+    from cohortsim.models.mobility import TracePath, build_mobility
+
+    cfg = TraceMobility(kind="trace", file=str(tmp_path / "walk.csv"))
+    cfg._samples = [(0.0, 1.0, 1.0), (4.0, 5.0, 4.0)]
+    path = build_mobility(cfg, (1.0, 1.0), 10.0, 10.0, random.Random(0))
+    assert isinstance(path, TracePath) and path.state(2.0) == pytest.approx((3.0, 2.5, 2.5))

@@ -56,7 +56,12 @@ def test_on_a_half_second_grid_values_between_points_are_interpolated():
     between = ShadowingProcess(cfg, random.Random(5))
     assert between.at(0.25) == pytest.approx((points[0] + points[1]) / 2, abs=1e-12)
     assert between.at(0.75) == pytest.approx((points[1] + points[2]) / 2, abs=1e-12)
-    assert len(set(points)) == 3
+    # the grid is in seconds: t = 1 s is the walk's second step of 0.5 s
+    rng, rho = random.Random(5), math.exp(-0.5 / 10.0)
+    walk_by_hand = [rng.gauss(0.0, 4.0)]
+    for _ in range(2):
+        walk_by_hand.append(rho * walk_by_hand[-1] + math.sqrt(1 - rho**2) * 4.0 * rng.gauss(0.0, 1.0))
+    assert points == pytest.approx(walk_by_hand, abs=1e-12)
 
 
 def test_no_shadowing_is_exactly_zero():
