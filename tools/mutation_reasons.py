@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import re
 
+_FALSY = "Only tested for truth: None reads as False."
+
 RULES: list[tuple[str, str, str]] = [
     # --- flags and sentinels whose mutant is read the same way ---
     ("cohortsim.kernel.frames.run_frame", r"frame\.pending = None",
@@ -20,20 +22,20 @@ RULES: list[tuple[str, str, str]] = [
     ("cohortsim.kernel.frames.x.Frame.__init__", r"self\.proc: .* = \"\"",
      "`proc` is set by the source right after the frame is made, before anything can interrupt it."),
     ("cohortsim.kernel.frames.serve", r"started = None",
-     "Only tested for truth: None reads as False."),
+     _FALSY),
     ("cohortsim.kernel.network.x.Network.transfer", r"on_air = None",
-     "Only tested for truth: None reads as False."),
+     _FALSY),
     ("cohortsim.kernel.bid_window.x.BidWindow.call", r"missing = None",
-     "Only tested for truth: None reads as False."),
+     _FALSY),
     ("cohortsim.kernel.bid_window.x.BidWindow.call", r"host_place = \"\"",
      "Only compared with None (`host_place is not None` counts the award message): \"\" is not None either, "
      "and the host's entry is already left out when its route is down."),
     ("cohortsim.kernel.faults.join", r"hold_down = None",
-     "Only tested for truth: None reads as False."),
+     _FALSY),
     ("cohortsim.config.loading.resolve_scenario_path", r"exists = None",
-     "Only tested for truth: None reads as False."),
+     _FALSY),
     ("cohortsim.models.mobility.x.RandomWaypoint.__init__", r"_moving = None",
-     "Only tested for truth: None reads as False."),
+     _FALSY),
     ("cohortsim.kernel.network.x.Network.__init__", r"_asked = (None|-2\.0)",
      "A memo of the last clock reading: any starting value that is not a time the run asks at "
      "(times are >= 0) makes the first question compute its tick. (+1.0 is killed: a first question at 1 s.)"),

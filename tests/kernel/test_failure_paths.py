@@ -55,7 +55,7 @@ def _run(sc: cs.Scenario, scheduler: cs.Scheduler | None = None) -> tuple[World,
     trace = ListSink(TRACE_COLUMNS)
     world = World(sc, scheduler or _Prefers(), 0, trace=trace)
     world.run()
-    return world, [dict(zip(TRACE_COLUMNS, row, strict=True)) for row in trace.rows]
+    return world, trace.records()
 
 
 def _first_frame(rows: list[dict[str, Any]]) -> list[tuple[str, str, str]]:
@@ -225,7 +225,7 @@ def test_a_decision_that_arrives_later_is_waited_for_and_the_request_carries_the
     world = World(sc, scheduler, 0, trace=trace)
     scheduler.env = world.env
     world.run()
-    rows = [dict(zip(TRACE_COLUMNS, row, strict=True)) for row in trace.rows]
+    rows = trace.records()
     (stage, *_), (asked, *_) = rows, scheduler.deadlines
     # bidder 0 is the host; the stage starts after the decision and then the window's wait
     waited = stage["t_start"] - stage["t_request"]

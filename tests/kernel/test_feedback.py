@@ -48,7 +48,7 @@ def test_each_executed_stage_and_finished_frame_is_reported_once_with_the_record
     trace, listens = ListSink(TRACE_COLUMNS), _Listens()
     world = World(sc, listens, 0, trace=trace)
     world.run()
-    rows = [dict(zip(TRACE_COLUMNS, row, strict=True)) for row in trace.rows]
+    rows = trace.records()
     done = [row for row in rows if row["outcome"] == "done"]
     assert len(listens.stages) == len(done) == world.collector.stages_executed > 100
     for record, row in zip(listens.stages, done, strict=True):

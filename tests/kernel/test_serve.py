@@ -45,14 +45,10 @@ def _world(tmp_path: Path, hosts: dict[str, float], faults: list[dict[str, Any]]
     return world, trace
 
 
-def _rows(trace: ListSink) -> list[dict[str, Any]]:
-    return [dict(zip(TRACE_COLUMNS, row, strict=True)) for row in trace.rows]
-
-
 def test_queued_stages_start_one_after_another_as_the_one_ahead_ends(tmp_path):
     world, trace = _world(tmp_path, {"h": 2.0})  # two frames a second, one 1 s server
     world.run()
-    done = [r for r in _rows(trace) if r["outcome"] == "done"]
+    done = [r for r in trace.records() if r["outcome"] == "done"]
     assert len(done) >= 4
     for ahead, behind in zip(done, done[1:], strict=False):
         assert behind["t_start"] == ahead["t_end"] and behind["queue_wait_s"] > 0.0
@@ -66,13 +62,13 @@ def test_a_stage_whose_frame_fails_while_it_waits_gives_up_its_place_only(tmp_pa
     hosts = {"a": 0.5, "b": 0.5, "c": 0.5, "d": 0.5}
     calm, trace = _world(tmp_path, hosts)
     calm.run()
-    running, first, second = _rows(trace)[:3]
+    running, first, second = trace.records()[:3]
     queued_at = second["t_start"] - second["queue_wait_s"]  # when it joined the line
     assert queued_at < running["t_end"] and second["t_start"] == first["t_end"]
     crash = (queued_at + running["t_end"]) / 2
     world, trace = _world(tmp_path, hosts, [{"at_s": crash, "kind": "fail", "device": second["host"]}])
     world.run()
-    done = sorted((r for r in _rows(trace) if r["outcome"] == "done"), key=lambda r: r["t_start"])
+    done = sorted((r for r in trace.records() if r["outcome"] == "done"), key=lambda r: r["t_start"])
     assert second["host"] not in {r["host"] for r in done[:2]}
     assert done[1]["host"] == first["host"] and done[1]["t_start"] == done[0]["t_end"]
     for ahead, behind in zip(done, done[1:], strict=False):
@@ -94,7 +90,7 @@ def test_a_transfer_whose_frame_fails_while_it_waits_for_the_channel_gives_up_it
     world.env.process(_watch(world, seen))
     world.run()
     assert max(on_air for on_air, _ in seen) == 1 and min(busy for _, busy in seen) >= 0
-    assert {r["host"] for r in _rows(trace) if r["outcome"] == "done"} == {"a", "c", "d"}
+    assert {r["host"] for r in trace.records() if r["outcome"] == "done"} == {"a", "c", "d"}
 
 
 def _watch(world: World, seen: list[tuple[int, int]]):
@@ -107,5 +103,5 @@ def _watch(world: World, seen: list[tuple[int, int]]):
 def test_a_processor_past_its_throttle_point_stretches_service_by_its_largest_slowdown(tmp_path):
     world, trace = _world(tmp_path, {"h": 0.25}, throttle_c=-200.0, max_slowdown=1.75)
     world.run()
-    (stage, *_) = _rows(trace)
+    (stage, *_) = trace.records()
     assert stage["service_s"] == 1.75
