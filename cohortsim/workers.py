@@ -72,7 +72,11 @@ def run_all(fn: Callable[[T], R], tasks: Sequence[T], *, jobs: int | None,
     pool.shutdown(wait=True)
 
 
-def _stop(pool: ProcessPoolExecutor) -> None:
+_STUCK: list[Any] = []
+"""Pool manager threads that ``_stop`` left blocked (see ``left_blocked``)."""
+
+
+def _stop(pool: ProcessPoolExecutor, join_s: float = 2.0) -> None:
     """Cancel what has not started and terminate what has; a second Ctrl-C cannot interrupt
     this (it takes a few milliseconds), which is what once left a process hanging."""
     previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -82,6 +86,20 @@ def _stop(pool: ProcessPoolExecutor) -> None:
         for proc in processes.values():
             proc.terminate()
         for proc in processes.values():
-            proc.join(timeout=2.0)
+            proc.join(timeout=join_s)
+        # A worker terminated while it was writing its result leaves half a message in the
+        # result pipe, and the pool's manager thread then waits for the rest for ever; the
+        # interpreter would wait for that thread at exit (seen once in about fifteen Ctrl-Cs).
+        manager = getattr(pool, "_executor_manager_thread", None)
+        if manager is not None:
+            manager.join(timeout=join_s)
+            if manager.is_alive():
+                _STUCK.append(manager)
     finally:
         signal.signal(signal.SIGINT, previous)
+
+
+def left_blocked() -> bool:
+    """Whether a stopped pool left its manager thread blocked: the process must then end with
+    ``os._exit`` (after flushing its output), since a normal exit would wait for that thread."""
+    return any(t.is_alive() for t in _STUCK)

@@ -132,3 +132,32 @@ def test_plain_progress_counts_the_rate_from_the_first_call_and_adds_the_note():
     assert lines[0] == "train: 4/10 updates (40 %), 0s elapsed"  # no rate yet: no ETA
     assert lines[1].startswith("train: 5/10 updates (50 %), success 0.50, 0s elapsed, ETA ")
     assert lines[2] == "train: 10/10 updates (100 %), 0s elapsed"
+
+
+def test_a_pool_whose_manager_thread_stays_blocked_is_noted_so_the_process_exits_promptly():
+    """A worker terminated while writing its result can leave the pool's manager thread
+    waiting for ever; `_stop` notes it (the CLI then ends with os._exit) instead of hanging."""
+    import threading
+
+    from cohortsim import workers
+
+    release = threading.Event()
+
+    class _Pool:  # the parts of a ProcessPoolExecutor that _stop uses
+        _processes: dict = {}
+        _executor_manager_thread = threading.Thread(target=release.wait, daemon=True)
+
+        def shutdown(self, wait: bool, cancel_futures: bool) -> None:
+            pass
+
+    pool = _Pool()
+    pool._executor_manager_thread.start()
+    before = list(workers._STUCK)
+    try:
+        workers._stop(pool, join_s=0.05)
+        assert workers.left_blocked()
+    finally:
+        release.set()
+        pool._executor_manager_thread.join()
+        workers._STUCK[:] = before
+    assert not workers.left_blocked()

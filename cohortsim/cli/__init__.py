@@ -7,6 +7,7 @@ without a traceback.
 from __future__ import annotations
 
 import functools
+import os
 import signal
 import sys
 from collections.abc import Callable
@@ -22,7 +23,7 @@ except ImportError:  # pragma: no cover - depends on the installed typer
 
 from cohortsim.config.errors import ConfigError, one_line
 from cohortsim.protocol.registry import SchedulerError
-from cohortsim.workers import Interrupted
+from cohortsim.workers import Interrupted, left_blocked
 
 if TYPE_CHECKING:
     from cohortsim.config.scenario import Scenario
@@ -139,6 +140,17 @@ def fail(lines: list[str] | str) -> None:
 
 def main(argv: list[str] | None = None) -> None:
     """Entry point of the ``cohortsim`` script."""
+    try:
+        _main(argv)
+    except SystemExit as done:
+        if done.code == 130 and left_blocked():  # what finished is written: no wait for a dead pool
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os._exit(130)
+        raise
+
+
+def _main(argv: list[str] | None) -> None:
     _register()
     _REPORTED.clear()
     try:
