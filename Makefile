@@ -4,13 +4,18 @@ VENV := .venv
 PIP := $(VENV)/bin/pip
 BIN := $(VENV)/bin
 
-.PHONY: demo paper policy test test-slow bench mutation lint clean
+EXTRAS := dev,env,sb3,ray,supersuit,rllib,torchrl,browser,ros
 
+.PHONY: demo paper policy test test-slow bench mutation lint lock clean
+
+# Everything comes from constraints.txt, the full lock (`make lock` writes it): pip itself, the
+# build backend (installed first, so the editable build uses the pinned one, not a fresh download),
+# torch (the CPU wheel), then the package with its extras.
 $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PY) -m venv $(VENV)
-	$(PIP) install -q --upgrade pip
-	$(PIP) install -q -c constraints.txt torch==2.13.0
-	$(PIP) install -q -c constraints.txt -e '.[dev,env,sb3,ray,supersuit,rllib,torchrl,browser,ros]'
+	$(PIP) install -q -c constraints.txt pip
+	$(PIP) install -q -c constraints.txt torch hatchling editables
+	$(PIP) install -q -c constraints.txt --no-build-isolation -e '.[$(EXTRAS)]'
 	touch $@
 
 demo: $(VENV)/.installed  ## install, then compare the schedulers on the paper scenario (table + figures)
@@ -49,5 +54,21 @@ mutation: $(VENV)/.installed  ## mutation testing of models, metrics, protocol, 
 lint: $(VENV)/.installed
 	$(BIN)/ruff check .
 
+LOCK_VENV := .venv-lock
+lock:  ## re-resolve every dependency (pyproject.toml, under constraints.in's pins) into constraints.txt
+	rm -rf $(LOCK_VENV)
+	$(PY) -m venv $(LOCK_VENV)
+	$(LOCK_VENV)/bin/pip install -q --upgrade pip
+	$(LOCK_VENV)/bin/pip install -q -c constraints.in torch hatchling editables
+	$(LOCK_VENV)/bin/pip install -q -c constraints.in --no-build-isolation -e '.[$(EXTRAS),mutation]'
+	{ echo "# The full lock: every package the Makefile installs, transitive ones, pip and the build"; \
+	  echo "# backend included. Written by \`make lock\` on Python $$($(LOCK_VENV)/bin/python -c 'import platform; print(platform.python_version(), platform.machine())'); do not edit:"; \
+	  echo "# change pyproject.toml or constraints.in (the hand-picked pins) and run \`make lock\`."; \
+	  $(LOCK_VENV)/bin/pip freeze --all --exclude-editable | sed 's/^torch==\([0-9.]*\)+cpu$$/torch==\1/'; \
+	} > constraints.txt.tmp
+	mv constraints.txt.tmp constraints.txt
+	rm -rf $(LOCK_VENV)
+	@echo "wrote constraints.txt ($$(grep -vc '^#' constraints.txt) pins); git diff constraints.txt shows what moved"
+
 clean:
-	rm -rf $(VENV) results .pytest_cache .hypothesis
+	rm -rf $(VENV) $(LOCK_VENV) results .pytest_cache .hypothesis

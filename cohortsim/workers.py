@@ -11,8 +11,10 @@ from __future__ import annotations
 
 import os
 import signal
-from collections.abc import Callable, Sequence
+import threading
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from contextlib import contextmanager
 from typing import Any, TypeVar
 
 T = TypeVar("T")
@@ -36,6 +38,48 @@ def _ignore_sigint() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+class _HeldCtrlC:
+    """While ``held()`` runs, a Ctrl-C waits until the block has finished, then is raised.
+
+    A result is stored and counted in one such block, so the "N of M finished" line always
+    equals what was stored: a Ctrl-C between storing a run and counting it would otherwise say
+    one fewer than the files on disk. Outside the block Ctrl-C is raised at once, as usual."""
+
+    def __init__(self) -> None:
+        self.holding = False
+        self.pending = False
+
+    def handler(self, signum: int, frame: object) -> None:
+        if self.holding:
+            self.pending = True
+        else:
+            raise KeyboardInterrupt
+
+    @contextmanager
+    def held(self) -> Iterator[None]:
+        self.holding = True
+        try:
+            yield
+        finally:
+            self.holding = False
+        if self.pending:
+            self.pending = False
+            raise KeyboardInterrupt
+
+    @contextmanager
+    def installed(self) -> Iterator[None]:
+        """Handle SIGINT here for the duration (the main thread only: elsewhere a signal
+        handler cannot be set, and there is no Ctrl-C to receive either)."""
+        if threading.current_thread() is not threading.main_thread():
+            yield
+            return
+        previous = signal.signal(signal.SIGINT, self.handler)
+        try:
+            yield
+        finally:
+            signal.signal(signal.SIGINT, previous)
+
+
 def run_all(fn: Callable[[T], R], tasks: Sequence[T], *, jobs: int | None,
             on_result: Callable[[int, R], None]) -> None:
     """Call ``fn`` on every task, ``jobs`` at a time, and ``on_result(index, result)`` in the
@@ -44,25 +88,32 @@ def run_all(fn: Callable[[T], R], tasks: Sequence[T], *, jobs: int | None,
     total = len(tasks)
     jobs = max(1, min(jobs or os.cpu_count() or 1, total or 1))
     done = 0
+    ctrl_c = _HeldCtrlC()
     if jobs == 1:
         try:
-            for i, task in enumerate(tasks):
-                on_result(i, fn(task))
-                done += 1
+            with ctrl_c.installed():
+                for i, task in enumerate(tasks):
+                    result = fn(task)
+                    with ctrl_c.held():
+                        on_result(i, result)
+                        done += 1
         except KeyboardInterrupt:
             raise Interrupted(done, total) from None
         return
     pool = ProcessPoolExecutor(max_workers=jobs, initializer=_ignore_sigint)
     futures: dict[Future, int] = {}
     try:
-        futures = {pool.submit(fn, task): i for i, task in enumerate(tasks)}
-        pending = set(futures)
-        while pending:
-            # a timeout keeps the main thread waking up, so Ctrl-C is seen at once
-            finished, pending = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
-            for fut in finished:
-                on_result(futures[fut], fut.result())
-                done += 1
+        with ctrl_c.installed():
+            futures = {pool.submit(fn, task): i for i, task in enumerate(tasks)}
+            pending = set(futures)
+            while pending:
+                # a timeout keeps the main thread waking up, so Ctrl-C is seen at once
+                finished, pending = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
+                for fut in finished:
+                    result = fut.result()
+                    with ctrl_c.held():
+                        on_result(futures[fut], result)
+                        done += 1
     except KeyboardInterrupt:
         _stop(pool)
         raise Interrupted(done, total) from None

@@ -1,7 +1,7 @@
 """The kernel golden: counts and energies of every bundled scenario under local, auction and ga.
 
 Recorded before a change to the kernel's hot path, checked after it (``test_kernel_golden.py``):
-counts must match exactly, energies and latencies to 1e-9 relative. Re-record only in a commit
+counts and floats (energies, latencies) must match bit for bit. Re-record only in a commit
 that moves results on purpose, and say why in that commit:
 
     python -m tests.golden --record
@@ -33,7 +33,7 @@ DEVICE_FLOATS = ("energy_wh", "total_energy_wh", "final_soc", "cpu_util", "gpu_u
 
 
 def fingerprint(s: cs.Summary) -> dict[str, Any]:
-    """What the golden pins of one run: exact counts, and floats compared to 1e-9 relative."""
+    """What the golden pins of one run: counts and floats, each compared exactly."""
     d = s.to_dict()
     counts: dict[str, Any] = {"stages_executed": d["stages_executed"], **d["network"],
                               "events": d["events"]}

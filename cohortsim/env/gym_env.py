@@ -53,7 +53,7 @@ def state_bounds(bounds: ObservationBounds, slots: int) -> tuple[np.ndarray, np.
 class FleetEnv(PicklesByReplay, gym.Env):
     """Gymnasium interface: centralised bids for every auction."""
 
-    metadata = {"render_modes": list(rendering.RENDER_MODES)}
+    metadata = {"render_modes": list(rendering.RENDER_MODES), "render_fps": rendering.RENDER_FPS}
 
     def __init__(self, scenario: str | Scenario | None = None, duration_s: float | None = None,
                  reward_weights: RewardWeights | None = None, render_mode: str | None = None,

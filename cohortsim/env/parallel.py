@@ -59,6 +59,7 @@ class FleetParallelEnv(PicklesByReplay, ParallelEnv):
     """PettingZoo parallel interface to a cohortsim scenario."""
 
     metadata = {"name": "cohortsim_fleet_v1", "render_modes": list(rendering.RENDER_MODES),
+                "render_fps": rendering.RENDER_FPS,
                 "is_parallelizable": True}
 
     def __init__(self, scenario: str | Scenario | None = None, *, duration_s: float | None = None,

@@ -13,6 +13,9 @@ from typing import Any
 import numpy as np
 
 RENDER_MODES: tuple[str, ...] = ("ansi", "rgb_array")
+RENDER_FPS = 10
+"""The frame rate a video recorder (Gymnasium's ``RecordVideo``) plays ``rgb_array`` frames at. A
+frame is one step, one auction, not a span of simulated time, so the rate is only for viewing."""
 
 
 @dataclass

@@ -10,7 +10,7 @@ An event is shown with its marker from the bin it falls in, and named in the fra
 from __future__ import annotations
 
 from collections import Counter, defaultdict
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -31,9 +31,12 @@ def flows(rows: Iterable[Mapping[str, Any]], bin_s: float) -> dict[int, Counter]
 
 
 def replay_figure_frames(summary: Mapping[str, Any], rows: Iterable[Mapping[str, Any]],
-                         max_frames: int = 150) -> tuple[Figure, FuncAnimation, int]:
-    """The figure, its animation and the number of frames (one per bin, thinned to at most
-    ``max_frames`` by taking every k-th bin)."""
+                         max_frames: int = 150) -> tuple[Figure, Callable[[int], list[Any]], list[int]]:
+    """The figure, the function that draws the frame starting at a bin, and the bins that start
+    a frame (one per bin, thinned to at most ``max_frames`` by taking every k-th bin).
+
+    The caller animates ``draw`` over ``frames`` (``write_replay`` does); an animation made and
+    never rendered would only warn when it is collected."""
     tl = summary["timeline"]
     bin_s = tl["bin_s"]
     devs = tl["devices"]
@@ -97,16 +100,16 @@ def replay_figure_frames(summary: Mapping[str, Any], rows: Iterable[Mapping[str,
                          + (f"   {', '.join(now)}" if now else ""))
         return [dots, caption, *labels, *lines, *marks]
 
-    anim = FuncAnimation(fig, draw, frames=frames, blit=False)
-    return fig, anim, len(frames)
+    return fig, draw, frames
 
 
 def write_replay(summary: Mapping[str, Any], rows: Iterable[Mapping[str, Any]], path: Path,
                  fps: int = 4, max_frames: int = 150) -> int:
     """Write the replay as an animated GIF; returns the number of frames."""
-    fig, anim, n = replay_figure_frames(summary, list(rows), max_frames)
+    fig, draw, frames = replay_figure_frames(summary, list(rows), max_frames)
+    anim = FuncAnimation(fig, draw, frames=frames, blit=False)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp.gif")
     anim.save(tmp, writer=PillowWriter(fps=fps), dpi=80)
     tmp.replace(path)
-    return n
+    return len(frames)

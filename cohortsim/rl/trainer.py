@@ -119,7 +119,11 @@ class Trainer:
             | {phase_c_seed(settings.seed, e) for e in range(5_000)})
         if overlap:
             raise ConfigError([f"--eval-seeds: {sorted(overlap)} are training seeds"])
-        torch.set_num_threads(1)  # tiny networks; one thread is faster and reproducible
+        # Reproducible on one machine and lock: one thread (tiny networks: also the fastest) and
+        # torch's deterministic kernels (on the CPU they cost nothing measurable here). Across
+        # CPUs the float results still differ in the last digits (vector paths), see the README.
+        torch.set_num_threads(1)
+        torch.use_deterministic_algorithms(True)
         self.s = settings
         self.out = Path(out)
         self.progress = progress or (lambda kind, info: None)

@@ -44,6 +44,9 @@ def test_parallel_seed():
     parallel_seed_test(lambda: FleetParallelEnv("fault-sprint", duration_s=20.0), num_cycles=400)
 
 
+# "bids" is the raw-protocol action mode ([0, 400] on purpose); "unit" is the normalised one the
+# checker recommends, so its advice about the raw mode is expected here
+@pytest.mark.filterwarnings("ignore:.*we recommend using a symmetric and normalized space:UserWarning")
 @pytest.mark.parametrize("scenario", ["paper-3robots", "fault-sprint"])
 @pytest.mark.parametrize("actions", ["unit", "bids"])
 def test_gymnasium_checker_and_registration(scenario, actions):

@@ -7,7 +7,6 @@ or an energy fails here. See ``tests/golden.py`` for what is pinned and how to r
 from __future__ import annotations
 
 import json
-import math
 
 import pytest
 
@@ -25,6 +24,7 @@ def test_results_match_the_golden(case):
     want, got = GOLDEN[key(*case)], run_case(*case)
     assert got["counts"] == want["counts"]
     assert got["floats"].keys() == want["floats"].keys()
-    off = {k: (got["floats"][k], v) for k, v in want["floats"].items()
-           if not math.isclose(got["floats"][k], v, rel_tol=1e-9, abs_tol=1e-12)}
+    # bit for bit: the simulator is pure Python and NumPy with no CPU-dependent path
+    # (tests/kernel/test_cpu_independence.py), so a float that moves at all has moved for a reason
+    off = {k: (got["floats"][k], v) for k, v in want["floats"].items() if got["floats"][k] != v}
     assert not off, f"floats moved: {off}"

@@ -155,9 +155,9 @@ def test_replay_writes_one_gif_frame_per_bin_and_names_the_events(tmp_path):
     rows = list(csv.DictReader((out / "trace.csv").open()))
     moved = flows(rows, 2.0)
     assert sum(sum(c.values()) for c in moved.values()) == sum(r["outcome"] == "done" for r in rows)
-    fig, anim, n = replay_figure_frames(summary, rows, max_frames=4)  # 10 bins thinned to every 3rd
-    assert n == 4
-    anim._func(5)  # from bin 5 (t = 10 s, the crash) over three bins: to 16 s, the laptop's join too
+    fig, draw, frames = replay_figure_frames(summary, rows, max_frames=4)  # 10 bins thinned to every 3rd
+    assert frames == [0, 3, 6, 9]
+    draw(5)  # from bin 5 (t = 10 s, the crash) over three bins: to 16 s, the laptop's join too
     assert fig.axes[0].get_title().endswith("t = 10-16 s   husky fail:fail, laptop join")
     p = run_cli("replay", str(tmp_path))
     assert p.returncode == 2 and "summary.json not found" in p.stderr

@@ -121,7 +121,7 @@ def test_masked_slots_change_neither_losses_nor_gradients():
         actor.zero_grad()
         surr, ent, pen, _ = actor_loss(actor, batch, PPOConfig())
         (surr.sum() - 0.01 * ent + pen).backward()
-        out.append((float(surr.sum()), float(ent), float(pen), _grads(actor)))
+        out.append((float(surr.sum().detach()), float(ent.detach()), float(pen.detach()), _grads(actor)))
     assert out[0][:3] == out[1][:3]
     assert all(torch.equal(x, y) for x, y in zip(out[0][3], out[1][3], strict=True))
 
