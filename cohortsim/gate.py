@@ -12,14 +12,17 @@ import json
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 from xml.etree import ElementTree as ET
+
+from pydantic import Field
 
 from cohortsim.compare import compare
 from cohortsim.config.documents import Document, read_document
 from cohortsim.config.errors import ConfigError
 from cohortsim.config.scenario import Scenario
 from cohortsim.metrics.catalogue import Metric, metric
+from cohortsim.protocol.registry import SchedulerError, check_named_in_file
 
 Progress = Callable[[int, int], None] | None
 """Called with (runs finished, runs in all) as the runs finish."""
@@ -94,17 +97,22 @@ def make_baseline(scenario: Scenario, schedulers: dict[str, str], seeds: list[in
     }
 
 
+Finite = Annotated[float, Field(strict=True, allow_inf_nan=False)]
+"""A JSON number that is a real value (NaN and infinities would compare as no change)."""
+
+
 class MetricStats(Document):
     """One metric of one robot over the baseline's seeds."""
 
-    values: list[float]
-    mean: float
-    std: float
+    values: list[Finite] = Field(min_length=1)
+    mean: Finite
+    std: Annotated[float, Field(strict=True, ge=0, allow_inf_nan=False)]
 
 
 class BaselineEntry(Document):
-    scheduler: str
-    robots: dict[str, dict[Literal["success_rate", "latency_p95_s", "energy_wh", "soc_drop_pct"], MetricStats]]
+    scheduler: str = Field(min_length=1)
+    robots: dict[str, dict[Literal["success_rate", "latency_p95_s", "energy_wh", "soc_drop_pct"], MetricStats]] = (
+        Field(min_length=1))
 
 
 class QosBaseline(Document):
@@ -115,26 +123,71 @@ class QosBaseline(Document):
     cohortsim_version: str
     scenario: str
     scenario_fingerprint: str
-    duration_s: float
-    seeds: list[int]
-    schedulers: dict[str, BaselineEntry]
+    duration_s: Annotated[float, Field(strict=True, gt=0, allow_inf_nan=False)]
+    seeds: list[Annotated[int, Field(strict=True, ge=0)]] = Field(min_length=1)
+    schedulers: dict[str, BaselineEntry] = Field(min_length=1)
 
 
-def validate_baseline(data: Any, scenario: Scenario, source: str) -> None:
-    """Refuse (ConfigError, exit 2) a file that is not a baseline of this scenario."""
+def read_baseline(data: Any, source: str) -> QosBaseline:
+    """The baseline's own checks, before anything runs (ConfigError, exit 2): its form and
+    types, finite values, distinct seeds and one value per seed for every robot and metric."""
     if not isinstance(data, dict) or data.get("kind") != BASELINE_KIND:
         raise ConfigError([f"{source}: not a cohortsim QoS baseline (kind != {BASELINE_KIND!r})"])
-    read_document(QosBaseline, data, source, what="QoS baseline", version_field="schema_version",
-                  version=SCHEMA_VERSION)
-    if data["duration_s"] != scenario.duration_s:
-        raise ConfigError([f"{source}: baseline was recorded over {data['duration_s']:g} s and this "
+    doc = read_document(QosBaseline, data, source, what="QoS baseline", version_field="schema_version",
+                        version=SCHEMA_VERSION)
+    problems = []
+    if len(set(doc.seeds)) != len(doc.seeds):
+        problems.append(f"seeds: {doc.seeds} repeats a seed (each seed is one paired run)")
+    for label, entry in doc.schedulers.items():
+        for robot, metrics in entry.robots.items():
+            where = f"schedulers.{label}.robots.{robot}"
+            missing = [m for m in METRICS if m not in metrics]
+            if missing:
+                problems.append(f"{where}: {', '.join(missing)} missing (a baseline gates {', '.join(METRICS)})")
+            for m, stats in metrics.items():
+                if len(stats.values) != len(doc.seeds):
+                    problems.append(f"{where}.{m}.values: {len(stats.values)} values for "
+                                    f"{len(doc.seeds)} seeds (one per seed)")
+    if problems:
+        raise ConfigError(problems, source=source)
+    return doc
+
+
+def validate_baseline(data: Any, scenario: Scenario, source: str, allow_plugins: bool = False,
+                      replaced: set[str] = frozenset()) -> None:  # type: ignore[assignment]
+    """Refuse (ConfigError, exit 2) a file that is not a baseline of this scenario: besides
+    ``read_baseline``'s checks, every robot of the scenario must be in it (and no other), and a
+    ``module:Class`` scheduler it names is imported only with ``allow_plugins`` (or when the
+    command line replaces it, a label in ``replaced``)."""
+    doc = read_baseline(data, source)
+    if doc.duration_s != scenario.duration_s:
+        raise ConfigError([f"{source}: baseline was recorded over {doc.duration_s:g} s and this "
                            f"check would run {scenario.duration_s:g} s; drop --duration (the check "
                            "uses the baseline's) or record a baseline of that duration"])
     fp = fingerprint(scenario)
-    if data.get("scenario_fingerprint") != fp:
-        raise ConfigError([f"{source}: baseline was recorded for scenario {data.get('scenario')!r} "
-                           f"(fingerprint {data.get('scenario_fingerprint')}), not for "
+    if doc.scenario_fingerprint != fp:
+        raise ConfigError([f"{source}: baseline was recorded for scenario {doc.scenario!r} "
+                           f"(fingerprint {doc.scenario_fingerprint}), not for "
                            f"{scenario.name!r} as configured here (fingerprint {fp})"])
+    hosts = [m.id for m in scenario.fleet if m.role == "host"]
+    problems = []
+    for label, entry in doc.schedulers.items():
+        where = f"schedulers.{label}.robots"
+        gone = [h for h in hosts if h not in entry.robots]
+        extra = [r for r in entry.robots if r not in hosts]
+        if gone:
+            problems.append(f"{where}: {', '.join(gone)} missing (every robot of {scenario.name!r} is gated: "
+                            f"{', '.join(hosts)})")
+        if extra:
+            problems.append(f"{where}: {', '.join(extra)} is not a robot of {scenario.name!r} "
+                            f"(its robots: {', '.join(hosts)})")
+        if label not in replaced:
+            try:
+                check_named_in_file(entry.scheduler, allow_plugins)
+            except SchedulerError as exc:
+                problems.append(f"schedulers.{label}.scheduler: {exc}")
+    if problems:
+        raise ConfigError(problems, source=source)
 
 
 @dataclass

@@ -66,3 +66,52 @@ def test_gate_bad_input_exits_2(tmp_path):
     assert p.returncode == 2 and "not a cohortsim QoS baseline" in p.stderr
     p = _cli("check", "--baseline", str(tmp_path / "x.json"), "--tolerance", "speed=3")
     assert p.returncode == 2 and "--tolerance" in p.stderr
+
+
+def _robot_entry(d):
+    return d["schedulers"]["auction"]["robots"]["husky"]
+
+
+BAD_BASELINES = {  # what was changed in a good baseline -> the one line that names it
+    "nan value": (lambda d: _robot_entry(d)["energy_wh"]["values"].__setitem__(0, float("nan")),
+                  "schedulers.auction.robots.husky.energy_wh.values[0]: must be a finite number (got nan)"),
+    "-inf mean": (lambda d: _robot_entry(d)["energy_wh"].__setitem__("mean", float("-inf")),
+                  "schedulers.auction.robots.husky.energy_wh.mean: must be a finite number (got -inf)"),
+    "robot deleted": (lambda d: d["schedulers"]["auction"]["robots"].pop("husky"),
+                      "schedulers.auction.robots: husky missing (every robot of 'fault-sprint' is gated"),
+    "robot renamed": (lambda d: d["schedulers"]["auction"]["robots"].__setitem__(
+        "robbie", d["schedulers"]["auction"]["robots"].pop("husky")), "robbie is not a robot of 'fault-sprint'"),
+    "values short": (lambda d: _robot_entry(d)["success_rate"]["values"].pop(),
+                     "schedulers.auction.robots.husky.success_rate.values: 1 values for 2 seeds (one per seed)"),
+    "values empty": (lambda d: _robot_entry(d)["success_rate"].__setitem__("values", []),
+                     "success_rate.values: must have at least 1 item"),
+    "metric removed": (lambda d: _robot_entry(d).pop("soc_drop_pct"), "husky: soc_drop_pct missing"),
+    "no seeds": (lambda d: d.__setitem__("seeds", []), "seeds: must have at least 1 item (got [])"),
+    "negative seed": (lambda d: d.__setitem__("seeds", [-1, 1]), "seeds[0]: must be >= 0 (got -1)"),
+    "repeated seed": (lambda d: d.__setitem__("seeds", [0, 0]), "seeds: [0, 0] repeats a seed"),
+    "duration as text": (lambda d: d.__setitem__("duration_s", "5"), "duration_s: must be a number (got '5')"),
+    "plugin in the file": (lambda d: d["schedulers"]["auction"].__setitem__("scheduler", "nosuchmodule:X"),
+                           "'nosuchmodule:X' is a plugin (module:Class) named in a file; cohortsim imports "
+                           "it, and so runs its code, only with --allow-plugins"),
+}
+
+
+def test_a_baseline_is_checked_in_full_before_anything_runs(tmp_path):
+    """Bad data in qos.json is bad input (exit 2, one line naming the field), never a pass and
+    never a traceback; the gate's three exit codes are 0 pass, 1 regression, 2 bad input."""
+    import copy
+
+    qos = tmp_path / "qos.json"
+    assert _cli("baseline", "fault-sprint", "--seeds", "2", "--duration", "5", "--jobs", "1",
+                "--out", str(qos)).returncode == 0
+    good = json.loads(qos.read_text())
+    for name, (change, needle) in BAD_BASELINES.items():
+        bad = copy.deepcopy(good)
+        change(bad)
+        path = tmp_path / "bad.json"
+        path.write_text(json.dumps(bad))  # NaN and -Infinity as Python's json writes them
+        p = _cli("check", "fault-sprint", "--baseline", str(path), "--jobs", "1")
+        assert p.returncode == 2 and needle in p.stderr, (name, p.returncode, p.stderr)
+        assert "Traceback" not in p.stderr and p.stdout == "", name  # refused before any run
+    p = _cli("check", "fault-sprint", "--baseline", str(qos), "--jobs", "1")
+    assert p.returncode == 0 and "pass: 12 checks" in p.stdout, p.stderr

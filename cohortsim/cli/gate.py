@@ -16,6 +16,7 @@ from cohortsim import atomic
 from cohortsim.cli import SET_HELP, app, apply_sets, check_duration, reports_interrupts
 from cohortsim.cli.compare import parse_seeds
 from cohortsim.cli.progress import RunProgress
+from cohortsim.config import bounded
 from cohortsim.config.errors import ConfigError
 from cohortsim.config.loading import load_scenario, with_changes
 from cohortsim.gate import (
@@ -24,6 +25,7 @@ from cohortsim.gate import (
     check,
     junit_xml,
     make_baseline,
+    read_baseline,
     validate_baseline,
 )
 from cohortsim.protocol.registry import resolve_scheduler
@@ -95,19 +97,23 @@ def check_cmd(
     jobs: Annotated[int | None, typer.Option(help="Worker processes.", min=1)] = None,
     junit: Annotated[Path | None, typer.Option(help="Also write JUnit XML here.")] = None,
     set_: Annotated[list[str] | None, typer.Option("--set", help=SET_HELP)] = None,
+    allow_plugins: Annotated[bool, typer.Option("--allow-plugins", help="Import the module:Class schedulers the baseline names (this runs their code).")] = False,
 ) -> None:
     """Rerun with the baseline's seeds; exit 0 (pass), 1 (regression), 2 (bad input)."""
     tol = _tolerance(tolerance)
-    if not baseline_file.is_file():
+    if not baseline_file.exists():
         raise ConfigError([f"baseline not found: {baseline_file}"])
+    text = bounded.read_text(baseline_file)
     try:
-        data = json.loads(baseline_file.read_text(encoding="utf-8"))
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        data = json.loads(text)
+    except ValueError as exc:
         raise ConfigError([f"{baseline_file}: not JSON ({exc.__class__.__name__})"]) from None
-    sc = _scenario(scenario, duration if duration is not None else
-                   (data.get("duration_s") if isinstance(data, dict) else None), set_)
-    validate_baseline(data, sc, str(baseline_file))
+    except RecursionError:
+        raise ConfigError([f"{baseline_file}: not JSON (nested too deeply)"]) from None
+    doc = read_baseline(data, str(baseline_file))  # the whole file is checked before anything runs
+    sc = _scenario(scenario, duration if duration is not None else doc.duration_s, set_)
     replaced = _labels(schedulers) if schedulers else None
+    validate_baseline(data, sc, str(baseline_file), allow_plugins, set(replaced or {}))
     impls = {**{k: v["scheduler"] for k, v in data["schedulers"].items()}, **(replaced or {})}
     with RunProgress("check", len(set(impls.values())) * len(data["seeds"])) as bar:
         findings = check(data, sc, tol, replaced, jobs=jobs or os.cpu_count(),

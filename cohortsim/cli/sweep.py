@@ -19,6 +19,7 @@ def sweep(
     ray_address: Annotated[str | None, typer.Option(help="Address of an existing Ray cluster (default: start a local one).")] = None,
     out: Annotated[Path | None, typer.Option(help="Rows file (CSV); default results/<sweep name>.csv. Rerunning resumes it.")] = None,
     dry_run: Annotated[bool, typer.Option("--dry-run", help="List the points and the runs, and run nothing.")] = False,
+    allow_plugins: Annotated[bool, typer.Option("--allow-plugins", help="Import the module:Class schedulers the sweep file names (this runs their code).")] = False,
 ) -> None:
     """Run every point x scheduler x seed; append one row per run as it finishes."""
     from cohortsim.cli.progress import RunProgress
@@ -32,7 +33,7 @@ def sweep(
             import ray  # noqa: F401
         except ImportError:
             raise typer.BadParameter("--backend ray needs the ray extra: pip install 'cohortsim[ray]'") from None
-    spec, base, resolved = load_sweep(sweep_file)
+    spec, base, resolved = load_sweep(sweep_file, plugins="import" if allow_plugins else "refuse")
     rows_path = out or Path("results") / f"{spec.name}.csv"
     if dry_run:
         for i, (params, _) in enumerate(resolved):

@@ -36,10 +36,14 @@ def validate(
         from cohortsim.sweep.runner import plan
         from cohortsim.sweep.spec import load_sweep
 
-        spec, base, resolved = load_sweep(path)
+        spec, base, resolved = load_sweep(path, plugins="form")  # validate never imports a plugin
         typer.echo(f"ok: sweep {spec.name!r} on {base.name!r}: {len(resolved)} points x "
                    f"{len(spec.schedulers)} schedulers x {len(spec.seed_list())} seeds = "
                    f"{len(plan(spec, resolved))} runs ({path})")
+        plugins = [s for s in spec.schedulers if ":" in s]
+        if plugins:
+            typer.echo(f"note: {', '.join(plugins)} not imported (validate never runs plugin code; "
+                       "`cohortsim sweep --allow-plugins` imports them)")
         return
     if isinstance(data, dict) and _DEVICE_KEYS & data.keys() and not _SCENARIO_KEYS & data.keys():
         profile = validate_device(data, source=str(path))

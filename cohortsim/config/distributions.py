@@ -14,7 +14,7 @@ class LogNormal(Strict):
 
     kind: Literal["lognormal"] = Field(description="Distribution family.")
     mean_s: float = Field(gt=0, description="Mean service time in seconds.")
-    cv: float = Field(ge=0, description="Coefficient of variation (std / mean); 0 is deterministic.")
+    cv: float = Field(ge=0, le=10, description="Coefficient of variation (std / mean); 0 is deterministic; at most 10.")
 
 
 class Exponential(Strict):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import difflib
 import re
+import reprlib
 import typing
 from collections.abc import Iterable, Sequence
 from typing import Any
@@ -207,6 +208,17 @@ _INPUT_NOT_SHOWN = frozenset({
 """Kinds of problem whose message does not end with ``(got <input>)``."""
 
 
+def _short_repr() -> reprlib.Repr:
+    """A repr that stops early: only inputs that print in 40 characters are shown at all."""
+    r = reprlib.Repr()
+    r.maxlevel, r.maxdict, r.maxlist, r.maxtuple, r.maxset = 3, 4, 4, 4, 4
+    r.maxstring = r.maxother = r.maxlong = 41
+    return r
+
+
+_SHORT = _short_repr()
+
+
 def format_validation_error(exc: ValidationError, data: Any = _NO_DATA,
                             model: type[BaseModel] | None = None) -> list[str]:
     """Turn a pydantic ``ValidationError`` into one ``path: message`` line per problem.
@@ -247,8 +259,8 @@ def format_validation_error(exc: ValidationError, data: Any = _NO_DATA,
         if "[key]" in err["loc"]:
             msg = "key " + msg
         if show_input and "input" in err:
-            shown = repr(err["input"])
-            if len(shown) <= 40:
+            shown = _SHORT.repr(err["input"])  # bounded: a huge (or alias-shared) input costs nothing
+            if len(shown) <= 40 and "..." not in shown:
                 msg += f" (got {shown})"
         lines.append(f"{loc}: {msg}")
     return lines

@@ -15,6 +15,7 @@ from typing import Any
 import yaml
 from pydantic import ValidationError
 
+from cohortsim.config import bounded
 from cohortsim.config.device import DeviceProfile
 from cohortsim.config.errors import (
     ConfigError,
@@ -55,18 +56,12 @@ def bundled_devices() -> dict[str, Path]:
 
 
 def read_yaml(path: Path) -> Any:
-    """Parse a YAML file, turning I/O and syntax errors into a one-line ConfigError."""
+    """Parse a YAML file, turning I/O and syntax errors into a one-line ConfigError. Only a
+    regular file of at most 8 MiB is read; duplicate keys and alias bombs are refused
+    (``config.bounded``)."""
+    text = bounded.read_text(path)
     try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ConfigError([f"file not found: {path}"]) from None
-    except UnicodeDecodeError:
-        raise ConfigError([f"cannot read {path}: not UTF-8 text"]) from None
-    except (OSError, ValueError) as exc:  # a folder, no permission, a NUL in the name, ...
-        reason = getattr(exc, "strerror", None) or exc.__class__.__name__
-        raise ConfigError([f"cannot read {path}: {reason}"]) from None
-    try:
-        return yaml.safe_load(text)
+        return bounded.load_yaml(text)
     except yaml.YAMLError as exc:
         raise ConfigError([_yaml_problem(exc)], source=str(path)) from None
     except RecursionError:

@@ -64,8 +64,8 @@ class Pipeline(Strict):
 
     name: str = Field(min_length=1, description="Pipeline name, unique per host (e.g. clip).")
     stages: list[str] = Field(min_length=1, description="Stage names in order (see cohortsim.config.workload.STAGES).")
-    fps: float = Field(gt=0, description="Frame arrival rate and goal FPS, frames/s.")
-    fps_goal: float | None = Field(None, gt=0, description="Goal FPS for success, frames/s; defaults to fps.")
+    fps: float = Field(gt=0, le=1000, description="Frame arrival rate and goal FPS, frames/s (at most 1000: a run's events grow with it).")
+    fps_goal: float | None = Field(None, gt=0, le=1000, description="Goal FPS for success, frames/s; defaults to fps.")
     latency_budget_s: float = Field(gt=0, description="End-to-end deadline per frame, s.")
     arrival: Literal["periodic", "poisson"] = Field("periodic", description="Arrival process of frames.")
     max_in_flight: int = Field(4, ge=1, description="Frames of this pipeline in flight at once; a new frame is dropped when full.")
@@ -114,7 +114,7 @@ class Shadowing(Strict):
 
     sigma_db: float = Field(4.0, ge=0, description="Standard deviation, dB (0 turns shadowing off).")
     correlation_time_s: float = Field(10.0, gt=0, description="Decorrelation time of the AR(1) process, s.")
-    step_s: float = Field(1.0, gt=0, description="Grid on which shadowing is sampled (then interpolated), s.")
+    step_s: float = Field(1.0, ge=0.01, description="Grid on which shadowing is sampled (then interpolated), s (at least 0.01).")
 
 
 class Phy(Strict):
@@ -147,7 +147,7 @@ class Network(Strict):
     rtt: Rtt = Field(default_factory=Rtt, description="RTT model.")
     link_refresh_s: float = Field(0.1, ge=0, description="Link state (RSSI, MCS, RTT) is re-evaluated on this time grid, like a driver's rate-control interval, s (0 = at every query).")
     max_bidders: int | None = Field(None, ge=1, description="Call only the nearest N other devices for bids (radio neighbours); null = the whole fleet.")
-    channels: int = Field(1, ge=1, description="Independent Wi-Fi channels (frequency reuse); device i transmits on channel i mod channels.")
+    channels: int = Field(1, ge=1, le=64, description="Independent Wi-Fi channels (frequency reuse); device i transmits on channel i mod channels (at most 64).")
     bid_window_s: float = Field(0.02, gt=0, description="How long the host waits for bids, s; bidders whose RTT exceeds it are masked out.")
     per_message_overhead_s: float = Field(0.001, ge=0, description="Middleware (serialise + executor) cost per data message, s.")
     failure_detect_timeout_s: float = Field(0.5, gt=0, description="Heartbeat timeout after which a host notices lost work and re-auctions it, s.")
@@ -165,8 +165,8 @@ class RandomFaults(Strict):
     """Random crash/repair cycles (exponential up and down times)."""
 
     device: str = Field(description="Device id, or '*' for every device.")
-    mtbf_s: float = Field(gt=0, description="Mean time between failures, s.")
-    mttr_s: float = Field(gt=0, description="Mean time to repair, s.")
+    mtbf_s: float = Field(ge=1, description="Mean time between failures, s (at least 1: each cycle is a crash and a rejoin).")
+    mttr_s: float = Field(ge=1, description="Mean time to repair, s (at least 1).")
 
 
 class Faults(Strict):
@@ -198,8 +198,8 @@ class Scenario(Strict):
     description: str = Field("", description="What the scenario shows.")
     duration_s: float = Field(gt=0, description="Simulated time, s.")
     seed: int = Field(0, ge=0, description="Root seed of every random stream.")
-    telemetry_interval_s: float = Field(1.0, gt=0, description="Telemetry sampling period, s.")
-    timeline_bin_s: float = Field(10.0, gt=0, description="Bin width of the summary's timelines (FPS, latency, SoC, positions), s.")
+    telemetry_interval_s: float = Field(1.0, ge=0.01, description="Telemetry sampling period, s (at least 0.01).")
+    timeline_bin_s: float = Field(10.0, ge=0.1, description="Bin width of the summary's timelines (FPS, latency, SoC, positions), s (at least 0.1).")
     area: Area = Field(description="Operating area.")
     fleet: list[FleetMember] = Field(min_length=1, description="Devices.")
     network: Network = Field(default_factory=Network, description="Wi-Fi model.")

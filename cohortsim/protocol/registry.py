@@ -6,6 +6,7 @@ from __future__ import annotations
 import importlib
 import importlib.util
 import inspect
+import math
 import os
 import re
 import sys
@@ -102,6 +103,29 @@ def resolve_scheduler(name: str) -> type[Scheduler]:
     return cls
 
 
+_PLUGIN_PATH = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*:[A-Za-z_][A-Za-z0-9_]*$")
+
+
+def is_plugin_path(name: str) -> bool:
+    """Whether ``name`` is a ``module:Class`` reference (imported, so code runs), not a name."""
+    return ":" in name
+
+
+def check_named_in_file(name: str, allow_plugins: bool, flag: str = "--allow-plugins") -> None:
+    """A scheduler named in a data file (a sweep, a QoS baseline): a built-in or installed name
+    is resolved; a ``module:Class`` is imported only when the user allowed it with ``flag``, since
+    importing runs the module's code. Without it, only its form is checked."""
+    if not is_plugin_path(name):
+        resolve_scheduler(name)
+    elif allow_plugins:
+        resolve_scheduler(name)
+    elif not _PLUGIN_PATH.match(name):
+        raise SchedulerError(f"{name!r} is not a scheduler name or a module:Class reference")
+    else:
+        raise SchedulerError(f"{name!r} is a plugin (module:Class) named in a file; cohortsim imports "
+                             f"it, and so runs its code, only with {flag}")
+
+
 def option_names(cls: type[Scheduler]) -> list[str] | None:
     """The keyword options a scheduler class takes, in the order of its ``__init__``; None when
     it takes any keyword (``**options``) and checks them itself (the GA)."""
@@ -137,7 +161,10 @@ def make_scheduler(name: str | Scheduler, **options: Any) -> Scheduler:
     refused = _unknown_options(name, cls, options)
     if refused:
         raise SchedulerError(refused)
+    for key, value in options.items():  # NaN passes every ``< 0`` check a scheduler makes
+        if isinstance(value, float) and not math.isfinite(value):
+            raise SchedulerError(f"scheduler {name!r}: option {key} must be a finite number (got {value})")
     try:
         return cls(**options)
-    except (TypeError, ValueError) as exc:
-        raise SchedulerError(f"scheduler {name!r}: {exc}") from None
+    except (TypeError, ValueError, OverflowError, MemoryError) as exc:
+        raise SchedulerError(f"scheduler {name!r}: {exc or type(exc).__name__}") from None

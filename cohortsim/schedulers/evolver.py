@@ -20,8 +20,10 @@ class EvolverSettings(BaseModel):
 
     model_config = ConfigDict(extra="forbid", strict=True)
 
-    population: int = Field(32, ge=4, description="Individuals per generation.")
-    generations: int = Field(20, ge=1, description="Generations per planning point.")
+    # upper bounds keep one planning point's work and memory bounded (a population of 10^8
+    # would allocate gigabytes); the paper's GA uses 32 x 20
+    population: int = Field(32, ge=4, le=10_000, description="Individuals per generation.")
+    generations: int = Field(20, ge=1, le=10_000, description="Generations per planning point.")
     tournament: int = Field(3, ge=2, description="Tournament size for selection.")
     crossover_rate: float = Field(0.9, ge=0, le=1, description="Share of children made by uniform crossover.")
     mutation_rate: float = Field(0.05, ge=0, le=1, description="Per-gene mutation probability.")

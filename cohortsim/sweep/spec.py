@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import itertools
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from pydantic import Field, ValidationError, model_validator
@@ -67,7 +67,9 @@ class Parameter(Strict):
 class SweepSpec(Strict):
     """A sweep: base scenario, parameters, schedulers, seeds."""
 
-    name: str = Field(min_length=1, description="Sweep name.")
+    # the name becomes the default rows file, results/<name>.csv: no folder part, no way out
+    name: str = Field(min_length=1, max_length=100, pattern=r"^[A-Za-z0-9][A-Za-z0-9._-]*$",
+                      description="Sweep name: letters, digits, '.', '_' and '-' (it names results/<name>.csv).")
     base: str = Field(description="Base scenario: bundled name or a path relative to the sweep file.")
     duration_s: float | None = Field(None, gt=0, allow_inf_nan=False, description="Override of the base scenario's duration, s.")
     schedulers: list[str] = Field(min_length=1, description="Schedulers to run at every point.")
@@ -109,8 +111,13 @@ def points(spec: SweepSpec) -> list[dict[str, Any]]:
     return [dict(zip(paths, combo, strict=True)) for combo in itertools.product(*parameter_values(spec))]
 
 
-def load_sweep(path: str | Path) -> tuple[SweepSpec, Scenario, list[tuple[dict[str, Any], Scenario]]]:
-    """Parse and fully validate a sweep file: the spec, its base, and every point's scenario."""
+def load_sweep(path: str | Path, plugins: Literal["refuse", "form", "import"] = "refuse",
+               ) -> tuple[SweepSpec, Scenario, list[tuple[dict[str, Any], Scenario]]]:
+    """Parse and fully validate a sweep file: the spec, its base, and every point's scenario.
+
+    A ``module:Class`` scheduler in the file is imported, which runs its code, only with
+    ``plugins="import"`` (``sweep --allow-plugins``); ``"form"`` checks its form only (what
+    ``validate`` does) and ``"refuse"`` makes it an error."""
     path = Path(path)
     data = read_yaml(path)
     if not isinstance(data, dict):
@@ -124,13 +131,18 @@ def load_sweep(path: str | Path) -> tuple[SweepSpec, Scenario, list[tuple[dict[s
     base = load_scenario(candidate if candidate.suffix in (".yaml", ".yml") else base_ref)
     if spec.duration_s is not None:
         base = with_changes(base, {"duration_s": spec.duration_s})
-    from cohortsim.protocol.registry import SchedulerError, resolve_scheduler
+    from cohortsim.protocol.registry import SchedulerError, check_named_in_file, is_plugin_path
 
     problems = []
     for j, name in enumerate(spec.schedulers):
         try:
-            resolve_scheduler(name)
+            if plugins == "form" and is_plugin_path(name):
+                check_named_in_file(name, allow_plugins=False)
+            else:
+                check_named_in_file(name, allow_plugins=plugins == "import")
         except SchedulerError as exc:
+            if plugins == "form" and "only with --allow-plugins" in str(exc):
+                continue  # the form is right; validate does not import it
             problems.append(f"schedulers[{j}]: {exc}")
     resolved = []
     for pt in points(spec):
