@@ -40,6 +40,32 @@ def new_folder_beside(folder: Path) -> Path:
     return Path(tempfile.mkdtemp(prefix=f".{folder.name}-", dir=folder.parent))
 
 
+MARK = ".cohortsim"
+"""The file that says which cohortsim command wrote a folder (and so may replace it)."""
+
+
+def mark(folder: Path, kind: str) -> None:
+    """Say in ``folder`` (a finished temporary, before ``swap_in``) that ``kind`` wrote it."""
+    (Path(folder) / MARK).write_text(kind + "\n", encoding="utf-8")
+
+
+def replaceable(folder: Path, kind: str) -> bool:
+    """Whether ``folder`` may be replaced whole by a writer of ``kind`` without --force: it is
+    absent or empty, or that writer made it (its mark says so). Anything else holds a user's
+    files, which are never deleted unasked."""
+    folder = Path(folder)
+    if not folder.exists():
+        return True
+    if not folder.is_dir():
+        return False
+    if not any(folder.iterdir()):
+        return True
+    try:
+        return (folder / MARK).read_text(encoding="utf-8").strip() == kind
+    except (OSError, UnicodeDecodeError):
+        return False
+
+
 def swap_in(tmp: Path, folder: Path) -> None:
     """Put the finished folder ``tmp`` in place of ``folder`` as a whole (the old one, if any,
     is renamed aside first and removed after)."""

@@ -16,8 +16,8 @@ from typing import Any
 
 from cohortsim import atomic
 from cohortsim.api import run
-from cohortsim.config.loading import with_changes
-from cohortsim.config.scenario import Scenario
+from cohortsim.config.loading import resolve_profiles, with_changes
+from cohortsim.config.scenario import Scenario, TraceMobility
 from cohortsim.protocol.registry import file_label, make_scheduler
 from cohortsim.workers import Interrupted, run_all
 
@@ -94,9 +94,19 @@ def run_key(scenario: Scenario, scheduler: str, seed: int, options: dict[str, An
     options, the seed and the release. A stored run with another key is computed again."""
     from cohortsim import __version__
 
-    text = json.dumps([scenario.model_dump(mode="json"), scheduler, options or {}, seed, __version__],
+    text = json.dumps([resolved_inputs(scenario), scheduler, options or {}, seed, __version__],
                       sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()
+
+
+def resolved_inputs(scenario: Scenario) -> dict[str, Any]:
+    """Everything a run of ``scenario`` reads: the scenario, and what it names by reference, the
+    device profiles' contents (a profile file can change under the same name) and the samples
+    of every trace it follows."""
+    profiles = resolve_profiles(scenario, scenario.base_dir)
+    return {"scenario": scenario.model_dump(mode="json"),
+            "profiles": {k: v.model_dump(mode="json") for k, v in profiles.items()},
+            "traces": {m.id: m.mobility._samples for m in scenario.fleet if isinstance(m.mobility, TraceMobility)}}
 
 
 def compare(scenario: Scenario, schedulers: Sequence[str], seeds: Sequence[int], *,

@@ -164,3 +164,43 @@ def test_plot_sweep_gives_a_second_parameter_its_own_panels_and_no_ci_for_one_se
     # the series are the per-level means: nothing of the other level is pooled in
     line = fig.axes[0].get_lines()[0]
     assert list(line.get_ydata()) == [0.1 + 3.0, 2.7 + 3.0]
+
+
+def test_a_rerun_reuses_only_rows_whose_inputs_are_unchanged(tmp_path):
+    """Rows are matched by a hash of their inputs, not by (point, scheduler, seed) alone: change
+    a value or the duration and those rows are dropped and run again, and it says so."""
+    small = {"name": "small", "base": "fault-sprint", "duration_s": 5.0, "schedulers": ["local"], "seeds": 1,
+             "parameters": [{"path": "fleet.jackal.battery.capacity_wh", "values": [100.0, 150.0]}]}
+    rows = tmp_path / "rows.csv"
+    p = run_cli("sweep", str(_write(tmp_path, small)), "--out", str(rows), "--jobs", "1")
+    assert p.returncode == 0 and p.stdout.strip().endswith("small: 2 runs done, 0 already in " + str(rows))
+    first = {r["point"]: r for r in read_rows(rows)}
+    again = dict(small, parameters=[{"path": "fleet.jackal.battery.capacity_wh", "values": [100.0, 200.0]}])
+    p = run_cli("sweep", str(_write(tmp_path, again)), "--out", str(rows), "--jobs", "1")
+    assert p.returncode == 0, p.stderr
+    assert "1 rows in " + str(rows) + " were computed from other inputs" in p.stderr
+    assert p.stdout.strip().endswith("small: 1 runs done, 1 already in " + str(rows))
+    now = {r["point"]: r for r in read_rows(rows)}
+    assert len(now) == 2 and now["0"] == first["0"]
+    assert now["1"]["fleet.jackal.battery.capacity_wh"] == "200.0" and now["1"]["run_key"] != first["1"]["run_key"]
+    longer = dict(again, duration_s=6.0)
+    p = run_cli("sweep", str(_write(tmp_path, longer)), "--out", str(rows), "--jobs", "1")
+    assert "2 rows in" in p.stderr and p.stdout.strip().endswith("2 runs done, 0 already in " + str(rows))
+    assert {r["sim_time_s"] for r in read_rows(rows)} == {"6.0"}
+
+
+def test_a_rows_file_that_is_not_the_sweeps_is_refused_and_left_as_it_was(tmp_path):
+    spec = _write(tmp_path, dict(GRID, duration_s=5.0))
+    for text in ("", "my,own,data\n1,2,3\n"):
+        rows = tmp_path / "rows.csv"
+        rows.write_text(text)
+        p = run_cli("sweep", str(spec), "--out", str(rows))
+        assert p.returncode == 2 and "not this sweep's rows file" in p.stderr, p.stderr
+        assert rows.read_text() == text
+    from cohortsim.sweep.runner import columns_for
+
+    cols = columns_for(*load_sweep(spec)[:2])
+    rows.write_text(",".join(cols) + "\n" + ",".join(["x", "local", "0"] + ["1"] * (len(cols) - 3)) + "\n")
+    p = run_cli("sweep", str(spec), "--out", str(rows))
+    assert p.returncode == 2 and p.stderr.strip() == (
+        f"error: {rows}: line 2: point and seed must be whole numbers (got 'x', '0'); the file was edited")

@@ -24,6 +24,7 @@ import yaml
 from cohortsim import atomic
 from cohortsim.calibration.fit_profile import Calibration
 from cohortsim.calibration.fits import Fit
+from cohortsim.config.errors import ConfigError
 
 # where each fitted number goes in the profile or in the network block
 TARGETS = {
@@ -93,16 +94,47 @@ def markdown(cal: Calibration, table: list[dict[str, Any]], sources: list[str], 
     return "\n".join(lines)
 
 
+PROFILE_HEADER = "# Fitted by `cohortsim calibrate` from "
+MARK_KIND = "calibration report"
+
+
+def report_folder(out: Path, report_dir: Path | None) -> Path:
+    """Where the report goes: ``report_dir``, or ``OUT-stem.calibration/`` beside the profile."""
+    return Path(report_dir) if report_dir is not None else Path(out).with_name(Path(out).stem + ".calibration")
+
+
+def check_targets(out: Path, report_dir: Path | None, force: bool) -> None:
+    """Refuse (ConfigError) to overwrite what calibrate did not write, unless ``force``: a
+    profile file without calibrate's header, or a non-empty folder without its mark."""
+    out, folder = Path(out), report_folder(out, report_dir)
+    if force:
+        return
+    if out.exists():
+        try:
+            ours = out.is_file() and out.read_text(encoding="utf-8").startswith(PROFILE_HEADER)
+        except (OSError, UnicodeDecodeError):
+            ours = False
+        if not ours:
+            raise ConfigError([f"--out {out} exists and was not written by `cohortsim calibrate`; "
+                               "choose another file or pass --force to replace it"])
+    if not atomic.replaceable(folder, MARK_KIND):
+        raise ConfigError([f"--report-dir {folder} exists, is not empty and was not written by "
+                           "`cohortsim calibrate`; choose another folder or pass --force to replace "
+                           "it (and everything in it)"])
+
+
 def write(cal: Calibration, out: Path, report_dir: Path | None, sources: list[str], base: dict[str, Any],
-          base_name: str) -> tuple[Path, Path]:
+          base_name: str, force: bool = False) -> tuple[Path, Path]:
     """Write the profile and the report folder; returns both paths. ``base``: the base
-    profile's fields, with the base network's under ``network`` (the report's "base" column)."""
+    profile's fields, with the base network's under ``network`` (the report's "base" column).
+    What calibrate did not write is replaced only with ``force`` (``check_targets``)."""
     from cohortsim.plots.calibration import calibration_figures
 
     out = Path(out)
-    report_dir = Path(report_dir) if report_dir is not None else out.with_name(out.stem + ".calibration")
+    report_dir = report_folder(out, report_dir)
+    check_targets(out, report_dir, force)
     table = rows(cal, base)
-    profile_yaml = ("# Fitted by `cohortsim calibrate` from " + ", ".join(sources) + f" (device {cal.device},"
+    profile_yaml = (PROFILE_HEADER + ", ".join(sources) + f" (device {cal.device},"
                     f" base profile {base_name}).\n# Every number, its 95 % interval and its sample count: "
                     f"{report_dir.name}/report.md\n"
                     + yaml.safe_dump(cal.profile.model_dump(mode="json"), sort_keys=False, allow_unicode=True))
@@ -117,6 +149,7 @@ def write(cal: Calibration, out: Path, report_dir: Path | None, sources: list[st
         for stem, fig in calibration_figures(cal.fits).items():
             fig.savefig(tmp / f"{stem}.png", dpi=110)
         tmp.chmod(0o755)
+        atomic.mark(tmp, MARK_KIND)
         atomic.swap_in(tmp, report_dir)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)

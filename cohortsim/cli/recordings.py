@@ -54,6 +54,7 @@ def calibrate(
     keep: Annotated[list[str] | None, typer.Option("--keep", help="Leave a part as in the base profile: service, power, platform, battery or radio (repeatable).")] = None,
     report_dir: Annotated[Path | None, typer.Option("--report-dir", help="Folder for the report and figures (default: OUT-stem.calibration/).")] = None,
     name: Annotated[str | None, typer.Option(help="Name of the fitted profile (default: OUT's stem).")] = None,
+    force: Annotated[bool, typer.Option("--force", help="Replace --out and --report-dir even if calibrate did not write them.")] = False,
 ) -> None:
     """Fit a device profile (and the radio's parameters) to recordings of a robot."""
     from cohortsim.calibration import report
@@ -69,6 +70,7 @@ def calibrate(
         raise typer.BadParameter(f"--keep {bad[0]!r}: must be one of {', '.join(PARTS)}")
     if out.suffix not in (".yaml", ".yml"):
         raise typer.BadParameter(f"--out must end in .yaml (got {out})")
+    report.check_targets(out, report_dir, force)  # before the fits: refuse at once, not after them
     base = load_device(profile)
     network = load_scenario(scenario).network if scenario is not None else Network()
     tables = [read_recording(p) for p in recordings]
@@ -79,7 +81,7 @@ def calibrate(
         device = devices[0]
     cal = fit(tables, device, base, network, name=name or out.stem, empirical=empirical, keep=keep_t)
     base_tree = {**base.model_dump(mode="json"), "network": network.model_dump(mode="json")}
-    written, folder = report.write(cal, out, report_dir, [str(p) for p in recordings], base_tree, profile)
+    written, folder = report.write(cal, out, report_dir, [str(p) for p in recordings], base_tree, profile, force)
     for w in cal.warnings:
         typer.echo(f"warning: {w}", err=True)
     typer.echo(f"fitted {len(cal.fits)} models to {device}: wrote {written} and {folder}/ "

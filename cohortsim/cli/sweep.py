@@ -49,8 +49,11 @@ def sweep(
             bar.total = total
             bar.update(done)
 
-        ran, skipped = run_sweep(spec, base, resolved, rows_path, jobs=jobs, backend=backend,
-                                 ray_address=ray_address, progress=report)
+        ran, skipped = run_sweep(
+            spec, base, resolved, rows_path, jobs=jobs, backend=backend, ray_address=ray_address,
+            progress=report, stale=lambda n: typer.echo(
+                f"{spec.name}: {n} rows in {rows_path} were computed from other inputs (the sweep, "
+                "its base scenario or a profile changed); dropped, and run again", err=True))
     typer.echo(f"{spec.name}: {ran} runs done, {skipped} already in {rows_path}")
 
 

@@ -43,7 +43,7 @@ def read_text(path: Path, limit: int = MAX_BYTES) -> str:
                            f"{limit / 2**20:.0f} MiB an input file may have"])
     try:
         with open(path, "rb") as fh:
-            data = fh.read(limit + 1)
+            data = fh.read()  # a regular file ends (a FIFO or /dev/zero was refused above)
     except OSError as exc:
         raise ConfigError([f"cannot read {path}: {exc.strerror or type(exc).__name__}"]) from None
     if len(data) > limit:  # it grew after the stat

@@ -2,7 +2,8 @@
 
 Each row is written with a single ``write`` of a whole line, then flushed and fsynced, so a kill
 can at worst leave one partial last line. ``RowFile.open`` drops such a line, checks that the
-header is this sweep's, and reports which (point, scheduler, seed) keys are already done.
+header is this sweep's, and reports which (point, scheduler, seed) keys are already done, each
+with the ``run_key`` (a hash of everything that determined the run) it was computed from.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict
 
 from cohortsim import atomic
+from cohortsim.config import bounded
 from cohortsim.config.errors import ConfigError
 from cohortsim.metrics.catalogue import sweep_metrics
 
@@ -32,6 +34,7 @@ class SweepRow(BaseModel):
     point: int
     scheduler: str
     seed: int
+    run_key: str
     cohortsim_version: str
     sim_time_s: float
     stages_executed: int
@@ -80,38 +83,59 @@ def metric_columns(scenario: Any) -> list[str]:
     return cols
 
 
+Key = tuple[int, str, int]
+"""(point, scheduler, seed): where a row sits in the sweep's plan."""
+
+
 class RowFile:
     """Append-only CSV of sweep rows with a fixed header."""
 
     def __init__(self, path: Path, columns: list[str]) -> None:
         self.path = path
         self.columns = columns
-        self.done: set[tuple[int, str, int]] = set()
+        self.done: dict[Key, str] = {}
+        """Each finished row's key and the run_key it was computed from."""
 
     def open(self) -> RowFile:
-        """Create the file, or resume it: drop a torn last line and collect finished keys."""
+        """Create the file, or resume it: drop a torn last line and collect finished keys. A file
+        that is not this sweep's rows file (another header, or empty) is refused, not replaced."""
         header = ",".join(self.columns) + "\n"
-        if not self.path.exists() or self.path.stat().st_size == 0:
+        if not self.path.exists():
             self.path.parent.mkdir(parents=True, exist_ok=True)
             atomic.write_text(self.path, header)
             return self
-        text = self.path.read_text(encoding="utf-8")
+        text = bounded.read_text(self.path, limit=1 << 40)  # a regular file; rows grow large
         lines = text.splitlines(keepends=True)
         if not lines or lines[0] != header:
-            raise ConfigError([f"{self.path}: rows file belongs to another sweep (header differs); "
-                               "use another --out or delete it"])
+            raise ConfigError([f"{self.path}: not this sweep's rows file (its header differs"
+                               f"{'; it is empty' if not lines else ''}); use another --out, or "
+                               "move it away to start afresh"])
         good = [lines[0]]
-        for line in lines[1:]:
+        key_at = self.columns.index("run_key")
+        for n, line in enumerate(lines[1:], start=2):
             if not line.endswith("\n"):
                 break  # torn by a kill mid-write
             fields = next(csv.reader([line]))
             if len(fields) != len(self.columns):
                 break
+            try:
+                key = (int(fields[0]), fields[1], int(fields[2]))
+            except ValueError:
+                raise ConfigError([f"{self.path}: line {n}: point and seed must be whole numbers (got "
+                                   f"{fields[0][:20]!r}, {fields[2][:20]!r}); the file was edited"]) from None
             good.append(line)
-            self.done.add((int(fields[0]), fields[1], int(fields[2])))
+            self.done[key] = fields[key_at]
         if len(good) != len(lines):
             atomic.write_text(self.path, "".join(good))
         return self
+
+    def drop(self, keys: set[Key]) -> None:
+        """Remove the rows of ``keys`` (stale: their inputs changed), in one atomic rewrite."""
+        lines = self.path.read_text(encoding="utf-8").splitlines(keepends=True)
+        kept = [lines[0]] + [ln for ln in lines[1:] if _key(ln) not in keys]
+        atomic.write_text(self.path, "".join(kept))
+        for k in keys:
+            self.done.pop(k, None)
 
     def append(self, row: dict[str, Any]) -> None:
         buf = io.StringIO()
@@ -120,7 +144,12 @@ class RowFile:
             fh.write(buf.getvalue())
             fh.flush()
             os.fsync(fh.fileno())
-        self.done.add((int(row["point"]), str(row["scheduler"]), int(row["seed"])))
+        self.done[(int(row["point"]), str(row["scheduler"]), int(row["seed"]))] = str(row["run_key"])
+
+
+def _key(line: str) -> Key:
+    fields = next(csv.reader([line]))
+    return int(fields[0]), fields[1], int(fields[2])
 
 
 def _cell(v: Any) -> Any:

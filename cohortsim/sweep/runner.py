@@ -1,7 +1,8 @@
 """Run a sweep: every point x scheduler x seed, on a local process pool or on Ray.
 
 Rows are appended as runs finish, so a kill loses at most the runs in flight; a rerun skips
-finished keys. A run is a pure function of (scenario, scheduler, seed), so the rows are the
+finished rows whose inputs are unchanged (the row's ``run_key``, as ``compare`` keys its runs)
+and runs again, after dropping them, the rows whose inputs changed. A run is a pure function of (scenario, scheduler, seed), so the rows are the
 same whichever backend or number of jobs produced them (only their order differs).
 """
 
@@ -12,20 +13,22 @@ from pathlib import Path
 from typing import Any
 
 from cohortsim.api import run
+from cohortsim.compare import run_key
 from cohortsim.config.scenario import Scenario
 from cohortsim.sweep.rows import KEY_COLUMNS, RowFile, SweepRow, flatten, metric_columns
 from cohortsim.sweep.spec import SweepSpec
 from cohortsim.workers import Interrupted, run_all
 
-Task = tuple[int, dict[str, Any], Scenario, str, int]
+Task = tuple[int, dict[str, Any], Scenario, str, int, str]
+"""(point, parameters, scenario, scheduler, seed, run_key)."""
 
 
 def _execute(task: Task) -> dict[str, Any]:
     from cohortsim import __version__
 
-    point, params, scenario, scheduler, seed = task
+    point, params, scenario, scheduler, seed, key = task
     summary = run(scenario, scheduler, seed).to_dict()
-    row: dict[str, Any] = {"point": point, "scheduler": scheduler, "seed": seed,
+    row: dict[str, Any] = {"point": point, "scheduler": scheduler, "seed": seed, "run_key": key,
                            "cohortsim_version": __version__}
     row.update(params)
     row.update(flatten(summary))
@@ -34,21 +37,31 @@ def _execute(task: Task) -> dict[str, Any]:
 
 
 def columns_for(spec: SweepSpec, base: Scenario) -> list[str]:
-    return [*KEY_COLUMNS, "cohortsim_version", *[p.path for p in spec.parameters], *metric_columns(base)]
+    return [*KEY_COLUMNS, "run_key", "cohortsim_version", *[p.path for p in spec.parameters],
+            *metric_columns(base)]
 
 
 def plan(spec: SweepSpec, resolved: list[tuple[dict[str, Any], Scenario]]) -> list[Task]:
-    return [(i, params, sc, sched, seed) for i, (params, sc) in enumerate(resolved)
+    return [(i, params, sc, sched, seed, run_key(sc, sched, seed)) for i, (params, sc) in enumerate(resolved)
             for sched in spec.schedulers for seed in spec.seed_list()]
 
 
 def run_sweep(spec: SweepSpec, base: Scenario, resolved: list[tuple[dict[str, Any], Scenario]],
               out: Path, *, jobs: int | None = None, backend: str = "local",
               ray_address: str | None = None,
-              progress: Callable[[int, int], None] | None = None) -> tuple[int, int]:
-    """Run what is not yet in ``out``; returns (runs done now, runs skipped as finished)."""
+              progress: Callable[[int, int], None] | None = None,
+              stale: Callable[[int], None] | None = None) -> tuple[int, int]:
+    """Run what is not yet in ``out``; returns (runs done now, runs skipped as finished). Rows
+    whose inputs changed since they were written (another run_key, or no longer in the plan)
+    are dropped first and ``stale(count)`` says how many."""
     rows = RowFile(out, columns_for(spec, base)).open()
     tasks = plan(spec, resolved)
+    wanted = {(t[0], t[3], t[4]): t[5] for t in tasks}
+    old = {k for k, key in rows.done.items() if wanted.get(k) != key}
+    if old:
+        rows.drop(old)
+        if stale:
+            stale(len(old))
     todo = [t for t in tasks if (t[0], t[3], t[4]) not in rows.done]
     skipped = len(tasks) - len(todo)
     total = len(tasks)

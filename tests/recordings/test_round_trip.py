@@ -100,7 +100,7 @@ def test_calibrate_writes_the_profile_and_its_report_and_nothing_on_error(tmp_pa
     assert prof.name == "my-jackal" and prof.battery.capacity_wh == pytest.approx(270.0, rel=0.01)
     folder = tmp_path / "my-jackal.calibration"
     assert {f.name for f in folder.iterdir()} == {
-        "report.md", "calibration.json", "network.yaml", "fit-service.png", "fit-power-cpu.png",
+        ".cohortsim", "report.md", "calibration.json", "network.yaml", "fit-service.png", "fit-power-cpu.png",
         "fit-power-gpu.png", "fit-platform.png", "fit-battery.png", "fit-path-loss.png", "fit-rtt.png"}
     doc = json.loads((folder / "calibration.json").read_text())
     row = next(r for r in doc["fits"] if r["field"] == "network.path_loss.exponent")
@@ -118,6 +118,31 @@ def test_calibrate_writes_the_profile_and_its_report_and_nothing_on_error(tmp_pa
     p = run_cli("calibrate", str(MCAP), "--profile", "jackal", "--device", "jackal", "--keep", "motors",
                 "--out", str(bad))
     assert p.returncode == 2 and "--keep 'motors': must be one of service, power, platform, battery, radio" in p.stderr
+
+
+def test_calibrate_never_replaces_what_it_did_not_write_without_force(tmp_path):
+    args = ("calibrate", str(MCAP), "--profile", "jackal", "--device", "jackal", "--scenario", str(SCENARIO))
+    important = tmp_path / "important"
+    important.mkdir()
+    (important / "thesis.tex").write_text("years of work")
+    out = tmp_path / "my-jackal.yaml"
+    p = run_cli(*args, "--out", str(out), "--report-dir", str(important))
+    assert p.returncode == 2 and p.stderr.strip() == (
+        f"error: --report-dir {important} exists, is not empty and was not written by `cohortsim "
+        "calibrate`; choose another folder or pass --force to replace it (and everything in it)")
+    assert (important / "thesis.tex").read_text() == "years of work" and not out.exists()
+    mine = tmp_path / "mine.yaml"
+    mine.write_text("name: my own profile\n")
+    p = run_cli(*args, "--out", str(mine))
+    assert p.returncode == 2 and "--out " + str(mine) + " exists and was not written by" in p.stderr
+    assert mine.read_text() == "name: my own profile\n" and not (tmp_path / "mine.calibration").exists()
+    p = run_cli(*args, "--out", str(out), "--report-dir", str(important), "--force")
+    assert p.returncode == 0 and not (important / "thesis.tex").exists()  # asked for, in so many words
+    # what calibrate wrote it replaces: a rerun is an update
+    before = (important / "report.md").read_text()
+    p = run_cli(*args, "--out", str(out), "--report-dir", str(important))
+    assert p.returncode == 0, p.stderr
+    assert (important / "report.md").read_text() == before and (important / ".cohortsim").is_file()
 
 
 def test_what_a_recording_cannot_tell_is_refused_naming_it(recording):
