@@ -10,7 +10,8 @@ from __future__ import annotations
 import os
 import shutil
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 
@@ -25,12 +26,26 @@ def write_with(path: Path, write: Callable[[Path], object], suffix: str = "") ->
     ``suffix`` ends the temporary's name, for writers that insist on one (``np.savez``)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp{suffix}")
+    # a name of its own per write (not a fixed ".name.tmp"): two writers of one file must not
+    # write into, or rename away, each other's temporary
+    fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=f".tmp{suffix}", dir=path.parent)
+    os.close(fd)
+    tmp = Path(name)
     try:
         write(tmp)
+        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes it private; a plain open() would not
         os.replace(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)
+
+
+def _read_umask() -> int:
+    mask = os.umask(0)  # the only way to read it is to set it; done once, at import
+    os.umask(mask)
+    return mask
+
+
+_UMASK = _read_umask()
 
 
 def new_folder_beside(folder: Path) -> Path:
@@ -58,12 +73,51 @@ def replaceable(folder: Path, kind: str) -> bool:
         return True
     if not folder.is_dir():
         return False
-    if not any(folder.iterdir()):
+    if not any(p.name != ".cohortsim.lock" for p in folder.iterdir()):
         return True
     try:
         return (folder / MARK).read_text(encoding="utf-8").strip() == kind
     except (OSError, UnicodeDecodeError):
         return False
+
+
+def claim(folder: Path, kind: str, force: bool, option: str = "--out") -> None:
+    """Make ``folder`` the output folder of a ``kind`` writer: refuse (ConfigError) a non-empty
+    folder that another writer or the user made, unless ``force``; then create it and mark it."""
+    from cohortsim.config.errors import ConfigError
+
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise ConfigError([f"{option} {folder} exists and is not a folder"])
+    if not force and not replaceable(folder, kind):
+        raise ConfigError([f"{option} {folder} is not empty and was not written by cohortsim as a {kind} "
+                           "folder; choose a new folder, or pass --force to write into it (files of the "
+                           "same names are replaced)"])
+    folder.mkdir(parents=True, exist_ok=True)
+    mark(folder, kind)
+
+
+@contextmanager
+def locked(folder: Path, option: str = "--out") -> Iterator[None]:
+    """Hold ``folder``'s lock for the block: a second cohortsim writing the same folder is
+    refused at once (ConfigError) instead of doing all the work twice. The lock is the
+    kernel's (``flock``), so a killed process never leaves a stale one."""
+    import fcntl
+
+    from cohortsim.config.errors import ConfigError
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    fd = os.open(folder / ".cohortsim.lock", os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise ConfigError([f"{option} {folder}: another cohortsim command is writing there; wait for "
+                               "it to finish, or choose another folder"]) from None
+        yield
+    finally:
+        os.close(fd)
 
 
 def swap_in(tmp: Path, folder: Path) -> None:

@@ -113,14 +113,17 @@ def compare(scenario: Scenario, schedulers: Sequence[str], seeds: Sequence[int],
             jobs: int | None = None, duration_s: float | None = None,
             progress: Callable[[int, int], None] | None = None,
             runs_dir: Path | None = None,
-            options: dict[str, dict[str, Any]] | None = None) -> Comparison:
+            options: dict[str, dict[str, Any]] | None = None,
+            notice: Callable[[str], None] | None = None) -> Comparison:
     """Run every scheduler x seed; ``jobs`` worker processes (default: the core count).
     ``options`` gives a scheduler its options by name (``{"ga": {"population": 64}}``).
 
     With ``runs_dir`` each finished run is stored there at once (one JSON file per run), and
     runs already stored for the same scenario, scheduler, seed and release are read back instead
-    of computed: an interrupted comparison resumes where it stopped. Ctrl-C raises
-    :class:`cohortsim.workers.Interrupted` after the pending runs are cancelled.
+    of computed: an interrupted comparison resumes where it stopped. A stored run that is not
+    reused (other inputs, or a summary that does not fit its schema) is computed again, and
+    ``notice`` is told why. Ctrl-C raises :class:`cohortsim.workers.Interrupted` after the
+    pending runs are cancelled.
     """
     if duration_s is not None:
         scenario = with_changes(scenario, {"duration_s": float(duration_s)})
@@ -136,9 +139,12 @@ def compare(scenario: Scenario, schedulers: Sequence[str], seeds: Sequence[int],
     if runs_dir is not None:
         runs_dir.mkdir(parents=True, exist_ok=True)
         for i, (_, sched, seed, _) in enumerate(tasks):
-            stored = _read_run(runs_dir / run_file_name(sched, seed), keys[i])
+            path = runs_dir / run_file_name(sched, seed)
+            stored, why = _read_run(path, keys[i])
             if stored is not None:
                 out[i] = stored
+            elif why and notice:
+                notice(f"{path}: {why}; computed again")
     todo = [i for i, r in enumerate(out) if r is None]
     resumed = len(tasks) - len(todo)
     if progress:
@@ -167,13 +173,25 @@ def compare(scenario: Scenario, schedulers: Sequence[str], seeds: Sequence[int],
     return Comparison(scenario.name, list(seeds), results)
 
 
-def _read_run(path: Path, key: str) -> dict[str, Any] | None:
-    """A stored run's summary if it was computed from ``key``; None if absent, unreadable
-    (a run killed while writing leaves no file: writes are atomic) or from other inputs."""
+def _read_run(path: Path, key: str) -> tuple[dict[str, Any] | None, str | None]:
+    """A stored run's summary if it was computed from ``key`` and fits the summary schema, and
+    otherwise why not (None when there is simply no file: writes are atomic, so a run killed
+    while writing leaves none)."""
+    from cohortsim.config.errors import ConfigError
+    from cohortsim.metrics.summary import read_summary
+
+    if not path.exists():
+        return None, None
     try:
         doc = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
-    if not isinstance(doc, dict) or doc.get("key") != key or not isinstance(doc.get("summary"), dict):
-        return None
-    return doc["summary"]
+    except (OSError, ValueError, RecursionError):
+        return None, "unreadable"
+    if not isinstance(doc, dict) or not isinstance(doc.get("summary"), dict):
+        return None, "not a stored run"
+    if doc.get("key") != key:
+        return None, "computed from other inputs (the scenario, a profile, the options or the release changed)"
+    try:
+        read_summary(doc["summary"], str(path))
+    except ConfigError as exc:
+        return None, f"its summary does not fit ({exc.problems[0]})"
+    return doc["summary"], None

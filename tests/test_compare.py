@@ -129,3 +129,65 @@ def test_compare_gives_each_scheduler_its_own_options(tmp_path):
                 options={"ga": {"population": 8}})
     b = compare(cs.load_scenario("fault-sprint"), ["ga"], [0], jobs=1, duration_s=5.0)
     assert a.results["ga"][0]["hosts"] != b.results["ga"][0]["hosts"]  # the option took effect
+
+
+FAST = ("compare", "fault-sprint", "--schedulers", "local", "--seeds", "2", "--duration", "5", "--jobs", "1")
+
+
+def test_a_folder_of_yours_is_never_written_into_without_force(tmp_path):
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "results.json").write_text("my own results")
+    for args in (FAST, ("run", "fault-sprint", "--duration", "5")):
+        p = run_cli(*args, "--out", str(mine))
+        assert p.returncode == 2 and "is not empty and was not written by cohortsim as a" in p.stderr, p.stderr
+        assert (mine / "results.json").read_text() == "my own results"
+        assert sorted(f.name for f in mine.iterdir()) == ["results.json"]
+    p = run_cli(*FAST, "--out", str(mine), "--force")
+    assert p.returncode == 0 and json.loads((mine / "results.json").read_text())["scenario"] == "fault-sprint"
+    # a comparison folder is not a run folder, nor the other way round
+    assert run_cli("run", "fault-sprint", "--duration", "5", "--out", str(mine)).returncode == 2
+    run_dir = tmp_path / "run"
+    assert run_cli("run", "fault-sprint", "--duration", "5", "--out", str(run_dir)).returncode == 0
+    assert run_cli("run", "fault-sprint", "--duration", "5", "--out", str(run_dir)).returncode == 0  # its own
+
+
+def _timeless(doc):
+    """A result without its wall-clock times, which a run computed again cannot repeat."""
+    if isinstance(doc, dict):
+        return {k: _timeless(v) for k, v in doc.items() if k != "wall_time_s"}
+    return [_timeless(v) for v in doc] if isinstance(doc, list) else doc
+
+
+def test_a_stored_run_that_does_not_fit_is_computed_again_and_said_so(tmp_path):
+    out = tmp_path / "cmp"
+    assert run_cli(*FAST, "--out", str(out)).returncode == 0
+    first = json.loads((out / "results.json").read_text())
+    stored = out / "runs" / "local-seed1.json"
+    doc = json.loads(stored.read_text())
+    for tamper, why in ((lambda d: d.__setitem__("summary", {}), "its summary does not fit"),
+                        (lambda d: d["summary"].pop("devices"), "its summary does not fit"),
+                        (lambda d: d.__setitem__("key", "0" * 64), "computed from other inputs")):
+        bad = json.loads(json.dumps(doc))
+        tamper(bad)
+        stored.write_text(json.dumps(bad))
+        p = run_cli(*FAST, "--out", str(out))
+        assert p.returncode == 0, p.stderr
+        assert f"notice: {stored}: {why}" in p.stderr and "computed again" in p.stderr
+        assert _timeless(json.loads((out / "results.json").read_text())) == _timeless(first)
+        assert _timeless(json.loads(stored.read_text())["summary"]) == _timeless(doc["summary"])
+
+
+def test_two_commands_on_one_output_folder_do_not_both_run(tmp_path):
+    from cohortsim import atomic
+    from cohortsim.config.errors import ConfigError
+
+    out = tmp_path / "cmp"
+    with atomic.locked(out):  # another cohortsim holds it
+        p = run_cli(*FAST, "--out", str(out))
+        assert p.returncode == 2 and p.stderr.strip() == (
+            f"error: --out {out}: another cohortsim command is writing there; wait for it to finish, "
+            "or choose another folder")
+        with pytest.raises(ConfigError), atomic.locked(out):
+            pass
+    assert run_cli(*FAST, "--out", str(out)).returncode == 0  # free again

@@ -50,7 +50,7 @@ def test_a_baseline_a_card_a_dataset_header_and_a_sweep_row_fit_their_schemas(tm
     assert load(path)[0]["seeds"] == [0]
     from cohortsim.sweep.runner import _execute
 
-    row = _execute((0, {"network.bid_window_s": 0.02}, sc, "local", 0))
+    row = _execute((0, {"network.bid_window_s": 0.02}, sc, "local", 0, "k"))
     jsonschema.validate(row, _schema("sweep-row"))
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import sys
@@ -90,6 +91,7 @@ def compare(
     set_: Annotated[list[str] | None, typer.Option("--set", help=SET_HELP)] = None,
     option: Annotated[list[str] | None, typer.Option("--option", "-o", help="A scheduler's option SCHEDULER.KEY=VALUE (repeatable), e.g. -o ga.population=64.")] = None,
     report: Annotated[bool, typer.Option("--report", help="Also write --out/report.html, one self-contained page.")] = False,
+    force: Annotated[bool, typer.Option("--force", help="Write into --out even if it holds files cohortsim compare did not write.")] = False,
 ) -> None:
     """Run every scheduler x seed in parallel and print the paper-shaped table."""
     check_duration(duration)
@@ -112,15 +114,22 @@ def compare(
     per_scheduler = scheduler_options(option or [], chosen)
     if report and out is None:
         raise typer.BadParameter("--report needs --out (the page is written into that folder)")
-    if out is not None and out.exists() and not out.is_dir():
-        raise typer.BadParameter(f"--out {out} exists and is not a folder")
     sc = apply_sets(load_scenario(scenario), set_)
+    with contextlib.ExitStack() as held:
+        if out is not None:
+            atomic.claim(out, "comparison", force)
+            held.enter_context(atomic.locked(out))
+        _compare_into(out, sc, chosen, seed_list, per_scheduler, jobs, duration, set_, json_out, report)
+
+
+def _compare_into(out, sc, chosen, seed_list, per_scheduler, jobs, duration, set_, json_out, report) -> None:  # noqa: ANN001, PLR0913
+    """Run the comparison, write --out (when given) and print the table."""
     total = len(chosen) * len(seed_list)
     with RunProgress("compare", total, enabled=not json_out) as bar:
         result = run_compare(sc, chosen, seed_list, jobs=jobs or os.cpu_count(), duration_s=duration,
                              progress=lambda k, n: bar.update(k),
                              runs_dir=out / "runs" if out is not None else None,
-                             options=per_scheduler)
+                             options=per_scheduler, notice=lambda text: bar.note(text))
     data = result.to_dict()
     if set_:
         data["set"] = list(set_)  # the scenario changes, for the record

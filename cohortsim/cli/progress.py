@@ -55,6 +55,14 @@ class RunProgress:
             self._task = self._bar.add_task(self.label, total=self.total)
         return self
 
+    def note(self, text: str) -> None:
+        """A line of its own (``notice: ...``), above the bar on a terminal; shown even when the
+        bar is not (``--json`` keeps stdout clean, and this goes to stderr)."""
+        if self._bar is not None:
+            self._bar.console.print(f"notice: {text}", markup=False, highlight=False)
+        else:
+            print(f"notice: {text}", file=self.stream, flush=True)
+
     def update(self, done: int, note: str = "") -> None:
         """``done`` of ``total`` finished (``note``: more to say on a plain line). The first call
         gives the runs finished before this command started (a resume), which do not count

@@ -8,6 +8,7 @@ from typing import Annotated
 
 import typer
 
+from cohortsim import atomic
 from cohortsim.api import run as run_api
 from cohortsim.cli import SET_HELP, app, apply_sets, check_duration, record_command
 from cohortsim.config.loading import load_scenario, with_changes
@@ -47,6 +48,7 @@ def run(
     option: Annotated[list[str] | None, typer.Option("--option", "-o", help="Scheduler option KEY=VALUE (repeatable), e.g. -o offload_penalty_s=0.05.")] = None,
     set_: Annotated[list[str] | None, typer.Option("--set", help=SET_HELP)] = None,
     report: Annotated[bool, typer.Option("--report", help="Also write --out/report.html, one self-contained page.")] = False,
+    force: Annotated[bool, typer.Option("--force", help="Write into --out even if it holds files cohortsim run did not write.")] = False,
 ) -> None:
     """Run a scenario and print its summary."""
     check_duration(duration)
@@ -56,8 +58,8 @@ def run(
     if duration is not None:
         sc = with_changes(sc, {"duration_s": duration})
     sched = make_scheduler(scheduler, **parse_options(option or []))
-    if out is not None and out.exists() and not out.is_dir():
-        raise typer.BadParameter(f"--out {out} exists and is not a folder")
+    if out is not None:
+        atomic.claim(out, "run", force)
     try:
         if json_out or not sys.stderr.isatty():
             summary = run_api(sc, sched, seed, out_dir=out)

@@ -62,7 +62,10 @@ Mobility = Annotated[
 class Pipeline(Strict):
     """A perception chain a host runs on its own camera frames."""
 
-    name: str = Field(min_length=1, description="Pipeline name, unique per host (e.g. clip).")
+    # a name is written into trace.csv, figure file names and summaries: plain characters only
+    # (no path separators, and no leading =, +, - or @ that a spreadsheet would run as a formula)
+    name: str = Field(min_length=1, max_length=64, pattern=r"^[A-Za-z0-9_][A-Za-z0-9_.-]*$",
+                      description="Pipeline name, unique per host (e.g. clip): letters, digits, '_', '.' and '-'.")
     stages: list[str] = Field(min_length=1, description="Stage names in order (see cohortsim.config.workload.STAGES).")
     fps: float = Field(gt=0, le=1000, description="Frame arrival rate and goal FPS, frames/s (at most 1000: a run's events grow with it).")
     fps_goal: float | None = Field(None, gt=0, le=1000, description="Goal FPS for success, frames/s; defaults to fps.")
@@ -84,7 +87,8 @@ class BatteryOverride(Strict):
 class FleetMember(Strict):
     """One device of the fleet."""
 
-    id: str = Field(min_length=1, pattern=r"^[A-Za-z0-9_-]+$", description="Unique device id.")
+    id: str = Field(min_length=1, max_length=64, pattern=r"^[A-Za-z0-9_][A-Za-z0-9_-]*$",
+                    description="Unique device id: letters, digits, '_' and '-', not starting with '-'.")
     profile: str = Field(min_length=1, description="Bundled profile name (husky, jackal, spot, linux-laptop) or a path to a profile YAML.")
     role: Literal["host", "executor"] = Field(description="host: publishes pipelines and executes; executor: only executes offloaded stages.")
     position_m: Point = Field(description="Initial position [x, y], metres.")
@@ -165,8 +169,8 @@ class RandomFaults(Strict):
     """Random crash/repair cycles (exponential up and down times)."""
 
     device: str = Field(description="Device id, or '*' for every device.")
-    mtbf_s: float = Field(ge=1, description="Mean time between failures, s (at least 1: each cycle is a crash and a rejoin).")
-    mttr_s: float = Field(ge=1, description="Mean time to repair, s (at least 1).")
+    mtbf_s: float = Field(ge=1, description="Mean time between failures, s (at least 1: each cycle is a crash and a rejoin, so this bounds their count).")
+    mttr_s: float = Field(ge=0.001, description="Mean time to repair, s (at least 0.001).")
 
 
 class Faults(Strict):

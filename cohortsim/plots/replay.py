@@ -18,6 +18,7 @@ import numpy as np
 from matplotlib.animation import FuncAnimation, PillowWriter
 from matplotlib.figure import Figure
 
+from cohortsim import atomic
 from cohortsim.plots.events import STYLES, event_class
 
 
@@ -108,8 +109,5 @@ def write_replay(summary: Mapping[str, Any], rows: Iterable[Mapping[str, Any]], 
     """Write the replay as an animated GIF; returns the number of frames."""
     fig, draw, frames = replay_figure_frames(summary, list(rows), max_frames)
     anim = FuncAnimation(fig, draw, frames=frames, blit=False)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp.gif")
-    anim.save(tmp, writer=PillowWriter(fps=fps), dpi=80)
-    tmp.replace(path)
+    atomic.write_with(path, lambda tmp: anim.save(tmp, writer=PillowWriter(fps=fps), dpi=80), suffix=".gif")
     return len(frames)

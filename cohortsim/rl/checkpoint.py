@@ -89,10 +89,18 @@ def load_policy(folder: Path) -> tuple[SharedActor, dict[str, Any]]:
         raise ConfigError([f"{card_path}: observation_fields do not match this cohortsim's "
                            f"observation spec ({AGENT_DIM} fields)"])
     actor = SharedActor(AGENT_DIM, hidden=int(card.get("hidden", 64)))
+    weights = folder / "actor.pt"
+    if not weights.is_file():
+        raise ConfigError([f"policy {folder}: actor.pt {'is not a file' if weights.exists() else 'missing'}"])
     try:
-        state = torch.load(folder / "actor.pt", map_location="cpu", weights_only=True)
+        state = torch.load(weights, map_location="cpu", weights_only=True)
+    except Exception as exc:  # noqa: BLE001 - torch raises UnpicklingError, EOFError, RuntimeError, ...
+        # (never suggest weights_only=False, as torch's own message does: that would run the file)
+        raise ConfigError([f"policy {folder}: actor.pt is not a torch weights file "
+                           f"({exc.__class__.__name__}{', empty' if weights.stat().st_size == 0 else ''})"]) from None
+    try:
         actor.load_state_dict(state)
-    except (FileNotFoundError, RuntimeError, KeyError) as exc:
-        raise ConfigError([f"policy {folder}: actor.pt does not fit ({exc.__class__.__name__})"]) from None
+    except (RuntimeError, KeyError, TypeError, AttributeError) as exc:
+        raise ConfigError([f"policy {folder}: actor.pt does not fit this actor ({exc.__class__.__name__})"]) from None
     actor.eval()
     return actor, card

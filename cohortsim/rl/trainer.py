@@ -407,6 +407,9 @@ class Trainer:
         return copy.deepcopy({
             "state_version": STATE_VERSION, "identity": self.s.identity(), "done": list(self.done),
             "update": self.update, "episode": self.episode, "log_len": len(self.log),
+            # the log itself, exact: log.csv rounds to 9 digits, and a resume that read it back
+            # would carry the rounding into what it computes from the log
+            "log": self.log,
             "offline_log": self.offline_log, "metrics": self.metrics,
             "actor": self.actor.state_dict(), "critic": self.critic.state_dict(),
             "value_norm": self.vnorm.state_dict(),
@@ -442,10 +445,12 @@ class Trainer:
             raise ConfigError([f"--resume: the run in {self.out} was made with different settings ({', '.join(diff)})"])
         self._restore(st)
         log_path = self.out / "log.csv"
-        if log_path.is_file():
+        if "log" in st:
+            self.log = [dict(r) for r in st["log"]]
+        elif log_path.is_file():  # a state written before the log was kept in it
             with log_path.open(newline="") as f:
                 rows = list(csv.DictReader(f))[: int(st["log_len"])]
-            self.log = [{k: _num(v) for k, v in r.items()} for r in rows]
+            self.log = [{k: _num(v, log_path, n, k) for k, v in r.items()} for n, r in enumerate(rows, start=2)]
         if len(self.log) != int(st["log_len"]):
             raise ConfigError([f"--resume: {log_path} has fewer rows than the training state"])
         self.progress("resume", {"update": self.update, "episode": self.episode, "done": self.done})
@@ -485,10 +490,12 @@ class Trainer:
         self.progress("checkpoint", {"update": self.update, "final": final})
 
 
-def _num(v: str) -> Any:
+def _num(v: str, path: Path, line: int, column: str) -> int | float:
+    """A log.csv cell as the number it was; anything else means the file was edited."""
     try:
         f = float(v)
-    except ValueError:
-        return v
+    except (TypeError, ValueError):
+        raise ConfigError([f"--resume: {path}: line {line}, {column}: {str(v)[:20]!r} is not a number "
+                           "(the log was edited; train afresh with --force)"]) from None
     return int(f) if f.is_integer() and "." not in v and "e" not in v.lower() else f
 

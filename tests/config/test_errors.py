@@ -48,7 +48,7 @@ CASES: dict[str, tuple[Edit, list[str]]] = {
                  ["fleet.husky.position_m: must have at most 2 items (got [1.0, 2.0, 3.0])"]),
     "one item": (_pipeline(stages=[]), ["fleet.husky.pipelines.clip.stages: must have at least 1 item (got [])"]),
     "empty string": (_first(profile=""), ["fleet.husky.profile: must not be empty (got '')"]),
-    "pattern": (_first(id="a b"), ["fleet[0].id: must match the pattern '^[A-Za-z0-9_-]+$' (got 'a b')"]),
+    "pattern": (_first(id="a b"), ["fleet[0].id: must match the pattern '^[A-Za-z0-9_][A-Za-z0-9_-]*$' (got 'a b')"]),
     "literal": (_first(role="boss"), ["fleet.husky.role: must be 'host' or 'executor' (got 'boss')"]),
     "integer literal": (_phy(channel_width_mhz=30), ["network.phy.channel_width_mhz: must be 20, 40 or 80 (got 30)"]),
     "number": (lambda d: d["area"].update(width_m="wide"), ["area.width_m: must be a number (got 'wide')"]),

@@ -91,3 +91,29 @@ def test_the_shipped_policy_loads_and_its_card_tells_how_it_was_made():
     world.run()
     devices = cs.summarize(world).to_dict()["devices"]
     assert devices["laptop"]["policy_profile"] == "husky" and "policy_profile" not in devices["spot"]
+
+
+@pytest.mark.parametrize("kind, needle", [
+    ("text", "actor.pt is not a torch weights file (KeyError)"),
+    ("empty", "actor.pt is not a torch weights file (EOFError, empty)"),
+    ("folder", "actor.pt is not a file"),
+    ("missing", "actor.pt missing"),
+])
+def test_a_broken_weights_file_is_one_line_naming_it(tmp_path, kind, needle):
+    import shutil
+
+    from tests.clirun import run_cli
+    from tests.paths import ROOT
+
+    folder = tmp_path / "p"
+    shutil.copytree(ROOT / "policies" / "cohort-paper", folder)
+    (folder / "actor.pt").unlink()
+    if kind == "text":
+        (folder / "actor.pt").write_text("hello")
+    elif kind == "empty":
+        (folder / "actor.pt").write_bytes(b"")
+    elif kind == "folder":
+        (folder / "actor.pt").mkdir()
+    p = run_cli("run", "paper-3robots", "-s", "rl", "-o", f"policy={folder}", "--duration", "2")
+    assert p.returncode == 2 and p.stderr.strip() == f"error: scheduler 'rl': policy {folder}: {needle}"
+    assert "weights_only" not in p.stderr

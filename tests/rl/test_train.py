@@ -112,6 +112,8 @@ def test_resume_continues_bit_for_bit(two_robots, tmp_path):
         assert torch.equal(a1[k], a2[k]), k
     for k in ("optimizers", "value_norm", "critic"):
         assert repr(s1[k]) == repr(s2[k])
+    assert repr(whole.log) == repr(again.log)  # exact floats (NaN included), not log.csv's 9 digits
+    assert repr(whole.metrics) == repr(again.metrics)  # the card's held-out numbers too
     with pytest.raises(ConfigError, match="different settings"):
         Trainer(_settings(two_robots, updates=12, seed=3), part).run(resume=True)
 
