@@ -97,6 +97,32 @@ def claim(folder: Path, kind: str, force: bool, option: str = "--out") -> None:
     mark(folder, kind)
 
 
+def check_file_target(path: Path, force: bool, is_ours: Callable[[Path], bool], command: str,
+                      option: str = "--out") -> None:
+    """Refuse (ConfigError) to replace an existing file that ``command`` did not write (as
+    ``is_ours`` tells from its content), unless ``force``."""
+    from cohortsim.config.errors import ConfigError
+
+    path = Path(path)
+    if force or not path.exists():
+        return
+    try:
+        ours = path.is_file() and is_ours(path)
+    except Exception:  # noqa: BLE001 - a file its reader cannot parse is not ours
+        ours = False
+    if not ours:
+        raise ConfigError([f"{option} {path} exists and was not written by `cohortsim {command}`; "
+                           "choose another file or pass --force to replace it"])
+
+
+def starts_with(text: str) -> Callable[[Path], bool]:
+    """``is_ours`` for a text file whose writer begins it with ``text``."""
+    def check(path: Path) -> bool:
+        with open(path, encoding="utf-8", errors="replace") as fh:
+            return fh.read(len(text)) == text
+    return check
+
+
 @contextmanager
 def locked(folder: Path, option: str = "--out") -> Iterator[None]:
     """Hold ``folder``'s lock for the block: a second cohortsim writing the same folder is

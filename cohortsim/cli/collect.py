@@ -7,6 +7,7 @@ from typing import Annotated
 
 import typer
 
+from cohortsim import atomic
 from cohortsim.cli import SET_HELP, app, apply_sets, check_duration
 from cohortsim.cli.compare import parse_seeds
 
@@ -19,6 +20,7 @@ def collect(
     duration: Annotated[float | None, typer.Option(help="Simulated seconds (default: the scenario's).")] = None,
     out: Annotated[Path, typer.Option(help="Dataset file (.npz) to write.")] = Path("dataset.npz"),
     set_: Annotated[list[str] | None, typer.Option("--set", help=SET_HELP)] = None,
+    force: Annotated[bool, typer.Option("--force", help="Replace --out even if it is not a dataset cohortsim wrote.")] = False,
 ) -> None:
     """Run the scheduler and write D = {(o, a, m, robot_id, c, winner, reward terms, done)}."""
     from cohortsim.config.loading import load_scenario, with_changes
@@ -29,6 +31,7 @@ def collect(
     check_duration(duration)
     if out.suffix != ".npz":
         raise typer.BadParameter(f"--out must end in .npz (got {out.name!r})")
+    atomic.check_file_target(out, force, _is_dataset, "collect")
     sc = apply_sets(load_scenario(scenario), set_)
     if duration is not None:
         sc = with_changes(sc, {"duration_s": duration})
@@ -41,3 +44,11 @@ def collect(
     head = save(out, parts)
     rows = sum(len(a["winner"]) for _, a in parts)
     typer.echo(f"wrote {out}: {rows} decisions from seeds {head['seeds']} of {sc.name} ({scheduler})")
+
+
+def _is_dataset(path: Path) -> bool:
+    """Whether ``path`` is an .npz that `cohortsim collect` wrote (it holds a JSON header)."""
+    import zipfile
+
+    with zipfile.ZipFile(path) as z:
+        return "header.npy" in z.namelist()

@@ -20,6 +20,7 @@ from cohortsim.config import bounded
 from cohortsim.config.errors import ConfigError
 from cohortsim.config.loading import load_scenario, with_changes
 from cohortsim.gate import (
+    BASELINE_KIND,
     DEFAULT_TOLERANCE,
     METRICS,
     check,
@@ -74,8 +75,10 @@ def baseline(
     jobs: Annotated[int | None, typer.Option(help="Worker processes.", min=1)] = None,
     out: Annotated[Path, typer.Option(help="Baseline file to write.")] = Path("qos.json"),
     set_: Annotated[list[str] | None, typer.Option("--set", help=SET_HELP)] = None,
+    force: Annotated[bool, typer.Option("--force", help="Replace --out even if it is not a baseline cohortsim wrote.")] = False,
 ) -> None:
     """Record per-robot success, p95 latency, energy and SoC drop (with their spread)."""
+    atomic.check_file_target(out, force, atomic.starts_with('{\n  "kind": "' + BASELINE_KIND + '"'), "baseline")
     sc = _scenario(scenario, duration, set_)
     labels, seed_list = _labels(schedulers), parse_seeds(seeds)
     with RunProgress("baseline", len(set(labels.values())) * len(seed_list)) as bar:

@@ -86,6 +86,9 @@ def plot_sweep(
     typer.echo("wrote " + ", ".join(str(p) for p in paths))
 
 
+FLEET_HEADER = "# Written by `cohortsim fleet`"
+
+
 @app.command()
 def fleet(
     robots: Annotated[int, typer.Option(help="Robots (hosts), cycling husky, jackal, spot.", min=1)],
@@ -95,8 +98,12 @@ def fleet(
     seed: Annotated[int, typer.Option(help="Seed of placement and of the scenario.", min=0)] = 0,
     duration: Annotated[float, typer.Option(help="Simulated seconds.")] = 1800.0,
     max_bidders: Annotated[int, typer.Option(help="Radio neighbours called per auction.", min=1)] = 6,
+    force: Annotated[bool, typer.Option("--force", help="Replace --out even if `cohortsim fleet` did not write it.")] = False,
 ) -> None:
     """Write a synthetic fleet scenario (random-waypoint robots, neighbour-limited auctions)."""
+    from cohortsim import atomic
+
+    atomic.check_file_target(out, force, atomic.starts_with(FLEET_HEADER), "fleet")
     import yaml
 
     from cohortsim.config.loading import validate_scenario
@@ -115,7 +122,7 @@ def fleet(
     data = generate_fleet(robots, executors=executors, area=size, seed=seed, duration_s=duration,
                           max_bidders=max_bidders)
     validate_scenario(data)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(yaml.safe_dump(data, sort_keys=False), encoding="utf-8")
+    atomic.write_text(out, FLEET_HEADER + f" --robots {robots} --seed {seed}\n"
+                      + yaml.safe_dump(data, sort_keys=False))
     typer.echo(f"wrote {out}: {robots} robots + {len(data['fleet']) - robots} executors in "
                f"{data['area']['width_m']:g} x {data['area']['height_m']:g} m")
