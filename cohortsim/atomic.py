@@ -88,7 +88,7 @@ def claim(folder: Path, kind: str, force: bool, option: str = "--out") -> None:
 
     folder = Path(folder)
     if folder.exists() and not folder.is_dir():
-        raise ConfigError([f"{option} {folder} exists and is not a folder"])
+        raise ConfigError([f"{option} {folder}: exists and is not a folder"])
     if not force and not replaceable(folder, kind):
         raise ConfigError([f"{option} {folder} is not empty and was not written by cohortsim as a {kind} "
                            "folder; choose a new folder, or pass --force to write into it (files of the "
@@ -128,19 +128,35 @@ def locked(folder: Path, option: str = "--out") -> Iterator[None]:
     """Hold ``folder``'s lock for the block: a second cohortsim writing the same folder is
     refused at once (ConfigError) instead of doing all the work twice. The lock is the
     kernel's (``flock``), so a killed process never leaves a stale one."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    with _flock(folder / ".cohortsim.lock", f"{option} {folder}: another cohortsim command is writing "
+                "there; wait for it to finish, or choose another folder"):
+        yield
+
+
+@contextmanager
+def locked_file(path: Path, option: str = "--out") -> Iterator[None]:
+    """``locked`` for one output file (a sweep's rows): the lock sits beside it, hidden."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with _flock(path.with_name(f".{path.name}.lock"), f"{option} {path}: another cohortsim command is "
+                "writing it; wait for it to finish, or choose another file"):
+        yield
+
+
+@contextmanager
+def _flock(lock: Path, busy: str) -> Iterator[None]:
     import fcntl
 
     from cohortsim.config.errors import ConfigError
 
-    folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    fd = os.open(folder / ".cohortsim.lock", os.O_RDWR | os.O_CREAT, 0o644)
+    fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
     try:
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
-            raise ConfigError([f"{option} {folder}: another cohortsim command is writing there; wait for "
-                               "it to finish, or choose another folder"]) from None
+            raise ConfigError([busy]) from None
         yield
     finally:
         os.close(fd)

@@ -204,3 +204,15 @@ def test_a_rows_file_that_is_not_the_sweeps_is_refused_and_left_as_it_was(tmp_pa
     p = run_cli("sweep", str(spec), "--out", str(rows))
     assert p.returncode == 2 and p.stderr.strip() == (
         f"error: {rows}: line 2: point and seed must be whole numbers (got 'x', '0'); the file was edited")
+
+
+def test_a_second_sweep_on_one_rows_file_is_refused(tmp_path):
+    from cohortsim import atomic
+
+    spec, rows = _write(tmp_path, dict(GRID, duration_s=5.0)), tmp_path / "rows.csv"
+    with atomic.locked_file(rows):
+        p = run_cli("sweep", str(spec), "--out", str(rows))
+    assert p.returncode == 2 and p.stderr.strip() == (
+        f"error: --out {rows}: another cohortsim command is writing it; wait for it to finish, or "
+        "choose another file")
+    assert not rows.exists()

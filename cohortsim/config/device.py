@@ -7,14 +7,18 @@ from pydantic import Field, model_validator
 from cohortsim.config.base import Strict
 from cohortsim.config.distributions import Distribution
 
+MAX_POWER_W = 10_000.0
+"""The most any one power figure may be (10 kW; a robot's computers draw well under 1 kW). The
+battery's watchdog wakes in steps of usable energy / peak power, so an absurd peak would make
+a run take millions of steps."""
 
 class ComputeSpec(Strict):
     """Processors and memory of a device."""
 
-    gpu_slots: int = Field(ge=0, description="Concurrent GPU kernels (capacity of the GPU queue); 0 means no GPU.")
+    gpu_slots: int = Field(ge=0, le=64, description="Concurrent GPU kernels (capacity of the GPU queue); 0 means no GPU.")
     vram_mb: float = Field(ge=0, description="Total GPU memory in MiB (0 without a GPU).")
     vram_reserved_mb: float = Field(0.0, ge=0, description="GPU memory held by the OS, drivers and other processes, in MiB.")
-    cpu_slots: int = Field(ge=1, description="Concurrent CPU inference jobs (capacity of the CPU queue).")
+    cpu_slots: int = Field(ge=1, le=256, description="Concurrent CPU inference jobs (capacity of the CPU queue).")
     ram_mb: float = Field(gt=0, description="System memory available to perception models, in MiB.")
     cpu_base_util: float = Field(0.0, ge=0, le=1, description="Background CPU load (ROS, navigation) as a fraction of CPU capacity.")
     cpu_util_per_gpu_stage: float = Field(0.0, ge=0, le=1, description="CPU load (fraction of CPU capacity) while a GPU stage runs: pre/post-processing.")
@@ -32,15 +36,15 @@ class StageCost(Strict):
 class PowerSpec(Strict):
     """Power model: compute (CPU, GPU, payload) and platform (base, motion) sinks, in watts."""
 
-    cpu_idle_w: float = Field(ge=0, description="CPU package power when idle, W.")
-    cpu_peak_w: float = Field(ge=0, description="CPU package power at full utilisation, W.")
-    gpu_idle_w: float = Field(0.0, ge=0, description="GPU board power when idle, W.")
-    gpu_peak_w: float = Field(0.0, ge=0, description="GPU board power at full utilisation, W.")
-    payload_base_w: float = Field(0.0, ge=0, description="Constant compute-payload power (carrier board, sensors), counted as compute energy, W.")
-    radio_tx_w: float = Field(ge=0, description="Extra radio power while transmitting, W.")
-    radio_rx_w: float = Field(ge=0, description="Extra radio power while receiving, W.")
-    platform_base_w: float = Field(ge=0, description="Platform power at rest (drives, controllers, sensors), W; not compute energy.")
-    motion_w_per_mps: float = Field(0.0, ge=0, description="Extra locomotion power per m/s of speed, W/(m/s).")
+    cpu_idle_w: float = Field(ge=0, le=MAX_POWER_W, description="CPU package power when idle, W.")
+    cpu_peak_w: float = Field(ge=0, le=MAX_POWER_W, description="CPU package power at full utilisation, W.")
+    gpu_idle_w: float = Field(0.0, ge=0, le=MAX_POWER_W, description="GPU board power when idle, W.")
+    gpu_peak_w: float = Field(0.0, ge=0, le=MAX_POWER_W, description="GPU board power at full utilisation, W.")
+    payload_base_w: float = Field(0.0, ge=0, le=MAX_POWER_W, description="Constant compute-payload power (carrier board, sensors), counted as compute energy, W.")
+    radio_tx_w: float = Field(ge=0, le=MAX_POWER_W, description="Extra radio power while transmitting, W.")
+    radio_rx_w: float = Field(ge=0, le=MAX_POWER_W, description="Extra radio power while receiving, W.")
+    platform_base_w: float = Field(ge=0, le=MAX_POWER_W, description="Platform power at rest (drives, controllers, sensors), W; not compute energy.")
+    motion_w_per_mps: float = Field(0.0, ge=0, le=MAX_POWER_W, description="Extra locomotion power per m/s of speed, W/(m/s).")
 
     @model_validator(mode="after")
     def _peaks_above_idle(self) -> PowerSpec:

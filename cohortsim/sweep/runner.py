@@ -12,6 +12,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from cohortsim import atomic
 from cohortsim.api import run
 from cohortsim.compare import run_key
 from cohortsim.config.scenario import Scenario
@@ -54,6 +55,14 @@ def run_sweep(spec: SweepSpec, base: Scenario, resolved: list[tuple[dict[str, An
     """Run what is not yet in ``out``; returns (runs done now, runs skipped as finished). Rows
     whose inputs changed since they were written (another run_key, or no longer in the plan)
     are dropped first and ``stale(count)`` says how many."""
+    with atomic.locked_file(out):  # a second sweep on one rows file is refused, not interleaved
+        return _run_sweep(spec, base, resolved, out, jobs, backend, ray_address, progress, stale)
+
+
+def _run_sweep(spec: SweepSpec, base: Scenario, resolved: list[tuple[dict[str, Any], Scenario]],  # noqa: PLR0913
+               out: Path, jobs: int | None, backend: str, ray_address: str | None,
+               progress: Callable[[int, int], None] | None,
+               stale: Callable[[int], None] | None) -> tuple[int, int]:
     rows = RowFile(out, columns_for(spec, base)).open()
     tasks = plan(spec, resolved)
     wanted = {(t[0], t[3], t[4]): t[5] for t in tasks}

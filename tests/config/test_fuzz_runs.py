@@ -94,6 +94,19 @@ def _alarm(signum, frame):  # noqa: ANN001, ANN202
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 @given(damaged())
 def test_damaged_input_runs_within_budget_or_is_one_line(tmp_path_factory, case):
+    _within_budget_or_one_line(tmp_path_factory, case)
+
+
+@pytest.mark.slow
+@settings(max_examples=500, deadline=None, database=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(damaged())
+def test_many_damaged_inputs_run_within_budget_or_are_one_line(tmp_path_factory, case):
+    """The same at random seeds and 20 times the examples (`make test-slow`)."""
+    _within_budget_or_one_line(tmp_path_factory, case)
+
+
+def _within_budget_or_one_line(tmp_path_factory, case) -> None:  # noqa: ANN001
     sc, prof, alias = case
     tmp = tmp_path_factory.mktemp("fuzz")
     path = _write(tmp, sc, prof, alias)
