@@ -17,7 +17,7 @@ from xml.etree import ElementTree as ET
 
 from pydantic import Field
 
-from cohortsim.compare import compare
+from cohortsim.compare import compare, resolved_inputs
 from cohortsim.config.documents import Document, read_document
 from cohortsim.config.errors import ConfigError
 from cohortsim.config.scenario import Scenario
@@ -44,10 +44,12 @@ RELATIVE = {"latency_p95_s", "energy_wh"}
 
 
 def fingerprint(scenario: Scenario) -> str:
-    """A hash of the scenario as run (the seed excluded: the gate sets seeds itself)."""
-    data = scenario.model_dump(mode="json")
-    data.pop("seed", None)
-    blob = json.dumps(data, sort_keys=True).encode()
+    """A hash of the scenario as run, with what it names by reference (the device profiles'
+    contents and the traces' samples: a profile file can change under the same name), the seed
+    excluded (the gate and the trainer set seeds themselves)."""
+    data = resolved_inputs(scenario)
+    data["scenario"].pop("seed", None)
+    blob = json.dumps(data, sort_keys=True, default=str).encode()
     return hashlib.sha256(blob).hexdigest()[:16]
 
 

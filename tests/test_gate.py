@@ -115,3 +115,26 @@ def test_a_baseline_is_checked_in_full_before_anything_runs(tmp_path):
         assert "Traceback" not in p.stderr and p.stdout == "", name  # refused before any run
     p = _cli("check", "fault-sprint", "--baseline", str(qos), "--jobs", "1")
     assert p.returncode == 0 and "pass: 12 checks" in p.stdout, p.stderr
+
+
+def test_a_baseline_recorded_with_another_profile_is_refused(tmp_path):
+    """The fingerprint covers what the scenario names by reference: the same scenario file with an
+    edited device profile is another configuration, and its baseline is refused."""
+    import yaml
+
+    from tests.paths import ROOT
+
+    prof = yaml.safe_load((ROOT / "devices" / "jackal.yaml").read_text())
+    (tmp_path / "my-jackal.yaml").write_text(yaml.safe_dump(prof))
+    sc = yaml.safe_load((ROOT / "scenarios" / "stress" / "fault-sprint.yaml").read_text())
+    for m in sc["fleet"]:
+        if m["id"] == "jackal":
+            m["profile"] = "my-jackal.yaml"
+    (tmp_path / "s.yaml").write_text(yaml.safe_dump(sc))
+    qos = tmp_path / "qos.json"
+    args = ("--duration", "5", "--jobs", "1")
+    assert _cli("baseline", str(tmp_path / "s.yaml"), "--seeds", "1", *args, "--out", str(qos)).returncode == 0
+    prof["power"]["gpu_peak_w"] = prof["power"]["gpu_peak_w"] + 1.0
+    (tmp_path / "my-jackal.yaml").write_text(yaml.safe_dump(prof))
+    p = _cli("check", str(tmp_path / "s.yaml"), "--baseline", str(qos), "--jobs", "1")
+    assert p.returncode == 2 and "baseline was recorded for scenario 'fault-sprint' (fingerprint" in p.stderr
