@@ -115,9 +115,18 @@ def check_file_target(path: Path, force: bool, is_ours: Callable[[Path], bool], 
                            "choose another file or pass --force to replace it"])
 
 
-def starts_with(text: str) -> Callable[[Path], bool]:
+def in_marked_folder(path: Path) -> bool:
+    """``is_ours`` for a derived file (a GIF, a page) whose content cannot say who wrote it:
+    ours when it sits in a folder cohortsim wrote (run, compare, calibrate)."""
+    return (Path(path).parent / MARK).is_file()
+
+
+def starts_with(text: str | bytes) -> Callable[[Path], bool]:
     """``is_ours`` for a text file whose writer begins it with ``text``."""
     def check(path: Path) -> bool:
+        if isinstance(text, bytes):
+            with open(path, "rb") as fh:
+                return fh.read(len(text)) == text
         with open(path, encoding="utf-8", errors="replace") as fh:
             return fh.read(len(text)) == text
     return check

@@ -205,6 +205,7 @@ def plot(
 def report_cmd(
     folder: Annotated[Path, typer.Argument(help="A folder written by `cohortsim run --out` or `cohortsim compare --out`.")],
     out: Annotated[Path | None, typer.Option(help="Page to write (default: FOLDER/report.html).")] = None,
+    force: Annotated[bool, typer.Option("--force", help="Replace --out even if it is a file of yours.")] = False,
 ) -> None:
     """Write one self-contained HTML page of a run or compare folder.
 
@@ -213,4 +214,5 @@ def report_cmd(
 
     if not folder.is_dir():
         raise typer.BadParameter(f"{folder} is not a folder")
+    atomic.check_file_target(out or folder / "report.html", force, atomic.in_marked_folder, "report")
     typer.echo(f"wrote {write_report(folder, out)}")

@@ -8,6 +8,7 @@ from typing import Annotated
 
 import typer
 
+from cohortsim import atomic
 from cohortsim.cli import app
 from cohortsim.config.errors import ConfigError
 
@@ -19,6 +20,7 @@ def export(
     bag: Annotated[Path | None, typer.Option("--bag", help="Write a rosbag2 folder, as `ros2 bag` reads it.")] = None,
     storage: Annotated[str, typer.Option(help="Storage of --bag: mcap or sqlite3.")] = "mcap",
     csv: Annotated[Path | None, typer.Option("--csv", help="Write the CSV layout (one file per table) into this folder.")] = None,
+    force: Annotated[bool, typer.Option("--force", help="Replace an existing --mcap file that is not an MCAP recording.")] = False,
 ) -> None:
     """Write a simulated run as a ROS 2 recording: odometry, battery, diagnostics, links, stage events."""
     from cohortsim.recordings import export as ex
@@ -31,6 +33,8 @@ def export(
     for t in (bag, csv):
         if t is not None and t.exists() and (not t.is_dir() or any(t.iterdir())):
             raise typer.BadParameter(f"{t} exists and is not an empty folder (choose a new one)")
+    if mcap is not None:  # an MCAP recording may be replaced (re-exported); anything else is yours
+        atomic.check_file_target(mcap, force, atomic.starts_with(b"\x89MCAP0\r\n"), "export", "--mcap")
     tables = ex.tables_from_run(folder)
     if mcap is not None:
         n = ex.write_mcap(tables, mcap)

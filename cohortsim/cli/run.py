@@ -112,6 +112,7 @@ def replay(
     out: Annotated[Path | None, typer.Option(help="GIF to write (default: FOLDER/replay.gif).")] = None,
     fps: Annotated[int, typer.Option(help="Frames per second of the GIF.", min=1, max=30)] = 4,
     max_frames: Annotated[int, typer.Option(help="At most this many frames (every k-th timeline bin).", min=2)] = 150,
+    force: Annotated[bool, typer.Option("--force", help="Replace --out even if it is a file of yours.")] = False,
 ) -> None:
     """An animated replay of a run: positions, the work moving between devices, and events."""
     import csv
@@ -130,6 +131,7 @@ def replay(
         raise typer.BadParameter(f"{summary_path} is not JSON") from None
     read_summary(summary, str(summary_path))
     target = out or folder / "replay.gif"
+    atomic.check_file_target(target, force, atomic.in_marked_folder, "replay")
     with trace_path.open(newline="", encoding="utf-8") as fh:
         n = write_replay(summary, csv.DictReader(fh), target, fps=fps, max_frames=max_frames)
     typer.echo(f"wrote {target} ({n} frames)")
