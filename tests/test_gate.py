@@ -138,3 +138,32 @@ def test_a_baseline_recorded_with_another_profile_is_refused(tmp_path):
     (tmp_path / "my-jackal.yaml").write_text(yaml.safe_dump(prof))
     p = _cli("check", str(tmp_path / "s.yaml"), "--baseline", str(qos), "--jobs", "1")
     assert p.returncode == 2 and "baseline was recorded for scenario 'fault-sprint' (fingerprint" in p.stderr
+
+
+def test_every_gated_metric_fails_when_worse_beyond_tolerance_and_passes_when_as_much_better():
+    """Each metric in its catalogue direction: the baseline is shifted so that the rerun looks
+    worse (or better) by twice the tolerance; only the worse one is a regression, and only on
+    that metric."""
+    import copy
+
+    import cohortsim as cs
+    from cohortsim.gate import DEFAULT_TOLERANCE, GATED, RELATIVE, check, make_baseline
+
+    sc = cs.with_changes(cs.load_scenario("fault-sprint"), {"duration_s": 5.0})
+    base = make_baseline(sc, {"auction": "auction"}, [0, 1], jobs=1)
+    assert not any(f.regressed for f in check(base, sc, DEFAULT_TOLERANCE, jobs=1))
+    expected = {"success_rate": True, "latency_p95_s": False, "energy_wh": False, "soc_drop_pct": False}
+    assert {m: GATED[m].higher_is_better for m in GATED} == expected
+    for m, higher_better in expected.items():
+        for worse in (True, False):
+            shifted = copy.deepcopy(base)
+            for stats in (r[m] for r in shifted["schedulers"]["auction"]["robots"].values()):
+                step = 2 * DEFAULT_TOLERANCE[m] * (abs(stats["mean"]) if m in RELATIVE else 1.0) + 1e-6
+                # the rerun is worse when the baseline was better: higher for a higher-is-better metric
+                sign = 1.0 if higher_better == worse else -1.0
+                stats["values"] = [v + sign * step for v in stats["values"]]
+                stats["mean"] += sign * step
+            findings = check(shifted, sc, DEFAULT_TOLERANCE, jobs=1)
+            bad = {(f.robot, f.metric) for f in findings if f.regressed}
+            robots = set(base["schedulers"]["auction"]["robots"])
+            assert bad == ({(r, m) for r in robots} if worse else set()), (m, worse, bad)
