@@ -124,6 +124,34 @@ def test_keep_runs_every_stage_on_its_host():
     assert summarize(env.sim.world).devices["laptop"]["stages_run"] > 100
 
 
+def test_the_hosts_keep_decides_against_the_bids_and_no_one_elses_keep_does():
+    """Built so that only ``keep`` can decide: the hosts bid 400 and the laptop 0, so by the
+    bids the laptop wins every stage it is offered; with the hosts' keep it runs none."""
+    env = FleetParallelEnv("fault-sprint", duration_s=30.0)
+    for hosts_keep, laptop_keep, laptop_runs in ((True, False, False), (False, False, True), (False, True, True)):
+        env.reset(seed=1)
+        while env.agents:
+            env.step({a: unit(0.0, keep=laptop_keep) if a == "laptop" else unit(400.0, keep=hosts_keep)
+                      for a in env.agents})
+        ran = summarize(env.sim.world).devices["laptop"]["stages_run"]
+        assert (ran > 20) == laptop_runs, (hosts_keep, laptop_keep, ran)
+
+
+def test_the_gym_envs_keep_entry_decides_against_the_bids():
+    env = FleetEnv("fault-sprint", duration_s=30.0)
+    laptop = env.device_ids.index("laptop")
+    for keep, laptop_runs in ((1.0, False), (-1.0, True)):
+        env.reset(seed=1)
+        action = np.ones(len(env.device_ids) + 1, np.float32)  # every bid 400 ...
+        action[laptop] = -1.0  # ... but the laptop's, 0
+        action[-1] = keep
+        done = False
+        while not done:
+            _, _, _, done, _ = env.step(action)
+        ran = summarize(env.sim.world).devices["laptop"]["stages_run"]
+        assert (ran > 20) == laptop_runs, (keep, ran)
+
+
 def test_the_action_maps():
     m = ActionMap("unit")
     assert m.space.shape == (2,) and list(m.space.low) == [-1, -1] and list(m.space.high) == [1, 1]
