@@ -42,3 +42,34 @@ def test_bad_options_are_reported():
         make_scheduler("auction", energy_weight=-1)
     with pytest.raises(SchedulerError, match="takes no options"):
         make_scheduler("local", foo=1)
+
+
+def test_the_auctions_energy_term_makes_a_low_battery_bid_higher():
+    """The same bidder in the same state, at full battery and at a quarter: the energy term
+    (joules of the stage's dynamic compute power, over SoC) raises the low-battery bid by
+    exactly what it adds, and does nothing with energy_weight 0."""
+    from cohortsim.config.loading import load_scenario
+    from cohortsim.kernel.world import World
+    from cohortsim.models.radio import LinkState
+    from cohortsim.models.route import SAME
+    from cohortsim.protocol.request import StageRequest
+    from cohortsim.schedulers.auction import POINTS_PER_S, AuctionScheduler
+
+    world = World(load_scenario("fault-sprint"), "auction", 0)
+    dev = world.devices[0]
+    place = dev.placements["sam_encoder"][0]
+    req = StageRequest(frame_id=1, host=dev, pipeline="sam", stage="sam_encoder", stage_index=1, chain_length=3,
+                       input_bytes=1000, output_bytes=64, source=dev, deadline_t=2.0, now=1.0)
+    link = LinkState(True, -50.0, 2e8, 0.004, 7)
+    auction, plain = AuctionScheduler(energy_weight=0.01), AuctionScheduler(energy_weight=0.0)
+    bids = {}
+    for soc in (1.0, 0.25):
+        dev.battery.energy_j = soc * dev.battery.capacity_j
+        bids[soc] = (auction.cost_points(req, dev, place, SAME, link, 0.0),
+                     plain.cost_points(req, dev, place, SAME, link, 0.0))
+    joules = place.dyn_power_w * place.mean_s
+    assert bids[1.0][1] == bids[0.25][1] > 0  # without the term the battery does not matter
+    assert bids[0.25][0] > bids[1.0][0]
+    assert bids[1.0][0] - bids[1.0][1] == pytest.approx(0.01 * joules)
+    assert bids[0.25][0] - bids[0.25][1] == pytest.approx(0.01 * joules / 0.25)
+    assert POINTS_PER_S > 0
