@@ -78,9 +78,7 @@ def train_awr(actor: SharedActor, critic: Critic, vnorm: RunningNorm, a: dict[st
         v_norm = critic(s).numpy().astype(np.float64)
     v = v_norm * float(torch.sqrt(vnorm.var + 1e-8)) + float(vnorm.mean)
     adv, _ = stream_returns(a, v, reward, cfg.gamma, cfg.lam)
-    adv = adv[rows]
-    adv = (adv - adv.mean()) / (adv.std() + 1e-8)
-    weights = torch.as_tensor(np.exp(np.clip(adv, -cfg.beta, cfg.beta) / cfg.beta), dtype=torch.float32)
+    weights = torch.as_tensor(advantage_weights(adv[rows], cfg.beta), dtype=torch.float32)
     obs = torch.as_tensor(a["obs"][rows])
     mask = torch.as_tensor(a["mask"][rows])
     winner = torch.as_tensor(a["winner"][rows].astype(np.int64))
@@ -89,8 +87,7 @@ def train_awr(actor: SharedActor, critic: Critic, vnorm: RunningNorm, a: dict[st
     for _ in range(cfg.actor_epochs):
         total = 0.0
         for idx in torch.randperm(m, generator=generator).split(cfg.batch):
-            logp = actor.winner_dist(obs[idx], mask[idx]).log_prob(winner[idx])
-            loss = -(weights[idx] * logp).mean()
+            loss = awr_actor_loss(actor.winner_dist(obs[idx], mask[idx]).log_prob(winner[idx]), weights[idx])
             a_opt.zero_grad()
             loss.backward()
             a_opt.step()
@@ -100,3 +97,15 @@ def train_awr(actor: SharedActor, critic: Critic, vnorm: RunningNorm, a: dict[st
     log["weight_max"] = [float(weights.max())]
     log["critic_r2"] = [float(1 - np.var(ret - v) / max(np.var(ret), 1e-12))]
     return log
+
+
+def advantage_weights(adv: np.ndarray, beta: float) -> np.ndarray:
+    """AWR's weight per decision: the advantages normalised over the batch, clipped to
+    [-beta, beta] and exponentiated at temperature beta, so every weight is in [1/e, e]."""
+    adv = (adv - adv.mean()) / (adv.std() + 1e-8)
+    return np.exp(np.clip(adv, -beta, beta) / beta)
+
+
+def awr_actor_loss(logp: torch.Tensor, weights: torch.Tensor) -> torch.Tensor:
+    """The advantage-weighted log-likelihood of the recorded winners, negated (to minimise)."""
+    return -(weights * logp).mean()

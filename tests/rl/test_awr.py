@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -57,3 +59,18 @@ def test_awr_fits_the_critic_and_bounds_its_weights():
     assert np.exp(-1) - 1e-6 <= log["weight_min"][0] and log["weight_max"][0] <= np.exp(1) + 1e-6
     assert log["critic_r2"][0] > 0.1
     assert float(vnorm.count) > len(a["winner"])  # Phase C goes on with these return statistics
+
+
+def test_advantage_weights_and_the_awr_loss_on_a_hand_worked_case():
+    from cohortsim.rl.awr import advantage_weights, awr_actor_loss
+
+    # mean 1, std sqrt(5) (over the batch): normalised to -3, -1, 1, 3 over sqrt(5), that is
+    # -1.34, -0.45, 0.45, 1.34; clipped to +-1 (beta 1); then e^x
+    w = advantage_weights(np.array([-2.0, 0.0, 2.0, 4.0]), beta=1.0)
+    s5 = math.sqrt(5.0)
+    assert w == pytest.approx(np.exp([-1.0, -1 / s5, 1 / s5, 1.0]), rel=1e-6)
+    # a smaller beta clips sooner and sharpens: normalised +-1 at beta 0.5 are e^+-1
+    assert advantage_weights(np.array([1.0, -1.0]), beta=0.5) == pytest.approx([math.e, 1 / math.e], rel=1e-6)
+    logp = torch.log(torch.tensor([0.5, 0.25]))
+    assert float(awr_actor_loss(logp, torch.tensor([2.0, 1.0]))) == pytest.approx(
+        -(2.0 * math.log(0.5) + math.log(0.25)) / 2, rel=1e-6)
