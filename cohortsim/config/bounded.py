@@ -85,6 +85,7 @@ def _check_expansion(root: Node) -> None:
     """Refuse a node graph whose tree (aliases expanded) has more than MAX_NODES nodes. Each
     node's expanded size is computed once, so the check costs the graph's size, not the tree's."""
     size: dict[int, int] = {}
+    open_: set[int] = set()  # nodes whose children are being sized: meeting one again is a cycle
     stack: list[tuple[Node, bool]] = [(root, False)]
     while stack:
         node, children_done = stack.pop()
@@ -98,9 +99,14 @@ def _check_expansion(root: Node) -> None:
             size[id(node)] = 1
             continue
         if not children_done:
+            if id(node) in open_:
+                raise yaml.composer.ComposerError(None, None, "an alias refers to a node that holds it: "
+                                                  "a recursive document", node.start_mark)
+            open_.add(id(node))
             stack.append((node, True))
             stack.extend((c, False) for c in children if id(c) not in size)
             continue
+        open_.discard(id(node))
         total = 1 + sum(size[id(c)] for c in children)
         if total > MAX_NODES:
             mark = node.start_mark

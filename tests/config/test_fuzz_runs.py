@@ -160,3 +160,16 @@ def test_a_fifo_or_a_huge_file_is_refused_without_reading_it(tmp_path):
         fh.truncate(9 * 1024 * 1024)
     with pytest.raises(ConfigError, match="9.0 MiB, more than the 8 MiB an input file may have"):
         load_scenario(str(big))
+
+
+def test_a_recursive_document_is_refused_and_a_shared_one_is_not(tmp_path):
+    path = tmp_path / "loop.yaml"
+    path.write_text("name: &n [1, *n]\n")
+    with pytest.raises(ConfigError, match=r"line 1, column 7: malformed YAML \(an alias refers to a node "
+                                          r"that holds it: a recursive document\)"):
+        load_scenario(str(path))
+    from cohortsim.config.loading import read_yaml
+
+    shared = tmp_path / "shared.yaml"
+    shared.write_text("a: &a [1, 2]\nb: [*a, *a, *a]\n")
+    assert read_yaml(shared) == {"a": [1, 2], "b": [[1, 2]] * 3}
