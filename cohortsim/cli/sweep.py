@@ -101,13 +101,13 @@ def fleet(
     force: Annotated[bool, typer.Option("--force", help="Replace --out even if `cohortsim fleet` did not write it.")] = False,
 ) -> None:
     """Write a synthetic fleet scenario (random-waypoint robots, neighbour-limited auctions)."""
-    from cohortsim import atomic
-
-    atomic.check_file_target(out, force, atomic.starts_with(FLEET_HEADER), "fleet")
     import yaml
 
+    from cohortsim import atomic
     from cohortsim.config.loading import validate_scenario
     from cohortsim.fleetgen import generate_fleet
+
+    atomic.check_file_target(out, force, atomic.starts_with(FLEET_HEADER), "fleet")
 
     size = None
     if area is not None:
