@@ -78,7 +78,17 @@ def replaceable(folder: Path, kind: str) -> bool:
     try:
         return (folder / MARK).read_text(encoding="utf-8").strip() == kind
     except (OSError, UnicodeDecodeError):
+        pass
+    # a folder of a release before the mark: the command line it recorded says who wrote it
+    legacy = _LEGACY_COMMAND.get(kind)
+    try:
+        return legacy is not None and (folder / "command.txt").read_text(encoding="utf-8").startswith(legacy)
+    except (OSError, UnicodeDecodeError):
         return False
+
+
+_LEGACY_COMMAND = {"comparison": "cohortsim compare ", "run": "cohortsim run "}
+"""How ``command.txt`` begins in a folder that ``compare`` or ``run`` wrote before folders were marked."""
 
 
 def claim(folder: Path, kind: str, force: bool, option: str = "--out") -> None:

@@ -147,6 +147,11 @@ def test_a_folder_of_yours_is_never_written_into_without_force(tmp_path):
     assert p.returncode == 0 and json.loads((mine / "results.json").read_text())["scenario"] == "fault-sprint"
     # a comparison folder is not a run folder, nor the other way round
     assert run_cli("run", "fault-sprint", "--duration", "5", "--out", str(mine)).returncode == 2
+    older = tmp_path / "older"  # a comparison folder of a release before the mark
+    (older / "runs").mkdir(parents=True)
+    (older / "command.txt").write_text("cohortsim compare fault-sprint --out older\n")
+    (older / "results.json").write_text("{}")
+    assert run_cli(*FAST, "--out", str(older)).returncode == 0 and (older / ".cohortsim").is_file()
     run_dir = tmp_path / "run"
     assert run_cli("run", "fault-sprint", "--duration", "5", "--out", str(run_dir)).returncode == 0
     assert run_cli("run", "fault-sprint", "--duration", "5", "--out", str(run_dir)).returncode == 0  # its own
