@@ -185,7 +185,7 @@ def validate_baseline(data: Any, scenario: Scenario, source: str, allow_plugins:
                             f"(its robots: {', '.join(hosts)})")
         if label not in replaced:
             try:
-                check_named_in_file(entry.scheduler, allow_plugins)
+                check_named_in_file(entry.scheduler, "import" if allow_plugins else "refuse")
             except SchedulerError as exc:
                 problems.append(f"schedulers.{label}.scheduler: {exc}")
     if problems:

@@ -106,18 +106,9 @@ def report_folder(out: Path, report_dir: Path | None) -> Path:
 def check_targets(out: Path, report_dir: Path | None, force: bool) -> None:
     """Refuse (ConfigError) to overwrite what calibrate did not write, unless ``force``: a
     profile file without calibrate's header, or a non-empty folder without its mark."""
-    out, folder = Path(out), report_folder(out, report_dir)
-    if force:
-        return
-    if out.exists():
-        try:
-            ours = out.is_file() and out.read_text(encoding="utf-8").startswith(PROFILE_HEADER)
-        except (OSError, UnicodeDecodeError):
-            ours = False
-        if not ours:
-            raise ConfigError([f"--out {out} exists and was not written by `cohortsim calibrate`; "
-                               "choose another file or pass --force to replace it"])
-    if not atomic.replaceable(folder, MARK_KIND):
+    folder = report_folder(out, report_dir)
+    atomic.check_file_target(out, force, atomic.starts_with(PROFILE_HEADER), "calibrate")
+    if not force and not atomic.replaceable(folder, MARK_KIND):
         raise ConfigError([f"--report-dir {folder} exists, is not empty and was not written by "
                            "`cohortsim calibrate`; choose another folder or pass --force to replace "
                            "it (and everything in it)"])

@@ -106,22 +106,16 @@ def resolve_scheduler(name: str) -> type[Scheduler]:
 _PLUGIN_PATH = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*:[A-Za-z_][A-Za-z0-9_]*$")
 
 
-def is_plugin_path(name: str) -> bool:
-    """Whether ``name`` is a ``module:Class`` reference (imported, so code runs), not a name."""
-    return ":" in name
-
-
-def check_named_in_file(name: str, allow_plugins: bool, flag: str = "--allow-plugins") -> None:
-    """A scheduler named in a data file (a sweep, a QoS baseline): a built-in or installed name
-    is resolved; a ``module:Class`` is imported only when the user allowed it with ``flag``, since
-    importing runs the module's code. Without it, only its form is checked."""
-    if not is_plugin_path(name):
-        resolve_scheduler(name)
-    elif allow_plugins:
+def check_named_in_file(name: str, plugins: str = "refuse", flag: str = "--allow-plugins") -> None:
+    """A scheduler named in a data file (a sweep, a QoS baseline). A built-in or installed name
+    is resolved. A ``module:Class`` is imported, which runs its code, only with
+    ``plugins="import"`` (the user passed ``flag``); ``"form"`` checks its form only (what
+    ``validate`` does) and ``"refuse"`` makes it an error that names ``flag``."""
+    if ":" not in name or plugins == "import":
         resolve_scheduler(name)
     elif not _PLUGIN_PATH.match(name):
         raise SchedulerError(f"{name!r} is not a scheduler name or a module:Class reference")
-    else:
+    elif plugins != "form":
         raise SchedulerError(f"{name!r} is a plugin (module:Class) named in a file; cohortsim imports "
                              f"it, and so runs its code, only with {flag}")
 

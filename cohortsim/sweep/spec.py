@@ -131,18 +131,13 @@ def load_sweep(path: str | Path, plugins: Literal["refuse", "form", "import"] = 
     base = load_scenario(candidate if candidate.suffix in (".yaml", ".yml") else base_ref)
     if spec.duration_s is not None:
         base = with_changes(base, {"duration_s": spec.duration_s})
-    from cohortsim.protocol.registry import SchedulerError, check_named_in_file, is_plugin_path
+    from cohortsim.protocol.registry import SchedulerError, check_named_in_file
 
     problems = []
     for j, name in enumerate(spec.schedulers):
         try:
-            if plugins == "form" and is_plugin_path(name):
-                check_named_in_file(name, allow_plugins=False)
-            else:
-                check_named_in_file(name, allow_plugins=plugins == "import")
+            check_named_in_file(name, plugins)
         except SchedulerError as exc:
-            if plugins == "form" and "only with --allow-plugins" in str(exc):
-                continue  # the form is right; validate does not import it
             problems.append(f"schedulers[{j}]: {exc}")
     resolved = []
     for pt in points(spec):
