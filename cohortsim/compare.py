@@ -65,6 +65,8 @@ class Comparison:
                     per = [r["hosts"][host]["pipelines"][name] for r in runs]
                     pipes[name] = {k: sum(p[k] for p in per) / len(per)
                                    for k in ("fps", "latency_p50_s", "latency_p95_s", "success_rate")}
+                    # the goals are the scenario's, the same in every run: what the figures are read against
+                    pipes[name] |= {k: per[0][k] for k in ("fps_goal", "latency_budget_s")}
                 dev = [r["devices"][host] for r in runs]
 
                 def avg(key: str, scale: float = 1.0, dev: list = dev) -> float:

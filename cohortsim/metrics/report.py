@@ -63,3 +63,29 @@ def print_summary(s: Summary, console: Console | None = None) -> None:
     n = s.network
     console.print(f"network: {n['bytes_moved'] / 1e6:.1f} MB moved, {n['control_messages']} control "
                   f"messages, {n['auctions']} auctions")
+    console.print(RUN_KEY, style="dim", highlight=False, markup=False)
+    print_events(s.events, console)
+
+
+RUN_KEY = ("success: frames that finished within their latency budget while their pipeline kept "
+           "its FPS goal over its trailing window (fps_window_s, 2 s by default), over the frames that "
+           "ended (completed + dropped + failed). A completed frame can fail both ways: late (after "
+           "its budget) or on time while the pipeline was below its goal. compute Wh: CPU, GPU and "
+           "payload (the SoC also pays radio, platform and motion). `cohortsim metrics` defines "
+           "every metric.")
+EVENTS_SHOWN = 20
+
+
+def event_lines(events: list[list[Any]], shown: int = EVENTS_SHOWN) -> list[str]:
+    """The run's membership events (crash, battery cutoff, repair, join, leave, out of range and
+    back), one line each, the first ``shown`` of them and a count of the rest."""
+    lines = [f"{t:9.1f} s  {dev:<12} {kind}" for t, dev, kind in events[:shown]]
+    if len(events) > shown:
+        lines.append(f"... and {len(events) - shown} more (summary.json's \"events\", or the report page)")
+    return lines
+
+
+def print_events(events: list[list[Any]], console: Console) -> None:
+    console.print(f"events: {len(events)}" if events else "events: none", highlight=False)
+    for line in event_lines(events):
+        console.print(line, highlight=False, markup=False)
