@@ -1,4 +1,4 @@
-"""Print the README's side-by-side tables (simulator vs paper) from `compare --out` folders.
+"""Print docs/paper.md's side-by-side tables (simulator vs paper) from `compare --out` folders.
 
     cohortsim compare paper-3robots --seeds 3 --out results/paper-3robots   (and the other three)
     python benchmarks/paper_tables.py results

@@ -12,7 +12,7 @@ from cohortsim.sweep.rows import flatten
 from tests.clirun import run_cli
 from tests.paths import ROOT
 
-README = (ROOT / "README.md").read_text()
+OUTPUTS = (ROOT / "docs" / "outputs.md").read_text()
 NOT_METRICS = {"profile", "role", "placement", "policy_profile", "pipelines"}
 
 
@@ -30,8 +30,8 @@ def test_every_number_in_a_summary_is_in_the_catalogue_and_back():
     assert len(BY_KEY) == len(CATALOGUE)  # no entry twice
 
 
-def test_the_readme_lists_every_metric_and_the_cli_prints_it():
-    block = README[README.index("## Summary JSON"):README.index("Definitions:")]
+def test_the_outputs_page_lists_every_metric_and_the_cli_prints_it():
+    block = OUTPUTS[OUTPUTS.index("# The summary JSON"):OUTPUTS.index("Definitions:")]
     listed = set(re.findall(r'"(\w+)":', block))
     assert {m.name for m in CATALOGUE} <= listed
     out = run_cli("metrics", "--json").stdout

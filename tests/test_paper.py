@@ -41,7 +41,7 @@ def test_the_shipped_policy_beats_the_auction_on_every_robot():
     rl = cs.run("paper-3robots", "rl", seed=1, duration_s=300)
     for robot in ("husky", "jackal", "spot"):
         assert rl.success(robot) > auction.success(robot) + 0.2, robot
-    # how: the SAM chain is given up so that CLIP runs on free GPUs (README, "Hybrid RL")
+    # how: the SAM chain is given up so that CLIP runs on free GPUs (docs/rl-training.md)
     clip = [rl.hosts[h]["pipelines"]["clip"]["success_rate"] for h in rl.hosts]
     sam = [rl.hosts[h]["pipelines"]["sam"]["success_rate"] for h in rl.hosts]
     assert min(clip) > 0.8 and max(sam) < 0.1

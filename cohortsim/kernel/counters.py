@@ -1,6 +1,6 @@
 """Streaming counters filled by the kernel while a world runs (no per-event lists).
 
-Frame outcomes follow the README's "Summary JSON" definitions: a frame succeeds when it
+Frame outcomes follow the definitions of docs/outputs.md: a frame succeeds when it
 completes within its latency budget while its pipeline's trailing FPS (completions in the last
 ``fps_window_s``) meets the goal; dropped and failed frames are failures.
 """

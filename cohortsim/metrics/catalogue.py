@@ -1,6 +1,6 @@
 """The metric catalogue: every number a run summary reports, with its unit, its direction and
 what it means. The sweep rows, the QoS gate and the figures read names, units and directions
-from here; ``cohortsim metrics`` prints it, and the README's "Summary JSON" lists the same names
+from here; ``cohortsim metrics`` prints it, and docs/outputs.md lists the same names
 (a test keeps them in step).
 """
 

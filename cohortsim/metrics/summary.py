@@ -1,4 +1,4 @@
-"""The run summary (README "Summary JSON"): a pure function of the world's counters."""
+"""The run summary (docs/outputs.md): a pure function of the world's counters."""
 
 from __future__ import annotations
 
@@ -71,7 +71,7 @@ class NetworkResult(Document):
 
 
 class SummaryDocument(Document):
-    """``summary.json`` (README, "Summary JSON")."""
+    """``summary.json`` (docs/outputs.md)."""
 
     schema_version: Literal[2]
     scenario: str

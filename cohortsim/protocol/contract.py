@@ -1,4 +1,4 @@
-"""The scheduler contract: one small interface for every policy (README, "Schedulers").
+"""The scheduler contract: one small interface for every policy (docs/schedulers.md).
 
 A scheduler decides which bidder runs each stage. The kernel calls, in order:
 

@@ -18,7 +18,7 @@ update runs on every ``decisions_per_update`` decisions:
 
 The paper's settings (clip 0.2, Adam 3e-4, gamma 0.99, 2 epochs, 32 chains per update) are
 kept where they learn in simulation; the defaults below differ where a trial showed they did
-not (README, "Hybrid RL").
+not (docs/rl-training.md).
 
 The Lagrangian duals (``Duals``) price each robot's compute energy and the missed frames; after
 every update each takes one projected sub-gradient step lambda <- [lambda + alpha (C - C_limit)]_+.

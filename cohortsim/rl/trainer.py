@@ -126,7 +126,7 @@ class Trainer:
             raise ConfigError([f"--eval-seeds: {sorted(overlap)} are training seeds"])
         # Reproducible on one machine and lock: one thread (tiny networks: also the fastest) and
         # torch's deterministic kernels (on the CPU they cost nothing measurable here). Across
-        # CPUs the float results still differ in the last digits (vector paths), see the README.
+        # CPUs the float results still differ in the last digits (vector paths), see docs/install.md.
         torch.set_num_threads(1)
         torch.use_deterministic_algorithms(True)
         self.s = settings

@@ -66,7 +66,7 @@ class PlanTables:
 
 class GAParams(EvolverSettings):
     """Options of the ``ga`` scheduler: the evolution settings, plus planning and fitness
-    (defaults documented here and in the README)."""
+    (defaults documented here and in docs/schedulers.md)."""
 
     interval_s: float = Field(10.0, gt=0, description="Time between planning points, s.")
     horizon_s: float = Field(10.0, gt=0, description="Span of work each plan covers, s.")

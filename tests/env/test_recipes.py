@@ -19,7 +19,7 @@ def example(name: str):  # noqa: ANN201 - the example's module
 def test_supersuit_sb3_ppo_learns_to_beat_random_actions():
     """8,192 agent steps of PPO (about 1.2 episodes) are enough to learn that keeping stages on
     their hosts beats arbitrary winners. The auction, which places stages by queue and link, stays
-    far ahead: that takes far longer to learn (README, 'Bring your own agent')."""
+    far ahead: that takes far longer to learn (docs/environments.md)."""
     pytest.importorskip("supersuit")
     pytest.importorskip("stable_baselines3")
     out = example("supersuit_sb3_ppo").main(["--steps", "8192", "--eval-seeds", "2"])
