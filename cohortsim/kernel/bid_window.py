@@ -50,8 +50,7 @@ class BidWindow:
         k = self.max_bidders
         if k is None or len(self.devices) <= k + 1:
             return self.devices
-        step = self.network.cfg.link_refresh_s
-        tick = now if step <= 0.0 else (now // step) * step
+        tick = self.network.tick(now)
         if tick != self._tick:
             self._tick = tick  # pragma: no mutate
             self._grid = NeighbourGrid([(*d.position(tick), d) for d in self.devices], k)

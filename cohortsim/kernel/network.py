@@ -72,8 +72,10 @@ class Network:
             self._shadow[key] = proc
         return proc
 
-    def _at(self, now: float) -> float:
-        """The link-refresh grid point at or before now; starts a new table on a new tick."""
+    def tick(self, now: float) -> float:
+        """The link-refresh tick of ``now``: ``k * step`` with ``k = floor(now / step)`` (or now
+        itself when the step is 0). Links, routes and the bid window's neighbour lists all read
+        positions at this one time, so they always agree. A new tick starts new tables."""
         if now == self._asked:
             return self._tick
         self._asked = now
@@ -88,7 +90,7 @@ class Network:
 
     def ap_link(self, dev: Device, now: float) -> LinkState:
         """The device's link to the access point (the weaker of uplink and downlink)."""
-        tick = self._at(now)
+        tick = self.tick(now)
         state = self._ap_links.get(dev.index)
         if state is None:
             x, y = dev.position(tick)
@@ -100,7 +102,7 @@ class Network:
 
     def direct_link(self, a: Device, b: Device, now: float) -> LinkState:
         """The ad-hoc link between two devices (symmetric: the weaker transmitter sets it)."""
-        tick = self._at(now)
+        tick = self.tick(now)
         if a.id > b.id:
             a, b = b, a
         key = (a.index, b.index)
@@ -126,7 +128,7 @@ class Network:
         """Route from a to b now (the same both ways)."""
         if a is b:
             return SAME
-        self._at(now)
+        self.tick(now)
         key = (a.index, b.index) if a.index < b.index else (b.index, a.index)
         route = self._routes.get(key)
         if route is None:

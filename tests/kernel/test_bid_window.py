@@ -3,6 +3,8 @@ waits (the slowest bidder's round trip, or the whole window when a member stays 
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 import cohortsim as cs
@@ -69,11 +71,11 @@ def test_a_limited_call_goes_to_the_nearest_neighbours_at_the_link_refresh_tick(
     data["network"]["max_bidders"] = 3
     data["duration_s"] = 60.0
     world = cs.World(validate_scenario(data), "auction", seed=1)
-    window, step = world.bid_window, world.scenario.network.link_refresh_s
+    window = world.bid_window
     for t in (0.0, 7.33, 7.38, 19.95, 41.2):
         if t > world.env.now:
             world.env.run(until=t)
-        tick = (t // step) * step
+        tick = world.network.tick(t)
         for host in world.devices[::3]:
             got = window._candidates(host, t)
             hx, hy = host.position(tick)
@@ -86,6 +88,21 @@ def test_a_limited_call_goes_to_the_nearest_neighbours_at_the_link_refresh_tick(
     small = cs.World(validate_scenario(generate_fleet(3, executors=0, seed=0)), "auction", seed=0)
     small.bid_window.max_bidders = 2
     assert small.bid_window._candidates(small.devices[0], 0.0) is small.bid_window.devices
+
+
+def test_the_neighbour_lists_and_the_links_read_positions_at_one_tick():
+    """At 1.0 s and 10.0 s on the 0.1 s grid, floor(now / step) and now // step disagree (0.1 is
+    not exact in binary); the bid window asks the network for its tick, so both read the same."""
+    from cohortsim.fleetgen import generate_fleet
+
+    data = generate_fleet(14, executors=4, seed=5)
+    data["network"]["max_bidders"] = 3
+    world = cs.World(validate_scenario(data), "auction", seed=1)
+    assert world.scenario.network.link_refresh_s == 0.1
+    for t in (1.0, 10.0, 0.3, 7.0):
+        world.bid_window._candidates(world.devices[0], t)
+        assert world.bid_window._tick == world.network.tick(t) == math.floor(t / 0.1) * 0.1, t
+    assert world.network.tick(1.0) != (1.0 // 0.1) * 0.1  # the case the two formulas split on
 
 
 def test_a_host_that_cannot_take_the_stage_is_not_an_offer_and_every_bid_is_a_message():
