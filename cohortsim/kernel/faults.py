@@ -27,10 +27,6 @@ class World(Protocol):
 
     def log_membership(self, dev: Device, kind: str) -> None: ...
 
-DRAIN_POLL_S = 0.05
-"""How often a leaving device checks whether its queued work is done, s."""
-
-
 def crash(world: World, dev: Device, cause: str) -> None:
     """The device stops now; its work is lost. ``cause``: fail, random, battery."""
     if cause == "fail":
@@ -63,8 +59,8 @@ def leave(world: World, dev: Device) -> Generator[simpy.Event, object, None]:
         return
     dev.set_state(world.env.now, accepting=False)
     world.log_membership(dev, "leave")
-    while world.holdings.holds_any(dev):
-        yield world.env.timeout(DRAIN_POLL_S)
+    while world.holdings.holds_any(dev):  # work can come back between the event and the wake
+        yield world.holdings.when_empty(dev, world.env.event())
     if not dev.accepting:  # a join during the drain cancels the departure
         dev.set_state(world.env.now, present=False)
 

@@ -139,3 +139,53 @@ def test_a_leave_departs_once_its_work_is_done_and_a_join_brings_the_device_back
     faults.join(world, jackal)  # joining twice logs once: a join of a device that is up does nothing
     faults.join(world, jackal)
     assert [k for _, d, k in world.events if d == "jackal"].count("join") == 2
+
+
+def test_a_leaving_device_departs_at_the_instant_its_last_frame_leaves_it():
+    """The drain waits on Holdings.when_empty, not on a poll: the departure lands on the event
+    that released the device's last frame, at that same clock time."""
+    sc = cs.with_changes(_three_devices(), {"faults": {"scheduled": [
+        {"at_s": 6.35, "kind": "leave", "device": "laptop"}]}})
+    world = cs.World(sc, PinEncoderToLaptop(), seed=0)
+    laptop, env = world.by_id["laptop"], world.env
+    env.run(until=6.35)
+    held_until = None
+    while laptop.present:
+        if world.holdings.holds_any(laptop):
+            held_until = None
+        elif held_until is None:
+            held_until = env.now  # the first instant it held nothing
+        env.step()
+    assert held_until is not None and env.now == held_until
+    assert env.now > 6.35  # it held work when asked to leave: the encoder stage was on it
+
+
+def test_when_empty_fires_for_work_and_hosted_frames_and_for_every_waiter():
+    import simpy
+
+    from cohortsim.kernel.holdings import Holdings
+
+    class Dev:
+        def __init__(self, index):
+            self.index = index
+
+    class Frame:
+        def __init__(self, id_, host):
+            self.id, self.host, self.on = id_, host, ()
+
+    env, a, b = simpy.Environment(), Dev(0), Dev(1)
+    h = Holdings(2)
+    assert h.when_empty(a, env.event()).triggered  # nothing held: at once
+    f, g = Frame(1, b), Frame(2, a)
+    h.occupy(f, a, b)
+    h.host(g)
+    first, second = h.when_empty(a, env.event()), h.when_empty(a, env.event())
+    h.occupy(f, b)  # f's work leaves a, but a still hosts g
+    assert not first.triggered
+    h.unhost(g)
+    assert first.triggered and second.triggered
+    on_b = h.when_empty(b, env.event())
+    h.occupy(f, b)  # moving within b empties nothing
+    assert not on_b.triggered
+    h.occupy(f)
+    assert on_b.triggered
