@@ -379,8 +379,7 @@ def serve(k: StagePath, frame: Frame, i: int, dev: Device,
     mean = place.sampler.mean_s
     line = dev.lines[proc]
     t_q = env.now
-    dev.queued += 1
-    dev.backlog_s[proc] += mean
+    dev.enqueue(proc, mean)
     started = False
     turn = line.acquire()
     try:
@@ -397,8 +396,7 @@ def serve(k: StagePath, frame: Frame, i: int, dev: Device,
             line.release()
         else:
             line.cancel(turn)
-        dev.queued -= 1
-        dev.backlog_s[proc] -= mean
+        dev.dequeue(proc, mean)
         if started:
             dev.busy(env.now, proc, -1, place.ram_mb)
     return t_q, t_s, env.now
@@ -420,9 +418,7 @@ def serve_callback(k: StagePath, frame: Frame, i: int, dev: Device,
     mean = place.callback_s
     stage = place.stage
     t_q = env.now
-    dev.queued += 1
-    dev.backlog_s[proc] += place.mean_s
-    dev.line_backlog_s[stage] += mean
+    dev.enqueue(proc, place.mean_s, stage, mean)
     cpu = dev.cpu_shared
     kernels = cpu if proc == "cpu" else dev.gpu_shared if dev.time_sliced else None
     line = dev.executors.get(stage)
@@ -478,9 +474,7 @@ def serve_callback(k: StagePath, frame: Frame, i: int, dev: Device,
             line.release()
         elif turn is not None:
             line.cancel(turn)
-        dev.queued -= 1
-        dev.backlog_s[proc] -= place.mean_s
-        dev.line_backlog_s[stage] -= mean
+        dev.dequeue(proc, place.mean_s, stage, mean)
     return t_q, t_s, env.now
 
 

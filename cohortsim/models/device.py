@@ -82,7 +82,6 @@ class Device:
         self._t = 0.0
         self._dist = mobility.state(0.0)[2]
         self._moves = not isinstance(mobility, Static)  # a static device travels no distance
-        self._drains = not self.battery.mains
         self.gpu_busy_s = 0.0
         self.cpu_util_s = 0.0
         self.compute_j = 0.0
@@ -142,10 +141,26 @@ class Device:
             self._dist = dist
         self.compute_j += self.compute_w * dt
         self.total_j += joules
-        if self._drains:
-            self.battery.energy_j -= joules  # Battery.drain, inlined: this runs at every event
+        self.battery.drain(joules)  # a call per event: 1 % of a mission's wall time, measured
         w = 1.0 - math.exp(-dt / POWER_EWMA_S)
         self.mean_power_w += w * (joules / dt - self.mean_power_w)
+
+    def enqueue(self, processor: str, mean_s: float, stage: str | None = None, callback_s: float = 0.0) -> None:
+        """A stage now waits for or runs on ``processor``: it counts in the queue length and its
+        mean service in the backlog that the device's bids and observations read. Under the
+        callback model (``stage`` given) its mean callback also counts in its module's executor
+        line."""
+        self.queued += 1
+        self.backlog_s[processor] += mean_s
+        if stage is not None:
+            self.line_backlog_s[stage] += callback_s
+
+    def dequeue(self, processor: str, mean_s: float, stage: str | None = None, callback_s: float = 0.0) -> None:
+        """The stage that ``enqueue`` counted has ended, or was interrupted."""
+        self.queued -= 1
+        self.backlog_s[processor] -= mean_s
+        if stage is not None:
+            self.line_backlog_s[stage] -= callback_s
 
     def busy(self, now: float, processor: str, delta: int, ram_mb: float) -> None:
         """A stage starts (delta=+1) or ends (delta=-1) on a processor."""
