@@ -125,7 +125,7 @@ def test_compare_gives_each_scheduler_its_own_options(tmp_path):
         "crossover_rate, mutation_rate, elite, interval_s, horizon_s, slots_per_pipeline, miss_weight, energy_weight)")
     p = run_cli("compare", "fault-sprint", "--schedulers", "local,auction", "-o", "auction.nope=1")
     assert p.returncode == 2 and p.stderr.strip() == (
-        "error: scheduler 'auction': unknown option 'nope' (its options: energy_weight, offload_penalty_s, cpu_offers)")
+        "error: scheduler 'auction': unknown option 'nope' (its options: energy_weight, offload_penalty_s)")
     a = compare(cs.load_scenario("fault-sprint"), ["ga"], [0], jobs=1, duration_s=5.0,
                 options={"ga": {"population": 8}})
     b = compare(cs.load_scenario("fault-sprint"), ["ga"], [0], jobs=1, duration_s=5.0)

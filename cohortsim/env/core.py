@@ -37,7 +37,6 @@ class FleetSimulation:
         self.seed = int(seed)
         self.scheduler = ExternalScheduler()
         self.world = World(scenario, self.scheduler, seed, base_dir=scenario.base_dir)
-        self.scheduler.bind(self.world.env)
         self.reward = TeamReward(self.world, weights)
         self.end_s = scenario.duration_s
         self.devices = self.world.devices

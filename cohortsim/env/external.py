@@ -29,12 +29,8 @@ class ExternalScheduler(Scheduler):
     def start(self, ctx: SchedulerContext) -> None:
         super().start(ctx)
         self.pending: deque[Decision] = deque()
-        self._env: simpy.Environment | None = None
-
-    def bind(self, env: simpy.Environment) -> None:
-        self._env = env
 
     def choose(self, request: StageRequest, bidders: Sequence[BidderView]):  # noqa: ANN201
-        ev = self._env.event()
+        ev = self.ctx.event()
         self.pending.append(Decision(request, bidders, ev))
         return ev

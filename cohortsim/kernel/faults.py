@@ -12,7 +12,7 @@ from typing import Protocol
 
 import simpy
 
-from cohortsim.kernel.frames import HOST_DOWN
+from cohortsim.kernel.frames import Cause
 from cohortsim.kernel.holdings import Holdings
 from cohortsim.models.device import Device
 from cohortsim.rng import Streams
@@ -39,7 +39,7 @@ def crash(world: World, dev: Device, cause: str) -> None:
     world.log_membership(dev, f"fail:{cause}")
     # in frame-id order: the order of interrupts decides the order of re-auctions
     for frame in world.holdings.hosted_by(dev):
-        frame.interrupt(HOST_DOWN)
+        frame.interrupt(Cause.HOST_DOWN)
     for frame in world.holdings.working_on(dev):
         frame.interrupt(dev)
 

@@ -26,6 +26,7 @@ import math
 import operator
 import random
 from collections.abc import Callable, Generator
+from enum import Enum, StrEnum
 from typing import TYPE_CHECKING, Any
 
 import simpy
@@ -43,17 +44,38 @@ if TYPE_CHECKING:
     from cohortsim.models.device import Device
     from cohortsim.protocol.contract import Scheduler
 
-HOST_DOWN = "host-down"
-"""Interrupt cause: the frame's own host went down (the frame fails)."""
-LINK_LOST = "link-lost"
-"""Interrupt cause: the route vanished between the award and the transfer."""
+class Outcome(StrEnum):
+    """How a frame ended. A ``str``, so hooks, plugins and JSON read the plain names."""
 
-NOBODY = "nobody"
-"""``call_for_bids`` outcome: no device can run the stage (the frame fails)."""
-INPUT_LOST = "input-lost"
-"""``call_for_bids`` outcome: the input's holder crashed during the bid window."""
-UNREACHABLE = "unreachable"
-"""``call_for_bids`` outcome: nobody the input's holder can reach can run the stage."""
+    COMPLETED = "completed"
+    """Its result reached the host (on time or late)."""
+    FAILED = "failed"
+    """Its host went down, or no device could run one of its stages."""
+    DROPPED = "dropped"
+    """It arrived while its pipeline had its limit of frames in flight."""
+
+
+class Cause(StrEnum):
+    """Why a frame's process was interrupted, when no device is to blame (a device that
+    crashed with the frame's work is itself the cause)."""
+
+    HOST_DOWN = "host-down"
+    """The frame's own host went down (the frame fails)."""
+    LINK_LOST = "link-lost"
+    """The route vanished between the award and the transfer."""
+
+
+class NoAward(Enum):
+    """Why ``call_for_bids`` awarded the stage to nobody."""
+
+    NOBODY = "nobody"
+    """No device can run the stage (the frame fails)."""
+    INPUT_LOST = "input-lost"
+    """The input's holder crashed during the bid window."""
+    UNREACHABLE = "unreachable"
+    """Nobody the input's holder can reach can run the stage."""
+
+
 
 
 class Frame:
@@ -124,7 +146,7 @@ class StagePath:
         frame.proc = self.env.process(run_frame(self, frame))
         return frame
 
-    def frame_done(self, src: FrameSource, frame: Frame | None, outcome: str) -> None:
+    def frame_done(self, src: FrameSource, frame: Frame | None, outcome: Outcome) -> None:
         """Book a frame's end: completed (with latency and success), failed or dropped."""
         stats = src.stats
         now = self.env.now
@@ -133,10 +155,10 @@ class StagePath:
         if frame is not None:
             self.holdings.unhost(frame)
             src.in_flight -= 1
-        if outcome == "completed":
+        if outcome is Outcome.COMPLETED:
             latency = now - frame.t_arrive
             success = stats.complete(now, latency, src.budget_s)
-        elif outcome == "failed":
+        elif outcome is Outcome.FAILED:
             stats.failed += 1
         if self.frame_hook is not None:
             self.frame_hook(src, frame, outcome, latency, success)
@@ -227,7 +249,7 @@ class FrameSource:
                 stats.generated += 1
                 if self.in_flight >= self.max_in_flight:
                     stats.dropped += 1
-                    k.frame_done(self, None, "dropped")
+                    k.frame_done(self, None, Outcome.DROPPED)
                 else:
                     k.new_frame(self, z)
             yield env.timeout(period if periodic else arrivals.expovariate(self.fps))
@@ -240,7 +262,7 @@ def run_frame(k: StagePath, frame: Frame) -> Generator[simpy.Event, Any, None]:
     n = len(src.stages)
     holdings = k.holdings
     i = 0  # the stage to run next; n: the result is ready to go home
-    outcome = "completed"
+    outcome = Outcome.COMPLETED
     while True:
         winner: Device | None = None
         try:
@@ -249,7 +271,7 @@ def run_frame(k: StagePath, frame: Frame) -> Generator[simpy.Event, Any, None]:
                 frame.backoff_s = 0.0  # pragma: no mutate (read only as true or false: None is as 0)
             i, source = locate_input(frame, i)
             if source is None:
-                outcome = "failed"  # the host itself is gone
+                outcome = Outcome.FAILED  # the host itself is gone
                 break
             if i == n:
                 if source is host:
@@ -262,12 +284,12 @@ def run_frame(k: StagePath, frame: Frame) -> Generator[simpy.Event, Any, None]:
                 award = yield from call_for_bids(k, frame, i, source)
             else:
                 award = local_award(frame, i)
-            if award is NOBODY:
-                outcome = "failed"
+            if award is NoAward.NOBODY:
+                outcome = Outcome.FAILED
                 break
-            if award is INPUT_LOST:
+            if award is NoAward.INPUT_LOST:
                 continue  # locate_input finds the stage to run again
-            if award is UNREACHABLE:
+            if award is NoAward.UNREACHABLE:
                 frame.lose(i - 1)  # produce the input again somewhere reachable
                 frame.backoff_s = k.detect_timeout_s
                 continue
@@ -281,8 +303,8 @@ def run_frame(k: StagePath, frame: Frame) -> Generator[simpy.Event, Any, None]:
                 else:
                     holdings.occupy(frame, winner, source)
                 if not (yield from k.network.transfer(source, winner, src.input_bytes[i])):
-                    # the handler reads only HOST_DOWN from a cause once the winner is known
-                    raise simpy.Interrupt(LINK_LOST)  # pragma: no mutate
+                    # the handler reads only Cause.HOST_DOWN from a cause once the winner is known
+                    raise simpy.Interrupt(Cause.LINK_LOST)  # pragma: no mutate
             holdings.occupy(frame, winner)
             t_q, t_s, t_e = yield from (serve_callback if winner.callbacks else serve)(k, frame, i, winner, place)
             holdings.occupy(frame)
@@ -293,8 +315,8 @@ def run_frame(k: StagePath, frame: Frame) -> Generator[simpy.Event, Any, None]:
             frame.pending = False
             holdings.occupy(frame)
             cause = intr.cause
-            if cause == HOST_DOWN:
-                outcome = "failed"
+            if cause is Cause.HOST_DOWN:
+                outcome = Outcome.FAILED
                 break
             # before the award the only device interrupt is the winner vanishing in the window
             k.stage_lost(frame, i, winner if winner is not None or isinstance(cause, str) else cause)
@@ -323,12 +345,12 @@ def locate_input(frame: Frame, i: int) -> tuple[int, Device | None]:
 
 
 def call_for_bids(k: StagePath, frame: Frame, i: int,
-                  source: Device) -> Generator[simpy.Event, Any, tuple[Device, Placement] | str]:
+                  source: Device) -> Generator[simpy.Event, Any, tuple[Device, Placement] | NoAward]:
     """Ask the fleet for bids on stage i, let the scheduler pick, and wait out the window.
 
-    Returns the winner and the processor it offered, or why there is none: ``NOBODY`` can run
-    the stage, the input is ``UNREACHABLE`` from every bidder, or the ``INPUT_LOST`` with its
-    holder during the window."""
+    Returns the winner and the processor it offered, or why there is none (a ``NoAward``):
+    ``NOBODY`` can run the stage, the input is ``UNREACHABLE`` from every bidder, or the
+    ``INPUT_LOST`` with its holder during the window."""
     src = frame.source
     host = src.host
     req = StageRequest(frame.id, host, src.pipeline, src.stages[i], i, len(src.stages),
@@ -338,7 +360,7 @@ def call_for_bids(k: StagePath, frame: Frame, i: int,
     collector.control_messages += messages
     collector.auctions += 1
     if not offers:
-        return UNREACHABLE if source is not host else NOBODY
+        return NoAward.UNREACHABLE if source is not host else NoAward.NOBODY
     scheduler = k.scheduler
     try:
         pick = scheduler.decide(req, offers)
@@ -358,15 +380,15 @@ def call_for_bids(k: StagePath, frame: Frame, i: int,
         if not (winner.alive and winner.present):
             raise simpy.Interrupt(winner)
     if source is not host and source.failures != frame.outputs[i - 1][1]:
-        return INPUT_LOST
+        return NoAward.INPUT_LOST
     return winner, place
 
 
-def local_award(frame: Frame, i: int) -> tuple[Device, Placement] | str:
+def local_award(frame: Frame, i: int) -> tuple[Device, Placement] | NoAward:
     """The local Baseline: the host runs the stage on its default processor, or nobody can."""
     host = frame.source.host
     place = host.placement[frame.source.stages[i]]
-    return NOBODY if place is None else (host, place)
+    return NoAward.NOBODY if place is None else (host, place)
 
 
 def serve(k: StagePath, frame: Frame, i: int, dev: Device,
@@ -490,6 +512,6 @@ def return_result(k: StagePath, frame: Frame, last: Device) -> Generator[simpy.E
         return False
     k.holdings.occupy(frame, last)
     if not (yield from k.network.transfer(last, host, src.output_bytes)):
-        raise simpy.Interrupt(LINK_LOST)
+        raise simpy.Interrupt(Cause.LINK_LOST)
     k.holdings.occupy(frame)
     return True

@@ -14,7 +14,6 @@ from pathlib import Path
 import simpy
 
 from cohortsim.config.device import DeviceProfile
-from cohortsim.config.errors import ConfigError
 from cohortsim.config.loading import resolve_profiles
 from cohortsim.config.scenario import Scenario
 from cohortsim.config.workload import STAGES
@@ -71,9 +70,6 @@ class World:
         self.bid_window = BidWindow(self.network, self.devices, scenario.network.bid_window_s,
                                     scenario.network.max_bidders, scenario.protocol.offer)
         self.scheduler = make_scheduler(scheduler)
-        conflict = self.scheduler.protocol_conflict(scenario.protocol.offer)
-        if conflict:
-            raise ConfigError([f"protocol.offer: {conflict}"])
         self.holdings = Holdings(len(self.devices))
         self.stage_path = StagePath(self.env, self.network, self.bid_window, self.scheduler,
                                 self.collector, self.holdings,
@@ -104,7 +100,7 @@ class World:
             rng=self.streams.py("scheduler", self.scheduler.name), fleet=self._fleet_facts(),
             now=lambda: env.now, every=self._every,
             np_rng=self.streams.numpy("scheduler", self.scheduler.name),
-            network=sc.network, offer=sc.protocol.offer, pipelines=tuple(
+            network=sc.network, offer=sc.protocol.offer, event=env.event, pipelines=tuple(
                 PipelineFacts(s.host.id, s.pipeline, s.stages, s.fps, s.budget_s, s.input_bytes,
                               s.from_host, s.output_bytes) for s in self.sources))
         # devices whose first scheduled event is a join start outside the fleet

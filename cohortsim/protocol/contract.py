@@ -3,8 +3,7 @@
 A scheduler decides which bidder runs each stage. The kernel calls, in order:
 
 ``start(ctx)``
-    once, before time 0 (after ``protocol_conflict(offer)`` has found no contradiction with the
-    scenario's ``protocol.offer``). ``ctx`` gives the scheduler its own random stream, the clock,
+    once, before time 0. ``ctx`` gives the scheduler its own random stream, the clock,
     the fleet's public description, and ``ctx.every(interval_s, fn)`` for periodic planning (the GA).
 ``decide(request, offers)``
     for every stage: the kernel's entry point. It calls ``choose(request, offers.views())``;
@@ -15,7 +14,7 @@ A scheduler decides which bidder runs each stage. The kernel calls, in order:
     processor the scenario's ``protocol.offer`` rule makes it offer. Return an index into
     ``bidders``. The default computes ``bids(request, bidders)`` and applies the paper's rule:
     argmin of bids clipped to [0, 400]. A bid-based scheduler (auction, RL) only implements ``bids``. A scheduler may
-    instead return a ``simpy.Event`` and succeed it later with the index: the frame waits, and
+    instead return a ``simpy.Event`` (``ctx.event()``) and succeed it later with the index: the frame waits, and
     the clock does not move on its account (this is how the Gym / PettingZoo environments hand
     each decision to an outside agent).
 ``on_stage_done(record)`` / ``on_frame_done(outcome)``
@@ -46,15 +45,6 @@ if TYPE_CHECKING:
     from cohortsim.protocol.auction import Offers
     from cohortsim.protocol.observation import BidderView
     from cohortsim.protocol.request import StageRequest
-
-
-def offer_conflict(cpu_offers: bool | None, offer: str) -> str | None:
-    """The refusal for a legacy ``cpu_offers`` option that contradicts ``protocol.offer``."""
-    if cpu_offers is None or cpu_offers == (offer == "processor"):
-        return None
-    want = "processor" if cpu_offers else "device"
-    return (f"the scenario says {offer!r} but the scheduler option cpu_offers={str(cpu_offers).lower()} "
-            f"asks for {want!r}; set the rule in the scenario (--set protocol.offer={want})")
 
 
 @dataclass(frozen=True)
@@ -99,6 +89,9 @@ class SchedulerContext:
     """Every (host, pipeline) of the scenario: its stages, rate and budget (public workload)."""
     offer: str = "device"
     """The scenario's ``protocol.offer`` rule, already applied to every ``BidderView.placement``."""
+    event: Callable[[], simpy.Event] | None = None
+    """A new event of the run's clock: what ``choose`` returns to defer a decision, succeeded
+    later with the chosen index (an outside agent's decision, as the environments hand over)."""
 
 
 @dataclass(frozen=True)
@@ -161,11 +154,6 @@ class Scheduler:
     def __init__(self, **options: Any) -> None:
         if options:
             raise ValueError(f"scheduler {self.name!r} takes no options (got {', '.join(options)})")
-
-    def protocol_conflict(self, offer: str) -> str | None:
-        """Why this scheduler's options contradict the scenario's ``protocol.offer`` rule, or
-        None. The world refuses to build on a conflict (a one-line error naming the field)."""
-        return None
 
     def start(self, ctx: SchedulerContext) -> None:
         """Called once before the run starts."""

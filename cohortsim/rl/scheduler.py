@@ -21,7 +21,7 @@ import numpy as np
 
 from cohortsim.config.errors import ConfigError
 from cohortsim.protocol.auction import BID_MAX
-from cohortsim.protocol.contract import Scheduler, SchedulerContext, offer_conflict
+from cohortsim.protocol.contract import Scheduler, SchedulerContext
 from cohortsim.protocol.observation import BidderView
 from cohortsim.protocol.request import StageRequest
 from cohortsim.rl.networks import BID_SCALE, NumpyActor, SharedActor
@@ -45,14 +45,12 @@ class RLScheduler(Scheduler):
     """Bids from a policy folder (``policy=PATH``; default: the shipped ``cohort-paper``).
 
     Options: ``sample`` (perturb each bid with the actor's Gumbel noise, a softmin sample,
-    instead of bidding the mean). What a bidder offers is the scenario's ``protocol.offer``; the
-    legacy option ``cpu_offers`` is accepted only when it agrees with it.
+    instead of bidding the mean). What a bidder offers is the scenario's ``protocol.offer``.
     """
 
     name = "rl"
 
-    def __init__(self, policy: str | None = None, sample: bool = False,
-                 cpu_offers: bool | None = None) -> None:
+    def __init__(self, policy: str | None = None, sample: bool = False) -> None:
         from cohortsim.config.loading import data_dir
         from cohortsim.rl.checkpoint import load_policy
 
@@ -64,7 +62,7 @@ class RLScheduler(Scheduler):
             actor, card = load_policy(path)
         except ConfigError as exc:
             raise ValueError(exc.problems[0]) from None
-        self._setup(actor, card, sample, cpu_offers)
+        self._setup(actor, card, sample)
 
     @classmethod
     def from_actor(cls, actor: SharedActor, card: dict | None = None, sample: bool = False) -> RLScheduler:
@@ -73,17 +71,12 @@ class RLScheduler(Scheduler):
         self._setup(actor, card or {}, sample)
         return self
 
-    def _setup(self, actor: SharedActor, card: dict, sample: bool,
-               cpu_offers: bool | None = None) -> None:
+    def _setup(self, actor: SharedActor, card: dict, sample: bool) -> None:
         self.actor, self.card = actor, card
         self.fast = NumpyActor(actor)  # a torch call per auction would cost more than the stage
         self.sample = sample
-        self.cpu_offers = cpu_offers
         self.masked: dict[str, str] = {}
         self._type_onehot: dict[int, list[float]] = {}  # device index -> robot-type one-hot
-
-    def protocol_conflict(self, offer: str) -> str | None:
-        return offer_conflict(self.cpu_offers, offer)
 
     def start(self, ctx: SchedulerContext) -> None:
         super().start(ctx)

@@ -13,7 +13,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 from cohortsim.protocol.auction import BID_MAX, Offers, clip_bid
-from cohortsim.protocol.contract import Scheduler, offer_conflict
+from cohortsim.protocol.contract import Scheduler
 from cohortsim.protocol.observation import BidderView, expected_cost_s
 from cohortsim.protocol.request import StageRequest
 
@@ -31,27 +31,21 @@ class AuctionScheduler(Scheduler):
 
     Options: ``energy_weight`` (points per joule of the stage's compute energy, scaled by
     1 / SoC), ``offload_penalty_s`` (a fixed cost of giving work away, s). What a bidder
-    offers (its default processor, or the quicker one) is the scenario's ``protocol.offer``;
-    the legacy option ``cpu_offers`` is accepted only when it agrees with it.
+    offers (its default processor, or the quicker one) is the scenario's ``protocol.offer``.
     """
 
     name = "auction"
 
-    def __init__(self, energy_weight: float = 0.01, offload_penalty_s: float = 0.0,
-                 cpu_offers: bool | None = None) -> None:
+    def __init__(self, energy_weight: float = 0.01, offload_penalty_s: float = 0.0) -> None:
         if energy_weight < 0:
             raise ValueError("energy_weight must be >= 0")
         if offload_penalty_s < 0:
             raise ValueError("offload_penalty_s must be >= 0")
         self.energy_weight = energy_weight
         self.offload_penalty_s = offload_penalty_s
-        self.cpu_offers = cpu_offers
         kind = type(self)  # a subclass that overrides the bid goes through the views
         self._plain = (kind.bid is AuctionScheduler.bid and kind.bids is AuctionScheduler.bids
                        and kind.choose is Scheduler.choose)
-
-    def protocol_conflict(self, offer: str) -> str | None:
-        return offer_conflict(self.cpu_offers, offer)
 
     def bid(self, req: StageRequest, v: BidderView) -> float:
         """The cost bid of one bidder for the processor it offers, in points."""

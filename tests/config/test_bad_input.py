@@ -218,12 +218,12 @@ EXACT_CASES: dict[str, tuple[list[str], str]] = {
                                "(known: clip, sam); did you mean 'sam'?"),
     "unknown auction option": (["compare", "--schedulers", "local,auction", "-o", "auction.nope=1"],
                                "error: scheduler 'auction': unknown option 'nope' "
-                               "(its options: energy_weight, offload_penalty_s, cpu_offers)"),
+                               "(its options: energy_weight, offload_penalty_s)"),
     "misspelt auction option": (["run", "-s", "auction", "-o", "energy_weigth=1"],
                                 "error: scheduler 'auction': unknown option 'energy_weigth' (its options: "
-                                "energy_weight, offload_penalty_s, cpu_offers); did you mean 'energy_weight'?"),
+                                "energy_weight, offload_penalty_s); did you mean 'energy_weight'?"),
     "unknown rl option": (["compare", "--schedulers", "auction,rl", "-o", "rl.nope=1"],
-                          "error: scheduler 'rl': unknown option 'nope' (its options: policy, sample, cpu_offers)"),
+                          "error: scheduler 'rl': unknown option 'nope' (its options: policy, sample)"),
     "option of a scheduler without options": (["compare", "--schedulers", "local,auction", "-o", "local.nope=1"],
                                               "error: scheduler 'local' takes no options (got nope)"),
     "unknown ga option": (["run", "-s", "ga", "-o", "populaton=8"],

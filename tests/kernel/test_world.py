@@ -11,7 +11,6 @@ import cohortsim as cs
 from cohortsim.config.errors import ConfigError
 from cohortsim.config.loading import with_changes
 from cohortsim.kernel.world import World
-from cohortsim.schedulers.auction import AuctionScheduler
 
 
 @pytest.fixture(scope="module")
@@ -49,16 +48,6 @@ def test_a_run_in_chunks_is_the_run_in_one_go(sprint):
     whole.run()
     chunked.run(progress=lambda t: None, chunks=9)
     assert cs.summarize(whole).to_dict() | {"wall_s": 0} == cs.summarize(chunked).to_dict() | {"wall_s": 0}
-
-
-def test_a_scheduler_that_contradicts_the_protocol_is_refused(sprint):
-    assert sprint.protocol.offer == "device"
-    with pytest.raises(ConfigError, match=r"protocol\.offer: .*cpu_offers"):
-        World(sprint, AuctionScheduler(cpu_offers=True), 0)
-    per_processor = with_changes(sprint, {"protocol.offer": "processor"})
-    with pytest.raises(ConfigError, match=r"protocol\.offer: .*cpu_offers"):
-        World(per_processor, AuctionScheduler(cpu_offers=False), 0)
-    World(per_processor, AuctionScheduler(cpu_offers=True), 0)
 
 
 def test_profiles_are_read_from_base_dir_when_given(tmp_path, sprint):

@@ -85,21 +85,12 @@ def test_the_lowest_clipped_bid_wins_and_the_first_wins_ties():
     assert clip_bid(12.5) == 12.5
 
 
-def test_a_legacy_cpu_offers_option_is_refused_only_when_it_contradicts_the_scenario():
-    from cohortsim.protocol.contract import Scheduler, offer_conflict
+def test_the_base_scheduler_takes_no_options():
+    from cohortsim.protocol.contract import Scheduler
 
-    assert offer_conflict(None, "device") is None and offer_conflict(None, "processor") is None
-    assert offer_conflict(True, "processor") is None and offer_conflict(False, "device") is None
-    assert offer_conflict(True, "device") == (
-        "the scenario says 'device' but the scheduler option cpu_offers=true asks for 'processor'; "
-        "set the rule in the scenario (--set protocol.offer=processor)")
-    assert offer_conflict(False, "processor") == (
-        "the scenario says 'processor' but the scheduler option cpu_offers=false asks for 'device'; "
-        "set the rule in the scenario (--set protocol.offer=device)")
     with pytest.raises(ValueError) as info:
         Scheduler(depth=3, width=2)
     assert str(info.value) == "scheduler 'base' takes no options (got depth, width)"
-    assert Scheduler().protocol_conflict("device") is None
 
 
 def test_the_expected_cost_spreads_the_backlog_over_the_slots_and_stretches_the_service(tmp_path):

@@ -4,6 +4,7 @@ default name; and the CLI's conventions (--version, -h, flags shown as flags).""
 
 from __future__ import annotations
 
+import json
 import sys
 import textwrap
 
@@ -150,3 +151,50 @@ def test_a_failure_without_a_message_is_named_by_its_type():
     assert text.startswith("scheduler 'Quiet' (tests.protocol.test_plugins.")
     assert f"failed in start() at {__file__}:" in text
     assert text.endswith(" in test_a_failure_without_a_message_is_named_by_its_type(): KeyError")
+
+
+def test_a_plugin_can_defer_a_decision_on_an_event_of_its_context():
+    """``ctx.event()`` gives a scheduler the run's own events, with no simulator handle: a
+    decision deferred on one and succeeded with the same index is the same run."""
+
+    class FirstBidder(cs.Scheduler):
+        name = "first"
+
+        def choose(self, request, bidders):
+            return 0
+
+    class Deferred(FirstBidder):
+        name = "deferred"
+
+        def choose(self, request, bidders):
+            ev = self.ctx.event()
+            ev.succeed(0)
+            return ev
+
+    sc = cs.load_scenario("fault-sprint")
+    direct = cs.run(sc, FirstBidder(), seed=3, duration_s=20).to_dict()
+    deferred = cs.run(sc, Deferred(), seed=3, duration_s=20).to_dict()
+    for d in (direct, deferred):
+        d.pop("wall_time_s"), d.pop("scheduler")
+    assert deferred == direct and direct["stages_executed"] > 100
+
+
+def test_frame_outcomes_are_named_members_that_read_as_their_names():
+    from cohortsim.kernel.frames import NoAward, Outcome
+
+    seen = []
+
+    class Listener(cs.Scheduler):
+        name = "listener"
+
+        def choose(self, request, bidders):
+            return 0
+
+        def on_frame_done(self, outcome):
+            seen.append(outcome["outcome"])
+
+    cs.run("fault-sprint", Listener(), seed=0, duration_s=20)
+    assert seen and all(isinstance(o, Outcome) for o in seen)
+    assert {o.value for o in seen} <= {"completed", "failed", "dropped"} and Outcome.COMPLETED in seen
+    assert Outcome.COMPLETED == "completed" and json.dumps(Outcome.DROPPED) == '"dropped"'
+    assert not isinstance(NoAward.NOBODY, str)  # never mistaken for a device id or a cause

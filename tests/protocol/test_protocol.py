@@ -99,18 +99,10 @@ def test_the_paper_scenarios_use_the_papers_rule():
         assert cs.load_scenario(name).protocol.offer == "device", name
 
 
-@pytest.mark.torch
-def test_a_contradicting_scheduler_option_is_refused():
-    with pytest.raises(ConfigError, match=r"protocol\.offer: the scenario says 'device' but the "
-                                          r"scheduler option cpu_offers=true asks for 'processor'"):
-        cs.World(scenario("device"), AuctionScheduler(cpu_offers=True), seed=0)
-    with pytest.raises(ConfigError, match="cpu_offers=false asks for 'device'"):
-        cs.World(scenario("processor"), make_scheduler("rl", cpu_offers=False), seed=0)
-    # an option that agrees is accepted and changes nothing
-    a = cs.run(scenario("device"), AuctionScheduler(cpu_offers=False), seed=0, duration_s=20).to_dict()
-    b = cs.run(scenario("device"), AuctionScheduler(), seed=0, duration_s=20).to_dict()
-    a.pop("wall_time_s"), b.pop("wall_time_s")
-    assert a == b
+def test_the_rule_lives_in_the_scenario_alone():
+    """The schedulers' old ``cpu_offers`` option is gone: the rule is the scenario's."""
+    with pytest.raises(TypeError):
+        AuctionScheduler(cpu_offers=True)
     with pytest.raises(ConfigError, match=r"protocol\.offer"):
         cs.with_changes(cs.load_scenario("paper-3robots"), {"protocol.offer": "cheapest"})
 
@@ -137,4 +129,4 @@ def test_set_reaches_the_scenario_and_bad_sets_exit_2(tmp_path):
     assert not (tmp_path / "q.json").exists()
     assert "PATH=VALUE" in cli("train", "--out", str(tmp_path / "p"), "--set", "protocol.offer").stderr
     refused = cli("run", "-o", "cpu_offers=true", "--duration", "5")
-    assert refused.returncode == 2 and "error: protocol.offer:" in refused.stderr
+    assert refused.returncode == 2 and "unknown option 'cpu_offers'" in refused.stderr

@@ -38,10 +38,10 @@ def test_a_name_that_is_not_a_scheduler_is_refused_in_one_line(name: str, messag
 @pytest.mark.parametrize("name, options, message", [
     ("local", {"a": 1, "b": 2}, "scheduler 'local' takes no options (got a, b)"),
     ("auction", {"a": 1, "b": 2},
-     "scheduler 'auction': unknown options 'a', 'b' (its options: energy_weight, offload_penalty_s, cpu_offers)"),
+     "scheduler 'auction': unknown options 'a', 'b' (its options: energy_weight, offload_penalty_s)"),
     ("auction", {"energy_wieght": 1},
      "scheduler 'auction': unknown option 'energy_wieght' (its options: energy_weight, "
-     "offload_penalty_s, cpu_offers); did you mean 'energy_weight'?"),
+     "offload_penalty_s); did you mean 'energy_weight'?"),
 ])
 def test_options_a_scheduler_does_not_take_are_named_with_the_ones_it_does(name, options, message) -> None:
     assert _message(lambda: make_scheduler(name, **options)) == message
