@@ -8,9 +8,11 @@ from typing import TYPE_CHECKING, Any, Literal
 
 from cohortsim.config.documents import Document, read_document
 from cohortsim.kernel.counters import EMPTY_BIN
+from cohortsim.protocol.registry import failure
 
 if TYPE_CHECKING:
     from cohortsim.kernel.world import World
+    from cohortsim.protocol.contract import Scheduler
 
 SCHEMA_VERSION = 2
 
@@ -163,6 +165,20 @@ def channel_series(world: World, t: float) -> dict[str, Any]:
     return out
 
 
+def _device_notes(scheduler: Scheduler) -> dict[str, dict[str, str]]:
+    """What the scheduler adds per device (rl: policy masking); a note that is not a field of
+    the device entry is the scheduler's error, named as such."""
+    try:
+        notes = scheduler.device_notes()
+        for note in notes.values():
+            for key in note:
+                if key not in DeviceResult.model_fields:
+                    raise ValueError(f"{key!r} is not a field of a summary's device entry")
+    except Exception as exc:
+        raise failure(scheduler, "device_notes", exc) from None
+    return notes
+
+
 def summarize(world: World, wall_time_s: float = 0.0) -> Summary:
     """Collect per-host, per-pipeline and per-device metrics from a finished world."""
     t = world.env.now
@@ -174,54 +190,36 @@ def summarize(world: World, wall_time_s: float = 0.0) -> Summary:
         counts = tally.setdefault(s.host, [0, 0])
         counts[0] += s.successes
         counts[1] += resolved
-        pipelines.setdefault(s.host, {})[s.name] = {
-            "generated": s.generated,
-            "completed": s.completed,
-            "dropped": s.dropped,
-            "failed": s.failed,
-            "in_flight": src.in_flight,
-            "deadline_misses": s.deadline_misses,
-            "successes": s.successes,
-            "success_rate": _ratio(s.successes, resolved),
-            "fps": _ratio(s.completed, t),
-            "fps_goal": s.fps_goal,
-            "latency_budget_s": src.budget_s,
-            "latency_p50_s": s.latency.quantile(0.50),
-            "latency_p95_s": s.latency.quantile(0.95),
-            "latency_p99_s": s.latency.quantile(0.99),
-            "latency_mean_s": s.latency.mean,
-            "offload_share": _ratio(s.stages_offloaded, s.stages_total),
-            "queue_wait_mean_s": _ratio(s.queue_wait_s, s.stages_total),
-            "service_mean_s": _ratio(s.service_s, s.stages_total),
-            "transfer_mean_s": _ratio(s.transfer_s, s.stages_total),
-            "reauctions": s.reauctions,
-        }
-    hosts = {h: {"success_rate": _ratio(*tally[h]), "pipelines": p} for h, p in pipelines.items()}
+        pipelines.setdefault(s.host, {})[s.name] = PipelineResult(
+            generated=s.generated, completed=s.completed, dropped=s.dropped, failed=s.failed,
+            in_flight=src.in_flight, deadline_misses=s.deadline_misses, successes=s.successes,
+            success_rate=_ratio(s.successes, resolved), fps=_ratio(s.completed, t),
+            fps_goal=s.fps_goal, latency_budget_s=src.budget_s,
+            latency_p50_s=s.latency.quantile(0.50), latency_p95_s=s.latency.quantile(0.95),
+            latency_p99_s=s.latency.quantile(0.99), latency_mean_s=s.latency.mean,
+            offload_share=_ratio(s.stages_offloaded, s.stages_total),
+            queue_wait_mean_s=_ratio(s.queue_wait_s, s.stages_total),
+            service_mean_s=_ratio(s.service_s, s.stages_total),
+            transfer_mean_s=_ratio(s.transfer_s, s.stages_total), reauctions=s.reauctions)
+    hosts = {h: HostResult(success_rate=_ratio(*tally[h]), pipelines=p).model_dump(exclude_none=True)
+             for h, p in pipelines.items()}
     devices: dict[str, dict[str, Any]] = {}
     used = sorted({st for src in world.sources for st in src.stages})
+    notes = _device_notes(world.scheduler)
     for d in world.devices:
         own = [src.stats for src in world.sources if src.host is d]
         total = sum(s.stages_total for s in own)
-        devices[d.id] = {
-            "profile": d.profile.name,
-            "role": d.role,
-            "cpu_util": _ratio(d.cpu_util_s, t),
-            "gpu_util": _ratio(d.gpu_busy_s, t),
-            "offload_share": _ratio(sum(s.stages_offloaded for s in own), total),
-            "stages_run": d.stages_run,
-            "energy_wh": d.compute_j / 3600.0,
-            "total_energy_wh": d.total_j / 3600.0,
-            "soc_drop_pct": 100.0 * (d.battery.initial_soc - d.battery.soc),  # 0 on mains: it never drains
-            "final_soc": d.battery.soc,
-            "mean_power_w": _ratio(d.total_j, t),
-            "failed": d.failures > 0,
-            "failures": d.failures,
-            "placement": {st: (d.placement[st].processor if d.placement[st] else "infeasible")
-                          for st in used},
-        }
-        masked = getattr(world.scheduler, "masked", None)  # rl: policy masking of unseen profiles
-        if masked and d.id in masked:
-            devices[d.id]["policy_profile"] = masked[d.id]
+        devices[d.id] = DeviceResult(
+            profile=d.profile.name, role=d.role, cpu_util=_ratio(d.cpu_util_s, t),
+            gpu_util=_ratio(d.gpu_busy_s, t),
+            offload_share=_ratio(sum(s.stages_offloaded for s in own), total),
+            stages_run=d.stages_run, energy_wh=d.compute_j / 3600.0,
+            total_energy_wh=d.total_j / 3600.0,
+            soc_drop_pct=100.0 * (d.battery.initial_soc - d.battery.soc),  # 0 on mains: it never drains
+            final_soc=d.battery.soc, mean_power_w=_ratio(d.total_j, t), failed=d.failures > 0,
+            failures=d.failures,
+            placement={st: (d.placement[st].processor if d.placement[st] else "infeasible") for st in used},
+            **notes.get(d.id, {})).model_dump(exclude_none=True)
     c = world.collector
     net = world.scenario.network
     timeline = {"bin_s": world.scenario.timeline_bin_s, "pipelines": {}, "devices": world.device_timeline,
@@ -238,8 +236,8 @@ def summarize(world: World, wall_time_s: float = 0.0) -> Summary:
             "latency_mean_s": [_ratio(r[2], r[0]) for r in rows],
             "latency_max_s": [r[3] for r in rows],
         }
-    network = {"bytes_moved": c.bytes_moved, "control_messages": c.control_messages,
-               "auctions": c.auctions}
+    network = NetworkResult(bytes_moved=c.bytes_moved, control_messages=c.control_messages,
+                            auctions=c.auctions).model_dump()
     return Summary(
         scenario=world.scenario.name, scheduler=world.scheduler.name, seed=world.seed,
         sim_time_s=t, wall_time_s=wall_time_s, stages_executed=c.stages_executed,

@@ -155,6 +155,12 @@ class Scheduler:
         if options:
             raise ValueError(f"scheduler {self.name!r} takes no options (got {', '.join(options)})")
 
+    def device_notes(self) -> dict[str, dict[str, str]]:
+        """What the scheduler adds to the summary per device id, read once at the end of a run
+        (the rl scheduler: ``{"policy_profile": ...}`` for a device bidding with another
+        profile's policy). Each key must be a field of the summary's device entry."""
+        return {}
+
     def start(self, ctx: SchedulerContext) -> None:
         """Called once before the run starts."""
         self.ctx = ctx

@@ -78,6 +78,10 @@ class RLScheduler(Scheduler):
         self.masked: dict[str, str] = {}
         self._type_onehot: dict[int, list[float]] = {}  # device index -> robot-type one-hot
 
+    def device_notes(self) -> dict[str, dict[str, str]]:
+        """Policy masking: each device that bids with another profile's policy, and whose."""
+        return {dev: {"policy_profile": profile} for dev, profile in self.masked.items()}
+
     def start(self, ctx: SchedulerContext) -> None:
         super().start(ctx)
         known = set(self.card.get("profiles", ROBOT_TYPES[:-1]))

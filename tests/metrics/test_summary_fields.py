@@ -9,6 +9,7 @@ import cohortsim as cs
 from cohortsim.config.loading import resolve_profiles, with_changes
 from cohortsim.kernel.world import World
 from cohortsim.metrics.summary import _ratio
+from cohortsim.protocol.registry import SchedulerError
 
 
 def test_a_ratio_of_nothing_is_zero_and_of_one_is_itself():
@@ -76,9 +77,12 @@ def test_a_stage_that_does_not_fit_is_an_infeasible_placement():
 
 class _Masks(cs.Scheduler):
     """Stands in for the RL policy, which bids for a device of a profile it was not trained on
-    with the policy of another (its ``masked`` table)."""
+    with the policy of another, and says so through ``device_notes``."""
 
-    masked = {"husky": "jackal"}
+    masked = {"laptop": "husky"}  # an attribute of this name is not read: only the contract is
+
+    def device_notes(self):
+        return {"husky": {"policy_profile": "jackal"}}
 
     def bids(self, request, bidders):
         return [0.0 if b.is_host else float("inf") for b in bidders]
@@ -90,6 +94,17 @@ def test_a_device_bidding_with_another_profiles_policy_says_which():
     devices = cs.summarize(world).devices
     assert devices["husky"]["policy_profile"] == "jackal"
     assert [d for d in devices if "policy_profile" in devices[d]] == ["husky"]
+
+
+def test_a_note_that_is_not_a_summary_field_is_refused():
+    class Typo(_Masks):
+        def device_notes(self):
+            return {"husky": {"policy_profil": "jackal"}}
+
+    world = World(with_changes(cs.load_scenario("fault-sprint"), {"duration_s": 1.0}), Typo(), 0)
+    world.run()
+    with pytest.raises(SchedulerError, match=r"failed in device_notes\(\).*'policy_profil' is not a field"):
+        cs.summarize(world)
 
 
 def test_a_hosts_success_is_its_success_rate(absent_host):
