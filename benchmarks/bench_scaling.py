@@ -21,7 +21,7 @@ CHILD = r"""
 import json, resource, sys, time
 import cohortsim as cs
 from cohortsim.config.loading import validate_scenario
-from cohortsim.fleetgen import generate_fleet
+from cohortsim.experiments.fleetgen import generate_fleet
 n, dur = int(sys.argv[1]), float(sys.argv[2])
 sc = validate_scenario(generate_fleet(n, seed=0, duration_s=dur))
 t0 = time.perf_counter()

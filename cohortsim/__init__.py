@@ -10,7 +10,6 @@ The curated API for scripting what-if scenarios::
 """
 
 from cohortsim.api import run
-from cohortsim.config.errors import ConfigError
 from cohortsim.config.loading import (
     bundled_devices,
     bundled_scenarios,
@@ -19,14 +18,14 @@ from cohortsim.config.loading import (
     with_changes,
 )
 from cohortsim.config.scenario import Scenario
-from cohortsim.conformance import check_scheduler
+from cohortsim.core.errors import ConfigError
+from cohortsim.core.version import __version__
+from cohortsim.experiments.conformance import check_scheduler
 from cohortsim.kernel.world import ConservationError, World
 from cohortsim.metrics.summary import Summary, summarize
 from cohortsim.protocol.observation import OBS_FIELDS, BidderView
 from cohortsim.protocol.request import StageRequest
 from cohortsim.schedulers import Scheduler, SchedulerContext, available_schedulers, make_scheduler
-
-__version__ = "0.1.0"
 
 __all__ = [
     "OBS_FIELDS",

@@ -16,9 +16,9 @@ from pathlib import Path
 
 import yaml
 
-from cohortsim import atomic
 from cohortsim.config.loading import load_scenario, portable_dump, with_changes
 from cohortsim.config.scenario import Scenario
+from cohortsim.core import atomic
 from cohortsim.kernel.telemetry import TELEMETRY_COLUMNS
 from cohortsim.kernel.trace import TRACE_COLUMNS, CsvSink, ListSink
 from cohortsim.kernel.world import World

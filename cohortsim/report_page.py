@@ -14,8 +14,8 @@ import json
 from pathlib import Path
 from typing import Any
 
-from cohortsim import atomic
-from cohortsim.config.errors import ConfigError
+from cohortsim.core import atomic
+from cohortsim.core.errors import ConfigError
 
 STYLE = """
 body { font: 15px/1.45 system-ui, sans-serif; margin: 2rem auto; max-width: 72rem; padding: 0 1rem;
@@ -155,7 +155,7 @@ def build_report(folder: Path) -> str:
         with (folder / "trace.csv").open(newline="", encoding="utf-8") as fh:
             n = sum(1 for _ in csv.reader(fh)) - 1
         trace_rows = f"<p>The folder's <code>trace.csv</code> has {n:,} stage records.</p>"
-    from cohortsim import __version__
+    from cohortsim.core.version import __version__
 
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8">

@@ -36,7 +36,8 @@ _FIRST_FOR = {"kernel": (_MICRO, _SHORT, "tests/kernel/"), "models": (_MICRO, "t
               "gate": ("tests/test_gate.py",), "compare": ("tests/test_compare.py",),
               "sweep": ("tests/test_sweep.py",), "atomic": ("tests/test_atomic.py",),
               "workers": ("tests/test_workers.py",), "env": ("tests/env/",),
-              "recordings": ("tests/recordings/",), "calibration": ("tests/calibration/",)}
+              "recordings": ("tests/recordings/",), "formats": ("tests/recordings/",),
+              "calibration": ("tests/calibration/",), "errors": ("tests/config/",), "stats": ("tests/test_compare.py",)}
 _MICRO_SPEED = ("congested-channel", "fault-sprint local", "paper-4devices", "jackal-battery-dies",
                 "fault-sprint auction", "fault-storm", "spot-out-of-range")
 
@@ -52,7 +53,9 @@ def _priority(item: pytest.Item, first: tuple[str, ...]) -> tuple[int, int]:
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     if "mutmut" in sys.modules:
         mutant = os.environ.get("MUTANT_UNDER_TEST", "")
-        package = mutant.split(".")[1] if mutant.startswith("cohortsim.") else ""
+        parts = mutant.split(".")
+        # cohortsim.PACKAGE.…, or cohortsim.core.MODULE / cohortsim.experiments.MODULE
+        package = "" if parts[0] != "cohortsim" else parts[2] if parts[1] in ("core", "experiments") else parts[1]
         first = _FIRST_FOR.get(package, (_MICRO, _SHORT))
         items.sort(key=lambda item: _priority(item, first))  # stable: the rest keep their order
 

@@ -8,7 +8,7 @@ import threading
 
 import pytest
 
-from cohortsim import atomic
+from cohortsim.core import atomic
 
 
 def test_a_write_that_fails_midway_leaves_the_old_file_whole_and_no_temporary(tmp_path):

@@ -6,9 +6,9 @@ import json
 import re
 
 import cohortsim as cs
-from cohortsim.gate import GATED
+from cohortsim.experiments.gate import GATED
+from cohortsim.experiments.sweep.rows import flatten
 from cohortsim.metrics.catalogue import BY_KEY, CATALOGUE, for_column, metric, sweep_metrics
-from cohortsim.sweep.rows import flatten
 from tests.clirun import run_cli
 from tests.paths import ROOT
 

@@ -9,7 +9,8 @@ import random
 import pytest
 
 import cohortsim as cs
-from cohortsim.compare import compare, mean_ci95
+from cohortsim.core.stats import mean_ci95
+from cohortsim.experiments.compare import compare
 from tests.clirun import run_cli
 
 FIGURES = ["success", "offload", "energy", "timeline-auction", "timeline-ga", "fleet-map-local",
@@ -185,8 +186,8 @@ def test_a_stored_run_that_does_not_fit_is_computed_again_and_said_so(tmp_path):
 
 
 def test_two_commands_on_one_output_folder_do_not_both_run(tmp_path):
-    from cohortsim import atomic
-    from cohortsim.config.errors import ConfigError
+    from cohortsim.core import atomic
+    from cohortsim.core.errors import ConfigError
 
     out = tmp_path / "cmp"
     with atomic.locked(out):  # another cohortsim holds it

@@ -9,8 +9,8 @@ import jsonschema
 import pytest
 
 import cohortsim as cs
-from cohortsim.config.errors import ConfigError
-from cohortsim.gate import QosBaseline, make_baseline, validate_baseline
+from cohortsim.core.errors import ConfigError
+from cohortsim.experiments.gate import QosBaseline, make_baseline, validate_baseline
 from cohortsim.metrics.summary import read_summary
 from tests.clirun import run_cli
 from tests.paths import ROOT
@@ -48,7 +48,7 @@ def test_a_baseline_a_card_a_dataset_header_and_a_sweep_row_fit_their_schemas(tm
     path = tmp_path / "d.npz"
     jsonschema.validate(save(path, [(head, arrays)]), _schema("dataset"))
     assert load(path)[0]["seeds"] == [0]
-    from cohortsim.sweep.runner import _execute
+    from cohortsim.experiments.sweep.runner import _execute
 
     row = _execute((0, {"network.bid_window_s": 0.02}, sc, "local", 0, "k"))
     jsonschema.validate(row, _schema("sweep-row"))

@@ -6,7 +6,7 @@ import yaml
 
 import cohortsim as cs
 from cohortsim.config.loading import validate_scenario
-from cohortsim.fleetgen import generate_fleet
+from cohortsim.experiments.fleetgen import generate_fleet
 from tests.clirun import run_cli
 
 

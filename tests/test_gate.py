@@ -147,7 +147,7 @@ def test_every_gated_metric_fails_when_worse_beyond_tolerance_and_passes_when_as
     import copy
 
     import cohortsim as cs
-    from cohortsim.gate import DEFAULT_TOLERANCE, GATED, RELATIVE, check, make_baseline
+    from cohortsim.experiments.gate import DEFAULT_TOLERANCE, GATED, RELATIVE, check, make_baseline
 
     sc = cs.with_changes(cs.load_scenario("fault-sprint"), {"duration_s": 5.0})
     base = make_baseline(sc, {"auction": "auction"}, [0, 1], jobs=1)

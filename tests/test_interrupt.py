@@ -139,7 +139,7 @@ def test_a_pool_whose_manager_thread_stays_blocked_is_noted_so_the_process_exits
     waiting for ever; `_stop` notes it (the CLI then ends with os._exit) instead of hanging."""
     import threading
 
-    from cohortsim import workers
+    from cohortsim.core import workers
 
     release = threading.Event()
 

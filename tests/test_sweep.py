@@ -11,10 +11,10 @@ from pathlib import Path
 import pytest
 import yaml
 
-from cohortsim.config.errors import ConfigError
-from cohortsim.sweep.rows import read_rows
-from cohortsim.sweep.runner import run_sweep
-from cohortsim.sweep.spec import load_sweep
+from cohortsim.core.errors import ConfigError
+from cohortsim.experiments.sweep.rows import read_rows
+from cohortsim.experiments.sweep.runner import run_sweep
+from cohortsim.experiments.sweep.spec import load_sweep
 from tests.clirun import run_cli
 
 GRID = {
@@ -138,6 +138,9 @@ def test_validate_knows_a_sweep_file_and_dry_run_lists_its_points(tmp_path):
     assert p.returncode == 2 and "fleet.jackal.battery.nope" in p.stderr
 
 
+SWEPT = ["fleet.jackal.battery.capacity_wh", "network.path_loss.exponent"]
+
+
 def _rows(seeds: int, exponents: list[float]) -> list[dict[str, str]]:
     """Rows in a rows file's column order: keys, version, two parameters, then metrics."""
     out = []
@@ -155,12 +158,12 @@ def _rows(seeds: int, exponents: list[float]) -> list[dict[str, str]]:
 def test_plot_sweep_gives_a_second_parameter_its_own_panels_and_no_ci_for_one_seed():
     from cohortsim.plots.sweep import sweep_figure
 
-    fig = sweep_figure(_rows(2, [3.0, 3.5]), "jackal.clip.fps", "fleet.jackal.battery.capacity_wh")
+    fig = sweep_figure(_rows(2, [3.0, 3.5]), "jackal.clip.fps", "fleet.jackal.battery.capacity_wh", SWEPT)
     assert len(fig.axes) == 2
     assert [ax.get_title() for ax in fig.axes] == ["network.path_loss.exponent = 3.0",
                                                     "network.path_loss.exponent = 3.5"]
     assert fig._suptitle.get_text().endswith("(mean and 95 % CI band over 2 seeds)")
-    fig = sweep_figure(_rows(1, [3.0]), "jackal.clip.fps", "fleet.jackal.battery.capacity_wh")
+    fig = sweep_figure(_rows(1, [3.0]), "jackal.clip.fps", "fleet.jackal.battery.capacity_wh", SWEPT)
     assert len(fig.axes) == 1 and fig._suptitle.get_text().endswith("(one seed: no confidence interval)")
     # the series are the per-level means: nothing of the other level is pooled in
     line = fig.axes[0].get_lines()[0]
@@ -198,7 +201,7 @@ def test_a_rows_file_that_is_not_the_sweeps_is_refused_and_left_as_it_was(tmp_pa
         p = run_cli("sweep", str(spec), "--out", str(rows))
         assert p.returncode == 2 and "not this sweep's rows file" in p.stderr, p.stderr
         assert rows.read_text() == text
-    from cohortsim.sweep.runner import columns_for
+    from cohortsim.experiments.sweep.runner import columns_for
 
     cols = columns_for(*load_sweep(spec)[:2])
     rows.write_text(",".join(cols) + "\n" + ",".join(["x", "local", "0"] + ["1"] * (len(cols) - 3)) + "\n")
@@ -208,7 +211,7 @@ def test_a_rows_file_that_is_not_the_sweeps_is_refused_and_left_as_it_was(tmp_pa
 
 
 def test_a_second_sweep_on_one_rows_file_is_refused(tmp_path):
-    from cohortsim import atomic
+    from cohortsim.core import atomic
 
     spec, rows = _write(tmp_path, dict(GRID, duration_s=5.0)), tmp_path / "rows.csv"
     with atomic.locked_file(rows):

@@ -8,7 +8,7 @@ import signal
 
 import pytest
 
-from cohortsim.workers import Interrupted, run_all
+from cohortsim.core.workers import Interrupted, run_all
 
 
 def _square(x: int) -> int:

@@ -109,7 +109,7 @@ RULES: list[tuple[str, str, str]] = [
      "would differ on a machine whose locale is not)."),
     ("cohortsim.protocol.observation.x.BidderView.network", r"INF",
      "`float()` reads 'inf' in any case."),
-    ("cohortsim.config.errors._discriminator", "",
+    ("cohortsim.core.errors._discriminator", "",
      "Strips characters from the ends of pydantic's discriminator name ('kind', quoted): the added X's "
      "are never at its ends."),
     # --- limits at values no run reaches or where both sides agree ---
@@ -196,9 +196,9 @@ RULES: list[tuple[str, str, str]] = [
     ("cohortsim.config.loading._yaml_problem", "",
      "PyYAML gives a context mark only together with a problem mark, so `mark is None` never holds "
      "where the context is shown."),
-    ("cohortsim.config.errors.member", r"getattr\(x, field, \)",
+    ("cohortsim.core.errors.member", r"getattr\(x, field, \)",
      "Members are pydantic models, which always have the field (None when unset)."),
-    ("cohortsim.config.errors.fields_at", "",
+    ("cohortsim.core.errors.fields_at", "",
      "pydantic never puts '[key]' in the location of an unknown-key error (the only error that asks for "
      "the fields), and a non-string part is an index, which `model_fields.get` misses either way."),
     ("cohortsim.metrics.report.summary_tables", "",

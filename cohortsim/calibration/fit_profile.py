@@ -26,9 +26,9 @@ import numpy as np
 from cohortsim.calibration import fits
 from cohortsim.calibration.fits import Fit, FitError
 from cohortsim.config.device import DeviceProfile
-from cohortsim.config.errors import ConfigError
 from cohortsim.config.scenario import Network
-from cohortsim.recordings.tables import DIAGNOSTICS_TOPIC, STAGE_TOPIC, Tables, topic
+from cohortsim.core.errors import ConfigError
+from cohortsim.formats.tables import DIAGNOSTICS_TOPIC, STAGE_TOPIC, Tables, topic
 
 PARTS = ("service", "power", "platform", "battery", "radio")
 """What ``--keep`` can leave as in the base profile (no fit, no error)."""

@@ -21,10 +21,10 @@ from typing import Any
 
 import yaml
 
-from cohortsim import atomic
 from cohortsim.calibration.fit_profile import Calibration
 from cohortsim.calibration.fits import Fit
-from cohortsim.config.errors import ConfigError
+from cohortsim.core import atomic
+from cohortsim.core.errors import ConfigError
 
 # where each fitted number goes in the profile or in the network block
 TARGETS = {
@@ -119,7 +119,7 @@ def write(cal: Calibration, out: Path, report_dir: Path | None, sources: list[st
     """Write the profile and the report folder; returns both paths. ``base``: the base
     profile's fields, with the base network's under ``network`` (the report's "base" column).
     What calibrate did not write is replaced only with ``force`` (``check_targets``)."""
-    from cohortsim.plots.calibration import calibration_figures
+    from cohortsim.calibration.figures import calibration_figures  # matplotlib: only when writing
 
     out = Path(out)
     report_dir = report_folder(out, report_dir)

@@ -21,9 +21,9 @@ try:  # typer >= 0.2x vendors click; older releases depend on it
 except ImportError:  # pragma: no cover - depends on the installed typer
     import click.exceptions as click_exc
 
-from cohortsim.config.errors import ConfigError, one_line
+from cohortsim.core.errors import ConfigError, one_line
+from cohortsim.core.workers import Interrupted, left_blocked
 from cohortsim.protocol.registry import SchedulerError
-from cohortsim.workers import Interrupted, left_blocked
 
 if TYPE_CHECKING:
     from cohortsim.config.scenario import Scenario
@@ -53,7 +53,7 @@ app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_
 
 def _version(value: bool) -> None:
     if value:
-        from cohortsim import __version__
+        from cohortsim.core.version import __version__
 
         typer.echo(f"cohortsim {__version__}")
         raise typer.Exit(0)
@@ -126,7 +126,7 @@ def record_command(folder: Path) -> None:
     """``folder/command.txt``: the command line that made the folder (the report page shows it)."""
     import shlex
 
-    from cohortsim import atomic
+    from cohortsim.core import atomic
 
     atomic.write_text(folder / "command.txt", shlex.join(["cohortsim", *sys.argv[1:]]) + "\n")
 

@@ -7,9 +7,9 @@ from typing import Annotated
 
 import typer
 
-from cohortsim import atomic
 from cohortsim.cli import SET_HELP, app, apply_sets, check_duration
 from cohortsim.cli.compare import parse_seeds
+from cohortsim.core import atomic
 
 
 @app.command()

@@ -13,7 +13,6 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from cohortsim import atomic
 from cohortsim.cli import (
     SET_HELP,
     app,
@@ -23,10 +22,11 @@ from cohortsim.cli import (
     reports_interrupts,
 )
 from cohortsim.cli.progress import RunProgress
-from cohortsim.compare import compare as run_compare
 from cohortsim.config.loading import load_scenario, portable_dump, with_changes
+from cohortsim.core import atomic
+from cohortsim.core.workers import Interrupted
+from cohortsim.experiments.compare import compare as run_compare
 from cohortsim.protocol.registry import SchedulerError, make_scheduler, resolve_scheduler
-from cohortsim.workers import Interrupted
 
 
 def parse_seeds(text: str) -> list[int]:

@@ -12,14 +12,14 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from cohortsim import atomic
 from cohortsim.cli import SET_HELP, app, apply_sets, check_duration, reports_interrupts
 from cohortsim.cli.compare import parse_seeds
 from cohortsim.cli.progress import RunProgress
 from cohortsim.config import bounded
-from cohortsim.config.errors import ConfigError
 from cohortsim.config.loading import load_scenario, with_changes
-from cohortsim.gate import (
+from cohortsim.core import atomic
+from cohortsim.core.errors import ConfigError
+from cohortsim.experiments.gate import (
     BASELINE_KIND,
     DEFAULT_TOLERANCE,
     METRICS,

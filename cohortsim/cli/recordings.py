@@ -8,9 +8,9 @@ from typing import Annotated
 
 import typer
 
-from cohortsim import atomic
 from cohortsim.cli import app
-from cohortsim.config.errors import ConfigError
+from cohortsim.core import atomic
+from cohortsim.core.errors import ConfigError
 
 
 @app.command()
@@ -66,7 +66,7 @@ def calibrate(
     from cohortsim.calibration.fit_profile import calibrate as fit
     from cohortsim.config.loading import load_device, load_scenario
     from cohortsim.config.scenario import Network
-    from cohortsim.recordings.read import read_recording
+    from cohortsim.formats.read import read_recording
 
     keep_t = tuple(keep or [])
     bad = [k for k in keep_t if k not in PARTS]

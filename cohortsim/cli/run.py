@@ -8,10 +8,10 @@ from typing import Annotated
 
 import typer
 
-from cohortsim import atomic
 from cohortsim.api import run as run_api
 from cohortsim.cli import SET_HELP, app, apply_sets, check_duration, record_command
 from cohortsim.config.loading import load_scenario, with_changes
+from cohortsim.core import atomic
 from cohortsim.metrics.report import print_summary
 from cohortsim.protocol.registry import make_scheduler
 

@@ -23,8 +23,8 @@ def sweep(
 ) -> None:
     """Run every point x scheduler x seed; append one row per run as it finishes."""
     from cohortsim.cli.progress import RunProgress
-    from cohortsim.sweep.runner import run_sweep
-    from cohortsim.sweep.spec import load_sweep
+    from cohortsim.experiments.sweep.runner import run_sweep
+    from cohortsim.experiments.sweep.spec import load_sweep
 
     if backend not in ("local", "ray"):
         raise typer.BadParameter(f"--backend must be local or ray (got {backend!r})")
@@ -67,9 +67,9 @@ def plot_sweep(
     """Draw metrics against a swept parameter, one line per scheduler, with 95 % CIs.
 
     The intervals are over seeds; a categorical parameter gets bars instead of lines."""
+    from cohortsim.experiments.sweep.rows import parameter_columns, read_rows
     from cohortsim.plots import _save
     from cohortsim.plots.sweep import sweep_figure
-    from cohortsim.sweep.rows import read_rows
 
     if not rows_file.is_file():
         raise typer.BadParameter(f"{rows_file} not found")
@@ -82,7 +82,7 @@ def plot_sweep(
             raise typer.BadParameter(f"{name} {col!r} is not a column of {rows_file}")
     stem = out or rows_file.with_suffix("")
     stem.parent.mkdir(parents=True, exist_ok=True)
-    paths = _save(sweep_figure(rows, metrics, param), stem.parent, stem.name)
+    paths = _save(sweep_figure(rows, metrics, param, parameter_columns(list(rows[0]))), stem.parent, stem.name)
     typer.echo("wrote " + ", ".join(str(p) for p in paths))
 
 
@@ -103,9 +103,9 @@ def fleet(
     """Write a synthetic fleet scenario (random-waypoint robots, neighbour-limited auctions)."""
     import yaml
 
-    from cohortsim import atomic
     from cohortsim.config.loading import validate_scenario
-    from cohortsim.fleetgen import generate_fleet
+    from cohortsim.core import atomic
+    from cohortsim.experiments.fleetgen import generate_fleet
 
     atomic.check_file_target(out, force, atomic.starts_with(FLEET_HEADER), "fleet")
 

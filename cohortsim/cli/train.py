@@ -11,7 +11,7 @@ import typer
 
 from cohortsim.cli import SET_HELP, app, apply_sets, reports_interrupts
 from cohortsim.cli.progress import RunProgress
-from cohortsim.workers import Interrupted
+from cohortsim.core.workers import Interrupted
 
 
 def parse_limits(text: str | None) -> dict[str, float]:

@@ -33,8 +33,8 @@ def validate(
     path = resolve_scenario_path(file)
     data = read_yaml(path)
     if isinstance(data, dict) and _SWEEP_KEYS <= data.keys() and "fleet" not in data:
-        from cohortsim.sweep.runner import plan
-        from cohortsim.sweep.spec import load_sweep
+        from cohortsim.experiments.sweep.runner import plan
+        from cohortsim.experiments.sweep.spec import load_sweep
 
         spec, base, resolved = load_sweep(path, plugins="form")  # validate never imports a plugin
         typer.echo(f"ok: sweep {spec.name!r} on {base.name!r}: {len(resolved)} points x "
@@ -57,11 +57,11 @@ def validate(
 
 def _schemas() -> dict[str, type]:
     """Every file cohortsim reads or writes, by the name ``cohortsim schema`` takes."""
-    from cohortsim.gate import QosBaseline
+    from cohortsim.experiments.gate import QosBaseline
+    from cohortsim.experiments.sweep.rows import SweepRow
     from cohortsim.metrics.summary import SummaryDocument
     from cohortsim.rl.checkpoint import PolicyCard
     from cohortsim.rl.dataset import DatasetHeader
-    from cohortsim.sweep.rows import SweepRow
 
     return {"scenario": Scenario, "device": DeviceProfile, "summary": SummaryDocument,
             "baseline": QosBaseline, "card": PolicyCard, "dataset": DatasetHeader,

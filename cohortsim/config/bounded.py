@@ -17,7 +17,7 @@ from typing import Any
 import yaml
 from yaml.nodes import MappingNode, Node, SequenceNode
 
-from cohortsim.config.errors import ConfigError
+from cohortsim.core.errors import ConfigError
 
 MAX_BYTES = 8 * 1024 * 1024
 """The largest YAML or JSON input read (8 MiB: a fleet of thousands of devices is far smaller)."""

@@ -9,7 +9,7 @@ from typing import Any, TypeVar
 
 from pydantic import BaseModel, ConfigDict, ValidationError
 
-from cohortsim.config.errors import ConfigError, format_validation_error
+from cohortsim.core.errors import ConfigError, format_validation_error
 
 
 class Document(BaseModel):

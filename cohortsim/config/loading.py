@@ -17,7 +17,9 @@ from pydantic import ValidationError
 
 from cohortsim.config import bounded
 from cohortsim.config.device import DeviceProfile
-from cohortsim.config.errors import (
+from cohortsim.config.scenario import FleetMember, Scenario, TraceMobility, WaypointMobility
+from cohortsim.config.workload import STAGES
+from cohortsim.core.errors import (
     ConfigError,
     did_you_mean,
     format_validation_error,
@@ -25,8 +27,6 @@ from cohortsim.config.errors import (
     member,
     one_line,
 )
-from cohortsim.config.scenario import FleetMember, Scenario, TraceMobility, WaypointMobility
-from cohortsim.config.workload import STAGES
 
 DEFAULT_SCENARIO = "paper-3robots"
 

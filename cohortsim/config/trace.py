@@ -7,7 +7,8 @@ import csv
 import math
 from pathlib import Path
 
-from cohortsim.config.errors import ConfigError
+from cohortsim.core.errors import ConfigError
+from cohortsim.formats.read import read_recording
 
 MAX_START_GAP_M = 0.5
 """How far a member's position_m may lie from where its trace starts."""
@@ -36,8 +37,6 @@ def read_trace(path: Path, device: str) -> list[tuple[float, float, float]]:
     """(t, x, y) samples of ``device``, in file order, as written (not yet shifted or checked)."""
     if path.is_file() and path.suffix == ".csv":
         return _from_csv(path, device)
-    from cohortsim.recordings.read import read_recording  # recordings build on config: import late
-
     odom = read_recording(path).of("odom", device)
     t, x, y = odom["t"], odom["x_m"], odom["y_m"]
     return list(zip(t, x, y, strict=True))  # pragma: no mutate (one table's columns: equal lengths)

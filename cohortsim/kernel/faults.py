@@ -12,10 +12,10 @@ from typing import Protocol
 
 import simpy
 
+from cohortsim.core.rng import Streams
 from cohortsim.kernel.frames import Cause
 from cohortsim.kernel.holdings import Holdings
 from cohortsim.models.device import Device
-from cohortsim.rng import Streams
 
 
 class World(Protocol):

@@ -23,12 +23,12 @@ from collections.abc import Generator
 import simpy
 
 from cohortsim.config.scenario import Network as NetworkConfig
+from cohortsim.core.rng import Streams
 from cohortsim.kernel.counters import Collector
 from cohortsim.models.device import Device
 from cohortsim.models.radio import DOWN, LinkState, RadioModel, ShadowingProcess
 from cohortsim.models.route import SAME, Route, direct, via_access_point
 from cohortsim.models.slots import Slots
-from cohortsim.rng import Streams
 
 
 class Network:

@@ -17,6 +17,7 @@ from cohortsim.config.device import DeviceProfile
 from cohortsim.config.loading import resolve_profiles
 from cohortsim.config.scenario import Scenario
 from cohortsim.config.workload import STAGES
+from cohortsim.core.rng import Streams
 from cohortsim.kernel import faults
 from cohortsim.kernel.bid_window import BidWindow
 from cohortsim.kernel.counters import Collector
@@ -34,7 +35,6 @@ from cohortsim.protocol.contract import (
     StageFacts,
 )
 from cohortsim.protocol.registry import failure, make_scheduler
-from cohortsim.rng import Streams
 
 
 class ConservationError(RuntimeError):

@@ -18,7 +18,7 @@ import numpy as np
 from matplotlib.animation import FuncAnimation, PillowWriter
 from matplotlib.figure import Figure
 
-from cohortsim import atomic
+from cohortsim.core import atomic
 from cohortsim.plots.events import STYLES, event_class
 
 

@@ -7,14 +7,14 @@ A numeric parameter gives a line per scheduler with a CI band; a categorical one
 from __future__ import annotations
 
 from collections import defaultdict
+from collections.abc import Sequence
 
 import numpy as np
 from matplotlib.figure import Figure
 
-from cohortsim.compare import mean_ci95
+from cohortsim.core.stats import mean_ci95
 from cohortsim.metrics.catalogue import for_column
 from cohortsim.plots.style import color, label
-from cohortsim.sweep.rows import parameter_columns
 
 
 def _numeric(values: set[str]) -> bool:
@@ -55,15 +55,16 @@ def _panel(ax, groups: dict[str, dict[str, list[float]]], numeric: bool, xs: lis
         ax.set_xticks(range(len(xs)), xs)
 
 
-def sweep_figure(rows: list[dict[str, str]], metric: str | list[str], param: str, title: str = "") -> Figure:
+def sweep_figure(rows: list[dict[str, str]], metric: str | list[str], param: str,
+                 swept: Sequence[str] = (), title: str = "") -> Figure:
     """Rows from a sweep file: ``metric`` (one panel each) against ``param``, one series per
-    scheduler. A second swept parameter gives one row of panels per value, rather than being
-    averaged in silently; any further ones are averaged over, and the title says so."""
+    scheduler. ``swept`` names every swept parameter column (``sweep.rows.parameter_columns``):
+    a second one that varies gives one row of panels per value, rather than being averaged in
+    silently; any further ones are averaged over, and the title says so."""
     metrics = [metric] if isinstance(metric, str) else list(metric)
     values = {r[param] for r in rows if r.get(param, "") != ""}
     numeric = _numeric(values)
     xs = sorted(values, key=float) if numeric else sorted(values)
-    swept = parameter_columns(list(rows[0])) if rows else []
     others = [c for c in swept if c != param and len({r.get(c) for r in rows}) > 1]
     facet = others[0] if others else None
     pooled = others[1:]

@@ -15,7 +15,7 @@ from importlib.metadata import entry_points
 from pathlib import Path
 from typing import Any
 
-from cohortsim.config.errors import did_you_mean
+from cohortsim.core.errors import did_you_mean
 from cohortsim.protocol.contract import Scheduler
 
 BUILTINS: dict[str, str] = {

@@ -14,9 +14,9 @@ from typing import Any, Literal
 
 import torch
 
-from cohortsim import atomic
 from cohortsim.config.documents import Document, read_document
-from cohortsim.config.errors import ConfigError
+from cohortsim.core import atomic
+from cohortsim.core.errors import ConfigError
 from cohortsim.rl.networks import Critic, SharedActor
 from cohortsim.rl.spec import AGENT_DIM, AGENT_FIELDS
 

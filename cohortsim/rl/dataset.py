@@ -24,8 +24,9 @@ from typing import Any, Literal
 
 import numpy as np
 
-from cohortsim import atomic
 from cohortsim.config.documents import Document, read_document
+from cohortsim.config.fingerprint import fingerprint
+from cohortsim.core import atomic
 from cohortsim.protocol.auction import BID_MAX, clip_bid, winner_index
 from cohortsim.protocol.contract import Scheduler, SchedulerContext
 from cohortsim.protocol.observation import C_FIELDS, OBS_DIM, BidderView
@@ -141,9 +142,7 @@ def collect_run(scenario: Any, scheduler: str, seed: int) -> tuple[dict[str, Any
 
 
 def header(world: Any, scheduler: str, seed: int) -> dict[str, Any]:
-    from cohortsim import __version__
-    from cohortsim.gate import fingerprint
-
+    from cohortsim.core.version import __version__
     return {"dataset_version": DATASET_VERSION, "cohortsim_version": __version__,
             "observation_fields": list(AGENT_FIELDS), "context_fields": list(C_FIELDS),
             "slots": [{"id": d.id, "profile": d.profile.name, "role": d.role} for d in world.devices],

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cohortsim.config.errors import ConfigError
+from cohortsim.core.errors import ConfigError
 from cohortsim.protocol.auction import BID_MAX
 from cohortsim.protocol.contract import Scheduler, SchedulerContext
 from cohortsim.protocol.observation import BidderView

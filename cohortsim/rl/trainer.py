@@ -34,9 +34,10 @@ from typing import Any
 import numpy as np
 import torch
 
-from cohortsim.config.errors import ConfigError
+from cohortsim.config.fingerprint import fingerprint
 from cohortsim.config.loading import with_changes
 from cohortsim.config.scenario import Scenario
+from cohortsim.core.errors import ConfigError
 from cohortsim.rl.awr import AWRConfig, states, train_awr
 from cohortsim.rl.bc import BCConfig, agreement, train_bc
 from cohortsim.rl.checkpoint import save_policy
@@ -87,8 +88,6 @@ class TrainSettings:
 
     def identity(self) -> dict[str, Any]:
         """What a resumed run must share with the run it continues."""
-        from cohortsim.gate import fingerprint
-
         d = {k: v for k, v in asdict(self).items()
              if k not in ("scenario", "updates", "eval_seeds", "eval_duration_s", "command")}
         d["scenario"] = fingerprint(self.scenario)
@@ -467,9 +466,7 @@ class Trainer:
         self.progress("resume", {"update": self.update, "episode": self.episode, "done": self.done})
 
     def card(self) -> dict[str, Any]:
-        from cohortsim import __version__
-        from cohortsim.gate import fingerprint
-
+        from cohortsim.core.version import __version__
         s = self.s
         return {"cohortsim_version": __version__, "scenario": s.scenario.name,
                 "protocol_offer": s.scenario.protocol.offer,

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 from pydantic import Field, ValidationError
 
-from cohortsim.config.errors import format_validation_error
+from cohortsim.core.errors import format_validation_error
 from cohortsim.models.radio import RadioModel
 from cohortsim.models.route import direct, via_access_point
 from cohortsim.protocol.contract import Scheduler, SchedulerContext

@@ -6,7 +6,6 @@ from __future__ import annotations
 import pytest
 import yaml
 
-from cohortsim.config.errors import ConfigError
 from cohortsim.config.loading import (
     load_device,
     load_scenario,
@@ -16,6 +15,7 @@ from cohortsim.config.loading import (
     validate_scenario,
     with_changes,
 )
+from cohortsim.core.errors import ConfigError
 from tests.paths import ROOT
 
 

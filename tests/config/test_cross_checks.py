@@ -15,8 +15,8 @@ from typing import Any
 import pytest
 import yaml
 
-from cohortsim.config.errors import ConfigError
 from cohortsim.config.loading import bundled_scenarios, validate_scenario
+from cohortsim.core.errors import ConfigError
 
 
 def _paper() -> dict[str, Any]:

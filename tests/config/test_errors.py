@@ -11,8 +11,8 @@ from typing import Any
 import pytest
 import yaml
 
-from cohortsim.config.errors import ConfigError, format_loc, join_key, one_line
 from cohortsim.config.loading import bundled_scenarios, load_scenario, validate_scenario
+from cohortsim.core.errors import ConfigError, format_loc, join_key, one_line
 
 BASE: dict[str, Any] = json.loads(json.dumps(yaml.safe_load(bundled_scenarios()["paper-3robots"].read_text())))
 

@@ -17,8 +17,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import cohortsim as cs
-from cohortsim.config.errors import ConfigError
 from cohortsim.config.loading import bundled_devices, bundled_scenarios, load_scenario
+from cohortsim.core.errors import ConfigError
 from cohortsim.protocol.registry import SchedulerError
 
 SCENARIO = json.loads(json.dumps(yaml.safe_load(bundled_scenarios()["fault-sprint"].read_text())))

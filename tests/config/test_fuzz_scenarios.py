@@ -17,9 +17,9 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from cohortsim.config.errors import ConfigError
 from cohortsim.config.loading import bundled_scenarios, validate_scenario
 from cohortsim.config.scenario import Scenario
+from cohortsim.core.errors import ConfigError
 from tests.paths import ROOT
 
 MODULE = "cohortsim" if importlib.util.find_spec("cohortsim.__main__") else "cohortsim.cli"

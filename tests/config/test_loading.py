@@ -11,8 +11,8 @@ from pathlib import Path
 import pytest
 
 from cohortsim.config import loading
-from cohortsim.config.errors import ConfigError
 from cohortsim.config.loading import load_device, read_yaml, resolve_scenario_path
+from cohortsim.core.errors import ConfigError
 from tests.paths import ROOT
 
 

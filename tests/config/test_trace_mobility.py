@@ -6,7 +6,7 @@ from __future__ import annotations
 import pytest
 
 import cohortsim as cs
-from cohortsim.config.errors import ConfigError
+from cohortsim.core.errors import ConfigError
 
 SPOT = "fleet.spot.mobility"
 

@@ -10,7 +10,7 @@ import pytest
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError, model_validator
 from pydantic_core import PydanticCustomError
 
-from cohortsim.config.errors import _discriminator, format_validation_error
+from cohortsim.core.errors import _discriminator, format_validation_error
 
 
 class Walk(BaseModel):
@@ -135,14 +135,14 @@ def test_an_error_that_reuses_a_known_kind_without_its_context_keeps_its_own_wor
 
 
 def test_lengths_are_counted_in_words_one_character_or_many():
-    from cohortsim.config.errors import _chars, _did_you_mean
+    from cohortsim.core.errors import _chars, _did_you_mean
 
     assert (_chars(1), _chars(2), _chars(0)) == ("1 character", "2 characters", "0 characters")
     assert _did_you_mean((), Robot) == ""  # an unknown key of the top level has no parent
 
 
 def test_a_member_is_named_by_a_plain_id_unless_it_reads_as_an_index():
-    from cohortsim.config.errors import member
+    from cohortsim.core.errors import member
 
     assert [member([{"id": i}], 0) for i in ("-1", "7", "X5", "a-1")] == ["[0]", "[0]", ".X5", ".a-1"]
     assert member([{"id": "a"}, {"id": "a"}], 1) == "[1]"  # not unique

@@ -65,7 +65,7 @@ def test_an_unreachable_member_is_masked_out_and_keeps_the_host_waiting_the_whol
 def test_a_limited_call_goes_to_the_nearest_neighbours_at_the_link_refresh_tick():
     """network.max_bidders: the host calls its k nearest devices that are up, as a scan of
     everyone's position at the current link-refresh tick finds them, and never itself."""
-    from cohortsim.fleetgen import generate_fleet
+    from cohortsim.experiments.fleetgen import generate_fleet
 
     data = generate_fleet(14, executors=4, seed=5)
     data["network"]["max_bidders"] = 3
@@ -93,7 +93,7 @@ def test_a_limited_call_goes_to_the_nearest_neighbours_at_the_link_refresh_tick(
 def test_the_neighbour_lists_and_the_links_read_positions_at_one_tick():
     """At 1.0 s and 10.0 s on the 0.1 s grid, floor(now / step) and now // step disagree (0.1 is
     not exact in binary); the bid window asks the network for its tick, so both read the same."""
-    from cohortsim.fleetgen import generate_fleet
+    from cohortsim.experiments.fleetgen import generate_fleet
 
     data = generate_fleet(14, executors=4, seed=5)
     data["network"]["max_bidders"] = 3

@@ -10,11 +10,11 @@ import simpy
 
 import cohortsim as cs
 from cohortsim.config.loading import with_changes
+from cohortsim.core.rng import Streams
 from cohortsim.kernel.counters import Collector
 from cohortsim.kernel.network import Network
 from cohortsim.kernel.world import World
 from cohortsim.metrics.summary import channel_series
-from cohortsim.rng import Streams
 from tests.models.test_radio import CFG, _Dev
 
 

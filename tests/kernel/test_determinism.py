@@ -54,7 +54,7 @@ def test_changing_the_scheduler_leaves_arrivals_failures_and_shadowing_identical
 
 
 def test_streams_are_keyed_by_name_not_by_order():
-    from cohortsim.rng import Streams
+    from cohortsim.core.rng import Streams
 
     s = Streams(11)
     first = s.py("arrivals", "husky", "clip").random()

@@ -9,7 +9,7 @@ import json
 import pytest
 
 import cohortsim as cs
-from cohortsim.config.errors import ConfigError
+from cohortsim.core.errors import ConfigError
 from cohortsim.kernel.trace import TRACE_COLUMNS, CsvSink, ListSink
 from cohortsim.metrics.summary import read_summary
 

@@ -8,8 +8,8 @@ import shutil
 import pytest
 
 import cohortsim as cs
-from cohortsim.config.errors import ConfigError
 from cohortsim.config.loading import with_changes
+from cohortsim.core.errors import ConfigError
 from cohortsim.kernel.world import World
 
 
@@ -87,7 +87,7 @@ class _Keeps(cs.Scheduler):
 
 
 def test_a_scheduler_starts_with_its_own_stream_the_clock_and_the_offer_rule(sprint):
-    from cohortsim.rng import Streams
+    from cohortsim.core.rng import Streams
 
     sc = with_changes(sprint, {"protocol.offer": "processor"})
     keeps = _Keeps()

@@ -8,10 +8,10 @@ import pytest
 import simpy
 
 from cohortsim.config.scenario import Network as NetworkConfig
+from cohortsim.core.rng import Streams
 from cohortsim.kernel.counters import Collector
 from cohortsim.kernel.network import Network
 from cohortsim.models.radio import PHY_RATE_MBPS, SENSITIVITY_DBM, RadioModel
-from cohortsim.rng import Streams
 
 CFG = NetworkConfig(topology="ad_hoc", shadowing={"sigma_db": 0.0})
 

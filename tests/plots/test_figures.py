@@ -193,7 +193,7 @@ def test_a_dual_that_never_moves_is_dashed_and_says_so():
 
 
 def test_the_energy_figure_tells_coinciding_schedulers_apart_and_keeps_the_legend_below():
-    from cohortsim.compare import compare
+    from cohortsim.experiments.compare import compare
     from cohortsim.plots.bars import energy_figure
 
     data = compare(cs.load_scenario("paper-3robots"), ["local", "auction", "ga"], [0], duration_s=30).to_dict()

@@ -7,7 +7,7 @@ import json
 import pytest
 
 import cohortsim as cs
-from cohortsim.config.errors import ConfigError
+from cohortsim.core.errors import ConfigError
 from cohortsim.protocol.contract import Scheduler
 from cohortsim.protocol.registry import make_scheduler
 from cohortsim.schedulers.auction import AuctionScheduler

@@ -115,8 +115,8 @@ def test_a_scheduler_name_becomes_a_file_name_by_replacing_what_file_systems_ref
 
 
 def _raises_inside_cohortsim() -> None:
-    # cohortsim.rng is outside the mutated packages: no mutation wrapper stands between
-    from cohortsim.rng import Streams
+    # cohortsim.core.rng is outside the mutated packages: no mutation wrapper stands between
+    from cohortsim.core.rng import Streams
 
     Streams(-1)
 
@@ -134,7 +134,7 @@ def test_a_scheduler_failure_names_the_innermost_line_of_the_schedulers_own_code
     # only cohortsim's own frames: the innermost of them
     caught.__traceback__ = caught.__traceback__.tb_next.tb_next
     message = str(registry.failure(local, "decide", caught))
-    assert "/cohortsim/rng.py:" in message and " in __init__(): ValueError: " in message
+    assert "/cohortsim/core/rng.py:" in message and " in __init__(): ValueError: " in message
     # never raised, so no frames at all: no place
     assert str(registry.failure(local, "bids", RuntimeError("odd"))) == (
         "scheduler 'local' (cohortsim.schedulers.local.LocalScheduler) failed in bids(): RuntimeError: odd")

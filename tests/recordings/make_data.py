@@ -19,7 +19,7 @@ SCENARIO = DATA / "roundtrip.yaml"
 MCAP = DATA / "roundtrip.mcap"
 
 
-def fresh_tables():  # noqa: ANN201 - cohortsim.recordings.tables.Tables
+def fresh_tables():  # noqa: ANN201 - cohortsim.formats.tables.Tables
     """The tables of a fresh run of the round-trip scenario, as the export makes them."""
     with tempfile.TemporaryDirectory() as tmp:
         cs.run(cs.load_scenario(SCENARIO), "auction", out_dir=Path(tmp) / "run")

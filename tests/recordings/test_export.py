@@ -13,10 +13,10 @@ import pytest
 pytest.importorskip("rosbags")
 pytest.importorskip("mcap")
 
-from cohortsim.config.errors import ConfigError  # noqa: E402
+from cohortsim.core.errors import ConfigError  # noqa: E402
+from cohortsim.formats.read import read_recording  # noqa: E402
+from cohortsim.formats.tables import COLUMNS, Tables  # noqa: E402
 from cohortsim.recordings.export import write_bag, write_csv, write_mcap  # noqa: E402
-from cohortsim.recordings.read import read_recording  # noqa: E402
-from cohortsim.recordings.tables import COLUMNS, Tables  # noqa: E402
 from tests.clirun import run_cli  # noqa: E402
 from tests.recordings.make_data import MCAP, fresh_tables  # noqa: E402
 

@@ -17,9 +17,9 @@ pytest.importorskip("scipy")
 
 import cohortsim as cs  # noqa: E402
 from cohortsim.calibration.fit_profile import calibrate  # noqa: E402
-from cohortsim.config.errors import ConfigError  # noqa: E402
 from cohortsim.config.loading import load_device, with_changes  # noqa: E402
-from cohortsim.recordings.read import read_recording  # noqa: E402
+from cohortsim.core.errors import ConfigError  # noqa: E402
+from cohortsim.formats.read import read_recording  # noqa: E402
 from tests.clirun import run_cli  # noqa: E402
 from tests.recordings.make_data import MCAP, SCENARIO, fresh_tables  # noqa: E402
 from tests.recordings.test_export import same_tables  # noqa: E402

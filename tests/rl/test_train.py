@@ -10,7 +10,7 @@ import pytest
 torch = pytest.importorskip("torch")
 
 import cohortsim as cs  # noqa: E402
-from cohortsim.config.errors import ConfigError  # noqa: E402
+from cohortsim.core.errors import ConfigError  # noqa: E402
 from cohortsim.rl.awr import AWRConfig  # noqa: E402
 from cohortsim.rl.bc import BCConfig  # noqa: E402
 from cohortsim.rl.mappo import PPOConfig  # noqa: E402

@@ -7,7 +7,7 @@ import random
 import pytest
 
 import cohortsim as cs
-from cohortsim.conformance import check_scheduler
+from cohortsim.experiments.conformance import check_scheduler
 
 
 class UsesGlobalRandom(cs.Scheduler):

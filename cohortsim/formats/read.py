@@ -15,8 +15,8 @@ import math
 from pathlib import Path
 from typing import Any
 
-from cohortsim.config.errors import ConfigError
-from cohortsim.recordings.tables import (
+from cohortsim.core.errors import ConfigError
+from cohortsim.formats.tables import (
     COLUMNS,
     DIAGNOSTICS_TOPIC,
     MSGTYPES,

@@ -12,20 +12,20 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from cohortsim import atomic
 from cohortsim.api import run
-from cohortsim.compare import run_key
 from cohortsim.config.scenario import Scenario
-from cohortsim.sweep.rows import KEY_COLUMNS, RowFile, SweepRow, flatten, metric_columns
-from cohortsim.sweep.spec import SweepSpec
-from cohortsim.workers import Interrupted, run_all
+from cohortsim.core import atomic
+from cohortsim.core.workers import Interrupted, run_all
+from cohortsim.experiments.compare import run_key
+from cohortsim.experiments.sweep.rows import KEY_COLUMNS, RowFile, SweepRow, flatten, metric_columns
+from cohortsim.experiments.sweep.spec import SweepSpec
 
 Task = tuple[int, dict[str, Any], Scenario, str, int, str]
 """(point, parameters, scenario, scheduler, seed, run_key)."""
 
 
 def _execute(task: Task) -> dict[str, Any]:
-    from cohortsim import __version__
+    from cohortsim.core.version import __version__
 
     point, params, scenario, scheduler, seed, key = task
     summary = run(scenario, scheduler, seed).to_dict()

@@ -16,9 +16,9 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict
 
-from cohortsim import atomic
 from cohortsim.config import bounded
-from cohortsim.config.errors import ConfigError
+from cohortsim.core import atomic
+from cohortsim.core.errors import ConfigError
 from cohortsim.metrics.catalogue import sweep_metrics
 
 KEY_COLUMNS = ("point", "scheduler", "seed")

@@ -29,9 +29,9 @@ import numpy as np
 from pydantic import Field, ValidationError, model_validator
 
 from cohortsim.config.base import Strict
-from cohortsim.config.errors import ConfigError, format_validation_error
 from cohortsim.config.loading import load_scenario, read_yaml, with_changes
 from cohortsim.config.scenario import Scenario
+from cohortsim.core.errors import ConfigError, format_validation_error
 
 
 class RandomValues(Strict):

@@ -8,36 +8,19 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from cohortsim import atomic
 from cohortsim.api import run
-from cohortsim.config.loading import resolve_profiles, with_changes
-from cohortsim.config.scenario import Scenario, TraceMobility
+from cohortsim.config.fingerprint import resolved_inputs
+from cohortsim.config.loading import with_changes
+from cohortsim.config.scenario import Scenario
+from cohortsim.core import atomic
+from cohortsim.core.stats import mean_ci95
+from cohortsim.core.workers import Interrupted, run_all
 from cohortsim.protocol.registry import file_label, make_scheduler
-from cohortsim.workers import Interrupted, run_all
-
-# two-sided 95 % Student t critical values by degrees of freedom (1..30); normal beyond
-_T95 = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179,
-        2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064,
-        2.060, 2.056, 2.052, 2.048, 2.045, 2.042]
-
-
-def mean_ci95(values: Sequence[float]) -> tuple[float, float]:
-    """Mean and the half-width of its 95 % t confidence interval (nan for one value)."""
-    n = len(values)
-    if n == 0:
-        return math.nan, math.nan
-    mean = sum(values) / n
-    if n == 1:
-        return mean, math.nan
-    var = sum((v - mean) ** 2 for v in values) / (n - 1)
-    t = _T95[n - 2] if n - 2 < len(_T95) else 1.96
-    return mean, t * math.sqrt(var / n)
 
 
 def _one(args: tuple[Scenario, str, int, dict[str, Any]]) -> dict[str, Any]:
@@ -94,21 +77,11 @@ def run_file_name(scheduler: str, seed: int) -> str:
 def run_key(scenario: Scenario, scheduler: str, seed: int, options: dict[str, Any] | None = None) -> str:
     """What a stored run was computed from: the whole resolved scenario, the scheduler and its
     options, the seed and the release. A stored run with another key is computed again."""
-    from cohortsim import __version__
+    from cohortsim.core.version import __version__
 
     text = json.dumps([resolved_inputs(scenario), scheduler, options or {}, seed, __version__],
                       sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()
-
-
-def resolved_inputs(scenario: Scenario) -> dict[str, Any]:
-    """Everything a run of ``scenario`` reads: the scenario, and what it names by reference, the
-    device profiles' contents (a profile file can change under the same name) and the samples
-    of every trace it follows."""
-    profiles = resolve_profiles(scenario, scenario.base_dir)
-    return {"scenario": scenario.model_dump(mode="json"),
-            "profiles": {k: v.model_dump(mode="json") for k, v in profiles.items()},
-            "traces": {m.id: m.mobility._samples for m in scenario.fleet if isinstance(m.mobility, TraceMobility)}}
 
 
 def compare(scenario: Scenario, schedulers: Sequence[str], seeds: Sequence[int], *,
@@ -124,7 +97,7 @@ def compare(scenario: Scenario, schedulers: Sequence[str], seeds: Sequence[int],
     runs already stored for the same scenario, scheduler, seed and release are read back instead
     of computed: an interrupted comparison resumes where it stopped. A stored run that is not
     reused (other inputs, or a summary that does not fit its schema) is computed again, and
-    ``notice`` is told why. Ctrl-C raises :class:`cohortsim.workers.Interrupted` after the
+    ``notice`` is told why. Ctrl-C raises :class:`cohortsim.core.workers.Interrupted` after the
     pending runs are cancelled.
     """
     if duration_s is not None:
@@ -179,7 +152,7 @@ def _read_run(path: Path, key: str) -> tuple[dict[str, Any] | None, str | None]:
     """A stored run's summary if it was computed from ``key`` and fits the summary schema, and
     otherwise why not (None when there is simply no file: writes are atomic, so a run killed
     while writing leaves none)."""
-    from cohortsim.config.errors import ConfigError
+    from cohortsim.core.errors import ConfigError
     from cohortsim.metrics.summary import read_summary
 
     if not path.exists():

@@ -7,8 +7,6 @@ reproduces its baseline exactly and any difference is the change's own effect.
 
 from __future__ import annotations
 
-import hashlib
-import json
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -17,10 +15,11 @@ from xml.etree import ElementTree as ET
 
 from pydantic import Field
 
-from cohortsim.compare import compare, resolved_inputs
 from cohortsim.config.documents import Document, read_document
-from cohortsim.config.errors import ConfigError
+from cohortsim.config.fingerprint import fingerprint
 from cohortsim.config.scenario import Scenario
+from cohortsim.core.errors import ConfigError
+from cohortsim.experiments.compare import compare
 from cohortsim.metrics.catalogue import Metric, metric
 from cohortsim.protocol.registry import SchedulerError, check_named_in_file
 
@@ -41,16 +40,6 @@ DEFAULT_TOLERANCE = {"success_rate": 0.02, "latency_p95_s": 0.10, "energy_wh": 0
 """success_rate: absolute drop (fraction); latency_p95_s and energy_wh: relative increase;
 soc_drop_pct: absolute increase in percentage points."""
 RELATIVE = {"latency_p95_s", "energy_wh"}
-
-
-def fingerprint(scenario: Scenario) -> str:
-    """A hash of the scenario as run, with what it names by reference (the device profiles'
-    contents and the traces' samples: a profile file can change under the same name), the seed
-    excluded (the gate and the trainer set seeds themselves)."""
-    data = resolved_inputs(scenario)
-    data["scenario"].pop("seed", None)
-    blob = json.dumps(data, sort_keys=True, default=str).encode()
-    return hashlib.sha256(blob).hexdigest()[:16]
 
 
 def robot_metrics(summary: dict[str, Any]) -> dict[str, dict[str, float]]:
@@ -86,7 +75,7 @@ def _collect(scenario: Scenario, schedulers: dict[str, str], seeds: list[int],
 
 def make_baseline(scenario: Scenario, schedulers: dict[str, str], seeds: list[int],
                   jobs: int | None = None, progress: Progress = None) -> dict[str, Any]:
-    from cohortsim import __version__
+    from cohortsim.core.version import __version__
 
     values = _collect(scenario, schedulers, seeds, jobs, progress)
     return {
