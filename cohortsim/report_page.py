@@ -16,6 +16,14 @@ from typing import Any
 
 from cohortsim.core import atomic
 from cohortsim.core.errors import ConfigError
+from cohortsim.core.version import __version__
+from cohortsim.metrics.report import (
+    DEVICE_COLUMNS,
+    PIPELINE_COLUMNS,
+    device_rows,
+    pipeline_rows,
+)
+from cohortsim.metrics.summary import read_summary
 
 STYLE = """
 body { font: 15px/1.45 system-ui, sans-serif; margin: 2rem auto; max-width: 72rem; padding: 0 1rem;
@@ -64,12 +72,6 @@ def _table(header: list[str], rows: list[list[Any]], text_cols: int = 1) -> str:
 
 def _run_tables(s: dict[str, Any]) -> str:
     """The terminal report's two tables (``metrics.report``), as HTML."""
-    from cohortsim.metrics.report import (
-        DEVICE_COLUMNS,
-        PIPELINE_COLUMNS,
-        device_rows,
-        pipeline_rows,
-    )
 
     n = s["network"]
     net = (f"<p>Network: {n['bytes_moved'] / 1e6:.1f} MB moved, {n['control_messages']:,} control "
@@ -125,7 +127,6 @@ def _read_json(path: Path) -> Any:
 
 def build_report(folder: Path) -> str:
     """The page's HTML for ``folder`` (written by ``run --out`` or ``compare --out``)."""
-    from cohortsim.metrics.summary import read_summary
 
     folder = Path(folder)
     if (folder / "results.json").is_file():
@@ -155,7 +156,6 @@ def build_report(folder: Path) -> str:
         with (folder / "trace.csv").open(newline="", encoding="utf-8") as fh:
             n = sum(1 for _ in csv.reader(fh)) - 1
         trace_rows = f"<p>The folder's <code>trace.csv</code> has {n:,} stage records.</p>"
-    from cohortsim.core.version import __version__
 
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8">

@@ -26,6 +26,7 @@ import numpy as np
 from cohortsim.calibration import fits
 from cohortsim.calibration.fits import Fit, FitError
 from cohortsim.config.device import DeviceProfile
+from cohortsim.config.loading import validate_device
 from cohortsim.config.scenario import Network
 from cohortsim.core.errors import ConfigError
 from cohortsim.formats.tables import DIAGNOSTICS_TOPIC, STAGE_TOPIC, Tables, topic
@@ -117,7 +118,6 @@ def calibrate(recordings: list[Tables], device: str, base: DeviceProfile, networ
             _radio(recordings, device, base, network, net, done, kept)
     except FitError as exc:
         raise ConfigError([f"{exc} (--keep PART keeps the base profile's; parts: {', '.join(PARTS)})"]) from None
-    from cohortsim.config.loading import validate_device
 
     profile = validate_device(data, source=f"the profile fitted for {device}")
     try:

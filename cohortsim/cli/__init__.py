@@ -21,7 +21,10 @@ try:  # typer >= 0.2x vendors click; older releases depend on it
 except ImportError:  # pragma: no cover - depends on the installed typer
     import click.exceptions as click_exc
 
+from cohortsim.config.loading import with_changes
+from cohortsim.core import atomic
 from cohortsim.core.errors import ConfigError, one_line
+from cohortsim.core.version import __version__
 from cohortsim.core.workers import Interrupted, left_blocked
 from cohortsim.protocol.registry import SchedulerError
 
@@ -53,7 +56,6 @@ app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_
 
 def _version(value: bool) -> None:
     if value:
-        from cohortsim.core.version import __version__
 
         typer.echo(f"cohortsim {__version__}")
         raise typer.Exit(0)
@@ -86,7 +88,6 @@ def apply_sets(scenario: Scenario, sets: list[str] | None) -> Scenario:
         return scenario
     import yaml
 
-    from cohortsim.config.loading import with_changes
 
     changes = {}
     for item in sets:
@@ -126,7 +127,6 @@ def record_command(folder: Path) -> None:
     """``folder/command.txt``: the command line that made the folder (the report page shows it)."""
     import shlex
 
-    from cohortsim.core import atomic
 
     atomic.write_text(folder / "command.txt", shlex.join(["cohortsim", *sys.argv[1:]]) + "\n")
 

@@ -9,7 +9,11 @@ import typer
 
 from cohortsim.cli import SET_HELP, app, apply_sets, check_duration
 from cohortsim.cli.compare import parse_seeds
+from cohortsim.config.loading import load_scenario, with_changes
 from cohortsim.core import atomic
+from cohortsim.protocol.contract import Scheduler
+from cohortsim.protocol.registry import make_scheduler
+from cohortsim.rl.dataset import collect_run, save
 
 
 @app.command()
@@ -23,10 +27,6 @@ def collect(
     force: Annotated[bool, typer.Option("--force", help="Replace --out even if it is not a dataset cohortsim wrote.")] = False,
 ) -> None:
     """Run the scheduler and write D = {(o, a, m, robot_id, c, winner, reward terms, done)}."""
-    from cohortsim.config.loading import load_scenario, with_changes
-    from cohortsim.protocol.contract import Scheduler
-    from cohortsim.protocol.registry import make_scheduler
-    from cohortsim.rl.dataset import collect_run, save
 
     check_duration(duration)
     if out.suffix != ".npz":

@@ -22,11 +22,14 @@ from cohortsim.cli import (
     reports_interrupts,
 )
 from cohortsim.cli.progress import RunProgress
+from cohortsim.cli.run import parse_options, write_run_figures_from
 from cohortsim.config.loading import load_scenario, portable_dump, with_changes
 from cohortsim.core import atomic
 from cohortsim.core.workers import Interrupted
 from cohortsim.experiments.compare import compare as run_compare
+from cohortsim.metrics.summary import read_summary
 from cohortsim.protocol.registry import SchedulerError, make_scheduler, resolve_scheduler
+from cohortsim.report_page import write_report
 
 
 def parse_seeds(text: str) -> list[int]:
@@ -49,7 +52,6 @@ def parse_seeds(text: str) -> list[int]:
 def scheduler_options(items: list[str], schedulers: list[str]) -> dict[str, dict[str, object]]:
     """``ga.population=64`` -> {"ga": {"population": 64}}; the scheduler is the longest compared
     name before the dot (plugin names hold dots of their own), and each is checked at once."""
-    from cohortsim.cli.run import parse_options
 
     out: dict[str, dict[str, object]] = {}
     for item in items:
@@ -172,7 +174,6 @@ def _compare_into(out, sc, chosen, seed_list, per_scheduler, jobs, duration, set
     if out is not None:
         typer.echo(figures_line(out))
         if report:
-            from cohortsim.report_page import write_report
 
             typer.echo(f"wrote {write_report(out)}")
 
@@ -181,7 +182,7 @@ def _write(data: dict, out: Path, scenario: object) -> None:
     """results.json (atomically), the resolved scenario, the command, and every figure."""
     import yaml
 
-    from cohortsim.plots import write_all
+    from cohortsim.plots import write_all  # matplotlib: only when figures are drawn
 
     out.mkdir(parents=True, exist_ok=True)
     atomic.write_text(out / "results.json", json.dumps(data))
@@ -195,13 +196,11 @@ def plot(
     results_dir: Annotated[Path, typer.Argument(help="A folder written by `cohortsim compare --out` or `cohortsim run --out`.")],
 ) -> None:
     """Redraw every figure of a compare folder or of a run folder."""
-    from cohortsim.metrics.summary import read_summary
-    from cohortsim.plots import write_all
+    from cohortsim.plots import write_all  # matplotlib: only when figures are drawn
 
     path = results_dir / "results.json"
     run_summary = results_dir / "summary.json"
     if not path.is_file() and run_summary.is_file():
-        from cohortsim.cli.run import write_run_figures_from
 
         if not (results_dir / "trace.csv").is_file():
             raise typer.BadParameter(f"{results_dir}/trace.csv not found (a `run --out` folder has one)")
@@ -236,7 +235,6 @@ def report_cmd(
     """Write one self-contained HTML page of a run or compare folder.
 
     The page holds the tables, figures, events, the resolved scenario and the command. It opens offline, with no server."""
-    from cohortsim.report_page import write_report
 
     if not folder.is_dir():
         raise typer.BadParameter(f"{folder} is not a folder")

@@ -8,9 +8,16 @@ from typing import Annotated
 
 import typer
 
+from cohortsim.calibration import report
+from cohortsim.calibration.fit_profile import PARTS
+from cohortsim.calibration.fit_profile import calibrate as fit
 from cohortsim.cli import app
+from cohortsim.config.loading import load_device, load_scenario
+from cohortsim.config.scenario import Network
 from cohortsim.core import atomic
 from cohortsim.core.errors import ConfigError
+from cohortsim.formats.read import read_recording
+from cohortsim.recordings import export as ex
 
 
 @app.command()
@@ -23,7 +30,6 @@ def export(
     force: Annotated[bool, typer.Option("--force", help="Replace an existing --mcap file that is not an MCAP recording.")] = False,
 ) -> None:
     """Write a simulated run as a ROS 2 recording: odometry, battery, diagnostics, links, stage events."""
-    from cohortsim.recordings import export as ex
 
     if storage not in ("mcap", "sqlite3"):
         raise typer.BadParameter(f"--storage must be mcap or sqlite3 (got {storage!r})")
@@ -61,12 +67,6 @@ def calibrate(
     force: Annotated[bool, typer.Option("--force", help="Replace --out and --report-dir even if calibrate did not write them.")] = False,
 ) -> None:
     """Fit a device profile (and the radio's parameters) to recordings of a robot."""
-    from cohortsim.calibration import report
-    from cohortsim.calibration.fit_profile import PARTS
-    from cohortsim.calibration.fit_profile import calibrate as fit
-    from cohortsim.config.loading import load_device, load_scenario
-    from cohortsim.config.scenario import Network
-    from cohortsim.formats.read import read_recording
 
     keep_t = tuple(keep or [])
     bad = [k for k in keep_t if k not in PARTS]

@@ -13,7 +13,9 @@ from cohortsim.cli import SET_HELP, app, apply_sets, check_duration, record_comm
 from cohortsim.config.loading import load_scenario, with_changes
 from cohortsim.core import atomic
 from cohortsim.metrics.report import print_summary
+from cohortsim.metrics.summary import read_summary
 from cohortsim.protocol.registry import make_scheduler
+from cohortsim.report_page import write_report
 
 
 def parse_options(pairs: list[str]) -> dict[str, object]:
@@ -89,7 +91,6 @@ def run(
         typer.echo(f"wrote {out}/summary.json, trace.csv, telemetry.csv, scenario.yaml and "
                    f"{len(files) // 2} figures (PNG + SVG)")
         if report:
-            from cohortsim.report_page import write_report
 
             typer.echo(f"wrote {write_report(out)}")
 
@@ -99,7 +100,7 @@ def write_run_figures_from(folder: Path) -> list[Path]:
     import csv
     import json
 
-    from cohortsim.plots import write_run_figures
+    from cohortsim.plots import write_run_figures  # matplotlib: only when figures are drawn
 
     summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
     with (folder / "trace.csv").open(newline="", encoding="utf-8") as fh:
@@ -118,8 +119,7 @@ def replay(
     import csv
     import json
 
-    from cohortsim.metrics.summary import read_summary
-    from cohortsim.plots.replay import write_replay
+    from cohortsim.plots.replay import write_replay  # matplotlib: only when figures are drawn
 
     summary_path, trace_path = folder / "summary.json", folder / "trace.csv"
     for p in (summary_path, trace_path):

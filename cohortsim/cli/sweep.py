@@ -8,6 +8,13 @@ from typing import Annotated
 import typer
 
 from cohortsim.cli import app, check_duration, reports_interrupts
+from cohortsim.cli.progress import RunProgress
+from cohortsim.config.loading import validate_scenario
+from cohortsim.core import atomic
+from cohortsim.experiments.fleetgen import generate_fleet
+from cohortsim.experiments.sweep.rows import parameter_columns, read_rows
+from cohortsim.experiments.sweep.runner import run_sweep
+from cohortsim.experiments.sweep.spec import load_sweep
 
 
 @app.command()
@@ -22,9 +29,6 @@ def sweep(
     allow_plugins: Annotated[bool, typer.Option("--allow-plugins", help="Import the module:Class schedulers the sweep file names (this runs their code).")] = False,
 ) -> None:
     """Run every point x scheduler x seed; append one row per run as it finishes."""
-    from cohortsim.cli.progress import RunProgress
-    from cohortsim.experiments.sweep.runner import run_sweep
-    from cohortsim.experiments.sweep.spec import load_sweep
 
     if backend not in ("local", "ray"):
         raise typer.BadParameter(f"--backend must be local or ray (got {backend!r})")
@@ -67,9 +71,8 @@ def plot_sweep(
     """Draw metrics against a swept parameter, one line per scheduler, with 95 % CIs.
 
     The intervals are over seeds; a categorical parameter gets bars instead of lines."""
-    from cohortsim.experiments.sweep.rows import parameter_columns, read_rows
-    from cohortsim.plots import _save
-    from cohortsim.plots.sweep import sweep_figure
+    from cohortsim.plots import _save  # matplotlib: only when figures are drawn
+    from cohortsim.plots.sweep import sweep_figure  # matplotlib: only when figures are drawn
 
     if not rows_file.is_file():
         raise typer.BadParameter(f"{rows_file} not found")
@@ -103,9 +106,6 @@ def fleet(
     """Write a synthetic fleet scenario (random-waypoint robots, neighbour-limited auctions)."""
     import yaml
 
-    from cohortsim.config.loading import validate_scenario
-    from cohortsim.core import atomic
-    from cohortsim.experiments.fleetgen import generate_fleet
 
     atomic.check_file_target(out, force, atomic.starts_with(FLEET_HEADER), "fleet")
 

@@ -11,6 +11,7 @@ import typer
 
 from cohortsim.cli import SET_HELP, app, apply_sets, reports_interrupts
 from cohortsim.cli.progress import RunProgress
+from cohortsim.config.loading import load_scenario
 from cohortsim.core.workers import Interrupted
 
 
@@ -132,11 +133,10 @@ def train(
     set_: Annotated[list[str] | None, typer.Option("--set", help=SET_HELP)] = None,
 ) -> None:
     """Train the hybrid-RL policy: behaviour cloning, AWR, then MAPPO with Lagrangian duals."""
-    from cohortsim.config.loading import load_scenario
-    from cohortsim.rl.awr import AWRConfig
-    from cohortsim.rl.bc import BCConfig
-    from cohortsim.rl.mappo import PPOConfig
-    from cohortsim.rl.trainer import PHASES, Trainer, TrainSettings
+    from cohortsim.rl.awr import AWRConfig  # torch: only for training
+    from cohortsim.rl.bc import BCConfig  # torch: only for training
+    from cohortsim.rl.mappo import PPOConfig  # torch: only for training
+    from cohortsim.rl.trainer import PHASES, Trainer, TrainSettings  # torch: only for training
 
     for name, dur in (("--episode-s", episode_s), ("--collect-duration", collect_duration),
                       ("--eval-duration", eval_duration)):

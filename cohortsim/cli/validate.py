@@ -16,6 +16,13 @@ from cohortsim.config.loading import (
     validate_device,
 )
 from cohortsim.config.scenario import Scenario
+from cohortsim.experiments.gate import QosBaseline
+from cohortsim.experiments.sweep.rows import SweepRow
+from cohortsim.experiments.sweep.runner import plan
+from cohortsim.experiments.sweep.spec import load_sweep
+from cohortsim.metrics.catalogue import CATALOGUE
+from cohortsim.metrics.summary import SummaryDocument
+from cohortsim.rl.dataset import DatasetHeader
 
 _DEVICE_KEYS = {"compute", "stages", "power", "thermal", "radio"}
 """Top-level keys that only a device profile has."""
@@ -33,8 +40,6 @@ def validate(
     path = resolve_scenario_path(file)
     data = read_yaml(path)
     if isinstance(data, dict) and _SWEEP_KEYS <= data.keys() and "fleet" not in data:
-        from cohortsim.experiments.sweep.runner import plan
-        from cohortsim.experiments.sweep.spec import load_sweep
 
         spec, base, resolved = load_sweep(path, plugins="form")  # validate never imports a plugin
         typer.echo(f"ok: sweep {spec.name!r} on {base.name!r}: {len(resolved)} points x "
@@ -57,11 +62,7 @@ def validate(
 
 def _schemas() -> dict[str, type]:
     """Every file cohortsim reads or writes, by the name ``cohortsim schema`` takes."""
-    from cohortsim.experiments.gate import QosBaseline
-    from cohortsim.experiments.sweep.rows import SweepRow
-    from cohortsim.metrics.summary import SummaryDocument
-    from cohortsim.rl.checkpoint import PolicyCard
-    from cohortsim.rl.dataset import DatasetHeader
+    from cohortsim.rl.checkpoint import PolicyCard  # torch: only to check a policy card
 
     return {"scenario": Scenario, "device": DeviceProfile, "summary": SummaryDocument,
             "baseline": QosBaseline, "card": PolicyCard, "dataset": DatasetHeader,
@@ -88,7 +89,6 @@ def metrics(
     as_json: Annotated[bool, typer.Option("--json", help="Print the catalogue as JSON.")] = False,
 ) -> None:
     """List every metric a run summary reports: level, unit, which direction is better."""
-    from cohortsim.metrics.catalogue import CATALOGUE
 
     if as_json:
         typer.echo(json.dumps([{"level": m.level, "name": m.name, "unit": m.unit,

@@ -18,6 +18,7 @@ from pydantic import ValidationError
 from cohortsim.config import bounded
 from cohortsim.config.device import DeviceProfile
 from cohortsim.config.scenario import FleetMember, Scenario, TraceMobility, WaypointMobility
+from cohortsim.config.trace import read_trace, trace_problems
 from cohortsim.config.workload import STAGES
 from cohortsim.core.errors import (
     ConfigError,
@@ -286,7 +287,6 @@ def _check_trace(m: FleetMember, where: str, base_dir: Path | None, w: float, h:
     """Read a ``trace`` mobility's samples and check them; on success they are kept on the
     config (from t = 0) and ``file`` becomes the absolute path, so a resolved scenario written
     elsewhere still finds it."""
-    from cohortsim.config.trace import read_trace, trace_problems
 
     cfg = m.mobility
     path = Path(cfg.file).expanduser()

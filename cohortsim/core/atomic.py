@@ -14,6 +14,8 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+from cohortsim.core.errors import ConfigError
+
 
 def write_text(path: Path, text: str) -> None:
     """Replace ``path`` with ``text`` (UTF-8) in one rename."""
@@ -94,7 +96,6 @@ _LEGACY_COMMAND = {"comparison": "cohortsim compare ", "run": "cohortsim run "}
 def claim(folder: Path, kind: str, force: bool, option: str = "--out") -> None:
     """Make ``folder`` the output folder of a ``kind`` writer: refuse (ConfigError) a non-empty
     folder that another writer or the user made, unless ``force``; then create it and mark it."""
-    from cohortsim.core.errors import ConfigError
 
     folder = Path(folder)
     if folder.exists() and not folder.is_dir():
@@ -111,7 +112,6 @@ def check_file_target(path: Path, force: bool, is_ours: Callable[[Path], bool], 
                       option: str = "--out") -> None:
     """Refuse (ConfigError) to replace an existing file that ``command`` did not write (as
     ``is_ours`` tells from its content), unless ``force``."""
-    from cohortsim.core.errors import ConfigError
 
     path = Path(path)
     if force or not path.exists():
@@ -168,7 +168,6 @@ def locked_file(path: Path, option: str = "--out") -> Iterator[None]:
 def _flock(lock: Path, busy: str) -> Iterator[None]:
     import fcntl
 
-    from cohortsim.core.errors import ConfigError
 
     fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
     try:

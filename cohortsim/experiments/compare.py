@@ -18,8 +18,11 @@ from cohortsim.config.fingerprint import resolved_inputs
 from cohortsim.config.loading import with_changes
 from cohortsim.config.scenario import Scenario
 from cohortsim.core import atomic
+from cohortsim.core.errors import ConfigError
 from cohortsim.core.stats import mean_ci95
+from cohortsim.core.version import __version__
 from cohortsim.core.workers import Interrupted, run_all
+from cohortsim.metrics.summary import read_summary
 from cohortsim.protocol.registry import file_label, make_scheduler
 
 
@@ -77,7 +80,6 @@ def run_file_name(scheduler: str, seed: int) -> str:
 def run_key(scenario: Scenario, scheduler: str, seed: int, options: dict[str, Any] | None = None) -> str:
     """What a stored run was computed from: the whole resolved scenario, the scheduler and its
     options, the seed and the release. A stored run with another key is computed again."""
-    from cohortsim.core.version import __version__
 
     text = json.dumps([resolved_inputs(scenario), scheduler, options or {}, seed, __version__],
                       sort_keys=True, default=str)
@@ -152,8 +154,6 @@ def _read_run(path: Path, key: str) -> tuple[dict[str, Any] | None, str | None]:
     """A stored run's summary if it was computed from ``key`` and fits the summary schema, and
     otherwise why not (None when there is simply no file: writes are atomic, so a run killed
     while writing leaves none)."""
-    from cohortsim.core.errors import ConfigError
-    from cohortsim.metrics.summary import read_summary
 
     if not path.exists():
         return None, None

@@ -20,8 +20,10 @@ from typing import Any
 
 import numpy as np
 
+from cohortsim.api import run
+from cohortsim.kernel.world import ConservationError
 from cohortsim.protocol.contract import Scheduler
-from cohortsim.protocol.registry import make_scheduler
+from cohortsim.protocol.registry import SchedulerError, make_scheduler
 
 
 def _summary_doc(summary: Any) -> str:
@@ -33,9 +35,6 @@ def _summary_doc(summary: Any) -> str:
 def check_scheduler(scheduler: str | type[Scheduler], scenario: str = "paper-3robots",
                     duration_s: float = 30.0, seed: int = 0, **options: Any) -> list[str]:
     """Problems found with a scheduler plugin (empty when it conforms)."""
-    from cohortsim.api import run
-    from cohortsim.kernel.world import ConservationError
-    from cohortsim.protocol.registry import SchedulerError
 
     problems: list[str] = []
 

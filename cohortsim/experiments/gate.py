@@ -19,6 +19,7 @@ from cohortsim.config.documents import Document, read_document
 from cohortsim.config.fingerprint import fingerprint
 from cohortsim.config.scenario import Scenario
 from cohortsim.core.errors import ConfigError
+from cohortsim.core.version import __version__
 from cohortsim.experiments.compare import compare
 from cohortsim.metrics.catalogue import Metric, metric
 from cohortsim.protocol.registry import SchedulerError, check_named_in_file
@@ -75,7 +76,6 @@ def _collect(scenario: Scenario, schedulers: dict[str, str], seeds: list[int],
 
 def make_baseline(scenario: Scenario, schedulers: dict[str, str], seeds: list[int],
                   jobs: int | None = None, progress: Progress = None) -> dict[str, Any]:
-    from cohortsim.core.version import __version__
 
     values = _collect(scenario, schedulers, seeds, jobs, progress)
     return {

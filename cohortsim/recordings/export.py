@@ -28,6 +28,8 @@ import math
 from pathlib import Path
 from typing import Any
 
+from cohortsim.config.loading import read_yaml, resolve_profiles, validate_scenario
+from cohortsim.core import atomic
 from cohortsim.core.errors import ConfigError
 from cohortsim.formats.tables import (
     COLUMNS,
@@ -55,7 +57,6 @@ def _csv_rows(path: Path, need: tuple[str, ...]) -> list[dict[str, str]]:
 
 def tables_from_run(folder: Path) -> Tables:
     """The records of a ``cohortsim run --out`` folder, as a recording would hold them."""
-    from cohortsim.config.loading import read_yaml, resolve_profiles, validate_scenario
 
     folder = Path(folder)
     for name in NEEDED:
@@ -207,7 +208,6 @@ def messages(tables: Tables, ts: Any) -> list[tuple[float, str, str, Any]]:
 def write_mcap(tables: Tables, path: Path) -> int:
     """A plain MCAP file with ros2msg schemas and CDR messages (what Foxglove reads); returns
     the number of messages."""
-    from cohortsim.core import atomic
 
     ts = _ros()
     try:
@@ -241,7 +241,6 @@ def write_mcap(tables: Tables, path: Path) -> int:
 def write_bag(tables: Tables, folder: Path, storage: str = "mcap") -> int:
     """A rosbag2 folder (``storage``: ``sqlite3`` or ``mcap``), as ``ros2 bag`` reads it;
     returns the number of messages. The folder appears whole or not at all."""
-    from cohortsim.core import atomic
 
     ts = _ros()
     from rosbags.rosbag2 import StoragePlugin, Writer
@@ -268,7 +267,6 @@ def write_bag(tables: Tables, folder: Path, storage: str = "mcap") -> int:
 
 def write_csv(tables: Tables, folder: Path) -> int:
     """The CSV layout: one file per table in ``folder``; returns the number of rows."""
-    from cohortsim.core import atomic
 
     folder = Path(folder)
     tmp = atomic.new_folder_beside(folder)

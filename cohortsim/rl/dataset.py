@@ -27,9 +27,12 @@ import numpy as np
 from cohortsim.config.documents import Document, read_document
 from cohortsim.config.fingerprint import fingerprint
 from cohortsim.core import atomic
+from cohortsim.core.version import __version__
+from cohortsim.kernel.world import World
 from cohortsim.protocol.auction import BID_MAX, clip_bid, winner_index
 from cohortsim.protocol.contract import Scheduler, SchedulerContext
 from cohortsim.protocol.observation import C_FIELDS, OBS_DIM, BidderView
+from cohortsim.protocol.registry import make_scheduler
 from cohortsim.protocol.request import StageRequest
 from cohortsim.rl.reward import TeamReward
 from cohortsim.rl.spec import AGENT_DIM, AGENT_FIELDS, LOCAL_DIM, agent_vector
@@ -131,8 +134,6 @@ class RecordingScheduler(Scheduler):
 
 def collect_run(scenario: Any, scheduler: str, seed: int) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """One recorded run of ``scheduler`` (a bid-based one) on ``scenario``: (header, arrays)."""
-    from cohortsim.kernel.world import World
-    from cohortsim.protocol.registry import make_scheduler
 
     rec = RecordingScheduler(make_scheduler(scheduler))
     world = World(scenario, rec, seed, base_dir=scenario.base_dir)
@@ -142,7 +143,6 @@ def collect_run(scenario: Any, scheduler: str, seed: int) -> tuple[dict[str, Any
 
 
 def header(world: Any, scheduler: str, seed: int) -> dict[str, Any]:
-    from cohortsim.core.version import __version__
     return {"dataset_version": DATASET_VERSION, "cohortsim_version": __version__,
             "observation_fields": list(AGENT_FIELDS), "context_fields": list(C_FIELDS),
             "slots": [{"id": d.id, "profile": d.profile.name, "role": d.role} for d in world.devices],

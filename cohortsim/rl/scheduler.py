@@ -19,11 +19,13 @@ from pathlib import Path
 
 import numpy as np
 
+from cohortsim.config.loading import data_dir
 from cohortsim.core.errors import ConfigError
 from cohortsim.protocol.auction import BID_MAX
 from cohortsim.protocol.contract import Scheduler, SchedulerContext
 from cohortsim.protocol.observation import BidderView
 from cohortsim.protocol.request import StageRequest
+from cohortsim.rl.checkpoint import load_policy
 from cohortsim.rl.networks import BID_SCALE, NumpyActor, SharedActor
 from cohortsim.rl.spec import ROBOT_TYPES, robot_type_index
 
@@ -51,9 +53,6 @@ class RLScheduler(Scheduler):
     name = "rl"
 
     def __init__(self, policy: str | None = None, sample: bool = False) -> None:
-        from cohortsim.config.loading import data_dir
-        from cohortsim.rl.checkpoint import load_policy
-
         path = Path(policy) if policy else data_dir("policies") / DEFAULT_POLICY
         if not (path / "card.json").is_file():
             raise ValueError(f"no policy at {path}; train one with `cohortsim train` or pass "

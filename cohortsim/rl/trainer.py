@@ -38,6 +38,11 @@ from cohortsim.config.fingerprint import fingerprint
 from cohortsim.config.loading import with_changes
 from cohortsim.config.scenario import Scenario
 from cohortsim.core.errors import ConfigError
+from cohortsim.core.version import __version__
+from cohortsim.kernel.world import World
+from cohortsim.metrics.summary import summarize
+from cohortsim.protocol.registry import make_scheduler
+from cohortsim.rl import dataset as ds
 from cohortsim.rl.awr import AWRConfig, states, train_awr
 from cohortsim.rl.bc import BCConfig, agreement, train_bc
 from cohortsim.rl.checkpoint import save_policy
@@ -45,7 +50,9 @@ from cohortsim.rl.dataset import split_by_chain, valid_rows, winner_weights
 from cohortsim.rl.mappo import Duals, PPOConfig, ppo_update
 from cohortsim.rl.networks import Critic, RunningNorm, SharedActor
 from cohortsim.rl.returns import gae_stream, time_discounts
-from cohortsim.rl.reward import RewardWeights
+from cohortsim.rl.reward import RewardWeights, TeamReward
+from cohortsim.rl.rollout import RolloutScheduler
+from cohortsim.rl.scheduler import RLScheduler
 from cohortsim.rl.spec import AGENT_DIM, AGENT_FIELDS, global_state, state_dim
 
 STATE_VERSION = 2
@@ -134,7 +141,6 @@ class Trainer:
         self.slot_ids = [m.id for m in settings.scenario.fleet]
         self.host_ids = [m.id for m in settings.scenario.fleet if m.role == "host"]
         self.pipeline_names = sorted({p.name for m in settings.scenario.fleet for p in m.pipelines})
-        from cohortsim.kernel.world import World
 
         probe = World(with_changes(settings.scenario, {"duration_s": 1.0}), "local", 0,
                       base_dir=settings.scenario.base_dir)
@@ -194,7 +200,6 @@ class Trainer:
     def dataset(self) -> tuple[dict, dict[str, np.ndarray]]:
         """The offline dataset: ``--dataset`` or auction decisions collected on training seeds."""
         if self._data is None:
-            from cohortsim.rl import dataset as ds
 
             if self.s.dataset:
                 try:
@@ -269,9 +274,6 @@ class Trainer:
     def _episode(self) -> bool:
         """Run episode ``self.episode``; True when it reached its horizon."""
 
-        from cohortsim.kernel.world import World
-        from cohortsim.rl.reward import TeamReward
-        from cohortsim.rl.rollout import RolloutScheduler
 
         e = self.episode
         act_rng = np.random.default_rng(phase_c_seed(self.s.seed, e))
@@ -377,10 +379,6 @@ class Trainer:
         """Held-out evaluation with deterministic bids: per host the mean success rate (%), per
         pipeline name the success rate of its frames over every host (%), and per device the
         mean compute power (W, the energy constraints' measure), over the seeds."""
-        from cohortsim.kernel.world import World
-        from cohortsim.metrics.summary import summarize
-        from cohortsim.protocol.registry import make_scheduler
-        from cohortsim.rl.scheduler import RLScheduler
 
         if not self.s.eval_seeds:
             return {}
@@ -466,7 +464,6 @@ class Trainer:
         self.progress("resume", {"update": self.update, "episode": self.episode, "done": self.done})
 
     def card(self) -> dict[str, Any]:
-        from cohortsim.core.version import __version__
         s = self.s
         return {"cohortsim_version": __version__, "scenario": s.scenario.name,
                 "protocol_offer": s.scenario.protocol.offer,
@@ -485,7 +482,7 @@ class Trainer:
         extra = {STATE_FILE: buf.getvalue(), "log.csv": _csv(self.log),
                  "offline.csv": _csv(self.offline_log)}
         if final:
-            from cohortsim.plots.training import training_figures
+            from cohortsim.plots.training import training_figures  # matplotlib: only when the figures are written
 
             d = self.duals
             extra.update(training_figures(self.log, self.offline_log, self.slot_ids, {

@@ -15,6 +15,7 @@ from typing import Any
 from cohortsim.api import run
 from cohortsim.config.scenario import Scenario
 from cohortsim.core import atomic
+from cohortsim.core.version import __version__
 from cohortsim.core.workers import Interrupted, run_all
 from cohortsim.experiments.compare import run_key
 from cohortsim.experiments.sweep.rows import KEY_COLUMNS, RowFile, SweepRow, flatten, metric_columns
@@ -25,7 +26,6 @@ Task = tuple[int, dict[str, Any], Scenario, str, int, str]
 
 
 def _execute(task: Task) -> dict[str, Any]:
-    from cohortsim.core.version import __version__
 
     point, params, scenario, scheduler, seed, key = task
     summary = run(scenario, scheduler, seed).to_dict()

@@ -32,6 +32,7 @@ from cohortsim.config.base import Strict
 from cohortsim.config.loading import load_scenario, read_yaml, with_changes
 from cohortsim.config.scenario import Scenario
 from cohortsim.core.errors import ConfigError, format_validation_error
+from cohortsim.protocol.registry import SchedulerError, check_named_in_file
 
 
 class RandomValues(Strict):
@@ -131,7 +132,6 @@ def load_sweep(path: str | Path, plugins: Literal["refuse", "form", "import"] = 
     base = load_scenario(candidate if candidate.suffix in (".yaml", ".yml") else base_ref)
     if spec.duration_s is not None:
         base = with_changes(base, {"duration_s": spec.duration_s})
-    from cohortsim.protocol.registry import SchedulerError, check_named_in_file
 
     problems = []
     for j, name in enumerate(spec.schedulers):
