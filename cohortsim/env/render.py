@@ -78,7 +78,7 @@ def rgb_array(world: Any) -> np.ndarray:  # noqa: ANN401 - a kernel World
     """The fleet map of ``world`` so far, as an RGB image."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
-    from cohortsim.plots.fleet_map import fleet_map_figure  # matplotlib: only for render_mode="rgb_array"
+    from cohortsim.plots.fleet_map import fleet_map_figure  # matplotlib: rgb_array only
 
     sc = world.scenario
     net = sc.network

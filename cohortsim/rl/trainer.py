@@ -482,7 +482,7 @@ class Trainer:
         extra = {STATE_FILE: buf.getvalue(), "log.csv": _csv(self.log),
                  "offline.csv": _csv(self.offline_log)}
         if final:
-            from cohortsim.plots.training import training_figures  # matplotlib: only when the figures are written
+            from cohortsim.plots.training import training_figures  # matplotlib: figures only
 
             d = self.duals
             extra.update(training_figures(self.log, self.offline_log, self.slot_ids, {
