@@ -56,7 +56,6 @@ app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_
 
 def _version(value: bool) -> None:
     if value:
-
         typer.echo(f"cohortsim {__version__}")
         raise typer.Exit(0)
 
@@ -87,7 +86,6 @@ def apply_sets(scenario: Scenario, sets: list[str] | None) -> Scenario:
     if not sets:
         return scenario
     import yaml
-
 
     changes = {}
     for item in sets:
@@ -126,7 +124,6 @@ def reports_interrupts(command: Callable[..., Any]) -> Callable[..., Any]:
 def record_command(folder: Path) -> None:
     """``folder/command.txt``: the command line that made the folder (the report page shows it)."""
     import shlex
-
 
     atomic.write_text(folder / "command.txt", shlex.join(["cohortsim", *sys.argv[1:]]) + "\n")
 

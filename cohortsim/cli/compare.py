@@ -174,7 +174,6 @@ def _compare_into(out, sc, chosen, seed_list, per_scheduler, jobs, duration, set
     if out is not None:
         typer.echo(figures_line(out))
         if report:
-
             typer.echo(f"wrote {write_report(out)}")
 
 
@@ -201,7 +200,6 @@ def plot(
     path = results_dir / "results.json"
     run_summary = results_dir / "summary.json"
     if not path.is_file() and run_summary.is_file():
-
         if not (results_dir / "trace.csv").is_file():
             raise typer.BadParameter(f"{results_dir}/trace.csv not found (a `run --out` folder has one)")
         try:

@@ -91,7 +91,6 @@ def run(
         typer.echo(f"wrote {out}/summary.json, trace.csv, telemetry.csv, scenario.yaml and "
                    f"{len(files) // 2} figures (PNG + SVG)")
         if report:
-
             typer.echo(f"wrote {write_report(out)}")
 
 

@@ -106,7 +106,6 @@ def fleet(
     """Write a synthetic fleet scenario (random-waypoint robots, neighbour-limited auctions)."""
     import yaml
 
-
     atomic.check_file_target(out, force, atomic.starts_with(FLEET_HEADER), "fleet")
 
     size = None

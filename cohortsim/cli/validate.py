@@ -40,7 +40,6 @@ def validate(
     path = resolve_scenario_path(file)
     data = read_yaml(path)
     if isinstance(data, dict) and _SWEEP_KEYS <= data.keys() and "fleet" not in data:
-
         spec, base, resolved = load_sweep(path, plugins="form")  # validate never imports a plugin
         typer.echo(f"ok: sweep {spec.name!r} on {base.name!r}: {len(resolved)} points x "
                    f"{len(spec.schedulers)} schedulers x {len(spec.seed_list())} seeds = "

@@ -168,7 +168,6 @@ def locked_file(path: Path, option: str = "--out") -> Iterator[None]:
 def _flock(lock: Path, busy: str) -> Iterator[None]:
     import fcntl
 
-
     fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
     try:
         try:

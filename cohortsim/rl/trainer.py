@@ -200,7 +200,6 @@ class Trainer:
     def dataset(self) -> tuple[dict, dict[str, np.ndarray]]:
         """The offline dataset: ``--dataset`` or auction decisions collected on training seeds."""
         if self._data is None:
-
             if self.s.dataset:
                 try:
                     head, a = ds.load(Path(self.s.dataset))
@@ -273,7 +272,6 @@ class Trainer:
 
     def _episode(self) -> bool:
         """Run episode ``self.episode``; True when it reached its horizon."""
-
 
         e = self.episode
         act_rng = np.random.default_rng(phase_c_seed(self.s.seed, e))
