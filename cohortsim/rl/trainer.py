@@ -272,7 +272,6 @@ class Trainer:
 
     def _episode(self) -> bool:
         """Run episode ``self.episode``; True when it reached its horizon."""
-
         e = self.episode
         act_rng = np.random.default_rng(phase_c_seed(self.s.seed, e))
         self._shuffle = torch.Generator().manual_seed(phase_c_seed(self.s.seed, e) + 1)
