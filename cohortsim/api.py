@@ -8,6 +8,8 @@
 
 from __future__ import annotations
 
+import csv
+import json
 import shutil
 import tempfile
 import time
@@ -24,6 +26,7 @@ from cohortsim.kernel.trace import TRACE_COLUMNS, CsvSink, ListSink
 from cohortsim.kernel.world import World
 from cohortsim.metrics.summary import Summary, summarize
 from cohortsim.protocol.contract import Scheduler
+from cohortsim.report_page import write_report
 
 
 def _scenario(scenario: str | Path | Scenario | None) -> Scenario:
@@ -34,19 +37,50 @@ def _scenario(scenario: str | Path | Scenario | None) -> Scenario:
 
 def run(scenario: str | Path | Scenario | None = None, scheduler: str | Scheduler = "auction",
         seed: int | None = None, *, duration_s: float | None = None, out_dir: str | Path | None = None,
-        trace: bool = False, progress: Callable[[float], None] | None = None) -> Summary:
+        trace: bool = False, progress: Callable[[float], None] | None = None, figures: bool = True,
+        report: bool = False, force: bool = False) -> Summary:
     """Run one scenario under one scheduler and seed and return its :class:`Summary`.
 
     ``scenario`` is a bundled name, a YAML path or a :class:`Scenario`. ``duration_s`` shortens
-    or lengthens the run. ``out_dir`` receives summary.json, trace.csv, telemetry.csv and the
-    resolved scenario.yaml; files appear only when the run succeeds (written to a temporary
-    folder first). ``trace=True`` keeps the per-stage records in ``summary.trace``.
+    or lengthens the run. ``trace=True`` keeps the per-stage records in ``summary.trace``.
+
+    ``out_dir`` is the run folder, the same one ``cohortsim run --out`` writes: summary.json,
+    trace.csv, telemetry.csv, the resolved scenario.yaml and command.txt, then the figures
+    (unless ``figures=False``) and, with ``report=True``, report.html. The data files appear
+    only when the run succeeds (written to a temporary folder first). A folder that holds files
+    cohortsim did not write as a run folder is refused (ConfigError) unless ``force``.
     """
     sc = _scenario(scenario)
     if duration_s is not None:
         if not duration_s > 0:
             raise ValueError("duration_s must be > 0")
         sc = with_changes(sc, {"duration_s": float(duration_s)})
+    if out_dir is None:
+        return _run(sc, scheduler, seed, None, trace, progress)
+    out = Path(out_dir)
+    atomic.claim(out, "run", force)
+    with atomic.locked(out):
+        summary = _run(sc, scheduler, seed, out, trace, progress)
+        atomic.record_command(out)
+        if figures:
+            write_run_figures(out)
+        if report:
+            write_report(out)
+    return summary
+
+
+def write_run_figures(folder: Path) -> list[Path]:
+    """The figures of a run folder (PNG and SVG), drawn from its summary.json and trace.csv."""
+    from cohortsim.plots import write_run_figures as draw  # matplotlib: only when figures are drawn
+
+    summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
+    with (folder / "trace.csv").open(newline="", encoding="utf-8") as fh:
+        return draw(summary, csv.DictReader(fh), folder)
+
+
+def _run(sc: Scenario, scheduler: str | Scheduler, seed: int | None, out_dir: Path | None,
+         trace: bool, progress: Callable[[float], None] | None) -> Summary:
+    """The run itself; with ``out_dir``, its data files, moved in only when it succeeds."""
     tmp: Path | None = None
     trace_sink: CsvSink | ListSink | None = None
     tele_sink: CsvSink | None = None

@@ -39,7 +39,11 @@ def test_out_dir_holds_every_output(tmp_path):
     out = tmp_path / "run1"
     s = cs.run("paper-3robots", "auction", seed=0, duration_s=20, out_dir=out)
     names = sorted(p.name for p in out.iterdir())
-    assert names == ["scenario.yaml", "summary.json", "telemetry.csv", "trace.csv"]
+    # the same folder as `cohortsim run --out`: one writer for both
+    assert names == [".cohortsim", ".cohortsim.lock", "channel.png", "channel.svg", "command.txt",
+                     "fleet-map.png", "fleet-map.svg", "latency-breakdown.png", "latency-breakdown.svg",
+                     "scenario.yaml", "summary.json", "telemetry.csv", "timeline.png", "timeline.svg",
+                     "trace.csv"]
     doc = json.loads((out / "summary.json").read_text())
     assert doc["stages_executed"] == s.stages_executed
     rows = (out / "trace.csv").read_text().splitlines()
@@ -87,3 +91,27 @@ def test_a_run_folders_scenario_reads_back_from_the_folder_whatever_its_profile_
     assert jackal["profile"] == str((src / "my-jackal.yaml").resolve())
     again = cs.load_scenario(out / "scenario.yaml")  # from the run folder, not beside the profile
     assert cs.run(again, "local", duration_s=5).devices["jackal"]["profile"] == "jackal"
+
+
+def test_the_api_refuses_a_folder_of_yours_and_writes_the_cli_s_comparison_folder(tmp_path):
+    """The library owns its output folders: what the CLI writes, the API writes, with the same
+    refusal of a folder cohortsim did not make."""
+    from cohortsim.core.errors import ConfigError
+    from cohortsim.experiments.compare import compare
+
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("my notes")
+    with pytest.raises(ConfigError, match="not empty and was not written by cohortsim as a run folder"):
+        cs.run("fault-sprint", "local", duration_s=5, out_dir=mine)
+    assert [p.name for p in mine.iterdir()] == ["notes.txt"]
+    sc = cs.with_changes(cs.load_scenario("fault-sprint"), {"duration_s": 5.0})
+    out = tmp_path / "cmp"
+    result = compare(sc, ["local", "auction"], [0], jobs=1, out_dir=out, sets=["duration_s=5"])
+    names = {p.name for p in out.iterdir()}
+    assert {"results.json", "scenario.yaml", "command.txt", "runs", "success.png", "energy.svg"} <= names
+    stored = json.loads((out / "results.json").read_text())
+    assert stored == json.loads(json.dumps(result.to_dict())) and stored["set"] == ["duration_s=5"]
+    assert cs.load_scenario(out / "scenario.yaml").duration_s == 5.0
+    with pytest.raises(ConfigError, match="as a comparison folder"):
+        compare(sc, ["local"], [0], jobs=1, out_dir=mine)

@@ -11,7 +11,6 @@ import os
 import signal
 import sys
 from collections.abc import Callable
-from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
@@ -22,7 +21,6 @@ except ImportError:  # pragma: no cover - depends on the installed typer
     import click.exceptions as click_exc
 
 from cohortsim.config.loading import with_changes
-from cohortsim.core import atomic
 from cohortsim.core.errors import ConfigError, one_line
 from cohortsim.core.version import __version__
 from cohortsim.core.workers import Interrupted, left_blocked
@@ -119,13 +117,6 @@ def reports_interrupts(command: Callable[..., Any]) -> Callable[..., Any]:
             print(stop.line(), file=sys.stderr)
             raise typer.Exit(130) from None
     return wrapper
-
-
-def record_command(folder: Path) -> None:
-    """``folder/command.txt``: the command line that made the folder (the report page shows it)."""
-    import shlex
-
-    atomic.write_text(folder / "command.txt", shlex.join(["cohortsim", *sys.argv[1:]]) + "\n")
 
 
 def fail(lines: list[str] | str) -> None:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import contextlib
 import json
 import os
 import sys
@@ -13,19 +12,18 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from cohortsim.api import write_run_figures
 from cohortsim.cli import (
     SET_HELP,
     app,
     apply_sets,
     check_duration,
-    record_command,
     reports_interrupts,
 )
 from cohortsim.cli.progress import RunProgress
-from cohortsim.cli.run import parse_options, write_run_figures_from
-from cohortsim.config.loading import load_scenario, portable_dump, with_changes
+from cohortsim.cli.run import parse_options
+from cohortsim.config.loading import load_scenario
 from cohortsim.core import atomic
-from cohortsim.core.workers import Interrupted
 from cohortsim.experiments.compare import compare as run_compare
 from cohortsim.metrics.summary import read_summary
 from cohortsim.protocol.registry import SchedulerError, make_scheduler, resolve_scheduler
@@ -141,30 +139,12 @@ def compare(
     if report and out is None:
         raise typer.BadParameter("--report needs --out (the page is written into that folder)")
     sc = apply_sets(load_scenario(scenario), set_)
-    with contextlib.ExitStack() as held:
-        if out is not None:
-            atomic.claim(out, "comparison", force)
-            held.enter_context(atomic.locked(out))
-        _compare_into(out, sc, chosen, seed_list, per_scheduler, jobs, duration, set_, json_out, report)
-
-
-def _compare_into(out, sc, chosen, seed_list, per_scheduler, jobs, duration, set_, json_out, report) -> None:  # noqa: ANN001, PLR0913
-    """Run the comparison, write --out (when given) and print the table."""
-    total = len(chosen) * len(seed_list)
-    with RunProgress("compare", total, enabled=not json_out) as bar:
+    with RunProgress("compare", len(chosen) * len(seed_list), enabled=not json_out) as bar:
         result = run_compare(sc, chosen, seed_list, jobs=jobs or os.cpu_count(), duration_s=duration,
-                             progress=lambda k, n: bar.update(k),
-                             runs_dir=out / "runs" if out is not None else None,
-                             options=per_scheduler, notice=lambda text: bar.note(text))
+                             progress=lambda k, n: bar.update(k), options=per_scheduler,
+                             notice=lambda text: bar.note(text), out_dir=out, force=force,
+                             report=report, sets=set_)
     data = result.to_dict()
-    if set_:
-        data["set"] = list(set_)  # the scenario changes, for the record
-    if out is not None:
-        try:
-            _write(data, out, sc if duration is None else with_changes(sc, {"duration_s": duration}))
-        except KeyboardInterrupt:
-            raise Interrupted(total, total, f"all {total} kept in {out / 'runs'}; run the same command "
-                                            "again to write results.json and the figures") from None
     if json_out:
         sys.stdout.write(json.dumps(data) + "\n")
         return
@@ -172,22 +152,7 @@ def _compare_into(out, sc, chosen, seed_list, per_scheduler, jobs, duration, set
     console.print(table_of(data))
     console.print(table_key(data), style="dim", highlight=False, markup=False)
     if out is not None:
-        typer.echo(figures_line(out))
-        if report:
-            typer.echo(f"wrote {write_report(out)}")
-
-
-def _write(data: dict, out: Path, scenario: object) -> None:
-    """results.json (atomically), the resolved scenario, the command, and every figure."""
-    import yaml
-
-    from cohortsim.plots import write_all  # matplotlib: only when figures are drawn
-
-    out.mkdir(parents=True, exist_ok=True)
-    atomic.write_text(out / "results.json", json.dumps(data))
-    atomic.write_text(out / "scenario.yaml", yaml.safe_dump(portable_dump(scenario), sort_keys=False))
-    record_command(out)
-    write_all(data, out)
+        typer.echo(figures_line(out) + (f"; {out / 'report.html'}" if report else ""))
 
 
 @app.command()
@@ -206,7 +171,7 @@ def plot(
             read_summary(json.loads(run_summary.read_text(encoding="utf-8")), str(run_summary))
         except json.JSONDecodeError as exc:
             raise typer.BadParameter(f"{run_summary} is not JSON ({exc})") from None
-        files = write_run_figures_from(results_dir)
+        files = write_run_figures(results_dir)
         typer.echo(f"wrote {len(files)} files to {results_dir}")
         return
     if not path.is_file():

@@ -9,13 +9,12 @@ from typing import Annotated
 import typer
 
 from cohortsim.api import run as run_api
-from cohortsim.cli import SET_HELP, app, apply_sets, check_duration, record_command
+from cohortsim.cli import SET_HELP, app, apply_sets, check_duration
 from cohortsim.config.loading import load_scenario, with_changes
 from cohortsim.core import atomic
 from cohortsim.metrics.report import print_summary
 from cohortsim.metrics.summary import read_summary
 from cohortsim.protocol.registry import make_scheduler
-from cohortsim.report_page import write_report
 
 
 def parse_options(pairs: list[str]) -> dict[str, object]:
@@ -60,11 +59,10 @@ def run(
     if duration is not None:
         sc = with_changes(sc, {"duration_s": duration})
     sched = make_scheduler(scheduler, **parse_options(option or []))
-    if out is not None:
-        atomic.claim(out, "run", force)
+    written = {"out_dir": out, "report": report, "force": force}
     try:
         if json_out or not sys.stderr.isatty():
-            summary = run_api(sc, sched, seed, out_dir=out)
+            summary = run_api(sc, sched, seed, **written)
         else:
             from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
@@ -72,8 +70,8 @@ def run(
                           TextColumn("{task.completed:.0f}/{task.total:.0f} s"), TimeRemainingColumn(),
                           transient=True) as bar:
                 task = bar.add_task(f"{sc.name} / {sched.name}", total=sc.duration_s)
-                summary = run_api(sc, sched, seed, out_dir=out,
-                                  progress=lambda t: bar.update(task, completed=t))
+                summary = run_api(sc, sched, seed, progress=lambda t: bar.update(task, completed=t),
+                                  **written)
     except OSError as exc:
         if out is None:
             raise
@@ -86,24 +84,9 @@ def run(
         if "policy_profile" in entry:
             typer.echo(f"policy masking: {dev} ({entry['profile']}) bids with the {entry['policy_profile']} policy")
     if out is not None:
-        record_command(out)
-        files = write_run_figures_from(out)
-        typer.echo(f"wrote {out}/summary.json, trace.csv, telemetry.csv, scenario.yaml and "
-                   f"{len(files) // 2} figures (PNG + SVG)")
-        if report:
-            typer.echo(f"wrote {write_report(out)}")
-
-
-def write_run_figures_from(folder: Path) -> list[Path]:
-    """The figures of a run folder, from its summary.json and trace.csv."""
-    import csv
-    import json
-
-    from cohortsim.plots import write_run_figures  # matplotlib: only when figures are drawn
-
-    summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
-    with (folder / "trace.csv").open(newline="", encoding="utf-8") as fh:
-        return write_run_figures(summary, csv.DictReader(fh), folder)
+        figures = ", ".join(sorted(p.stem for p in out.glob("*.png")))
+        typer.echo(f"wrote {out}/summary.json, trace.csv, telemetry.csv, scenario.yaml, command.txt "
+                   f"and the figures {figures} (PNG + SVG)" + (f"; {out / 'report.html'}" if report else ""))
 
 
 @app.command()

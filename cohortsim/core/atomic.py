@@ -8,7 +8,9 @@ leaves at most a hidden temporary behind, never a torn target.
 from __future__ import annotations
 
 import os
+import shlex
 import shutil
+import sys
 import tempfile
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -59,6 +61,20 @@ def new_folder_beside(folder: Path) -> Path:
 
 MARK = ".cohortsim"
 """The file that says which cohortsim command wrote a folder (and so may replace it)."""
+
+
+def command_line() -> str:
+    """This process's command line as a shell would show it: ``cohortsim run ...`` from the CLI,
+    ``myscript.py ...`` from a script that called the Python API."""
+    name = Path(sys.argv[0]).name if sys.argv and sys.argv[0] else "python"
+    if name == "__main__.py":  # python -m cohortsim
+        name = "cohortsim"
+    return shlex.join([name, *sys.argv[1:]])
+
+
+def record_command(folder: Path, command: str | None = None) -> None:
+    """``folder/command.txt``: the command that made the folder (the report page shows it)."""
+    write_text(Path(folder) / "command.txt", (command or command_line()) + "\n")
 
 
 def mark(folder: Path, kind: str) -> None:

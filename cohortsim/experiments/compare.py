@@ -9,13 +9,15 @@ from __future__ import annotations
 import hashlib
 import json
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import yaml
+
 from cohortsim.api import run
 from cohortsim.config.fingerprint import resolved_inputs
-from cohortsim.config.loading import with_changes
+from cohortsim.config.loading import portable_dump, with_changes
 from cohortsim.config.scenario import Scenario
 from cohortsim.core import atomic
 from cohortsim.core.errors import ConfigError
@@ -24,6 +26,7 @@ from cohortsim.core.version import __version__
 from cohortsim.core.workers import Interrupted, run_all
 from cohortsim.metrics.summary import read_summary
 from cohortsim.protocol.registry import file_label, make_scheduler
+from cohortsim.report_page import write_report
 
 
 def _one(args: tuple[Scenario, str, int, dict[str, Any]]) -> dict[str, Any]:
@@ -38,6 +41,28 @@ class Comparison:
     scenario: str
     seeds: list[int]
     results: dict[str, list[dict[str, Any]]]
+    sets: list[str] | None = None
+    """The ``--set`` changes the scenario was run with, for the record (``"set"`` in the JSON)."""
+    resolved: Scenario | None = field(default=None, repr=False, compare=False)
+    """The scenario as run (its duration included): the folder's scenario.yaml."""
+
+    def write(self, out: Path, report: bool = False) -> list[Path]:
+        """The comparison folder's own files, each atomically: results.json, the resolved
+        scenario.yaml, command.txt and every figure (PNG and SVG), then with ``report`` the
+        report page. The runs in ``out/runs`` are written as they finish, by ``compare``."""
+        from cohortsim.plots import write_all  # matplotlib: only when figures are drawn
+
+        out = Path(out)
+        out.mkdir(parents=True, exist_ok=True)
+        atomic.write_text(out / "results.json", json.dumps(self.to_dict()))
+        if self.resolved is not None:
+            atomic.write_text(out / "scenario.yaml",
+                              yaml.safe_dump(portable_dump(self.resolved), sort_keys=False))
+        atomic.record_command(out)
+        written = write_all(self.to_dict(), out)
+        if report:
+            written.append(write_report(out))
+        return written
 
     def table(self) -> list[dict[str, Any]]:
         """One row per (host, scheduler): the paper's per-robot columns, averaged over seeds."""
@@ -67,8 +92,11 @@ class Comparison:
         return rows
 
     def to_dict(self) -> dict[str, Any]:
-        return {"scenario": self.scenario, "seeds": self.seeds, "results": self.results,
+        data = {"scenario": self.scenario, "seeds": self.seeds, "results": self.results,
                 "table": self.table()}
+        if self.sets:
+            data["set"] = list(self.sets)
+        return data
 
 
 def run_file_name(scheduler: str, seed: int) -> str:
@@ -91,9 +119,18 @@ def compare(scenario: Scenario, schedulers: Sequence[str], seeds: Sequence[int],
             progress: Callable[[int, int], None] | None = None,
             runs_dir: Path | None = None,
             options: dict[str, dict[str, Any]] | None = None,
-            notice: Callable[[str], None] | None = None) -> Comparison:
+            notice: Callable[[str], None] | None = None,
+            out_dir: Path | None = None, force: bool = False, report: bool = False,
+            sets: Sequence[str] | None = None) -> Comparison:
     """Run every scheduler x seed; ``jobs`` worker processes (default: the core count).
-    ``options`` gives a scheduler its options by name (``{"ga": {"population": 64}}``).
+    ``options`` gives a scheduler its options by name (``{"ga": {"population": 64}}``);
+    ``sets`` records the ``--set`` changes the scenario carries.
+
+    ``out_dir`` is the comparison folder, the same one ``cohortsim compare --out`` writes: each
+    run in ``out_dir/runs`` as it finishes (so an interrupted comparison resumes), then
+    ``Comparison.write``'s files. A folder that holds files cohortsim did not write as a
+    comparison folder is refused (ConfigError) unless ``force``; two writers of one folder are
+    refused at once.
 
     With ``runs_dir`` each finished run is stored there at once (one JSON file per run), and
     runs already stored for the same scenario, scheduler, seed and release are read back instead
@@ -104,6 +141,26 @@ def compare(scenario: Scenario, schedulers: Sequence[str], seeds: Sequence[int],
     """
     if duration_s is not None:
         scenario = with_changes(scenario, {"duration_s": float(duration_s)})
+    if out_dir is None:
+        return _compare(scenario, schedulers, seeds, jobs, progress, runs_dir, options, notice, sets)
+    out_dir = Path(out_dir)
+    atomic.claim(out_dir, "comparison", force)
+    with atomic.locked(out_dir):
+        result = _compare(scenario, schedulers, seeds, jobs, progress, out_dir / "runs", options, notice, sets)
+        total = len(schedulers) * len(seeds)
+        try:
+            result.write(out_dir, report=report)
+        except KeyboardInterrupt:
+            raise Interrupted(total, total, f"all {total} kept in {out_dir / 'runs'}; run the same command "
+                                            "again to write results.json and the figures") from None
+    return result
+
+
+def _compare(scenario: Scenario, schedulers: Sequence[str], seeds: Sequence[int], jobs: int | None,  # noqa: PLR0913
+             progress: Callable[[int, int], None] | None, runs_dir: Path | None,
+             options: dict[str, dict[str, Any]] | None, notice: Callable[[str], None] | None,
+             sets: Sequence[str] | None) -> Comparison:
+    """The runs of a comparison, stored in and resumed from ``runs_dir`` when given."""
     options = options or {}
     unknown = sorted(set(options) - set(schedulers))
     if unknown:
@@ -147,7 +204,7 @@ def compare(scenario: Scenario, schedulers: Sequence[str], seeds: Sequence[int],
     results: dict[str, list[dict[str, Any]]] = {s: [] for s in schedulers}
     for (_, sched, _, _), res in zip(tasks, out, strict=True):
         results[sched].append(res)
-    return Comparison(scenario.name, list(seeds), results)
+    return Comparison(scenario.name, list(seeds), results, list(sets) if sets else None, scenario)
 
 
 def _read_run(path: Path, key: str) -> tuple[dict[str, Any] | None, str | None]:

@@ -264,8 +264,9 @@ def test_good_run_writes_its_folder(tmp_path: Path) -> None:
     res = cli("run", BUNDLED, "--duration", "1", "--json", "--out", out)
     assert res.returncode == 0, res.stderr
     assert json.loads(res.stdout)["sim_time_s"] == 1.0
-    assert sorted(p.name for p in out.iterdir()) == [".cohortsim", "scenario.yaml", "summary.json",
-                                                     "telemetry.csv", "trace.csv"]
+    # --json prints the summary and nothing else; the folder is the same as without it
+    assert {".cohortsim", "scenario.yaml", "summary.json", "telemetry.csv", "trace.csv", "command.txt",
+            "timeline.png"} <= {p.name for p in out.iterdir()}
     assert [p.name for p in tmp_path.iterdir()] == ["out"]
 
 

@@ -125,7 +125,8 @@ def test_run_out_writes_the_figures_and_plot_redraws_a_run_folder(tmp_path):
     out = tmp_path / "run"
     p = run_cli("run", "fault-sprint", "--duration", "20", "--out", str(out))
     assert p.returncode == 0, p.stderr
-    assert p.stdout.strip().endswith("scenario.yaml and 4 figures (PNG + SVG)")
+    assert p.stdout.strip().endswith("command.txt and the figures channel, fleet-map, latency-breakdown, "
+                                     "timeline (PNG + SVG)")
     names = {"timeline", "fleet-map", "latency-breakdown", "channel"}
     assert {f.name for f in out.iterdir()} >= {f"{n}.{e}" for n in names for e in ("png", "svg")}
     for f in out.glob("*.png"):
