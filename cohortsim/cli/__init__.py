@@ -29,25 +29,7 @@ from cohortsim.protocol.registry import SchedulerError
 if TYPE_CHECKING:
     from cohortsim.config.scenario import Scenario
 
-def _flags_as_flags() -> None:
-    """Show ``--json`` as a flag in help, not as ``--json <bool>``: the type column made
-    ``--json true`` look right, and the ``true`` was then read as the scenario."""
-    from typer.core import TyperOption
-
-    shown = TyperOption.display_type_rich
-    if getattr(shown, "_cohortsim", False):
-        return
-
-    def display_type_rich(self: TyperOption, ctx: object) -> str | None:
-        return "" if self.is_flag and self.metavar is None else shown(self, ctx)
-
-    display_type_rich._cohortsim = True  # type: ignore[attr-defined]
-    TyperOption.display_type_rich = display_type_rich  # type: ignore[method-assign]
-
-
-_flags_as_flags()
-
-app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False, rich_markup_mode=None,
                   context_settings={"help_option_names": ["-h", "--help"]},
                   help="cohortsim: simulate heterogeneous robot fleets sharing DNN perception work.")
 

@@ -44,7 +44,7 @@ def run(
     scheduler: Annotated[str, typer.Option("--scheduler", "-s", help="Scheduler name, plugin, or module:Class.")] = "auction",
     seed: Annotated[int | None, typer.Option(help="Root seed (default: the scenario's).", min=0)] = None,
     duration: Annotated[float | None, typer.Option(help="Simulated seconds (default: the scenario's).")] = None,
-    out: Annotated[Path | None, typer.Option(help="Folder for summary.json, trace.csv, telemetry.csv and scenario.yaml.")] = None,
+    out: Annotated[Path | None, typer.Option(help="The run folder: summary.json, trace.csv, telemetry.csv, scenario.yaml, command.txt and the figures.")] = None,
     json_out: Annotated[bool, typer.Option("--json", help="Print the summary JSON to stdout and nothing else.")] = False,
     option: Annotated[list[str] | None, typer.Option("--option", "-o", help="Scheduler option KEY=VALUE (repeatable), e.g. -o offload_penalty_s=0.05.")] = None,
     set_: Annotated[list[str] | None, typer.Option("--set", help=SET_HELP)] = None,
