@@ -14,6 +14,49 @@ import re
 _FALSY = "Only tested for truth: None reads as False."
 
 RULES: list[tuple[str, str, str]] = [
+    # --- once marked "pragma: no mutate" in the source; the reasons live here now ---
+    ("cohortsim.config.trace._from_csv", r"newline=|encoding=|\.open\(",
+     "csv's own advice for its files and UTF-8 whatever the locale: on these files (plain "
+     "numbers and ids, \\n line ends) the defaults read the same rows."),
+    ("cohortsim.config.trace.read_trace", r"strict=",
+     "The three columns of one table have equal lengths, so zip's strictness never decides."),
+    ("cohortsim.kernel.neighbours.x.NeighbourGrid.__init__", r"span_|thin|area|_cell|_rings",
+     "Sizes the search (cell size, ring count): another size visits other cells but returns the "
+     "same k nearest, which the test checks against a scan of the whole fleet."),
+    ("cohortsim.kernel.neighbours.x.NeighbourGrid.nearest",
+     r"range\(self\._rings|cells\.get\(|len\(found\)|nsmallest|kth|self\._cell\) \*\* 2",
+     "When the ring search stops: a later stop looks at more cells for the same k nearest (the "
+     "test compares with a scan of the whole fleet); ties are broken by device index either way."),
+    ("cohortsim.kernel.bid_window.x.BidWindow.__init__", r"_tick = |_grid|_near",
+     "The first call starts the first neighbour table, so these starting values are never read."),
+    ("cohortsim.kernel.bid_window.x.BidWindow._candidates", r"self\._tick = |_near\.get|_near\[host\.index\] =",
+     "A per-tick cache of each host's neighbours: a miss builds the same list again."),
+    ("cohortsim.kernel.trace.x.CsvSink.__init__", r"newline=|encoding=|\.open\(",
+     "The trace holds numbers, ids and \\n line ends: the defaults write the same bytes."),
+    ("cohortsim.kernel.trace.x.ListSink.records", r"strict=",
+     "Every row has one value per column, so zip's strictness never decides."),
+    ("cohortsim.kernel.frames.run_frame", r"frame\.backoff_s = None",
+     "`backoff_s` is read only as true or false: None is as 0."),
+    ("cohortsim.kernel.frames.run_frame", r"Interrupt\(None\)",
+     "Once the winner is known the handler reads only Cause.HOST_DOWN from a cause: any other "
+     "cause (None included) re-auctions the stage the same way."),
+    ("cohortsim.kernel.network.x.Network.__init__", r"ap_pos|_tick = |_ap_links|_links|_routes",
+     "The first reading starts the first link table, so these starting values are never read; "
+     "ap_pos is read only in access-point topology, where the scenario always gives it."),
+    ("cohortsim.models.radio.x.ShadowingProcess.__init__", r"_sigma",
+     "Only a shortcut: with sigma 0 the walk stays at 0 anyway."),
+    ("cohortsim.models.compute.x.Sampler.__init__", r"_samples|_mu|_sigma|kind = ",
+     "Defaults that every kind of distribution overwrites before a draw (`__call__` takes every "
+     "other kind for empirical)."),
+    ("cohortsim.models.mobility.x.WaypointPath.__init__", r"_last_t = |_last = ",
+     "A one-entry cache of the last query: any start that is not a queried time makes the first "
+     "query compute its position."),
+    ("cohortsim.models.mobility.x.WaypointPath._leg_at", r"i > 0|legs\[i\]\.t0|legs\[i\]\.t1",
+     "Which of two legs that meet at t answers a query at exactly t: both give the same position."),
+    ("cohortsim.core.errors.format_validation_error", r"known = None|show_input = None",
+     _FALSY),
+    ("cohortsim.core.errors.did_you_mean", r"n=",
+     "Only the first close match is read."),
     # --- flags and sentinels whose mutant is read the same way ---
     ("cohortsim.kernel.frames.run_frame", r"frame\.pending = None",
      "`pending` is only tested for truth: None reads as False."),
@@ -39,7 +82,7 @@ RULES: list[tuple[str, str, str]] = [
     ("cohortsim.kernel.network.x.Network.__init__", r"_asked = (None|-2\.0)",
      "A memo of the last clock reading: any starting value that is not a time the run asks at "
      "(times are >= 0) makes the first question compute its tick. (+1.0 is killed: a first question at 1 s.)"),
-    ("cohortsim.kernel.network.x.Network._at", r"self\._asked = None",
+    ("cohortsim.kernel.network.x.Network.tick", r"self\._asked = None",
      "The memo of the last clock reading: without it every question computes its tick again, to the same value."),
     ("cohortsim.kernel.frames.x.StagePath.__init__", r"self\.trace: .* = \"\"",
      "The World sets `trace` (its sink or None) right after making the path, before any stage runs."),

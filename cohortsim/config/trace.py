@@ -16,7 +16,7 @@ MAX_START_GAP_M = 0.5
 
 def _from_csv(path: Path, device: str) -> list[tuple[float, float, float]]:
     # csv's own advice for its files; UTF-8 whatever the locale (equal to the default here)
-    with path.open(newline="", encoding="utf-8") as fh:  # pragma: no mutate
+    with path.open(newline="", encoding="utf-8") as fh:
         reader = csv.DictReader(fh)
         cols = reader.fieldnames or []
         missing = [c for c in ("t", "x_m", "y_m") if c not in cols]
@@ -39,7 +39,7 @@ def read_trace(path: Path, device: str) -> list[tuple[float, float, float]]:
         return _from_csv(path, device)
     odom = read_recording(path).of("odom", device)
     t, x, y = odom["t"], odom["x_m"], odom["y_m"]
-    return list(zip(t, x, y, strict=True))  # pragma: no mutate (one table's columns: equal lengths)
+    return list(zip(t, x, y, strict=True))
 
 
 def trace_problems(samples: list[tuple[float, float, float]], where: str, start: list[float],

@@ -88,14 +88,14 @@ def format_loc(loc: Iterable[object], data: Any = _NO_DATA) -> str:
             if part in node:
                 node, tag_skipped = node[part], False
             else:
-                known = False  # pragma: no mutate (None is as false)
+                known = False
             continue
         if known and isinstance(node, list) and isinstance(part, int) and 0 <= part < len(node):
             out += member(node, part, not out)
             node, tag_skipped = node[part], False
             continue
         # no data below here (pydantic names only elements that exist, so True would read the same)
-        known = False  # pragma: no mutate
+        known = False
         if isinstance(part, int):
             out += f"[{part}]"
         elif part in _TAGS or part in _WRAPPERS:
@@ -185,7 +185,7 @@ def fields_at(model: type[BaseModel], loc: Sequence[object]) -> list[str]:
 def did_you_mean(word: str, known: Iterable[str]) -> str:
     """``; did you mean 'closest'?`` for the known word closest to ``word``, or "" when none is
     close: the hint every "unknown ..." message ends with."""
-    close = difflib.get_close_matches(word, list(known), n=1)  # pragma: no mutate (only the first is read)
+    close = difflib.get_close_matches(word, list(known), n=1)
     return f"; did you mean {close[0]!r}?" if close else ""
 
 
@@ -254,7 +254,7 @@ def format_validation_error(exc: ValidationError, data: Any = _NO_DATA,
             if msg.startswith("Value error, "):
                 msg = msg[len("Value error, "):]
                 # a model check: the input is the whole mapping (a None here would be as false)
-                show_input = False  # pragma: no mutate
+                show_input = False
             msg = msg[:1].lower() + msg[1:]
         if "[key]" in err["loc"]:
             msg = "key " + msg

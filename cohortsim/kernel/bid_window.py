@@ -36,9 +36,9 @@ class BidWindow:
         self.max_bidders = max_bidders
         # the neighbour table of the current link-refresh tick, built at the first tick (so
         # these starting values are never read: any non-tick sentinel would do)
-        self._tick = -1.0  # pragma: no mutate
-        self._grid: NeighbourGrid | None = None  # pragma: no mutate
-        self._near: dict[int, list[Device]] = {}  # pragma: no mutate
+        self._tick = -1.0
+        self._grid: NeighbourGrid | None = None
+        self._near: dict[int, list[Device]] = {}
 
     def _candidates(self, host: Device, now: float) -> list[Device]:
         """The whole fleet, or only the host's nearest ``max_bidders`` radio neighbours.
@@ -52,13 +52,13 @@ class BidWindow:
             return self.devices
         tick = self.network.tick(now)
         if tick != self._tick:
-            self._tick = tick  # pragma: no mutate
+            self._tick = tick
             self._grid = NeighbourGrid([(*d.position(tick), d) for d in self.devices], k)
             self._near = {}
-        near = self._near.get(host.index)  # pragma: no mutate
+        near = self._near.get(host.index)
         if near is None:
             near = self._grid.nearest(host, *host.position(tick), k)
-            self._near[host.index] = near  # pragma: no mutate
+            self._near[host.index] = near
         return near
 
     def call(self, request: StageRequest) -> tuple[Offers, float, int]:

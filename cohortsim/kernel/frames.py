@@ -268,7 +268,7 @@ def run_frame(k: StagePath, frame: Frame) -> Generator[simpy.Event, Any, None]:
         try:
             if frame.backoff_s:
                 yield k.env.timeout(frame.backoff_s)
-                frame.backoff_s = 0.0  # pragma: no mutate (read only as true or false: None is as 0)
+                frame.backoff_s = 0.0
             i, source = locate_input(frame, i)
             if source is None:
                 outcome = Outcome.FAILED  # the host itself is gone
@@ -304,7 +304,7 @@ def run_frame(k: StagePath, frame: Frame) -> Generator[simpy.Event, Any, None]:
                     holdings.occupy(frame, winner, source)
                 if not (yield from k.network.transfer(source, winner, src.input_bytes[i])):
                     # the handler reads only Cause.HOST_DOWN from a cause once the winner is known
-                    raise simpy.Interrupt(Cause.LINK_LOST)  # pragma: no mutate
+                    raise simpy.Interrupt(Cause.LINK_LOST)
             holdings.occupy(frame, winner)
             t_q, t_s, t_e = yield from (serve_callback if winner.callbacks else serve)(k, frame, i, winner, place)
             holdings.occupy(frame)

@@ -6,10 +6,9 @@ grid looks only at the cells around the host, ring by ring, and stops as soon as
 an unvisited ring can be nearer than the k-th found. The answer is exactly the full scan's:
 nearest first by squared distance, ties to the lower fleet index.
 
-Lines marked ``# pragma: no mutate`` size the search (cell size, ring count, when to stop)
-or break ties that cannot occur (``_rank`` on unique indices): a mutant there changes how much
-is scanned, never the answer, which tests/kernel checks against a full scan. Mutation testing
-skips them (docs/testing.md).
+The cell size, the ring count and the stopping test size the search: changing them changes how
+much is scanned, never the answer, which tests/kernel checks against a full scan (the mutants
+that survive there are listed, with this reason, in docs/mutation-survivors.md).
 """
 
 from __future__ import annotations
@@ -36,19 +35,19 @@ class NeighbourGrid:
     def __init__(self, positions: Sequence[tuple[float, float, Device]], k: int) -> None:
         xs = [p[0] for p in positions]
         ys = [p[1] for p in positions]
-        span_x, span_y = max(xs) - min(xs), max(ys) - min(ys)  # pragma: no mutate
+        span_x, span_y = max(xs) - min(xs), max(ys) - min(ys)
         # half the expected distance to the k-th neighbour in a uniform fleet: the search then
         # usually stops after ring 2, having looked at about 25 cells of under one device each
         # a fleet on a line has no area: its thin side is given the long side's spacing, or
         # the cells would shrink to millimetres and the rings to be scanned grow past millions
-        thin = max(span_x, span_y) / math.sqrt(len(positions))  # pragma: no mutate
-        area = max(max(span_x, thin) * max(span_y, thin), 1e-6)  # pragma: no mutate
-        self._cell = max(0.5 * math.sqrt(area * k / (math.pi * len(positions))), 1e-3)  # pragma: no mutate
+        thin = max(span_x, span_y) / math.sqrt(len(positions))
+        area = max(max(span_x, thin) * max(span_y, thin), 1e-6)
+        self._cell = max(0.5 * math.sqrt(area * k / (math.pi * len(positions))), 1e-3)
         self._cells: dict[tuple[int, int], list[tuple[float, float, Device]]] = {}
         for p in positions:
             self._cells.setdefault(self._key(p[0], p[1]), []).append(p)
         # beyond this many rings every cell has been seen
-        self._rings = int(max(span_x, span_y) / self._cell) + 2  # pragma: no mutate
+        self._rings = int(max(span_x, span_y) / self._cell) + 2
 
     def _key(self, x: float, y: float) -> tuple[int, int]:
         return math.floor(x / self._cell), math.floor(y / self._cell)
@@ -58,17 +57,17 @@ class NeighbourGrid:
         cx, cy = self._key(hx, hy)
         cells = self._cells
         found: list[tuple[float, int, Device]] = []
-        for r in range(self._rings + 1):  # pragma: no mutate
+        for r in range(self._rings + 1):
             for dx, dy in _ring(r):
-                for x, y, d in cells.get((cx + dx, cy + dy), ()):  # pragma: no mutate
+                for x, y, d in cells.get((cx + dx, cy + dy), ()):
                     if d is not host and d.present and d.alive:
                         found.append(((x - hx) ** 2 + (y - hy) ** 2, d.index, d))
             # anything in ring r + 1 or beyond is at least r cells away from the host
-            if len(found) >= k:  # pragma: no mutate
-                kth = heapq.nsmallest(k, found, key=_rank)[-1][0]  # pragma: no mutate
-                if kth < (r * self._cell) ** 2:  # pragma: no mutate
+            if len(found) >= k:
+                kth = heapq.nsmallest(k, found, key=_rank)[-1][0]
+                if kth < (r * self._cell) ** 2:
                     break
-        return [t[2] for t in heapq.nsmallest(k, found, key=_rank)]  # pragma: no mutate
+        return [t[2] for t in heapq.nsmallest(k, found, key=_rank)]
 
 
 @functools.cache

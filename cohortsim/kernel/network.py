@@ -42,7 +42,7 @@ class Network:
         self.channels = [Slots(env, 1) for _ in range(cfg.channels)]
         self.ap = cfg.topology == "access_point"
         # no position only in ad-hoc Wi-Fi, where nothing links to an access point
-        self.ap_pos = tuple(cfg.access_point_position_m or (0.0, 0.0))  # pragma: no mutate
+        self.ap_pos = tuple(cfg.access_point_position_m or (0.0, 0.0))
         self.ap_eirp = cfg.access_point_tx_power_dbm
         self._streams = streams
         self._shadow: dict[tuple[str, ...], ShadowingProcess] = {}
@@ -60,10 +60,10 @@ class Network:
         # index pair. _asked is the last clock reading, so one instant computes its tick once.
         # The first reading starts the first table, so these starting values are never read.
         self._asked = -1.0
-        self._tick = -1.0  # pragma: no mutate
-        self._ap_links: dict[int, LinkState] = {}  # pragma: no mutate
-        self._links: dict[tuple[int, int], LinkState] = {}  # pragma: no mutate
-        self._routes: dict[tuple[int, int], Route] = {}  # pragma: no mutate
+        self._tick = -1.0
+        self._ap_links: dict[int, LinkState] = {}
+        self._links: dict[tuple[int, int], LinkState] = {}
+        self._routes: dict[tuple[int, int], Route] = {}
 
     def _shadowing(self, key: tuple[str, ...]) -> ShadowingProcess:
         proc = self._shadow.get(key)

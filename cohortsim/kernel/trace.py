@@ -17,7 +17,7 @@ class CsvSink:
     """Append rows to a CSV file as they come; call ``close`` at the end."""
 
     def __init__(self, path: Path, columns: tuple[str, ...]) -> None:
-        self._fh: IO[str] = path.open("w", newline="", encoding="utf-8")  # pragma: no mutate
+        self._fh: IO[str] = path.open("w", newline="", encoding="utf-8")
         self._writer = csv.writer(self._fh)
         self._writer.writerow(columns)
 
@@ -39,7 +39,7 @@ class ListSink:
         self.rows.append(row)
 
     def records(self) -> list[dict]:
-        return [dict(zip(self.columns, r, strict=True)) for r in self.rows]  # pragma: no mutate
+        return [dict(zip(self.columns, r, strict=True)) for r in self.rows]
 
     def close(self) -> None:
         pass

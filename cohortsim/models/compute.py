@@ -32,8 +32,8 @@ class Sampler:
     def __init__(self, dist: LogNormal | Exponential | Deterministic | Empirical) -> None:
         self.mean_s = mean_of(dist)
         # each kind reads only what it sets below
-        self._samples: tuple[float, ...] = ()  # pragma: no mutate
-        self._mu = self._sigma = 0.0  # pragma: no mutate
+        self._samples: tuple[float, ...] = ()
+        self._mu = self._sigma = 0.0
         if isinstance(dist, LogNormal):
             self.kind = "lognormal" if dist.cv > 0 else "deterministic"
             self._sigma = math.sqrt(math.log1p(dist.cv**2))
@@ -43,7 +43,7 @@ class Sampler:
         elif isinstance(dist, Deterministic):
             self.kind = "deterministic"
         else:
-            self.kind = "empirical"  # pragma: no mutate (__call__ takes every other kind for it)
+            self.kind = "empirical"
             self._samples = tuple(dist.samples_s)
 
     def __call__(self, z: float) -> float:

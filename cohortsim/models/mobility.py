@@ -93,8 +93,8 @@ class WaypointPath(Mobility):
         self.cycle_m = d
         self._i = 0
         self._end = (pts[-1][0], pts[-1][1], d)
-        self._last_t = -1.0  # pragma: no mutate
-        self._last = self._end  # pragma: no mutate
+        self._last_t = -1.0
+        self._last = self._end
 
     def state(self, t: float) -> tuple[float, float, float]:
         if t == self._last_t:  # many questions arrive at one instant (bids, energy, telemetry)
@@ -118,9 +118,9 @@ class WaypointPath(Mobility):
         """The leg under way at t within the cycle (queries move forward, or back a little)."""
         legs = self.legs
         i = self._i
-        while i > 0 and t < legs[i].t0:  # a slightly earlier query (the link-refresh grid)  # pragma: no mutate
+        while i > 0 and t < legs[i].t0:  # a slightly earlier query (the link-refresh grid)
             i -= 1
-        while legs[i].t1 < t:  # pragma: no mutate
+        while legs[i].t1 < t:
             i += 1
         self._i = i
         return legs[i]

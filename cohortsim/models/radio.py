@@ -50,7 +50,7 @@ class ShadowingProcess:
     __slots__ = ("_sigma", "_rho", "_inn", "_step", "_rng", "_k", "_x0", "_x1")
 
     def __init__(self, cfg: Shadowing, rng: random.Random) -> None:
-        self._sigma = cfg.sigma_db  # pragma: no mutate (only a shortcut: with sigma 0 the walk stays at 0)
+        self._sigma = cfg.sigma_db
         self._step = cfg.step_s
         self._rho = math.exp(-cfg.step_s / cfg.correlation_time_s)
         self._inn = math.sqrt(1.0 - self._rho**2) * cfg.sigma_db
