@@ -140,7 +140,7 @@ def _stop(pool: ProcessPoolExecutor, join_s: float = 2.0) -> None:
             proc.join(timeout=join_s)
         # A worker terminated while it was writing its result leaves half a message in the
         # result pipe, and the pool's manager thread then waits for the rest for ever; the
-        # interpreter would wait for that thread at exit (seen once in about fifteen Ctrl-Cs).
+        # interpreter would wait for that thread at exit, so a stuck one is left behind instead.
         manager = getattr(pool, "_executor_manager_thread", None)
         if manager is not None:
             manager.join(timeout=join_s)
