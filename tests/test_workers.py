@@ -50,3 +50,29 @@ def test_a_ctrl_c_outside_storing_is_raised_at_once_and_the_handler_is_restored(
         run_all(slow, [0, 1, 2], jobs=1, on_result=lambda i, v: got.append(v))
     assert got == [0] and stop.value.done == 1
     assert signal.getsignal(signal.SIGINT) is before
+
+
+def _raise(exc: BaseException):  # noqa: ANN202
+    def on_result(i: int, result: object) -> None:
+        raise exc
+    return on_result
+
+
+@pytest.mark.parametrize("exc", [KeyboardInterrupt(), ValueError("bad result")], ids=["ctrl-c", "error"])
+def test_a_stop_terminates_the_running_workers_at_once(exc):
+    """Workers still running long tasks are terminated, not waited for; the Ctrl-C handler is
+    back as it was; a Ctrl-C becomes Interrupted with the count, any other error is re-raised."""
+    import multiprocessing
+    import time
+
+    handler = signal.getsignal(signal.SIGINT)
+    t0 = time.monotonic()
+    with pytest.raises(type(exc) if not isinstance(exc, KeyboardInterrupt) else Interrupted) as info:
+        run_all(time.sleep, [0.0, 60.0, 60.0], jobs=2, on_result=_raise(exc))
+    assert time.monotonic() - t0 < 20.0  # far less than one 60 s task
+    assert multiprocessing.active_children() == []
+    assert signal.getsignal(signal.SIGINT) is handler
+    if isinstance(exc, KeyboardInterrupt):
+        assert (info.value.done, info.value.total) == (0, 3)
+        assert info.value.line() == "interrupted: 0 of 3 runs finished"
+        assert Interrupted(2, 5, "2 kept in x", unit="rows").line() == "interrupted: 2 of 5 rows finished; 2 kept in x"

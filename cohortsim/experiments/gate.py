@@ -76,7 +76,8 @@ def _collect(scenario: Scenario, schedulers: dict[str, str], seeds: list[int],
 
 def make_baseline(scenario: Scenario, schedulers: dict[str, str], seeds: list[int],
                   jobs: int | None = None, progress: Progress = None) -> dict[str, Any]:
-
+    """A QoS baseline: each scheduler (by label) run on each seed, its gated metrics per robot
+    and seed, and the fingerprint of the scenario they were recorded on."""
     values = _collect(scenario, schedulers, seeds, jobs, progress)
     return {
         "kind": BASELINE_KIND, "schema_version": SCHEMA_VERSION, "cohortsim_version": __version__,

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import cohortsim as cs
 from cohortsim.config.loading import validate_scenario
+from cohortsim.core.rng import Streams
 from cohortsim.kernel import faults
 from cohortsim.kernel.trace import TRACE_COLUMNS, ListSink
 
@@ -104,7 +105,7 @@ def test_random_crashes_and_repairs_follow_the_devices_own_stream():
     sc = _one_host({"random": [{"device": "jackal", "mtbf_s": 40.0, "mttr_s": 10.0}]})
     world = cs.World(sc, "auction", seed=3)
     world.run()
-    rng = cs.rng.Streams(3).py("faults", "jackal", "0")
+    rng = Streams(3).py("faults", "jackal", "0")
     expected, t = [], 0.0
     while True:
         t += rng.expovariate(1.0 / 40.0)
