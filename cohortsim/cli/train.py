@@ -12,6 +12,7 @@ import typer
 from cohortsim.cli import SET_HELP, app, apply_sets, reports_interrupts
 from cohortsim.cli.progress import RunProgress
 from cohortsim.config.loading import load_scenario
+from cohortsim.core import atomic
 from cohortsim.core.workers import Interrupted
 
 
@@ -138,31 +139,17 @@ def train(
     from cohortsim.rl.mappo import PPOConfig  # torch: only for training
     from cohortsim.rl.trainer import PHASES, Trainer, TrainSettings  # torch: only for training
 
-    for name, dur in (("--episode-s", episode_s), ("--collect-duration", collect_duration),
-                      ("--eval-duration", eval_duration)):
-        if dur is not None and not (0 < dur < float("inf")):
-            raise typer.BadParameter(f"{name} must be a finite number > 0 (got {dur:g})")
-    wanted = tuple(p.strip().upper() for p in phases.split(",") if p.strip())
-    if not wanted or any(p not in PHASES for p in wanted) or len(set(wanted)) != len(wanted):
-        raise typer.BadParameter(f"--phases must be a comma list of distinct A, B, C (got {phases!r})")
-    wanted = tuple(p for p in PHASES if p in wanted)
+    _check_positive({"--episode-s": episode_s, "--collect-duration": collect_duration,
+                     "--eval-duration": eval_duration, "--dual-lr": dual_lr, "--horizon-s": horizon_s})
+    wanted = _phases(phases, PHASES)
     for name, n, low in (("--updates", updates, 0), ("--seed", seed, 0), ("--collect-seeds", collect_seeds, 1),
                          ("--bc-epochs", bc_epochs, 1), ("--awr-epochs", awr_epochs, 1),
                          ("--decisions-per-update", decisions_per_update, 8)):
         if n < low:
             raise typer.BadParameter(f"{name} must be >= {low} (got {n})")
-    if not (0 < dual_lr < float("inf")):
-        raise typer.BadParameter(f"--dual-lr must be a finite number > 0 (got {dual_lr:g})")
-    if horizon_s is not None and not (0 < horizon_s < float("inf")):
-        raise typer.BadParameter(f"--horizon-s must be a finite number > 0 (got {horizon_s:g})")
     if miss_limit is not None and not (0 <= miss_limit <= 1):
         raise typer.BadParameter(f"--miss-limit must be in [0, 1] (got {miss_limit:g})")
-    if dataset is not None and not dataset.is_file():
-        raise typer.BadParameter(f"--dataset: no file {dataset}")
-    if resume and not (out / "train_state.pt").is_file():
-        raise typer.BadParameter(f"--resume: {out} holds no training state (train_state.pt)")
-    if not resume and out.exists() and any(out.iterdir()) and not force:
-        raise typer.BadParameter(f"--out {out} exists and is not empty; pass --resume to continue it or --force to replace it")
+    _check_files(out, dataset, resume, force)
     sc = apply_sets(load_scenario(scenario), set_)
     limits = dict(sc.constraints.energy_w)
     limits.update(parse_limits(energy_limit_w))
@@ -181,7 +168,7 @@ def train(
         eval_duration_s=eval_duration if eval_duration is not None else sc.duration_s,
         bc=BCConfig(epochs=bc_epochs), awr=AWRConfig(critic_epochs=awr_epochs, actor_epochs=awr_epochs),
         ppo=PPOConfig(decisions_per_update=decisions_per_update, dual_lr=dual_lr, horizon_s=horizon_s),
-        command=shlex.join(["cohortsim", *sys.argv[1:]]))
+        command=atomic.command_line())
     with _Progress(updates, quiet) as progress:
         trainer = Trainer(settings, out, progress)
         try:
@@ -192,6 +179,36 @@ def train(
             kept = (f"the last checkpoint in {out} is kept; resume with: {again}"
                     if (out / "train_state.pt").is_file() else f"no checkpoint was written yet in {out}")
             raise Interrupted(trainer.update, updates, kept, unit="updates") from None
+    _print_results(trainer, out)
+
+
+def _check_positive(values: dict[str, float | None]) -> None:
+    """Each flag given must be a finite number > 0."""
+    for name, value in values.items():
+        if value is not None and not (0 < value < float("inf")):
+            raise typer.BadParameter(f"{name} must be a finite number > 0 (got {value:g})")
+
+
+def _phases(text: str, known: tuple[str, ...]) -> tuple[str, ...]:
+    """``--phases``: distinct known phases, returned in the order they run."""
+    wanted = tuple(p.strip().upper() for p in text.split(",") if p.strip())
+    if not wanted or any(p not in known for p in wanted) or len(set(wanted)) != len(wanted):
+        raise typer.BadParameter(f"--phases must be a comma list of distinct A, B, C (got {text!r})")
+    return tuple(p for p in known if p in wanted)
+
+
+def _check_files(out: Path, dataset: Path | None, resume: bool, force: bool) -> None:
+    """The dataset exists; a resume has a state to resume; a new run starts in an empty folder."""
+    if dataset is not None and not dataset.is_file():
+        raise typer.BadParameter(f"--dataset: no file {dataset}")
+    if resume and not (out / "train_state.pt").is_file():
+        raise typer.BadParameter(f"--resume: {out} holds no training state (train_state.pt)")
+    if not resume and out.exists() and any(out.iterdir()) and not force:
+        raise typer.BadParameter(f"--out {out} exists and is not empty; pass --resume to continue it or --force to replace it")
+
+
+def _print_results(trainer: Any, out: Path) -> None:  # noqa: ANN401 - rl.trainer.Trainer (torch)
+    """What the run wrote, and each phase's held-out success and compute power."""
     m = trainer.metrics
     typer.echo(f"wrote {out}: phases {','.join(trainer.card()['phases'])}, {trainer.update} updates")
     for who in ("A", "B", "C", "auction"):

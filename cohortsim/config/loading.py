@@ -205,67 +205,96 @@ def resolve_profiles(scenario: Scenario, base_dir: Path | None = None) -> dict[s
 
 
 def cross_check(scenario: Scenario, base_dir: Path | None) -> list[str]:
-    """Checks that pydantic cannot express field by field; one message per problem."""
+    """Checks that pydantic cannot express field by field; one message per problem, the fleet's
+    members first (in fleet order), then the network, then what names a device or pipeline."""
     problems: list[str] = []
     seen: set[str] = set()
-    w, h = scenario.area.width_m, scenario.area.height_m
-
-    def inside(p: list[float]) -> bool:
-        return all(math.isfinite(v) for v in p) and 0 <= p[0] <= w and 0 <= p[1] <= h
-
     for i, m in enumerate(scenario.fleet):
         where = "fleet" + member(scenario.fleet, i)
         if m.id in seen:
             problems.append(f"{where}.id: duplicate device id {m.id!r}")
         seen.add(m.id)
-        try:
-            profile = load_device(m.profile, base_dir)
-        except ConfigError as exc:
-            inner = f"{exc.source}: " if exc.source else ""
-            problems.extend(f"{where}.profile: {inner}{p}" for p in exc.problems)
-            profile = None
-        if not inside(m.position_m):
-            problems.append(f"{where}.position_m: {m.position_m} is outside the area {w} x {h} m")
-        if isinstance(m.mobility, WaypointMobility):
-            for j, p in enumerate(m.mobility.points_m):
-                if not inside(p):
-                    problems.append(f"{where}.mobility.points_m[{j}]: waypoint {p} is outside the area {w} x {h} m")
-        if isinstance(m.mobility, TraceMobility):
-            problems.extend(_check_trace(m, where, base_dir, w, h, profile))
-        speed = getattr(m.mobility, "speed_mps", None) or getattr(m.mobility, "speed_max_mps", None)
-        if profile is not None and speed is not None and speed > profile.mobility.max_speed_mps + 1e-9:
-            problems.append(f"{where}.mobility: speed {speed} m/s exceeds the profile's max_speed_mps "
-                            f"{profile.mobility.max_speed_mps}")
-        if m.role == "executor" and m.pipelines:
-            problems.append(f"{where}.pipelines: an executor-only device runs no pipelines")
-        if m.role == "host" and not m.pipelines:
-            problems.append(f"{where}.pipelines: a host needs at least one pipeline")
-        names: set[str] = set()
-        for j, p in enumerate(m.pipelines):
-            at = f"{where}.pipelines{member(m.pipelines, j)}"
-            if p.name in names:
-                problems.append(f"{at}.name: duplicate pipeline {p.name!r}")
-            names.add(p.name)
-            for k, s in enumerate(p.stages):
-                if s not in STAGES:
-                    problems.append(f"{at}.stages[{k}]: unknown stage {s!r} (known: {', '.join(STAGES)})")
-            for s in p.input_bytes:
-                if s not in p.stages:
-                    problems.append(f"{join_key(f'{at}.input_bytes', s)}: not a stage of this pipeline")
+        problems += _member_problems(scenario, m, where, base_dir)
+        problems += _pipeline_problems(m, where)
+    problems += _network_problems(scenario)
+    problems += _reference_problems(scenario, seen)
+    return problems
+
+
+def _inside(scenario: Scenario, p: list[float]) -> bool:
+    w, h = scenario.area.width_m, scenario.area.height_m
+    return all(math.isfinite(v) for v in p) and 0 <= p[0] <= w and 0 <= p[1] <= h
+
+
+def _member_problems(scenario: Scenario, m: FleetMember, where: str, base_dir: Path | None) -> list[str]:
+    """One member's profile, position, path and speed, and whether its role fits its pipelines."""
+    problems: list[str] = []
+    w, h = scenario.area.width_m, scenario.area.height_m
+    try:
+        profile = load_device(m.profile, base_dir)
+    except ConfigError as exc:
+        inner = f"{exc.source}: " if exc.source else ""
+        problems.extend(f"{where}.profile: {inner}{p}" for p in exc.problems)
+        profile = None
+    if not _inside(scenario, m.position_m):
+        problems.append(f"{where}.position_m: {m.position_m} is outside the area {w} x {h} m")
+    if isinstance(m.mobility, WaypointMobility):
+        for j, p in enumerate(m.mobility.points_m):
+            if not _inside(scenario, p):
+                problems.append(f"{where}.mobility.points_m[{j}]: waypoint {p} is outside the area {w} x {h} m")
+    if isinstance(m.mobility, TraceMobility):
+        problems.extend(_check_trace(m, where, base_dir, w, h, profile))
+    speed = getattr(m.mobility, "speed_mps", None) or getattr(m.mobility, "speed_max_mps", None)
+    if profile is not None and speed is not None and speed > profile.mobility.max_speed_mps + 1e-9:
+        problems.append(f"{where}.mobility: speed {speed} m/s exceeds the profile's max_speed_mps "
+                        f"{profile.mobility.max_speed_mps}")
+    if m.role == "executor" and m.pipelines:
+        problems.append(f"{where}.pipelines: an executor-only device runs no pipelines")
+    if m.role == "host" and not m.pipelines:
+        problems.append(f"{where}.pipelines: a host needs at least one pipeline")
+    return problems
+
+
+def _pipeline_problems(m: FleetMember, where: str) -> list[str]:
+    """A member's pipelines: unique names, known stages, sizes only for their own stages."""
+    problems: list[str] = []
+    names: set[str] = set()
+    for j, p in enumerate(m.pipelines):
+        at = f"{where}.pipelines{member(m.pipelines, j)}"
+        if p.name in names:
+            problems.append(f"{at}.name: duplicate pipeline {p.name!r}")
+        names.add(p.name)
+        for k, s in enumerate(p.stages):
+            if s not in STAGES:
+                problems.append(f"{at}.stages[{k}]: unknown stage {s!r} (known: {', '.join(STAGES)})")
+        for s in p.input_bytes:
+            if s not in p.stages:
+                problems.append(f"{join_key(f'{at}.input_bytes', s)}: not a stage of this pipeline")
+    return problems
+
+
+def _network_problems(scenario: Scenario) -> list[str]:
     net = scenario.network
-    if net.topology == "access_point":
-        if net.access_point_position_m is None:
-            problems.append("network.access_point_position_m: required when topology is access_point")
-        elif not inside(net.access_point_position_m):
-            problems.append(f"network.access_point_position_m: {net.access_point_position_m} is outside the area")
+    if net.topology != "access_point":
+        return []
+    if net.access_point_position_m is None:
+        return ["network.access_point_position_m: required when topology is access_point"]
+    if not _inside(scenario, net.access_point_position_m):
+        return [f"network.access_point_position_m: {net.access_point_position_m} is outside the area"]
+    return []
+
+
+def _reference_problems(scenario: Scenario, devices: set[str]) -> list[str]:
+    """Faults and constraints that name a device, a host or a pipeline the fleet lacks."""
+    problems: list[str] = []
     for i, f in enumerate(scenario.faults.scheduled):
-        if f.device not in seen:
+        if f.device not in devices:
             problems.append(f"faults.scheduled[{i}].device: unknown device {f.device!r}")
     for i, f in enumerate(scenario.faults.random):
-        if f.device != "*" and f.device not in seen:
+        if f.device != "*" and f.device not in devices:
             problems.append(f"faults.random[{i}].device: unknown device {f.device!r}")
     for dev in scenario.constraints.energy_w:
-        if dev not in seen:
+        if dev not in devices:
             problems.append(f"constraints.energy_w.{dev}: unknown device {dev!r}")
     pipes = {p.name for m in scenario.fleet for p in m.pipelines}
     for name in scenario.constraints.pipeline_miss_rate:
@@ -277,7 +306,7 @@ def cross_check(scenario: Scenario, base_dir: Path | None) -> list[str]:
         if dev not in hosts:
             problems.append(f"constraints.host_miss_rate.{dev}: not a host of the fleet "
                             f"(its hosts: {', '.join(hosts) or 'none'})")
-    if not any(m.role == "host" for m in scenario.fleet):
+    if not hosts:
         problems.append("fleet: needs at least one host")
     return problems
 

@@ -179,33 +179,43 @@ def _device_notes(scheduler: Scheduler) -> dict[str, dict[str, str]]:
     return notes
 
 
-def summarize(world: World, wall_time_s: float = 0.0) -> Summary:
-    """Collect per-host, per-pipeline and per-device metrics from a finished world."""
-    t = world.env.now
+def _pipeline_result(src: Any, t: float) -> PipelineResult:
+    """One (host, pipeline)'s counters over a run of ``t`` seconds."""
+    s = src.stats
+    resolved = s.completed + s.dropped + s.failed
+    return PipelineResult(
+        generated=s.generated, completed=s.completed, dropped=s.dropped, failed=s.failed,
+        in_flight=src.in_flight, deadline_misses=s.deadline_misses, successes=s.successes,
+        success_rate=_ratio(s.successes, resolved), fps=_ratio(s.completed, t),
+        fps_goal=s.fps_goal, latency_budget_s=src.budget_s,
+        latency_p50_s=s.latency.quantile(0.50), latency_p95_s=s.latency.quantile(0.95),
+        latency_p99_s=s.latency.quantile(0.99), latency_mean_s=s.latency.mean,
+        offload_share=_ratio(s.stages_offloaded, s.stages_total),
+        queue_wait_mean_s=_ratio(s.queue_wait_s, s.stages_total),
+        service_mean_s=_ratio(s.service_s, s.stages_total),
+        transfer_mean_s=_ratio(s.transfer_s, s.stages_total), reauctions=s.reauctions)
+
+
+def _hosts(world: World, t: float) -> dict[str, dict[str, Any]]:
+    """Per host: its pipelines, and its success over all of them (the paper's per-robot number)."""
     tally: dict[str, list[int]] = {}  # host -> [successes, frames resolved], over its pipelines
-    pipelines: dict[str, dict[str, Any]] = {}
+    pipelines: dict[str, dict[str, PipelineResult]] = {}
     for src in world.sources:
         s = src.stats
-        resolved = s.completed + s.dropped + s.failed
         counts = tally.setdefault(s.host, [0, 0])
         counts[0] += s.successes
-        counts[1] += resolved
-        pipelines.setdefault(s.host, {})[s.name] = PipelineResult(
-            generated=s.generated, completed=s.completed, dropped=s.dropped, failed=s.failed,
-            in_flight=src.in_flight, deadline_misses=s.deadline_misses, successes=s.successes,
-            success_rate=_ratio(s.successes, resolved), fps=_ratio(s.completed, t),
-            fps_goal=s.fps_goal, latency_budget_s=src.budget_s,
-            latency_p50_s=s.latency.quantile(0.50), latency_p95_s=s.latency.quantile(0.95),
-            latency_p99_s=s.latency.quantile(0.99), latency_mean_s=s.latency.mean,
-            offload_share=_ratio(s.stages_offloaded, s.stages_total),
-            queue_wait_mean_s=_ratio(s.queue_wait_s, s.stages_total),
-            service_mean_s=_ratio(s.service_s, s.stages_total),
-            transfer_mean_s=_ratio(s.transfer_s, s.stages_total), reauctions=s.reauctions)
-    hosts = {h: HostResult(success_rate=_ratio(*tally[h]), pipelines=p).model_dump(exclude_none=True)
-             for h, p in pipelines.items()}
-    devices: dict[str, dict[str, Any]] = {}
+        counts[1] += s.completed + s.dropped + s.failed
+        pipelines.setdefault(s.host, {})[s.name] = _pipeline_result(src, t)
+    return {h: HostResult(success_rate=_ratio(*tally[h]), pipelines=p).model_dump(exclude_none=True)
+            for h, p in pipelines.items()}
+
+
+def _devices(world: World, t: float) -> dict[str, dict[str, Any]]:
+    """Per device: utilisation, energy, battery, failures, where each used stage runs, and what
+    the scheduler notes of it."""
     used = sorted({st for src in world.sources for st in src.stages})
     notes = _device_notes(world.scheduler)
+    devices: dict[str, dict[str, Any]] = {}
     for d in world.devices:
         own = [src.stats for src in world.sources if src.host is d]
         total = sum(s.stages_total for s in own)
@@ -220,12 +230,17 @@ def summarize(world: World, wall_time_s: float = 0.0) -> Summary:
             failures=d.failures,
             placement={st: (d.placement[st].processor if d.placement[st] else "infeasible") for st in used},
             **notes.get(d.id, {})).model_dump(exclude_none=True)
-    c = world.collector
+    return devices
+
+
+def _timeline(world: World, t: float) -> dict[str, Any]:
+    """The binned series: per pipeline, per device and the shared channel."""
     net = world.scenario.network
-    timeline = {"bin_s": world.scenario.timeline_bin_s, "pipelines": {}, "devices": world.device_timeline,
-                "area_m": [world.scenario.area.width_m, world.scenario.area.height_m],
-                "access_point_m": net.access_point_position_m if net.topology == "access_point" else None,
-                "channel": channel_series(world, t)}
+    timeline: dict[str, Any] = {
+        "bin_s": world.scenario.timeline_bin_s, "pipelines": {}, "devices": world.device_timeline,
+        "area_m": [world.scenario.area.width_m, world.scenario.area.height_m],
+        "access_point_m": net.access_point_position_m if net.topology == "access_point" else None,
+        "channel": channel_series(world, t)}
     nbins = int(t / world.scenario.timeline_bin_s + 1e-9)
     for src in world.sources:
         s = src.stats
@@ -236,12 +251,19 @@ def summarize(world: World, wall_time_s: float = 0.0) -> Summary:
             "latency_mean_s": [_ratio(r[2], r[0]) for r in rows],
             "latency_max_s": [r[3] for r in rows],
         }
+    return timeline
+
+
+def summarize(world: World, wall_time_s: float = 0.0) -> Summary:
+    """Collect per-host, per-pipeline and per-device metrics from a finished world."""
+    t = world.env.now
+    c = world.collector
     network = NetworkResult(bytes_moved=c.bytes_moved, control_messages=c.control_messages,
                             auctions=c.auctions).model_dump()
     return Summary(
         scenario=world.scenario.name, scheduler=world.scheduler.name, seed=world.seed,
         sim_time_s=t, wall_time_s=wall_time_s, stages_executed=c.stages_executed,
-        hosts=hosts, devices=devices, network=network,
+        hosts=_hosts(world, t), devices=_devices(world, t), network=network,
         events=[[round(ev[0], 6), ev[1], ev[2]] for ev in world.events],
-        timeline=timeline,
+        timeline=_timeline(world, t),
     )
