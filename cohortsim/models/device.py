@@ -36,7 +36,19 @@ class Device:
         self.role = member.role
         self.profile = profile
         self.mobility = mobility
-        comp, pw = profile.compute, profile.power
+        self._init_compute(env, profile)
+        self.battery = Battery(profile.battery, member.initial_soc)
+        self.thermal = Thermal(profile.thermal)
+        self.eirp_dbm = profile.radio.tx_power_dbm + profile.radio.antenna_gain_dbi
+        self.rx_gain_dbi = profile.radio.antenna_gain_dbi
+        self._init_state(mobility)
+        self._init_power(profile, mobility)
+        self._recompute()
+
+    def _init_compute(self, env: simpy.Environment, profile: DeviceProfile) -> None:
+        """The processors' lines, the callback model's executors and shared processors, and
+        where each stage runs."""
+        comp = profile.compute
         cpu = Slots(env, comp.cpu_slots)
         gpu = Slots(env, comp.gpu_slots) if comp.gpu_slots > 0 else cpu  # no GPU: no GPU placement
         self.lines: dict[str, Slots] = {"cpu": cpu, "gpu": gpu}
@@ -58,10 +70,9 @@ class Device:
         self.placements: dict[str, tuple[Placement, ...]] = {s: place_stage(profile, s) for s in STAGES}
         self.placement: dict[str, Placement | None] = {
             s: (p[0] if p else None) for s, p in self.placements.items()}
-        self.battery = Battery(profile.battery, member.initial_soc)
-        self.thermal = Thermal(profile.thermal)
-        self.eirp_dbm = profile.radio.tx_power_dbm + profile.radio.antenna_gain_dbi
-        self.rx_gain_dbi = profile.radio.antenna_gain_dbi
+
+    def _init_state(self, mobility: Mobility) -> None:
+        """Membership, load counters and the integrals, all at time 0."""
         # presence: 'present' = in the fleet and powered; 'alive' = compute up (not crashed);
         # 'accepting' = answers calls for bids (false while leaving gracefully).
         self.present = True
@@ -88,7 +99,11 @@ class Device:
         self.total_j = 0.0
         self.mean_power_w = 0.0
         self.stages_run = 0
-        # constants for the power formula
+
+    def _init_power(self, profile: DeviceProfile, mobility: Mobility) -> None:
+        """The power formula's constants, and the most the device can draw (the battery
+        watchdog's bound)."""
+        comp, pw = profile.compute, profile.power
         self._cpu_slots = comp.cores if comp.callbacks else comp.cpu_slots
         self._gpu_slots = max(1, comp.gpu_slots)
         self._cpu_base = comp.cpu_base_util
@@ -101,7 +116,6 @@ class Device:
         self._motion = pw.motion_w_per_mps
         self.max_power_w = (pw.cpu_peak_w + pw.gpu_peak_w + self._payload + self._platform
                             + self._motion * mobility.max_speed_mps + 8 * (self._tx_w + self._rx_w))
-        self._recompute()
 
     # ------------------------------------------------------------------ power and state
     def _recompute(self) -> None:
