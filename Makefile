@@ -32,8 +32,8 @@ policy: $(VENV)/.installed  ## retrain the shipped RL policy (Phases A, B, C; ab
 test: $(VENV)/.installed  ## install, then run the default test suite (slow runs excluded) on 2 workers
 	$(BIN)/python -m pytest -q -n 2 --dist loadfile
 
-test-slow: $(VENV)/.installed  ## the long paper-length checks
-	$(BIN)/python -m pytest -q -m slow
+test-slow: $(VENV)/.installed  ## the long runs: tutorials, paper-length checks, RL learning, a Ctrl-C
+	$(BIN)/python -m pytest -q -n 2 --dist load -m slow
 
 bench: $(VENV)/.installed  ## stages per wall second vs a bare SimPy loop; env steps per second
 	$(BIN)/python benchmarks/bench_kernel.py --memory --rl

@@ -47,7 +47,7 @@ def _interrupt(proc: subprocess.Popen, times: int = 1) -> tuple[int, str, float]
     return proc.returncode, err, time.monotonic() - t0
 
 
-@pytest.mark.parametrize("times", [1, 2])
+@pytest.mark.parametrize("times", [pytest.param(1, marks=pytest.mark.slow), 2])  # one Ctrl-C: a minute
 def test_ctrl_c_on_compare_keeps_finished_runs_and_a_rerun_resumes(tmp_path, times):
     out = tmp_path / "cmp"
     proc = _start([*COMPARE, "--out", str(out)], tmp_path)

@@ -19,6 +19,7 @@ def test_there_are_tutorials_and_the_readme_links_each():
         assert any(b.lang in ("sh", "python") for b in blocks(page)), f"{page.name} runs nothing"
 
 
+@pytest.mark.slow  # 5 minutes for the seven pages: `make test-slow`, which CI runs after `make test`
 @pytest.mark.parametrize("page", PAGES, ids=lambda p: p.stem)
 def test_a_tutorial_runs_as_written(page, tmp_path):
     run_page(page, tmp_path)

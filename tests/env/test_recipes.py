@@ -16,6 +16,7 @@ def example(name: str):  # noqa: ANN201 - the example's module
     return load_script(ROOT / "examples" / f"{name}.py")
 
 
+@pytest.mark.slow
 def test_supersuit_sb3_ppo_learns_to_beat_random_actions():
     """8,192 agent steps of PPO (about 1.2 episodes) are enough to learn that keeping stages on
     their hosts beats arbitrary winners. The auction, which places stages by queue and link, stays
@@ -28,6 +29,7 @@ def test_supersuit_sb3_ppo_learns_to_beat_random_actions():
     assert out["auction"] > out["local"] > out["random"], out  # the ladder the numbers sit on
 
 
+@pytest.mark.slow
 def test_rllib_multi_agent_ppo_with_a_shared_policy():
     pytest.importorskip("ray.rllib")
     out = example("rllib_ppo").main(["--iterations", "2", "--batch", "512"])
