@@ -113,7 +113,10 @@ def main(argv: list[str] | None = None) -> None:
     try:
         _main(argv)
     except SystemExit as done:
-        if done.code == 130 and left_blocked():  # what finished is written: no wait for a dead pool
+        # Stopped by Ctrl-C after saying what was kept: what finished is written, so exit now.
+        # A normal exit would join the stopped pool's threads, and one of them (the manager, or
+        # the feeder writing tasks into a pipe whose reader was terminated) can block for ever.
+        if done.code == 130 and (_REPORTED or left_blocked()):
             sys.stdout.flush()
             sys.stderr.flush()
             os._exit(130)
