@@ -18,9 +18,13 @@ from cohortsim.core import atomic
 from cohortsim.core.errors import ConfigError
 from cohortsim.core.version import __version__
 from cohortsim.metrics.report import (
+    COMPARISON_COLUMNS,
     DEVICE_COLUMNS,
     PIPELINE_COLUMNS,
+    comparison_key,
+    comparison_rows,
     device_rows,
+    event_time,
     pipeline_rows,
 )
 from cohortsim.metrics.summary import read_summary
@@ -32,6 +36,7 @@ h1 { font-size: 1.6rem; margin-bottom: 0.2rem; } h2 { margin-top: 2.2rem; border
 table { border-collapse: collapse; margin: 0.6rem 0; font-size: 0.9rem; }
 th, td { border: 1px solid #ccc; padding: 0.2rem 0.55rem; text-align: right; }
 th { background: #f3f3f3; } td.text, th.text { text-align: left; }
+p.key { font-size: 0.85em; color: #555; max-width: 60em; }
 figure { margin: 1.2rem 0; } figure img { max-width: 100%; border: 1px solid #eee; }
 figcaption { color: #555; font-size: 0.9rem; }
 pre { background: #f7f7f7; padding: 0.8rem; overflow-x: auto; font-size: 0.8rem; }
@@ -82,23 +87,18 @@ def _run_tables(s: dict[str, Any]) -> str:
 
 
 def _compare_table(data: dict[str, Any]) -> str:
-    rows = []
-    for r in data["table"]:
-        ci = r["success_ci95_pct"]
-        rows.append([r["host"], r["scheduler"], r["success_pct"], "" if ci != ci else ci,
-                     " · ".join(f"{k} {p['fps']:.2f}" for k, p in r["pipelines"].items()),
-                     r["offload_pct"], r["cpu_pct"], r["gpu_pct"], r["energy_wh"], r["soc_drop_pct"]])
+    """The terminal's comparison table (``metrics.report``), its seeds and its key."""
     n = len(data["seeds"])
     note = (f"<p>Mean of {n} seeds {data['seeds']}; ± is the half-width of the 95 % confidence interval.</p>"
             if n > 1 else f"<p>One seed ({data['seeds'][0]}): no confidence interval.</p>")
-    return note + _table(["robot", "scheduler", "success %", "± (95 % CI)", "FPS", "offload %", "CPU %",
-                          "GPU %", "energy Wh", "SoC drop %"], rows, text_cols=2)
+    key = f"<p class=\"key\">{html.escape(comparison_key(data['table']))}</p>"
+    return note + _table(list(COMPARISON_COLUMNS), comparison_rows(data["table"]), text_cols=2) + key
 
 
 def _events(events: list[list[Any]]) -> str:
     if not events:
         return "<p>No membership events: every device stayed up and in range.</p>"
-    return _table(["t (s)", "device", "event"], [[round(t, 3), d, k] for t, d, k in events], text_cols=0)
+    return _table(["t", "device", "event"], [[event_time(t), d, k] for t, d, k in events], text_cols=0)
 
 
 def _order(png: Path) -> tuple[int, str]:

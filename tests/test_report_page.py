@@ -46,6 +46,23 @@ def test_the_page_holds_everything_and_links_nothing_outside(folders):
     assert cmp.index('id="fig-success"') < cmp.index('id="fig-timeline-auction"')
 
 
+def test_the_tables_read_as_the_terminals_do(folders):
+    """The comparison table has the terminal's columns and formats (one decimal, FPS against its
+    goal, the latency column) and its key; event times are seconds to one decimal."""
+    run, cmp = (f.joinpath("report.html").read_text() for f in folders)
+    head = cmp.split("<thead>")[1].split("</thead>")[0]
+    assert re.findall(r"<th[^>]*>([^<]*)</th>", head) == [
+        "robot", "scheduler", "success %", "± 95 % CI", "FPS / goal", "latency p50/p95 s", "offload %",
+        "CPU %", "GPU %", "compute Wh", "SoC drop %"]
+    body = cmp.split("<tbody>")[1].split("</tbody>")[0]
+    first = re.findall(r"<td[^>]*>([^<]*)</td>", body.split("</tr>")[0])
+    assert all(re.fullmatch(r"-?\d+\.\d", c) for c in first[2:4] + first[6:]), first
+    assert re.fullmatch(r"clip \d+\.\d\d/4 · sam \d+\.\d\d/2", first[4]), first[4]
+    assert 'class="key">success: frames that finished within their latency budget' in cmp
+    times = re.findall(r"<td>([^<]*)</td><td>[^<]*</td><td>(?:fail|join|leave)", run.split('id="events"')[1])
+    assert times and all(re.fullmatch(r"\d+\.\d s", t) for t in times), times
+
+
 def test_report_refuses_a_folder_without_results(tmp_path):
     p = run_cli("report", str(tmp_path))
     assert p.returncode == 2

@@ -25,6 +25,7 @@ from cohortsim.cli.run import parse_options
 from cohortsim.config.loading import load_scenario
 from cohortsim.core import atomic
 from cohortsim.experiments.compare import compare as run_compare
+from cohortsim.metrics.report import COMPARISON_COLUMNS, comparison_key, comparison_rows
 from cohortsim.metrics.summary import read_summary
 from cohortsim.protocol.registry import SchedulerError, make_scheduler, resolve_scheduler
 from cohortsim.report_page import write_report
@@ -65,33 +66,16 @@ def scheduler_options(items: list[str], schedulers: list[str]) -> dict[str, dict
 
 def table_of(data: dict) -> Table:
     t = Table(title=f"{data['scenario']}: {len(data['seeds'])} seed(s) {data['seeds']}")
-    for col in ("robot", "scheduler", "success % (95% CI)", "FPS / goal", "latency p50/p95 s",
-                "offload %", "CPU %", "GPU %", "compute Wh", "SoC drop %"):
+    for col in COMPARISON_COLUMNS:
         t.add_column(col, justify="left" if col in ("robot", "scheduler") else "right")
-    for r in data["table"]:
-        ci = "" if r["success_ci95_pct"] != r["success_ci95_pct"] else f" ± {r['success_ci95_pct']:.1f}"
-        fps = " · ".join(f"{n} {p['fps']:.2f}/{p['fps_goal']:g}" for n, p in r["pipelines"].items())
-        lat = " · ".join(f"{n} {p['latency_p50_s']:.2f}/{p['latency_p95_s']:.2f}" for n, p in r["pipelines"].items())
-        t.add_row(r["host"], r["scheduler"], f"{r['success_pct']:.1f}{ci}", fps, lat,
-                  f"{r['offload_pct']:.1f}", f"{r['cpu_pct']:.1f}", f"{r['gpu_pct']:.1f}",
-                  f"{r['energy_wh']:.1f}", f"{r['soc_drop_pct']:.1f}")
+    for row in comparison_rows(data["table"]):
+        t.add_row(*row)
     return t
 
 
 def table_key(data: dict) -> str:
-    """What the table's columns mean, printed under it: the table alone does not say what
-    "success" is, and a pipeline can complete most frames and still succeed on few."""
-    budgets = {}
-    for r in data["table"]:
-        for n, p in r["pipelines"].items():
-            budgets.setdefault(n, set()).add(p["latency_budget_s"])
-    budget = ", ".join(f"{n} {'/'.join(f'{b:g}' for b in sorted(bs))} s" for n, bs in budgets.items())
-    return ("success: frames that finished within their latency budget while their pipeline kept "
-            "its FPS goal over its trailing window (fps_window_s, 2 s by default), over all frames that ended (completed, dropped or "
-            f"failed); mean over seeds, ± the 95 % CI from 2 seeds on. Latency budgets: {budget}. "
-            "FPS: completed frames per second / the goal. offload: the host's stages run elsewhere. "
-            "compute Wh: CPU, GPU and payload energy (the SoC also pays radio, platform and motion). "
-            "`cohortsim metrics` defines every metric.")
+    """The key printed under the table (``metrics.report.comparison_key``)."""
+    return comparison_key(data["table"])
 
 
 def figures_line(out: Path) -> str:

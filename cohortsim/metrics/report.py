@@ -16,6 +16,46 @@ DEVICE_COLUMNS = ("device", "profile", "CPU %", "GPU %", "stages run", "compute 
                   "mean W", "failures")
 
 
+COMPARISON_COLUMNS = ("robot", "scheduler", "success %", "± 95 % CI", "FPS / goal", "latency p50/p95 s",
+                      "offload %", "CPU %", "GPU %", "compute Wh", "SoC drop %")
+
+
+def comparison_rows(table: list[dict[str, Any]]) -> list[list[str]]:
+    """A comparison's table (``Comparison.table()``) as text, one row per robot and scheduler:
+    the terminal's table and the report page's, with the same formats."""
+    rows = []
+    for r in table:
+        ci = r["success_ci95_pct"]
+        pipes = r["pipelines"].items()
+        rows.append([r["host"], r["scheduler"], f"{r['success_pct']:.1f}", "" if ci != ci else f"{ci:.1f}",
+                     " · ".join(f"{n} {p['fps']:.2f}/{p['fps_goal']:g}" for n, p in pipes),
+                     " · ".join(f"{n} {p['latency_p50_s']:.2f}/{p['latency_p95_s']:.2f}" for n, p in pipes),
+                     f"{r['offload_pct']:.1f}", f"{r['cpu_pct']:.1f}", f"{r['gpu_pct']:.1f}",
+                     f"{r['energy_wh']:.1f}", f"{r['soc_drop_pct']:.1f}"])
+    return rows
+
+
+def comparison_key(table: list[dict[str, Any]]) -> str:
+    """What the comparison table's columns mean: the table alone does not say what "success"
+    is, and a pipeline can complete most frames and still succeed on few."""
+    budgets: dict[str, set[float]] = {}
+    for r in table:
+        for n, p in r["pipelines"].items():
+            budgets.setdefault(n, set()).add(p["latency_budget_s"])
+    budget = ", ".join(f"{n} {'/'.join(f'{b:g}' for b in sorted(bs))} s" for n, bs in budgets.items())
+    return ("success: frames that finished within their latency budget while their pipeline kept "
+            "its FPS goal over its trailing window (fps_window_s, 2 s by default), over all frames that "
+            f"ended (completed, dropped or failed); mean over seeds, ± the 95 % CI from 2 seeds on. "
+            f"Latency budgets: {budget}. FPS: completed frames per second / the goal. offload: the "
+            "host's stages run elsewhere. compute Wh: CPU, GPU and payload energy (the SoC also pays "
+            "radio, platform and motion). `cohortsim metrics` defines every metric.")
+
+
+def event_time(t: float) -> str:
+    """An event's clock time as the terminal and the report page show it."""
+    return f"{t:.1f} s"
+
+
 def pipeline_rows(hosts: dict[str, Any]) -> list[list[str]]:
     """The per-pipeline table of a summary's ``hosts`` as text, with an ``all`` row per host
     (the terminal's table and the report page's)."""
@@ -79,7 +119,7 @@ EVENTS_SHOWN = 20
 def event_lines(events: list[list[Any]], shown: int = EVENTS_SHOWN) -> list[str]:
     """The run's membership events (crash, battery cutoff, repair, join, leave, out of range and
     back), one line each, the first ``shown`` of them and a count of the rest."""
-    lines = [f"{t:9.1f} s  {dev:<12} {kind}" for t, dev, kind in events[:shown]]
+    lines = [f"{event_time(t):>11}  {dev:<12} {kind}" for t, dev, kind in events[:shown]]
     if len(events) > shown:
         lines.append(f"... and {len(events) - shown} more (summary.json's \"events\", or the report page)")
     return lines
