@@ -22,7 +22,7 @@ import numpy as np
 
 from cohortsim.api import run
 from cohortsim.kernel.world import ConservationError
-from cohortsim.protocol.contract import Scheduler
+from cohortsim.protocol.contract import Scheduler, defined_at
 from cohortsim.protocol.registry import SchedulerError, make_scheduler
 
 
@@ -52,7 +52,8 @@ def check_scheduler(scheduler: str | type[Scheduler], scenario: str = "paper-3ro
             def bids(request, bidders):  # noqa: ANN001, ANN202
                 out = own_bids(request, bidders)
                 if len(out) != len(bidders):
-                    problems.append(f"bids() returned {len(out)} bids for {len(bidders)} bidders")
+                    problems.append(f"bids() returned {len(out)} bids for {len(bidders)} bidders"
+                                    f"{defined_at(type(inner).bids)}")
                     return [0.0] * len(bidders)
                 return out
 

@@ -108,6 +108,21 @@ class PipelineFacts:
     output_bytes: int
 
 
+class BidCountError(ValueError):
+    """``bids()`` returned another number of bids than there are bidders. Its method has
+    returned, so no frame of the plugin is left to blame: the message names where ``bids`` is
+    defined instead (``located``), and the one-line error shows no line of cohortsim's."""
+
+    located = True
+
+
+def defined_at(method: Callable[..., Any]) -> str:
+    """`` (bids() at FILE:LINE)``: where a scheduler's ``bids`` is written, for an error found
+    in what it returned (its frame is gone by then, so no traceback can name it)."""
+    code = getattr(method, "__code__", None)
+    return f" (bids() at {code.co_filename}:{code.co_firstlineno})" if code is not None else ""
+
+
 class Scheduler:
     """Base class of all schedulers; subclass and override ``bids`` or ``choose``.
 
@@ -177,7 +192,8 @@ class Scheduler:
         """Index of the winning bidder: the lowest of ``bids`` after clipping."""
         bids = self.bids(request, bidders)
         if len(bids) != len(bidders):
-            raise ValueError(f"bids() returned {len(bids)} bids for {len(bidders)} bidders")
+            raise BidCountError(f"bids() returned {len(bids)} bids for {len(bidders)} bidders"
+                                f"{defined_at(type(self).bids)}")
         return winner_index(bids)
 
     def on_stage_done(self, record: dict[str, Any]) -> None:

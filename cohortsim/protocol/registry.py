@@ -43,6 +43,8 @@ def failure(scheduler: Scheduler, call: str, exc: BaseException) -> SchedulerErr
     frames = traceback.extract_tb(exc.__traceback__)
     theirs = [f for f in frames if not str(Path(f.filename).resolve()).startswith(_OWN)]
     where = (theirs or frames)[-1] if frames else None
+    if getattr(exc, "located", False):  # it says itself which of the scheduler's lines to blame
+        where = None
     at = f" at {where.filename}:{where.lineno} in {where.name}()" if where else ""
     what = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
     return SchedulerError(f"scheduler {scheduler.name!r} ({type(scheduler).__module__}."

@@ -73,10 +73,27 @@ def test_a_plugin_that_cannot_be_imported_names_the_line(plugin_dir):
                                 f"({folder / f'{name}.py'}, line 3)")
 
 
+def _line_of(cls: str) -> int:
+    """The line of ``cls``'s bids() in the plugin file the fixture writes."""
+    lines = PLUGIN.splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith(f"class {cls}("))
+    return next(i for i in range(start, len(lines)) if "def bids(" in lines[i]) + 1
+
+
+def test_a_plugin_returning_the_wrong_number_of_bids_is_blamed_on_its_own_line(plugin_dir):
+    folder, name = plugin_dir
+    p = run_cli("run", "fault-sprint", "-s", f"{name}:FewBids", "--duration", "3", cwd=folder)
+    assert p.returncode == 2
+    assert p.stderr.strip() == (f"error: scheduler 'FewBids' ({name}.FewBids) failed in decide(): BidCountError: "
+                                f"bids() returned 1 bids for 3 bidders (bids() at {folder / f'{name}.py'}:"
+                                f"{_line_of('FewBids')})")
+
+
 def test_the_conformance_check_counts_the_bids(plugin_dir, monkeypatch):
     folder, name = plugin_dir
     monkeypatch.chdir(folder)
-    assert cs.check_scheduler(f"{name}:FewBids", duration_s=5) == ["bids() returned 1 bids for 3 bidders"]
+    assert cs.check_scheduler(f"{name}:FewBids", duration_s=5) == [
+        f"bids() returned 1 bids for 3 bidders (bids() at {folder / f'{name}.py'}:{_line_of('FewBids')})"]
     assert cs.check_scheduler(f"{name}:ShortestQueue", duration_s=5) == []
     (problem,) = cs.check_scheduler(f"{name}:Broken", duration_s=5)
     assert problem.startswith("the run stopped: scheduler 'Broken' ") and "ZeroDivisionError" in problem

@@ -162,4 +162,5 @@ def test_a_scheduler_that_bids_nothing_or_the_wrong_count_is_told_so() -> None:
     assert str(info.value) == "_Named must implement bids() or choose()"
     with pytest.raises(ValueError) as info:
         _Unnamed().choose(None, [object(), object()])
-    assert str(info.value) == "bids() returned 1 bids for 2 bidders"
+    code = _Unnamed.bids.__code__
+    assert str(info.value) == f"bids() returned 1 bids for 2 bidders (bids() at {code.co_filename}:{code.co_firstlineno})"
