@@ -11,6 +11,7 @@ import pytest
 import cohortsim as cs
 from cohortsim.core.stats import mean_ci95
 from cohortsim.experiments.compare import compare
+from cohortsim.protocol.registry import SchedulerError
 from tests.clirun import run_cli
 
 FIGURES = ["success", "offload", "energy", "timeline-auction", "timeline-ga", "fleet-map-local",
@@ -198,3 +199,25 @@ def test_two_commands_on_one_output_folder_do_not_both_run(tmp_path):
         with pytest.raises(ConfigError), atomic.locked(out):
             pass
     assert run_cli(*FAST, "--out", str(out)).returncode == 0  # free again
+
+
+def test_a_plugin_is_shown_and_stored_by_its_name(tmp_path, monkeypatch):
+    """A plugin's ``name`` is what the table, the figures, the run files and results.json call
+    it, as in ``run``; two compared schedulers of one name are refused before anything runs."""
+    (tmp_path / "namedplug.py").write_text(
+        "import cohortsim as cs\n\n"
+        "class QueueBids(cs.Scheduler):\n    name = 'queue-bids'\n\n"
+        "    def bids(self, request, bidders):\n        return [b.queue for b in bidders]\n\n"
+        "class Same(QueueBids):\n    name = 'queue-bids'\n")
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    sc = cs.with_changes(cs.load_scenario("fault-sprint"), {"duration_s": 5.0})
+    out = tmp_path / "cmp"
+    result = compare(sc, ["local", "namedplug:QueueBids"], [0], jobs=1, out_dir=out)
+    assert list(result.results) == ["local", "queue-bids"]
+    assert {r["scheduler"] for r in result.table()} == {"local", "queue-bids"}
+    assert sorted(p.name for p in (out / "runs").iterdir()) == ["local-seed0.json", "queue-bids-seed0.json"]
+    assert (out / "fleet-map-queue-bids.png").is_file() and (out / "timeline-queue-bids.png").is_file()
+    assert list(json.loads((out / "results.json").read_text())["results"]) == ["local", "queue-bids"]
+    with pytest.raises(SchedulerError, match="namedplug:QueueBids, namedplug:Same are all named 'queue-bids'"):
+        compare(sc, ["namedplug:QueueBids", "namedplug:Same"], [0], jobs=1)

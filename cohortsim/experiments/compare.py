@@ -25,7 +25,7 @@ from cohortsim.core.stats import mean_ci95
 from cohortsim.core.version import __version__
 from cohortsim.core.workers import Interrupted, run_all
 from cohortsim.metrics.summary import read_summary
-from cohortsim.protocol.registry import file_label, make_scheduler
+from cohortsim.protocol.registry import SchedulerError, file_label, make_scheduler
 from cohortsim.report_page import write_report
 
 
@@ -45,6 +45,9 @@ class Comparison:
     """The ``--set`` changes the scenario was run with, for the record (``"set"`` in the JSON)."""
     resolved: Scenario | None = field(default=None, repr=False, compare=False)
     """The scenario as run (its duration included): the folder's scenario.yaml."""
+    names: dict[str, str] = field(default_factory=dict, repr=False, compare=False)
+    """Each compared scheduler as it was given (``module:Class``) -> its name, the key of
+    ``results``."""
 
     def write(self, out: Path, report: bool = False) -> list[Path]:
         """The comparison folder's own files, each atomically: results.json, the resolved
@@ -165,15 +168,14 @@ def _compare(scenario: Scenario, schedulers: Sequence[str], seeds: Sequence[int]
     unknown = sorted(set(options) - set(schedulers))
     if unknown:
         raise ValueError(f"options for {', '.join(unknown)}, which is not compared")
-    for name in schedulers:  # bad options fail here, before anything runs
-        make_scheduler(name, **options.get(name, {}))
+    labels = _labels(schedulers, options)
     tasks = [(scenario, s, seed, options.get(s, {})) for s in schedulers for seed in seeds]
     out: list[dict[str, Any] | None] = [None] * len(tasks)
     keys = [run_key(*t) for t in tasks] if runs_dir is not None else []
     if runs_dir is not None:
         runs_dir.mkdir(parents=True, exist_ok=True)
         for i, (_, sched, seed, _) in enumerate(tasks):
-            path = runs_dir / run_file_name(sched, seed)
+            path = runs_dir / run_file_name(labels[sched], seed)
             stored, why = _read_run(path, keys[i])
             if stored is not None:
                 out[i] = stored
@@ -189,7 +191,7 @@ def _compare(scenario: Scenario, schedulers: Sequence[str], seeds: Sequence[int]
         out[i] = summary
         if runs_dir is not None:
             _, sched, seed, _ = tasks[i]
-            atomic.write_text(runs_dir / run_file_name(sched, seed),
+            atomic.write_text(runs_dir / run_file_name(labels[sched], seed),
                               json.dumps({"key": keys[i], "summary": summary}))
         if progress:
             progress(sum(r is not None for r in out), len(tasks))
@@ -201,10 +203,24 @@ def _compare(scenario: Scenario, schedulers: Sequence[str], seeds: Sequence[int]
         kept = (f"{done} kept in {runs_dir}; run the same command again to resume"
                 if runs_dir is not None else "nothing kept (give --out to keep finished runs and resume)")
         raise Interrupted(done, len(tasks), kept) from None
-    results: dict[str, list[dict[str, Any]]] = {s: [] for s in schedulers}
+    results: dict[str, list[dict[str, Any]]] = {labels[s]: [] for s in schedulers}
     for (_, sched, _, _), res in zip(tasks, out, strict=True):
-        results[sched].append(res)
-    return Comparison(scenario.name, list(seeds), results, list(sets) if sets else None, scenario)
+        results[labels[sched]].append(res)
+    return Comparison(scenario.name, list(seeds), results, list(sets) if sets else None, scenario, labels)
+
+
+def _labels(schedulers: Sequence[str], options: dict[str, dict[str, Any]]) -> dict[str, str]:
+    """Each compared scheduler's ``name`` (a plugin's ``module:Class`` is shown by the name it
+    gives itself), made once here so that bad options fail before anything runs. Two
+    schedulers of one name could not be told apart in the table, the figures or the files."""
+    labels = {s: make_scheduler(s, **options.get(s, {})).name for s in schedulers}
+    names = list(labels.values())
+    for label in names:
+        if names.count(label) > 1:
+            both = [s for s, n in labels.items() if n == label]
+            raise SchedulerError(f"schedulers {', '.join(both)} are all named {label!r}; give a plugin its "
+                             "own `name` to compare them")
+    return labels
 
 
 def _read_run(path: Path, key: str) -> tuple[dict[str, Any] | None, str | None]:

@@ -65,10 +65,10 @@ def _collect(scenario: Scenario, schedulers: dict[str, str], seeds: list[int],
              jobs: int | None, progress: Progress = None) -> dict[str, dict[str, dict[str, list[float]]]]:
     """label -> robot -> metric -> per-seed values."""
     impls = list(dict.fromkeys(schedulers.values()))
-    result = compare(scenario, impls, seeds, jobs=jobs, progress=progress).results
+    result = compare(scenario, impls, seeds, jobs=jobs, progress=progress)
     out: dict[str, dict[str, dict[str, list[float]]]] = {}
     for label, impl in schedulers.items():
-        per_seed = [robot_metrics(s) for s in result[impl]]
+        per_seed = [robot_metrics(s) for s in result.results[result.names[impl]]]
         out[label] = {robot: {m: [ps[robot][m] for ps in per_seed] for m in METRICS}
                       for robot in per_seed[0]}
     return out
