@@ -57,7 +57,6 @@ def _csv_rows(path: Path, need: tuple[str, ...]) -> list[dict[str, str]]:
 
 def tables_from_run(folder: Path) -> Tables:
     """The records of a ``cohortsim run --out`` folder, as a recording would hold them."""
-
     folder = Path(folder)
     for name in NEEDED:
         if not (folder / name).is_file():
@@ -71,6 +70,21 @@ def tables_from_run(folder: Path) -> Tables:
     if ap:
         x, y = net.access_point_position_m or (0.0, 0.0)
         out.add("access_point", x_m=float(x), y_m=float(y))
+    _add_telemetry(out, folder, profiles, "access_point" if ap else "nearest_peer")
+    for r in _csv_rows(folder / "trace.csv", ("frame_id", "executor", "t_start", "t_end", "outcome", "processor")):
+        if r["outcome"] != "done":
+            continue
+        for event, key in (("start", "t_start"), ("end", "t_end")):
+            out.add("stages", t=float(r[key]), device=r["executor"], event=event,
+                    frame_id=int(r["frame_id"]), host=r["host"], pipeline=r["pipeline"],
+                    stage=r["stage"], processor=r["processor"])
+    out.sort()
+    return out
+
+
+def _add_telemetry(out: Tables, folder: Path, profiles: dict[str, Any], peer: str) -> None:
+    """Each telemetry row of a present device as the topics a robot publishes: odometry, its
+    battery (not on mains), and while its compute is up, diagnostics and its link."""
     tele = _csv_rows(folder / "telemetry.csv", ("t", "device", "present", "alive", "soc", "total_energy_wh"))
     last: dict[str, dict[str, str]] = {}
     for r in tele:
@@ -104,18 +118,9 @@ def tables_from_run(folder: Path) -> Tables:
                 temperature_c=float(r["temp_c"]), queue=float(r["queue"]), cpu_power_w=cpu_w,
                 gpu_power_w=gpu_w, compute_power_w=cpu_w + gpu_w + pw.payload_base_w)
         up = float(r["rtt_ms"]) < 1e4
-        out.add("links", t=t, device=dev, peer="access_point" if ap else "nearest_peer", up=up,
+        out.add("links", t=t, device=dev, peer=peer, up=up,
                 rssi_dbm=float(r["rssi_dbm"]) if up else math.nan,
                 rtt_ms=float(r["rtt_ms"]) if up else math.nan)
-    for r in _csv_rows(folder / "trace.csv", ("frame_id", "executor", "t_start", "t_end", "outcome", "processor")):
-        if r["outcome"] != "done":
-            continue
-        for event, key in (("start", "t_start"), ("end", "t_end")):
-            out.add("stages", t=float(r[key]), device=r["executor"], event=event,
-                    frame_id=int(r["frame_id"]), host=r["host"], pipeline=r["pipeline"],
-                    stage=r["stage"], processor=r["processor"])
-    out.sort()
-    return out
 
 
 # ---------------------------------------------------------------------------------- writing
@@ -141,21 +146,39 @@ def _kv(ts: Any, values: dict[str, object]) -> list[Any]:
     return [kv(key=k, value=repr(v) if isinstance(v, float) else str(v)) for k, v in values.items()]
 
 
-def messages(tables: Tables, ts: Any) -> list[tuple[float, str, str, Any]]:
-    """Every record as (t, topic, message type, message object), in time order."""
+Message = tuple[float, str, str, Any]
+"""(t, topic, message type, message object)."""
+
+
+def messages(tables: Tables, ts: Any) -> list[Message]:
+    """Every record as (t, topic, message type, message object), in time order (at one time:
+    the access point's transform, odometry, battery, diagnostics, then stage events)."""
+    out = [*_tf_messages(tables, ts), *_odom_messages(tables, ts), *_battery_messages(tables, ts),
+           *_diagnostics_messages(tables, ts), *_stage_messages(tables, ts)]
+    out.sort(key=lambda m: m[0])
+    return out
+
+
+def _tf_messages(tables: Tables, ts: Any) -> list[Message]:
+    """The access point's static transform, when the run had one."""
+    T = ts.types
+    ap = tables.data["access_point"]
+    if not ap["x_m"]:
+        return []
+    vec = T["geometry_msgs/msg/Vector3"](x=ap["x_m"][0], y=ap["y_m"][0], z=0.0)
+    rot = T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0)
+    tf = T["geometry_msgs/msg/TransformStamped"](header=_header(ts, 0.0, "map"), child_frame_id="access_point",
+                                                   transform=T["geometry_msgs/msg/Transform"](translation=vec, rotation=rot))
+    return [(0.0, TF_STATIC, MSGTYPES["tf_static"], T["tf2_msgs/msg/TFMessage"](transforms=[tf]))]
+
+
+def _odom_messages(tables: Tables, ts: Any) -> list[Message]:
     import numpy as np
 
     T = ts.types
-    out: list[tuple[float, str, str, Any]] = []
-    ap = tables.data["access_point"]
-    if ap["x_m"]:
-        vec = T["geometry_msgs/msg/Vector3"](x=ap["x_m"][0], y=ap["y_m"][0], z=0.0)
-        rot = T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0)
-        tf = T["geometry_msgs/msg/TransformStamped"](header=_header(ts, 0.0, "map"), child_frame_id="access_point",
-                                                       transform=T["geometry_msgs/msg/Transform"](translation=vec, rotation=rot))
-        out.append((0.0, TF_STATIC, MSGTYPES["tf_static"], T["tf2_msgs/msg/TFMessage"](transforms=[tf])))
     zeros36 = np.zeros(36, dtype=np.float64)
     o = tables.data["odom"]
+    out = []
     for i, t in enumerate(o["t"]):
         dev = o["device"][i]
         pose = T["geometry_msgs/msg/Pose"](position=T["geometry_msgs/msg/Point"](x=o["x_m"][i], y=o["y_m"][i], z=0.0),
@@ -167,9 +190,16 @@ def messages(tables: Tables, ts: Any) -> list[tuple[float, str, str, Any]]:
             pose=T["geometry_msgs/msg/PoseWithCovariance"](pose=pose, covariance=zeros36),
             twist=T["geometry_msgs/msg/TwistWithCovariance"](twist=twist, covariance=zeros36))
         out.append((t, topic(dev, "odom"), MSGTYPES["odom"], msg))
+    return out
+
+
+def _battery_messages(tables: Tables, ts: Any) -> list[Message]:
+    import numpy as np
+
     b = tables.data["battery"]
-    B = T["sensor_msgs/msg/BatteryState"]
+    B = ts.types["sensor_msgs/msg/BatteryState"]
     empty = np.zeros(0, dtype=np.float32)
+    out = []
     for i, t in enumerate(b["t"]):
         dev = b["device"][i]
         msg = B(header=_header(ts, t, f"{dev}/base_link"), voltage=b["voltage_v"][i], temperature=math.nan,
@@ -178,9 +208,16 @@ def messages(tables: Tables, ts: Any) -> list[tuple[float, str, str, Any]]:
                 power_supply_health=B.POWER_SUPPLY_HEALTH_GOOD, power_supply_technology=B.POWER_SUPPLY_TECHNOLOGY_LION,
                 present=True, cell_voltage=empty, cell_temperature=empty, location="", serial_number="")
         out.append((t, topic(dev, "battery"), MSGTYPES["battery"], msg))
+    return out
+
+
+def _diagnostics_messages(tables: Tables, ts: Any) -> list[Message]:
+    """The compute module's status and, at the same time, the link's, in one array."""
+    T = ts.types
     d, lk = tables.data["diagnostics"], tables.data["links"]
     link_at = {(lk["device"][i], lk["t"][i]): i for i in range(len(lk["t"]))}
     status = T["diagnostic_msgs/msg/DiagnosticStatus"]
+    out = []
     for i, t in enumerate(d["t"]):
         dev = d["device"][i]
         statuses = [status(level=0, name=f"{dev}/compute", message="", hardware_id=dev, values=_kv(ts, {
@@ -195,13 +232,17 @@ def messages(tables: Tables, ts: Any) -> list[tuple[float, str, str, Any]]:
                                    hardware_id=dev, values=_kv(ts, values)))
         msg = T["diagnostic_msgs/msg/DiagnosticArray"](header=_header(ts, t, f"{dev}/base_link"), status=statuses)
         out.append((t, topic(dev, DIAGNOSTICS_TOPIC), MSGTYPES["diagnostics"], msg))
+    return out
+
+
+def _stage_messages(tables: Tables, ts: Any) -> list[Message]:
     s = tables.data["stages"]
-    S = T["std_msgs/msg/String"]
+    S = ts.types["std_msgs/msg/String"]
+    out = []
     for i, t in enumerate(s["t"]):
         body = {c: s[c][i] for c in COLUMNS["stages"] if c != "device"}
         body["executor"] = s["device"][i]
         out.append((t, topic(s["device"][i], STAGE_TOPIC), MSGTYPES[STAGE_TOPIC], S(data=json.dumps(body))))
-    out.sort(key=lambda m: m[0])
     return out
 
 
