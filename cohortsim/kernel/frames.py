@@ -448,8 +448,6 @@ def serve_callback(k: StagePath, frame: Frame, i: int, dev: Device,
     taken = line is not None and turn is None  # the executor's thread is ours
     held_ram = False
     job = on = None  # a phase on a shared processor, withdrawn if we are interrupted
-    fifo_turn = None  # a fifo GPU: the turn we wait for, then the kernel we hold
-    kernel = False
     try:
         if turn is not None:
             yield turn
@@ -468,28 +466,13 @@ def serve_callback(k: StagePath, frame: Frame, i: int, dev: Device,
             job, on = kernels.start(work), kernels
             yield job.done
         else:  # one kernel at a time: the what-if of a GPU that is not time-sliced
-            gpu_line = dev.lines["gpu"]
-            fifo_turn = gpu_line.acquire()
-            if fifo_turn is not None:
-                yield fifo_turn
-            kernel = True
-            dev.busy(env.now, "gpu", 1, 0.0)
-            yield env.timeout(work)
-            kernel = False
-            dev.busy(env.now, "gpu", -1, 0.0)
-            gpu_line.release()
-            fifo_turn = None
+            yield from _fifo_kernel(env, dev, work)
         if place.cpu_out_s > 0.0:
             job, on = cpu.start(place.cpu_out_s * jitter), cpu
             yield job.done
     finally:
         if on is not None:
             on.cancel(job)  # a finished job is left alone
-        if kernel:
-            dev.busy(env.now, "gpu", -1, 0.0)
-            dev.lines["gpu"].release()
-        elif fifo_turn is not None:
-            dev.lines["gpu"].cancel(fifo_turn)
         if held_ram:
             dev.ram_busy_mb -= place.ram_mb
         if taken:
@@ -498,6 +481,27 @@ def serve_callback(k: StagePath, frame: Frame, i: int, dev: Device,
             line.cancel(turn)
         dev.dequeue(proc, place.mean_s, stage, mean)
     return t_q, t_s, env.now
+
+
+def _fifo_kernel(env: simpy.Environment, dev: Device, work: float) -> Generator[simpy.Event, Any, None]:
+    """The kernels of one callback on a GPU that runs one at a time, first come first served
+    (``gpu_sharing: fifo``): wait for the GPU, hold it for ``work`` seconds. Interrupted, it
+    gives up its place in the line, or the GPU it held."""
+    line = dev.lines["gpu"]
+    turn = line.acquire()
+    running = False
+    try:
+        if turn is not None:
+            yield turn
+        running = True
+        dev.busy(env.now, "gpu", 1, 0.0)
+        yield env.timeout(work)
+    finally:
+        if running:
+            dev.busy(env.now, "gpu", -1, 0.0)
+            line.release()
+        elif turn is not None:
+            line.cancel(turn)
 
 
 def return_result(k: StagePath, frame: Frame, last: Device) -> Generator[simpy.Event, Any, bool]:
