@@ -3,6 +3,7 @@ given as a file beside the sweep, the plugins rule, and each refusal naming the 
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -11,6 +12,7 @@ import yaml
 
 from cohortsim.core.errors import ConfigError
 from cohortsim.experiments.sweep.spec import SweepSpec, load_sweep, parameter_values, points
+from tests.paths import ROOT
 
 
 def _spec(**over) -> SweepSpec:
@@ -59,9 +61,7 @@ def test_a_sweep_file_that_is_not_a_mapping_or_has_a_bad_field_is_refused_naming
 
 
 def test_a_base_file_beside_the_sweep_is_read_and_a_plugin_is_refused_unless_allowed(tmp_path):
-    base = yaml.safe_dump(yaml.safe_load(Path(
-        __file__).parent.parent.joinpath("scenarios", "stress", "fault-sprint.yaml").read_text()))
-    (tmp_path / "mine.yml").write_text(base)
+    shutil.copy(ROOT / "scenarios" / "stress" / "fault-sprint.yaml", tmp_path / "mine.yml")
     data = {"name": "s", "base": "mine.yml", "schedulers": ["local", "plug:Sched"], "seeds": 1,
             "duration_s": 7.0, "parameters": [{"path": "network.path_loss.exponent", "values": [3.0]}]}
     path = _write(tmp_path, data)

@@ -73,11 +73,6 @@ def table_of(data: dict) -> Table:
     return t
 
 
-def table_key(data: dict) -> str:
-    """The key printed under the table (``metrics.report.comparison_key``)."""
-    return comparison_key(data["table"])
-
-
 def figures_line(out: Path) -> str:
     """The last line: the figures written (each as PNG and SVG), and where to read them."""
     names = ", ".join(sorted(p.stem for p in out.glob("*.png")))
@@ -134,7 +129,7 @@ def compare(
         return
     console = Console(width=None if sys.stdout.isatty() else 180)
     console.print(table_of(data))
-    console.print(table_key(data), style="dim", highlight=False, markup=False)
+    console.print(comparison_key(data["table"]), style="dim", highlight=False, markup=False)
     if out is not None:
         typer.echo(figures_line(out) + (f"; {out / 'report.html'}" if report else ""))
 

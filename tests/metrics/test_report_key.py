@@ -5,8 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from cohortsim.cli.compare import figures_line, table_key
-from cohortsim.metrics.report import EVENTS_SHOWN, event_lines
+from cohortsim.cli.compare import figures_line
+from cohortsim.metrics.report import EVENTS_SHOWN, comparison_key, event_lines
 
 
 def test_the_event_log_shows_the_first_events_and_counts_the_rest():
@@ -25,7 +25,7 @@ def test_the_comparison_key_names_each_pipelines_budget_and_defines_success():
     data = {"table": [{"pipelines": {"clip": {**pipe, "latency_budget_s": 1.8},
                                      "sam": {**pipe, "latency_budget_s": 2.5}}},
                       {"pipelines": {"clip": {**pipe, "latency_budget_s": 1.2}}}]}
-    key = table_key(data)
+    key = comparison_key(data["table"])
     assert "Latency budgets: clip 1.2/1.8 s, sam 2.5 s." in key
     assert key.startswith("success: frames that finished within their latency budget while their "
                           "pipeline kept its FPS goal")
