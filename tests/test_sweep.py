@@ -112,6 +112,16 @@ def test_plot_sweep_draws_the_metric(tmp_path):
     assert (tmp_path / "rows.png").stat().st_size > 5_000
     p = run_cli("plot-sweep", str(tmp_path / "rows.csv"), "--metric", "nosuch", "--param", "x")
     assert p.returncode == 2 and "not a column" in p.stderr
+    # the figure is there now: drawn again only with --force, and nothing is touched before
+    png = (tmp_path / "rows.png").read_bytes()
+    again = ("plot-sweep", str(tmp_path / "rows.csv"), "--metric", "jackal.success_rate",
+             "--param", "fleet.jackal.battery.capacity_wh")
+    p = run_cli(*again)
+    assert p.returncode == 2 and "pass --force" in p.stderr and len(p.stderr.strip().splitlines()) == 1
+    assert (tmp_path / "rows.png").read_bytes() == png
+    p = run_cli(*again, "--force")
+    assert p.returncode == 0, p.stderr
+    assert (tmp_path / "rows.png").read_bytes() != png
 
 
 def test_validate_knows_a_sweep_file_and_dry_run_lists_its_points(tmp_path):

@@ -67,10 +67,12 @@ def plot_sweep(
     metric: Annotated[str, typer.Option(help="Metric column, e.g. jackal.success_rate; a comma list gives a panel each.")],
     param: Annotated[str, typer.Option(help="Parameter column (a swept dotted path).")],
     out: Annotated[Path | None, typer.Option(help="Figure path without extension (PNG and SVG are written).")] = None,
+    force: Annotated[bool, typer.Option("--force", help="Replace the figure files if they exist.")] = False,
 ) -> None:
     """Draw metrics against a swept parameter, one line per scheduler, with 95 % CIs.
 
-    The intervals are over seeds; a categorical parameter gets bars instead of lines."""
+    The intervals are over seeds; a categorical parameter gets bars instead of lines. Existing
+    figure files are replaced only with --force (nothing tells a figure of yours from ours)."""
     from cohortsim.plots import _save  # matplotlib: only when figures are drawn
     from cohortsim.plots.sweep import sweep_figure  # matplotlib: only when figures are drawn
 
@@ -84,6 +86,9 @@ def plot_sweep(
         if col not in rows[0]:
             raise typer.BadParameter(f"{name} {col!r} is not a column of {rows_file}")
     stem = out or rows_file.with_suffix("")
+    taken = [str(f) for ext in ("png", "svg") if (f := stem.with_name(f"{stem.name}.{ext}")).exists()]
+    if taken and not force:
+        raise typer.BadParameter(f"{' and '.join(taken)} exist; choose another --out or pass --force to replace them")
     stem.parent.mkdir(parents=True, exist_ok=True)
     paths = _save(sweep_figure(rows, metrics, param, parameter_columns(list(rows[0]))), stem.parent, stem.name)
     typer.echo("wrote " + ", ".join(str(p) for p in paths))
