@@ -6,7 +6,7 @@ The bare loop is the floor of any SimPy model: Poisson jobs through one Resource
 per service, no bids, no network, no bookkeeping. Both are measured in the same process, so the
 ratio is meaningful on a noisy machine even when the absolute rates are not. ``--rl`` also
 runs the shipped ``rl`` policy on the same mission and prints its wall time over the auction's.
-``--stage-model`` runs paper-3robots-ros2 (stages as ROS 2 callbacks) and the same scenario with
+``--stage-model`` runs paper-3robots (stages as ROS 2 callbacks) and the same scenario with
 the callback fields removed from its profiles (the stage model: one FIFO line per processor),
 interleaved, and prints the wall time and the SimPy events per stage of each.
 """
@@ -107,8 +107,7 @@ def main() -> None:
     args = ap.parse_args()
     sc = cs.with_changes(cs.load_scenario("paper-3robots"), {"duration_s": args.duration})
     if args.stage_model:
-        compare_models(cs.with_changes(cs.load_scenario("paper-3robots-ros2"), {"duration_s": args.duration}),
-                       args.scheduler)
+        compare_models(sc, args.scheduler)
         return
     t0 = time.perf_counter()
     s = cs.run(sc, args.scheduler, seed=0)

@@ -8,7 +8,7 @@ scheduler's numbers are predictions to compare, not targets.
     python benchmarks/calibrate_baseline.py [--scheduler local] [--duration 4200] [--seeds 0,1,2]
     python benchmarks/calibrate_baseline.py --scheduler auction
     python benchmarks/calibrate_baseline.py --scheduler auction --set protocol.offer=processor
-    python benchmarks/calibrate_baseline.py --scenario paper-3robots-ros2 --scheduler auction
+    python benchmarks/calibrate_baseline.py --scenario paper-3robots-stage --scheduler auction
 """
 
 from __future__ import annotations

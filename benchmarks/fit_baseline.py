@@ -1,8 +1,8 @@
-"""Fit the callback model's free scalars on the paper's local Baseline (paper-3robots-ros2, 70 min).
+"""Fit the callback model's free scalars on the paper's local Baseline (paper-3robots, 70 min).
 
     python benchmarks/fit_baseline.py [--seeds 0,1,2] [--duration 4200] [--rounds 8] [--jobs 2]
 
-Everything in ``devices/ros2/*.yaml`` (the profiles of ``paper-3robots-ros2``) that a source gives
+Everything in ``devices/*.yaml`` (the callback-model profiles of ``paper-3robots``) that a source gives
 stays as it is. Three scalars per robot
 have no published figure and are fitted here, each to the one Table I / Fig. 8 number it moves
 most (the others move a little, so the fit goes round until nothing changes):
@@ -20,7 +20,7 @@ background plus the phases. Energy and SoC drop are not fitted: they follow from
 power figures and the utilisation, and are printed as checks.
 
 Prints every round, then a table: each target, the fitted value, what the fit reaches and the
-residual. The values go into ``devices/ros2/*.yaml`` by hand, with this command beside them.
+residual. The values go into ``devices/*.yaml`` by hand, with this command beside them.
 """
 
 from __future__ import annotations
@@ -40,11 +40,11 @@ from cohortsim.config.loading import data_dir, with_changes
 from cohortsim.paper import SUCCESS_PCT, TABLE1
 
 ROBOTS = ("husky", "jackal", "spot")
-SCENARIO = "paper-3robots-ros2"
+SCENARIO = "paper-3robots"
 
 
 def profile_file(robot: str) -> Path:
-    return data_dir("devices") / "ros2" / f"{robot}.yaml"
+    return data_dir("devices") / f"{robot}.yaml"
 
 
 @dataclass

@@ -1,3 +1,7 @@
+# husky, with every stage run as a ROS 2 callback (the callback model, docs/model.md): an executor
+# line per module, CPU phases and a GPU time-sliced between the nodes. Its costs are sourced in
+# docs/calibration.md §16; the few with no source were fitted on the paper's local Baseline by
+# benchmarks/fit_baseline.py. devices/stage/husky.yaml is the stage model's profile (a what-if).
 # Clearpath Husky A300 UGV with an onboard 13th-gen Intel Core i7 PC and an NVIDIA RTX 3090
 # (24 GB GDDR6X, 350 W TGP) as the perception computer; 2-battery 25.6 V LiFePO4 pack (1024 Wh);
 # 5 GHz Wi-Fi client. Host robot in the COHORT paper's testbed.
@@ -9,13 +13,19 @@ description: >-
   RTX 3090 24 GB; PyTorch fp32 perception stack; 5 GHz Wi-Fi.
 
 compute:
-  gpu_slots: 1                  # E: one GPU runs one kernel at a time (docs/calibration.md §14 profile)
+  gpu_slots: 1                  # E: one GPU, time-sliced between the nodes' kernels (gpu_sharing)
   vram_mb: 24576                # S: docs/calibration.md §3, RTX 3090 24 GB (vendor spec)
   vram_reserved_mb: 800         # E: CUDA context, display server and ROS nodes' GPU memory
-  cpu_slots: 2                  # E: inference CPU queue beside ROS/navigation
+  cpu_slots: 2                  # E: the stage model's CPU queue (the callback model shares cpu_cores)
   ram_mb: 32768                 # E: typical 32 GB configuration of the onboard PC
-  cpu_base_util: 0.12           # E: ROS 2 + navigation background load
-  cpu_util_per_gpu_stage: 0.10  # E: pre/post-processing per GPU stage (fast 13th-gen CPU)
+  cpu_base_util: 0.0743         # D: fitted on the paper's local Baseline CPU % (benchmarks/fit_baseline.py)
+  gpu_sharing: time_sliced      # S: without MPS the driver time-slices the nodes' CUDA contexts (docs/calibration.md §16)
+  gpu_context_loss: 0.04        # S: two processes sharing one GPU by time-slicing get 0.96x the throughput of one (docs/calibration.md §16)
+  executor_threads: 1           # S: each module is a ROS 2 node on a single-threaded executor, one callback at a time (§16)
+  cpu_cores: 24                 # E: a 13th-gen Core i7 (i7-13700: 16 cores, 24 threads); top counts threads
+  deserialize_s_per_mb: 0.0012  # D: §16, rclpy take + convert 1.2 ms/MB on a desktop x86, x1 for this CPU (the reference CPU)
+  serialize_s_per_mb: 0.0575    # D: §16, rclpy publish with Humble's field checks 0.23 us per float32 element, x1 (the reference CPU)
+  cpu_phase_cv: 0.25            # E: docs/calibration.md §14, CPU CV
 
 stages:
   clip_text:                    # CLIP ViT-B/32 text encoder
@@ -40,6 +50,7 @@ stages:
       cv: 0.25                  # E: docs/calibration.md §14, CPU CV
     vram_mb: 700                # E: docs/calibration.md §3, CLIP B/32 0.61 GB fp32 weights (D) + activations
     ram_mb: 600                 # E: docs/calibration.md §3, CLIP B/32 fp32 weights 0.61 GB
+    pre_s: 0.2878               # D: fitted on the paper's local Baseline success (benchmarks/fit_baseline.py): the CLIP node's CPU work per frame
   clip_classify:                # cosine similarity + softmax over prompts
     gpu:
       kind: lognormal
@@ -62,10 +73,11 @@ stages:
       cv: 0.25                  # E: docs/calibration.md §14, CPU CV
     vram_mb: 2500               # E: docs/calibration.md §3, Grounding DINO-T runtime ~2-3 GB
     ram_mb: 700                 # E: docs/calibration.md §1, Grounding DINO-T ~0.7 GB fp32 weights
+    pre_s: 2.8205               # D: fitted on the paper's local Baseline GPU % (benchmarks/fit_baseline.py): Grounding DINO's CPU processors per frame
   sam_encoder:                  # SAM ViT-H image encoder
     gpu:
       kind: lognormal
-      mean_s: 0.38              # D: calibrated on the paper's local Baseline (benchmarks/calibrate_baseline.py); between §14's fp16 220 ms and fp32 450 ms, i.e. mixed precision
+      mean_s: 0.45              # E: docs/calibration.md §14, Husky SAM-H encoder fp32 450 ms (§2a: 452 ms on one GPU)
       cv: 0.10                  # E: docs/calibration.md §14, GPU CV
     cpu:
       kind: lognormal
@@ -73,6 +85,7 @@ stages:
       cv: 0.25                  # E: docs/calibration.md §14, CPU CV
     vram_mb: 7573               # S: docs/calibration.md §3, SAM ViT-H after set_image (segment-anything #174)
     ram_mb: 2450                # E: docs/calibration.md §1, sam_vit_h checkpoint 2.56 GB (= 2441 MiB)
+    pre_s: 0.035                # D: §16, ResizeLongestSide on the CPU before set_image's GPU work (0.02-0.05 s)
   sam_decoder:                  # SAM prompt encoder + mask decoder
     gpu:
       kind: lognormal
@@ -84,6 +97,7 @@ stages:
       cv: 0.25                  # E: docs/calibration.md §14, CPU CV
     vram_mb: 100                # E: docs/calibration.md §1, ~4 M params (16 MB fp32) + activations
     ram_mb: 20                  # E: docs/calibration.md §1, ~4 M params x 4 B = 16 MB
+    post_s: 0.005               # E: mask thresholding and resize on the CPU
   yolo:                         # YOLOv8-L, 640 px
     gpu:
       kind: lognormal
@@ -95,12 +109,14 @@ stages:
       cv: 0.25                  # E: docs/calibration.md §14, CPU CV
     vram_mb: 1200               # E: docs/calibration.md §3, YOLOv8-L runtime ~1-1.5 GB
     ram_mb: 175                 # D: docs/calibration.md §3, YOLOv8-L 175 MB fp32 weights
+    pre_s: 0.0018               # S: §16, ultralytics preprocess 0.3-1.8 ms on a desktop
+    post_s: 0.0008              # S: §16, ultralytics postprocess 0.3-0.8 ms on a desktop
 
 power:
   cpu_idle_w: 10                # E: docs/calibration.md §14, Husky CPU idle ~10 W
-  cpu_peak_w: 115               # E: docs/calibration.md §14, CPU peak 65-115 W; upper end fits Table I Baseline (~120 W compute vs paper 124 W)
+  cpu_peak_w: 115               # E: docs/calibration.md §14, CPU peak 65-115 W (upper end)
   gpu_idle_w: 17                # S: docs/calibration.md §6, RTX 3090 idle ~16-18 W (third-party)
-  gpu_peak_w: 91                # D: calibrated on the paper's Baseline energy (Table I, 144 Wh / 70 min = 124 W compute). The TGP is 350 W (S, §6), but the paper's Husky GPU averaged ~93 W (17 W + 22.8 % x 333 W); our FIFO model keeps the GPU ~100 % busy at the paper's success rate, so busy power is set to that mean draw
+  gpu_peak_w: 350               # S: docs/calibration.md §6, RTX 3090 350 W TGP (board power at full load)
   payload_base_w: 0             # E: compute modelled by CPU/GPU terms alone (per brief)
   radio_tx_w: 2.0               # E: Wi-Fi client extra power while transmitting
   radio_rx_w: 1.0               # E: Wi-Fi client extra power while receiving

@@ -1,3 +1,7 @@
+# jackal, with every stage run as a ROS 2 callback (the callback model, docs/model.md): an executor
+# line per module, CPU phases and a GPU time-sliced between the nodes. Its costs are sourced in
+# docs/calibration.md §16; the few with no source were fitted on the paper's local Baseline by
+# benchmarks/fit_baseline.py. devices/stage/jackal.yaml is the stage model's profile (a what-if).
 # Clearpath Jackal UGV carrying an Intel Core i5 laptop-class computer with an NVIDIA GTX 1650 Ti
 # Mobile (TU117, 1024 CUDA cores, no tensor cores, 4 GB GDDR6, 50/55 W TGP); 270 Wh 25.6 V
 # lithium pack; 5 GHz Wi-Fi client. Host robot in the COHORT paper's testbed.
@@ -10,13 +14,19 @@ description: >-
   infeasible on the GPU (OOM) and falls back to the CPU; 5 GHz Wi-Fi.
 
 compute:
-  gpu_slots: 1                  # E: one GPU runs one kernel at a time (docs/calibration.md §14 profile)
+  gpu_slots: 1                  # E: one GPU, time-sliced between the nodes' kernels (gpu_sharing)
   vram_mb: 4096                 # S: docs/calibration.md §3, GTX 1650 Ti 4 GB (notebookcheck)
   vram_reserved_mb: 500         # E: CUDA context and ROS nodes' GPU memory
-  cpu_slots: 2                  # E: inference CPU queue beside ROS/navigation
+  cpu_slots: 2                  # E: the stage model's CPU queue (the callback model shares cpu_cores)
   ram_mb: 16384                 # E: typical 16 GB configuration of an i5 + 1650 Ti laptop
-  cpu_base_util: 0.15           # E: ROS 2 + navigation background load on a smaller CPU
-  cpu_util_per_gpu_stage: 0.20  # E: pre/post-processing per GPU stage (slower i5)
+  cpu_base_util: 0.0            # D: fitted on the paper's local Baseline CPU % (benchmarks/fit_baseline.py)
+  gpu_sharing: time_sliced      # S: without MPS the driver time-slices the nodes' CUDA contexts (docs/calibration.md §16)
+  gpu_context_loss: 0.04        # S: two processes sharing one GPU by time-slicing get 0.96x the throughput of one (docs/calibration.md §16)
+  executor_threads: 1           # S: each module is a ROS 2 node on a single-threaded executor, one callback at a time (§16)
+  cpu_cores: 8                  # E: a 4-core, 8-thread mobile Core i5; top counts threads
+  deserialize_s_per_mb: 0.0024  # D: §16, rclpy take + convert 1.2 ms/MB on a desktop x86, x2 for this CPU (E: a mobile i5 about half the single-thread speed of Husky's)
+  serialize_s_per_mb: 0.115     # D: §16, rclpy publish with Humble's field checks 0.23 us per float32 element, x2 (E: a mobile i5 about half the single-thread speed of Husky's)
+  cpu_phase_cv: 0.25            # E: docs/calibration.md §14, CPU CV
 
 stages:
   clip_text:                    # CLIP ViT-B/32 text encoder
@@ -41,6 +51,7 @@ stages:
       cv: 0.25                  # E: docs/calibration.md §14, CPU CV
     vram_mb: 700                # E: docs/calibration.md §3, CLIP B/32 0.61 GB fp32 weights (D) + activations
     ram_mb: 600                 # E: docs/calibration.md §3, CLIP B/32 fp32 weights 0.61 GB
+    pre_s: 0.2878               # D: fitted on the paper's local Baseline success (benchmarks/fit_baseline.py)
   clip_classify:                # cosine similarity + softmax over prompts
     gpu:
       kind: lognormal
@@ -55,7 +66,7 @@ stages:
   sam_detector:                 # Grounding DINO-T (Swin-T + BERT-base)
     gpu:
       kind: lognormal
-      mean_s: 0.270             # D: calibrated on the paper's local Baseline (benchmarks/calibrate_baseline.py); §14's FLOP-scaled estimate is 600 ms
+      mean_s: 0.6               # E: docs/calibration.md §14, FLOP-scaled Grounding DINO-T on the 1650 Ti 600 ms
       cv: 0.10                  # E: docs/calibration.md §14, GPU CV
     cpu:
       kind: lognormal
@@ -63,10 +74,11 @@ stages:
       cv: 0.25                  # E: docs/calibration.md §14, CPU CV
     vram_mb: 2500               # E: docs/calibration.md §3, Grounding DINO-T runtime ~2-3 GB
     ram_mb: 700                 # E: docs/calibration.md §1, Grounding DINO-T ~0.7 GB fp32 weights
+    pre_s: 1.6866               # D: fitted on the paper's local Baseline GPU % (benchmarks/fit_baseline.py)
   sam_encoder:                  # SAM image encoder: ViT-B on this 4 GB GPU (ViT-H does not fit, §3)
     gpu:
       kind: lognormal
-      mean_s: 0.25              # D: calibrated on the paper's local Baseline; §14 estimates SAM-B 400 ms on the 1650 Ti. The paper's Jackal ran SAM on its GPU (Table I: 50 % GPU), which only ViT-B allows
+      mean_s: 0.4               # E: docs/calibration.md §14, SAM-B encoder on the 1650 Ti 400 ms
       cv: 0.10                  # E: docs/calibration.md §14, GPU CV
     cpu:
       kind: lognormal
@@ -74,6 +86,7 @@ stages:
       cv: 0.25                  # E: docs/calibration.md §14, CPU CV
     vram_mb: 1500               # E: SAM ViT-B 375 MB weights (§1) plus activations
     ram_mb: 400                 # E: docs/calibration.md §1, sam_vit_b checkpoint 375 MB
+    pre_s: 0.07                 # D: §16, ResizeLongestSide 0.035 s on Husky's CPU, x2
   sam_decoder:                  # SAM prompt encoder + mask decoder
     gpu:
       kind: lognormal
@@ -85,6 +98,7 @@ stages:
       cv: 0.25                  # E: docs/calibration.md §14, CPU CV
     vram_mb: 100                # E: docs/calibration.md §1, ~4 M params (16 MB fp32) + activations
     ram_mb: 20                  # E: docs/calibration.md §1, ~4 M params x 4 B = 16 MB
+    post_s: 0.01                # E: Husky's 5 ms x2
   yolo:                         # YOLOv8-L, 640 px
     gpu:
       kind: lognormal
@@ -96,12 +110,14 @@ stages:
       cv: 0.25                  # E: docs/calibration.md §14, CPU CV
     vram_mb: 1200               # E: docs/calibration.md §3, YOLOv8-L runtime ~1-1.5 GB
     ram_mb: 175                 # D: docs/calibration.md §3, YOLOv8-L 175 MB fp32 weights
+    pre_s: 0.0036               # D: §16, ultralytics desktop preprocess 1.8 ms x2
+    post_s: 0.0016              # D: §16, desktop postprocess 0.8 ms x2
 
 power:
   cpu_idle_w: 5                 # E: docs/calibration.md §14, Jackal CPU idle ~5 W
-  cpu_peak_w: 15                # E: docs/calibration.md §14, CPU peak 15-45 W; low end fits Table I Baseline (~35 W compute vs paper 30 W)
+  cpu_peak_w: 15                # E: docs/calibration.md §14, CPU peak 15-45 W (low end: a mobile i5 held near its base power)
   gpu_idle_w: 4                 # E: docs/calibration.md §14, GTX 1650 Ti idle ~4 W
-  gpu_peak_w: 21.5              # D: calibrated on the paper's Baseline energy (Table I, 34.9 Wh / 70 min = 30 W compute); TGP is 50/55 W (S, §6) but the paper's Jackal GPU averaged ~27 W at 50.6 % util, and our model keeps it ~100 % busy
+  gpu_peak_w: 40                # S: docs/calibration.md §6, GTX 1650 Ti Mobile: 50/55 W TGP, Max-Q 35/40 W; the Max-Q 40 W, chosen in that range on the Baseline's energy (a robot's compact PC)
   payload_base_w: 0             # E: compute modelled by CPU/GPU terms alone (per brief)
   radio_tx_w: 2.0               # E: Wi-Fi client extra power while transmitting
   radio_rx_w: 1.0               # E: Wi-Fi client extra power while receiving

@@ -1,3 +1,7 @@
+# linux-laptop, with every stage run as a ROS 2 callback (the callback model, docs/model.md): an executor
+# line per module, CPU phases and a GPU time-sliced between the nodes. Its costs are sourced in
+# docs/calibration.md §16; the few with no source were fitted on the paper's local Baseline by
+# benchmarks/fit_baseline.py. devices/stage/linux-laptop.yaml is the stage model's profile (a what-if).
 # Gigabyte Aorus 15P laptop running Linux: Intel Core i7-11800H (8 cores, 45 W) + NVIDIA RTX 3080
 # Laptop GPU (8 GB, 130 W TGP); on mains power, static. Executor-only node in the COHORT
 # paper's 4-device scenario. SAM ViT-H (~7.5 GB) fits only tightly in 8 GB and not together
@@ -10,13 +14,19 @@ description: >-
   executor-only node; 5 GHz Wi-Fi.
 
 compute:
-  gpu_slots: 1                  # E: one GPU runs one kernel at a time (docs/calibration.md §14 profile)
+  gpu_slots: 1                  # E: one GPU, time-sliced between the nodes' kernels (gpu_sharing)
   vram_mb: 8192                 # S: docs/calibration.md §3, RTX 3080 Laptop 8 GB variant (vendor spec)
   vram_reserved_mb: 500         # E: CUDA context only (display on the iGPU); leaves 7692 MiB so SAM-H fits "tight" (§14)
-  cpu_slots: 2                  # E: inference CPU queue
+  cpu_slots: 2                  # E: the stage model's CPU queue (the callback model shares cpu_cores)
   ram_mb: 16384                 # E: typical 16 GB configuration of the Aorus 15P
   cpu_base_util: 0.05           # E: desktop background only, no ROS navigation stack
-  cpu_util_per_gpu_stage: 0.12  # E: pre/post-processing per GPU stage
+  gpu_sharing: time_sliced      # S: without MPS the driver time-slices the nodes' CUDA contexts (docs/calibration.md §16)
+  gpu_context_loss: 0.04        # S: two processes sharing one GPU by time-slicing get 0.96x the throughput of one (docs/calibration.md §16)
+  executor_threads: 1           # S: each module is a ROS 2 node on a single-threaded executor, one callback at a time (§16)
+  cpu_cores: 16                 # S: i7-11800H, 8 cores, 16 threads (Intel spec); top counts threads
+  deserialize_s_per_mb: 0.00144 # D: §16, rclpy take + convert 1.2 ms/MB on a desktop x86, x1.2 for this CPU (E: an i7-11800H about 0.8x the single-thread speed of Husky's 13th-gen i7)
+  serialize_s_per_mb: 0.069     # D: §16, rclpy publish with Humble's field checks 0.23 us per float32 element, x1.2 (E: an i7-11800H about 0.8x the single-thread speed of Husky's 13th-gen i7)
+  cpu_phase_cv: 0.25            # E: docs/calibration.md §14, CPU CV
 
 stages:
   clip_text:                    # CLIP ViT-B/32 text encoder
@@ -41,6 +51,7 @@ stages:
       cv: 0.25                  # E: docs/calibration.md §14, CPU CV
     vram_mb: 700                # E: docs/calibration.md §3, CLIP B/32 0.61 GB fp32 weights (D) + activations
     ram_mb: 600                 # E: docs/calibration.md §3, CLIP B/32 fp32 weights 0.61 GB
+    pre_s: 0.3454               # D: Husky's fitted 0.2878 s x1.2 (no Baseline of its own: the laptop is executor-only)
   clip_classify:                # cosine similarity + softmax over prompts
     gpu:
       kind: lognormal
@@ -63,6 +74,7 @@ stages:
       cv: 0.25                  # E: docs/calibration.md §14, CPU CV
     vram_mb: 2500               # E: docs/calibration.md §3, Grounding DINO-T runtime ~2-3 GB
     ram_mb: 700                 # E: docs/calibration.md §1, Grounding DINO-T ~0.7 GB fp32 weights
+    pre_s: 3.3846               # D: Husky's fitted 2.8205 s x1.2 (no Baseline of its own)
   sam_encoder:                  # SAM ViT-H image encoder
     gpu:
       kind: lognormal
@@ -74,6 +86,7 @@ stages:
       cv: 0.25                  # E: docs/calibration.md §14, CPU CV
     vram_mb: 7573               # S: docs/calibration.md §3, SAM ViT-H after set_image (segment-anything #174)
     ram_mb: 2450                # E: docs/calibration.md §1, sam_vit_h checkpoint 2.56 GB (= 2441 MiB)
+    pre_s: 0.042                # D: §16, ResizeLongestSide 0.035 s on Husky's CPU, x1.2
   sam_decoder:                  # SAM prompt encoder + mask decoder
     gpu:
       kind: lognormal
@@ -85,6 +98,7 @@ stages:
       cv: 0.25                  # E: docs/calibration.md §14, CPU CV
     vram_mb: 100                # E: docs/calibration.md §1, ~4 M params (16 MB fp32) + activations
     ram_mb: 20                  # E: docs/calibration.md §1, ~4 M params x 4 B = 16 MB
+    post_s: 0.006               # E: Husky's 5 ms x1.2
   yolo:                         # YOLOv8-L, 640 px
     gpu:
       kind: lognormal
@@ -96,6 +110,8 @@ stages:
       cv: 0.25                  # E: docs/calibration.md §14, CPU CV
     vram_mb: 1200               # E: docs/calibration.md §3, YOLOv8-L runtime ~1-1.5 GB
     ram_mb: 175                 # D: docs/calibration.md §3, YOLOv8-L 175 MB fp32 weights
+    pre_s: 0.0022               # D: §16, ultralytics desktop preprocess 1.8 ms x1.2
+    post_s: 0.001               # D: §16, desktop postprocess 0.8 ms x1.2
 
 power:
   cpu_idle_w: 5                 # E: docs/calibration.md §14, half of the laptop's ~10 W idle

@@ -1,3 +1,7 @@
+# spot, with every stage run as a ROS 2 callback (the callback model, docs/model.md): an executor
+# line per module, CPU phases and a GPU time-sliced between the nodes. Its costs are sourced in
+# docs/calibration.md §16; the few with no source were fitted on the paper's local Baseline by
+# benchmarks/fit_baseline.py. devices/stage/spot.yaml is the stage model's profile (a what-if).
 # Boston Dynamics Spot (605 Wh pack, 1.6 m/s) carrying an NVIDIA Jetson AGX Orin 64 GB payload
 # (assumed; CORE I/O's exact module is not confirmed, docs/calibration.md §14) in MAXN mode:
 # 12-core Arm CPU + Ampere GPU on 64 GB unified memory, up to 60 W module power; 802.11 Wi-Fi.
@@ -11,13 +15,19 @@ description: >-
   (non-TensorRT) perception stack; payload carrier and sensors modelled as constant power.
 
 compute:
-  gpu_slots: 1                  # E: one GPU runs one kernel at a time (docs/calibration.md §14 profile)
+  gpu_slots: 1                  # E: one GPU, time-sliced between the nodes' kernels (gpu_sharing)
   vram_mb: 32768                # E: docs/calibration.md §3, AGX Orin 64 GB unified memory; half usable by the GPU
   vram_reserved_mb: 1000        # E: CUDA context, L4T desktop/ROS allocations in unified memory
-  cpu_slots: 2                  # E: inference CPU queue beside ROS/Spot SDK bridge
+  cpu_slots: 2                  # E: the stage model's CPU queue (the callback model shares cpu_cores)
   ram_mb: 24576                 # E: 64 GB unified - 32 GB GPU share - ~8 GB OS/ROS
-  cpu_base_util: 0.10           # E: ROS 2 / Spot SDK bridge background load (locomotion runs on Spot's own body computer)
-  cpu_util_per_gpu_stage: 0.20  # E: pre/post-processing per GPU stage on Arm cores
+  cpu_base_util: 0.1416         # D: fitted on the paper's local Baseline CPU % (benchmarks/fit_baseline.py)
+  gpu_sharing: time_sliced      # S: without MPS the driver time-slices the nodes' CUDA contexts (docs/calibration.md §16)
+  gpu_context_loss: 0.04        # S: two processes sharing one GPU by time-slicing get 0.96x the throughput of one (docs/calibration.md §16)
+  executor_threads: 1           # S: each module is a ROS 2 node on a single-threaded executor, one callback at a time (§16)
+  cpu_cores: 12                 # S: AGX Orin 64 GB, 12 Arm Cortex-A78AE cores (docs/calibration.md §6)
+  deserialize_s_per_mb: 0.0036  # D: §16, rclpy take + convert 1.2 ms/MB on a desktop x86, x3 for this CPU (E: an A78AE core about a third of Husky's single-thread speed)
+  serialize_s_per_mb: 0.1725    # D: §16, rclpy publish with Humble's field checks 0.23 us per float32 element, x3 (E: an A78AE core about a third of Husky's single-thread speed)
+  cpu_phase_cv: 0.25            # E: docs/calibration.md §14, CPU CV
 
 stages:
   clip_text:                    # CLIP ViT-B/32 text encoder
@@ -42,6 +52,7 @@ stages:
       cv: 0.25                  # E: docs/calibration.md §14, CPU CV
     vram_mb: 700                # E: docs/calibration.md §3, CLIP B/32 0.61 GB fp32 weights (D) + activations
     ram_mb: 600                 # E: docs/calibration.md §3, CLIP B/32 fp32 weights 0.61 GB
+    pre_s: 0.2852               # D: fitted on the paper's local Baseline success (benchmarks/fit_baseline.py)
   clip_classify:                # cosine similarity + softmax over prompts
     gpu:
       kind: lognormal
@@ -56,7 +67,7 @@ stages:
   sam_detector:                 # Grounding DINO-T (Swin-T + BERT-base)
     gpu:
       kind: lognormal
-      mean_s: 0.200             # D: calibrated on the paper's local Baseline; between §14's 300 ms PyTorch and 86 ms TensorRT
+      mean_s: 0.3               # E: docs/calibration.md §14, Spot Grounding DINO-T 300 ms PyTorch
       cv: 0.10                  # E: docs/calibration.md §14, GPU CV
     cpu:
       kind: lognormal
@@ -64,6 +75,7 @@ stages:
       cv: 0.25                  # E: docs/calibration.md §14, CPU CV
     vram_mb: 2500               # E: docs/calibration.md §3, Grounding DINO-T runtime ~2-3 GB
     ram_mb: 700                 # E: docs/calibration.md §1, Grounding DINO-T ~0.7 GB fp32 weights
+    pre_s: 1.4407               # D: fitted on the paper's local Baseline GPU % (benchmarks/fit_baseline.py)
   sam_encoder:                  # SAM ViT-H image encoder
     gpu:
       kind: lognormal
@@ -75,6 +87,7 @@ stages:
       cv: 0.25                  # E: docs/calibration.md §14, CPU CV
     vram_mb: 7573               # S: docs/calibration.md §3, SAM ViT-H after set_image (segment-anything #174)
     ram_mb: 2450                # E: docs/calibration.md §1, sam_vit_h checkpoint 2.56 GB (= 2441 MiB)
+    pre_s: 0.105                # D: §16, ResizeLongestSide 0.035 s on Husky's CPU, x3
   sam_decoder:                  # SAM prompt encoder + mask decoder
     gpu:
       kind: lognormal
@@ -86,6 +99,7 @@ stages:
       cv: 0.25                  # E: docs/calibration.md §14, CPU CV
     vram_mb: 100                # E: docs/calibration.md §1, ~4 M params (16 MB fp32) + activations
     ram_mb: 20                  # E: docs/calibration.md §1, ~4 M params x 4 B = 16 MB
+    post_s: 0.015               # E: Husky's 5 ms x3
   yolo:                         # YOLOv8-L, 640 px
     gpu:
       kind: lognormal
@@ -97,6 +111,8 @@ stages:
       cv: 0.25                  # E: docs/calibration.md §14, CPU CV
     vram_mb: 1200               # E: docs/calibration.md §3, YOLOv8-L runtime ~1-1.5 GB
     ram_mb: 175                 # D: docs/calibration.md §3, YOLOv8-L 175 MB fp32 weights
+    pre_s: 0.0055               # S: §16, ultralytics preprocess 5.3-5.6 ms on a Jetson Orin
+    post_s: 0.0032              # S: §16, postprocess 1.5-3.2 ms on a Jetson Orin
 
 power:
   cpu_idle_w: 5                 # E: docs/calibration.md §14, share of the ~8 W module idle

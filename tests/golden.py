@@ -23,7 +23,7 @@ SEEDS = (0, 1)
 DURATION_S = {  # long enough for each scenario's events (faults, joins, the battery cutoff)
     "paper-3robots": 240.0, "paper-4devices": 240.0, "paper-spot-offline": 240.0,
     "paper-yolo-stress": 240.0, "fault-storm": 600.0, "congested-channel": 300.0,
-    "jackal-battery-dies": 2700.0, "spot-out-of-range": 900.0, "paper-3robots-ros2": 240.0,
+    "jackal-battery-dies": 2700.0, "spot-out-of-range": 900.0, "paper-3robots-stage": 240.0,
 }
 COUNTS = ("generated", "completed", "dropped", "failed", "in_flight", "deadline_misses",
           "successes", "reauctions")
@@ -60,7 +60,7 @@ def run_case(scenario: str, scheduler: str, seed: int, duration_s: float | None 
 SHORT = (("paper-3robots", "auction", 0, 30.0), ("paper-4devices", "ga", 1, 20.0),
          ("fault-sprint", "auction", 1, 60.0), ("fault-sprint", "local", 0, 60.0),
          ("congested-channel", "auction", 0, 30.0), ("fault-storm", "auction", 0, 130.0),
-         ("paper-3robots-ros2", "auction", 0, 30.0))
+         ("paper-3robots-stage", "auction", 0, 30.0))
 """A few seconds of the golden: short runs that still cross a crash, a join, a leave, a random
 failure and a congested channel. The default suite and the mutation runs check these; the full
 golden is too long for a mutation run, where every call costs several times more."""

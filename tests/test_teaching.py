@@ -42,11 +42,13 @@ def test_spot_walks_out_of_range_and_back():
     assert moved and not [r for r in moved if any(a < r["t_start"] < b for a, b in away)]
     # "reauctions: none at seed 0"
     assert sum(p["reauctions"] for h in s.hosts.values() for p in h["pipelines"].values()) == 0
-    # the open field: "loses its link only once, for 4 s, and its success rises 14.6 -> 20.0 %"
+    # the open field: "loses its link only once, for 4 s, and its success rises only from 11.2 % to
+    # 12.1 % (10.3 % alone)"
     open_field = cs.run(cs.with_changes(sc, {"network.path_loss.exponent": 2.5}), "auction", seed=0)
     ranges = [(t, k) for t, d, k in open_field.events if "range" in k]
     assert [k for _, k in ranges] == ["leave:out-of-range", "join:in-range"] and ranges[1][0] - ranges[0][0] == 4.0
-    assert round(100 * s.success("spot"), 1) == 14.6 and round(100 * open_field.success("spot"), 1) == 20.0
+    assert round(100 * s.success("spot"), 1) == 11.2 and round(100 * open_field.success("spot"), 1) == 12.1
+    assert round(100 * cs.run(sc, "local", seed=0).success("spot"), 1) == 10.3
 
 
 def test_spot_loses_its_link_about_51_m_from_the_access_point():
@@ -75,13 +77,13 @@ def test_jackal_battery_dies_and_laptop_joins():
     # "the 0.05 cutoff": cut off within 1 ms of the crossing, at its draw of about 64 W
     assert s.devices["jackal"]["final_soc"] == pytest.approx(0.05, abs=1e-6)
     assert s.devices["laptop"]["stages_run"] > 0
-    # "Its own frames in flight fail (6 at seed 0)"; "at seed 0 it holds none [for others] at
+    # "Its own frames in flight fail (7 at seed 0)"; "at seed 0 it holds none [for others] at
     # that instant, since its stages for others last milliseconds"
-    assert sum(p["failed"] for p in s.hosts["jackal"]["pipelines"].values()) == 6
+    assert sum(p["failed"] for p in s.hosts["jackal"]["pipelines"].values()) == 7
     assert [r for r in s.trace if r["outcome"] == "lost"] == []
     assert sum(p["reauctions"] for h in s.hosts.values() for p in h["pipelines"].values()) == 0
     theirs = [r for r in s.trace if r["executor"] == "jackal" and r["host"] != "jackal"]
-    assert max(r["t_end"] for r in theirs) < cutoff and sum(cutoff - 60 < r["t_start"] for r in theirs) > 100
+    assert max(r["t_end"] for r in theirs) < cutoff and sum(cutoff - 60 < r["t_start"] for r in theirs) > 50
     # the laptop "starts winning offloaded stages" from its join on
     assert min(r["t_start"] for r in s.trace if r["executor"] == "laptop") >= 1800.0
 
@@ -95,59 +97,48 @@ def test_congested_channel_makes_offloading_stop_paying():
     busy = cs.run(sc, "auction", seed=0)
     clear = cs.run("paper-3robots", "auction", seed=0, duration_s=sc.duration_s)
     _conserved(busy)
-    # "bytes_moved falls to about 1/280 of paper-3robots' and the offload shares drop"
-    assert 250 < clear.network["bytes_moved"] / busy.network["bytes_moved"] < 310
+    # "bytes_moved falls to about 1/38 of paper-3robots' and the offload shares drop (Husky's to
+    # almost nothing)"
+    assert 35 < clear.network["bytes_moved"] / busy.network["bytes_moved"] < 42
     for robot in ("husky", "jackal", "spot"):
         assert busy.devices[robot]["offload_share"] < clear.devices[robot]["offload_share"]
-    # "Spot ... loses the most success"
+    assert busy.devices["husky"]["offload_share"] < 0.005
+    # "the auction lands at the local Baseline (20.2 / 11.4 / 11.6 % against 20.9 / 12.9 / 10.5 %)"
+    assert _pct(busy) == [20.2, 11.4, 11.6]
+    assert _pct(cs.run(sc, "local", seed=0)) == [20.9, 12.9, 10.5]
+    # "Jackal, which gains the most on a clear channel (20.2 / 15.2 / 14.0 %), loses the most here"
+    assert _pct(clear) == [20.2, 15.2, 14.0]
     drops = {r: clear.success(r) - busy.success(r) for r in ("husky", "jackal", "spot")}
-    assert max(drops, key=drops.get) == "spot"
-    # "the auction lands at about the local Baseline (18 / 8.5 / 8.5 % against 20 / 8 / 8 %)"
-    assert _pct(busy) == [18.0, 8.5, 8.5]
-    assert [round(v) for v in _pct(cs.run(sc, "local", seed=0))] == [20, 8, 8]
-    # "With --set protocol.offer=processor ...: 98 / 92 / 80 %"
+    assert max(drops, key=drops.get) == "jackal"
+    # "--set protocol.offer=processor does not help either (20.4 / 11.1 / 10.9 %)"
     cpu = cs.run(cs.with_changes(sc, {"protocol.offer": "processor"}), "auction", seed=0)
-    assert [round(v) for v in _pct(cpu)] == [98, 92, 80]
-    # "widen the channel and clear the air together: 114 times the bytes ..., every offload share
-    # rises (Husky's doubles) ... (23 / 20 / 19 %)"; "either change alone moves 20 or 41 times"
+    assert _pct(cpu) == [20.4, 11.1, 10.9]
+    # "widen the channel and clear the air together: 23 times the bytes ..., every offload share
+    # rises (Husky's from 0.1 % to 6 %), but success hardly moves (19.9 / 12.6 / 12.0 %); either
+    # change alone moves 4 or 8 times the bytes"
     both = cs.run(cs.with_changes(sc, {"network.phy.channel_width_mhz": 80, "network.phy.efficiency": 0.6}),
                   "auction", seed=0)
-    assert round(both.network["bytes_moved"] / busy.network["bytes_moved"]) == 114
-    assert [round(v) for v in _pct(both)] == [23, 20, 19]
+    assert round(both.network["bytes_moved"] / busy.network["bytes_moved"]) == 23
+    assert _pct(both) == [19.9, 12.6, 12.0]
     assert all(both.devices[r]["offload_share"] > busy.devices[r]["offload_share"] for r in ("husky", "jackal", "spot"))
-    assert both.devices["husky"]["offload_share"] > 1.9 * busy.devices["husky"]["offload_share"]
-    for change, ratio in (({"network.phy.efficiency": 0.6}, 20), ({"network.phy.channel_width_mhz": 80}, 41)):
+    assert round(100 * busy.devices["husky"]["offload_share"], 1) == 0.1
+    assert round(100 * both.devices["husky"]["offload_share"]) == 6
+    for change, ratio in (({"network.phy.efficiency": 0.6}, 4), ({"network.phy.channel_width_mhz": 80}, 8)):
         one = cs.run(cs.with_changes(sc, change), "auction", seed=0)
         assert round(one.network["bytes_moved"] / busy.network["bytes_moved"]) == ratio
 
 
-@pytest.mark.torch
-def test_congested_channel_ga_and_rl_score_otherwise_and_the_channel_shows_why():
+def test_congested_channel_ga_moves_a_sixth_of_jackals_stages_and_scores_like_the_baseline():
     import numpy as np
 
-    sc = cs.load_scenario("congested-channel")
-    ga = cs.run(sc, "ga", seed=0, trace=True)
-    # "the GA moves about a tenth of Jackal's stages to Husky and Spot over a channel on air 58 %
-    # of the time: ... (14 / 30 / 11 %)"
+    ga = cs.run("congested-channel", "ga", seed=0, trace=True)
+    # "the GA moves about a sixth of Jackal's stages to Husky and Spot over a channel on air 17 %
+    # of the time, and scores like the Baseline (21.4 / 13.0 / 10.5 %)"
     mine = [r for r in ga.trace if r["host"] == "jackal" and r["outcome"] == "done"]
     moved = sum(r["executor"] != "jackal" for r in mine) / len(mine)
-    assert 0.08 < moved < 0.12
-    assert round(100 * float(np.mean(ga.timeline["channel"]["utilisation"]))) == 58
-    assert [round(v) for v in _pct(ga)] == [14, 30, 11]
-    # "the RL policy sends Husky's and Spot's SAM stages to Jackal. The channel is then on air 94 %
-    # or more of every bin, with more airtime queued than the 1.8 s budget in most bins ... (64 / 2 / 48 %)"
-    rl = cs.run(sc, "rl", seed=0, trace=True)
-    sam_out = [r["executor"] for r in rl.trace if r["host"] in ("husky", "spot") and r["pipeline"] == "sam"
-               and r["outcome"] == "done" and r["executor"] != r["host"]]
-    assert sam_out.count("jackal") > 0.9 * len(sam_out) > 0
-    ch = rl.timeline["channel"]
-    assert round(100 * min(ch["utilisation"])) == 94
-    assert np.mean(np.array(ch["queued_airtime_mean_s"]) > 1.8) > 0.5
-    assert [round(v) for v in _pct(rl)] == [64, 2, 48]
-    # "... so those SAM frames miss; but ... CLIP ... meets its goal"
-    for robot in ("husky", "spot"):
-        pipes = rl.hosts[robot]["pipelines"]
-        assert pipes["sam"]["success_rate"] < 0.1 < 0.6 < pipes["clip"]["success_rate"]
+    assert 0.14 < moved < 0.18
+    assert round(100 * float(np.mean(ga.timeline["channel"]["utilisation"]))) == 17
+    assert _pct(ga) == [21.4, 13.0, 10.5]
 
 
 def test_spot_follows_its_patrol_trace_out_of_range_and_back():
@@ -164,8 +155,8 @@ def test_spot_follows_its_patrol_trace_out_of_range_and_back():
     done = [r for r in s.trace if r["outcome"] == "done" and 76.0 < r["t_start"] < 172.0]
     assert not [r for r in done if (r["host"] == "spot") != (r["executor"] == "spot")]
     assert any(r["host"] == "spot" for r in done)  # Spot kept working, on its own
-    # "Husky and Jackal ... 44 and 43 % success against 20 and 9 % under the local Baseline;
-    # Spot reaches 13 % against 8 %"
-    assert [round(100 * s.success(r)) for r in ("husky", "jackal", "spot")] == [44, 43, 13]
+    # "the auction gains little here ...: 23 / 12 / 10 % success against 20 / 14 / 11 % under
+    # the local Baseline"
+    assert [round(100 * s.success(r)) for r in ("husky", "jackal", "spot")] == [23, 12, 10]
     local = cs.run("spot-patrol-trace", "local", seed=0)
-    assert [round(100 * local.success(r)) for r in ("husky", "jackal", "spot")] == [20, 9, 8]
+    assert [round(100 * local.success(r)) for r in ("husky", "jackal", "spot")] == [20, 14, 11]

@@ -47,14 +47,17 @@ def data_dir(kind: str) -> Path:
 def bundled_scenarios() -> dict[str, Path]:
     """Bundled scenario names (file stem) mapped to their files."""
     root = data_dir("scenarios")
-    # by folder, then name: a variant (paper-3robots-ros2) after the scenario it varies
+    # by folder, then name: a variant (paper-3robots-stage) after the scenario it varies
     return {p.stem: p for p in sorted(root.rglob("*.yaml"), key=lambda p: (p.parent, p.stem))}
 
 
 @functools.cache
 def bundled_devices() -> dict[str, Path]:
-    """Bundled device profile names mapped to their files (the package's own, fixed)."""
-    return {p.stem: p for p in sorted(data_dir("devices").glob("*.yaml"))}
+    """Bundled device profile names mapped to their files (the package's own, fixed). A profile
+    in a subfolder is named by its path without the suffix: ``stage/husky`` is the stage model's
+    Husky (``devices/stage/husky.yaml``)."""
+    root = data_dir("devices")
+    return {p.relative_to(root).with_suffix("").as_posix(): p for p in sorted(root.rglob("*.yaml"))}
 
 
 def read_yaml(path: Path) -> Any:

@@ -1,9 +1,12 @@
 """Two scheduler plugins of the scheduler tutorial (docs/tutorials/03-your-own-scheduler.md).
 
 ``ShortestQueue`` sends each stage to the bidder with the fewest stages queued. It looks
-reasonable and loses badly: it ignores what moving the stage's input costs, so it ships
-camera frames and tensors over the one shared Wi-Fi channel to whoever is idle, the channel
-queues up, and frames miss their deadline while they are on the air.
+reasonable and loses badly. On the bundled (callback) model a device's queue counts stages of
+every module, about 7 on each robot of paper-3robots, so it cannot tell a full CLIP vision
+line from an idle one and moves Husky's CLIP work onto its peers' full lines. On the stage
+model (paper-3robots-stage) it loses to the channel instead: it ignores what moving the
+stage's input costs, ships camera frames and tensors over the one shared Wi-Fi channel to
+whoever is idle, and frames miss their deadline while they are on the air.
 
 ``QueueAndTransfer`` is the fix: it bids the time the stage would finish on each bidder, its
 queue wait and service (``cost_on``) plus the time to move the input there (the bytes over

@@ -1,9 +1,15 @@
 # The COHORT paper's main experiment (sections V-VI): three hosts, each running the CLIP chain
 # at 4 FPS and the Grounded-SAM chain at 2 FPS with a 1.8 s end-to-end budget, over 70 minutes,
 # sharing one 5 GHz Wi-Fi access point. Robots patrol slowly with long stops (the paper's data
-# mixes static and in-motion runs).
+# mixes static and in-motion runs). Every stage runs as what it is in the paper's system, a ROS 2
+# callback (docs/model.md): each module is a node with its own single-threaded executor line; a
+# callback deserializes its input and pre-processes on the CPU, runs its kernels on a GPU
+# time-sliced between the nodes, then post-processes and serializes its output. The profiles'
+# free costs were fitted on the paper's local Baseline only (benchmarks/fit_baseline.py), so
+# Table I's GPU % and energy and Fig. 8's Baseline success hold together.
+# paper-3robots-stage is the same mission under the older stage model (a what-if).
 name: paper-3robots
-description: Husky, Jackal and Spot as hosts; CLIP 4 FPS + SAM 2 FPS each; 70 simulated minutes.
+description: Husky, Jackal and Spot as hosts; CLIP 4 FPS + SAM 2 FPS each, as ROS 2 callbacks; 70 simulated minutes.
 duration_s: 4200          # 70 min (paper Table I window)
 seed: 0
 telemetry_interval_s: 1.0
@@ -40,15 +46,12 @@ protocol:
   offer: device
 # Limits for RL training (Phase C's Lagrangian duals; the simulation ignores them).
 # - Energy: sharing work may cost a robot at most 10 % more mean compute power than running
-#   everything alone (local Baseline: 124 / 30 / 200 W, i.e. 144.8 / 35.0 / 233.1 Wh over
-#   70 min, from benchmarks/calibrate_baseline.py). A limit at the Baseline itself is
-#   infeasible for any policy that completes more frames: the Baseline keeps its power low by
-#   dropping them.
-# - Deadlines: at most 40 % of all frames may miss (late, below the goal FPS, dropped or failed).
-#   Feasible by capacity: a CLIP frame needs 10-26 ms of GPU (at most 0.1 GPU-s/s at 4 FPS), so
-#   a schedule can serve every host's CLIP chain on time and miss at most the SAM third of all
-#   frames (33 %), however SAM fares (each robot's own SAM chain alone needs 1.01-1.09 GPU-s/s:
-#   SAM saturates the fleet). The auction misses 74 %, so the limit binds.
+#   everything alone (local Baseline: 119.7 / 29.7 / 179.6 W, i.e. 139.7 / 34.6 / 209.5 Wh over
+#   70 min, mean of seeds 0-2, from benchmarks/calibrate_baseline.py).
+# - Deadlines: at most 75 % of all frames may miss (late, below the goal FPS, dropped or failed).
+#   No schedule of this fleet brings SAM to its 2 FPS goal (each Grounding DINO line passes
+#   0.3-0.6 frames a second), so a third of the frames always miss; the local Baseline misses
+#   85 % and the auction 83 %, so the limit binds without asking for SAM.
 constraints:
-  energy_w: {husky: 137.0, jackal: 33.0, spot: 220.0}
-  deadline_miss_rate: 0.4
+  energy_w: {husky: 132.0, jackal: 33.0, spot: 198.0}
+  deadline_miss_rate: 0.75

@@ -4,7 +4,8 @@
 # The COHORT paper's main experiment (sections V-VI): three hosts, each running the CLIP chain
 # at 4 FPS and the Grounded-SAM chain at 2 FPS with a 1.8 s end-to-end budget, over 70 minutes,
 # sharing one 5 GHz Wi-Fi access point. Robots patrol slowly with long stops (the paper's data
-# mixes static and in-motion runs).
+# mixes static and in-motion runs). Every stage runs as a ROS 2 callback (executor lines, CPU
+# phases, a time-sliced GPU; docs/model.md), on the bundled profiles.
 name: paper-spot-offline
 description: paper-3robots without Spot (two hosts).
 duration_s: 4200          # 70 min (paper Table I window)

@@ -6,29 +6,28 @@
 # hundreds of milliseconds per hop, and every transfer queues for the one shared channel.
 #     goodput = PHY rate(MCS) x spatial streams x efficiency
 # Compare:  cohortsim run congested-channel -s local   and   -s auction
-#   - network.bytes_moved falls to about 1/280 of paper-3robots' and the offload shares drop:
-#     moving a frame now costs more than running it at home, so only the tiny CLIP tensors
-#     (tokens, embeddings) still travel; bidders away from the input lose;
-#   - Spot, which needs its peers most, loses the most success, and the auction lands at about
-#     the local Baseline (18 / 8.5 / 8.5 % against 20 / 8 / 8 %, seed 0): collaboration has
-#     stopped paying. With --set protocol.offer=processor each robot's own idle CPU takes the
-#     light CLIP stages off its saturated GPU, with no radio involved: 98 / 92 / 80 %.
+#   - network.bytes_moved falls to about 1/38 of paper-3robots' and the offload shares drop
+#     (Husky's to almost nothing): moving a frame now costs more than running it at home, so
+#     only the tiny CLIP tensors (tokens, embeddings) still travel; bidders away from the input
+#     lose;
+#   - the auction lands at the local Baseline (20.2 / 11.4 / 11.6 % against 20.9 / 12.9 / 10.5 %,
+#     seed 0): collaboration has stopped paying. Jackal, which gains the most on a clear channel
+#     (paper-3robots over the same 10 minutes: 20.2 / 15.2 / 14.0 %), loses the most here.
+#   - Even the clear channel pays little, and that is the second lesson: every robot's CLIP
+#     node is nearly saturated by its own frames (docs/model.md), so a peer has little spare
+#     capacity to give. --set protocol.offer=processor does not help either (20.4 / 11.1 /
+#     10.9 %): a module's GPU and CPU placements share the node's one executor line, so an idle
+#     CPU adds no capacity to a full line. (Under the stage model, paper-3robots-stage's
+#     profiles, it did: there the GPU was the bottleneck and the CPU a second queue.)
 # To bring offloading back, widen the channel and clear the air together:
 #     --set network.phy.channel_width_mhz=80 --set network.phy.efficiency=0.6
-#   114 times the bytes travel again, every offload share rises (Husky's doubles), and Jackal's
-#   and Spot's success more than doubles (23 / 20 / 19 %, seed 0). Either change alone moves many
-#   more bytes (20 or 41 times) but hardly changes who runs what.
-# The GA and the RL policy score otherwise, and the channel figure (run --out) shows why:
-#   - the GA moves about a tenth of Jackal's stages to Husky and Spot over a channel on air 58 %
-#     of the time: Jackal rises to 30 %, Husky falls to 14 % (14 / 30 / 11 %);
-#   - the RL policy sends Husky's and Spot's SAM stages to Jackal. The channel is then on air
-#     94 % or more of every bin, with more airtime queued than the 1.8 s budget in most bins,
-#     so those SAM frames miss; but Husky's and Spot's GPUs are freed for CLIP, which meets its
-#     goal (64 / 2 / 48 %). Jackal, which runs the extra SAM, collapses. A robot's success pools
-#     its frames and CLIP runs at twice SAM's rate, so shedding SAM through the channel scores:
-#     that is load shedding, not collaboration paying.
+#   23 times the bytes travel again and every offload share rises (Husky's from 0.1 % to 6 %),
+#   but success hardly moves (19.9 / 12.6 / 12.0 %, seed 0); either change alone moves 4 or 8
+#   times the bytes.
+# The GA moves about a sixth of Jackal's stages to Husky and Spot over a channel on air 17 % of
+# the time, and scores like the Baseline (21.4 / 13.0 / 10.5 %, seed 0).
 name: congested-channel
-description: paper-3robots on a slow, contended 20 MHz channel where offloading rarely pays.
+description: paper-3robots on a slow, contended 20 MHz channel where offloading stops paying.
 duration_s: 600
 seed: 0
 area: {width_m: 60.0, height_m: 40.0}

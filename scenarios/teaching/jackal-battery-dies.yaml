@@ -2,10 +2,10 @@
 #
 # Jackal carries a small 25 Wh pack here (the real one is 270 Wh). It draws ~30 W of compute
 # plus ~34 W of platform power, so it reaches its 5 % cutoff after roughly 20 minutes. At the
-# cutoff it shuts down: a failure. Its own frames in flight fail (6 at seed 0). Stages it
+# cutoff it shuts down: a failure. Its own frames in flight fail (7 at seed 0). Stages it
 # holds for others would be lost, and their hosts would re-auction them after the heartbeat
 # timeout (network.failure_detect_timeout_s); at seed 0 it holds none at that instant, since
-# its stages for others last milliseconds (fault-sprint's crash loses six). No frame
+# its stages for others last milliseconds (fault-sprint's crash loses two). No frame
 # disappears either way: generated = completed + dropped + failed + in_flight.
 # At minute 30 an executor-only laptop joins (its first scheduled event is a join, so it
 # starts outside the fleet) and starts winning offloaded stages.

@@ -18,8 +18,9 @@
 #     it out). A crash gives no such warning: compare fault-sprint's re-auctions.
 # Then change network.path_loss.exponent to 2.5 (an open field) and watch the range grow:
 #     cohortsim run spot-out-of-range --set network.path_loss.exponent=2.5
-# Spot then loses its link only once, for 4 s at seed 0, and its success rises from 14.6 % to
-# 20.0 %.
+# Spot then loses its link only once, for 4 s at seed 0, and its success rises only from
+# 11.2 % to 12.1 % (10.3 % alone): every robot's CLIP line is nearly full with its own frames,
+# so there is little spare capacity for Spot to reach when it is in range (docs/model.md).
 name: spot-out-of-range
 description: Spot walks out of Wi-Fi range and back while Husky and Jackal stay near the AP.
 duration_s: 900            # 15 minutes: about four round trips

@@ -12,8 +12,10 @@
 #     stop and back, and flapping once more at the first stop on the way home (184-200 s);
 #   - while Spot is out of range (75-172 s) none of its stages runs elsewhere and none of the
 #     others' runs on Spot: the protocol masks it out of every auction;
-#   - Husky and Jackal gain from the auction all the same: 44 and 43 % success against 20 and
-#     9 % under the local Baseline (seed 0); Spot reaches 13 % against 8 %.
+#   - the auction gains little here whether Spot is in range or not: 23 / 12 / 10 % success
+#     against 20 / 14 / 11 % under the local Baseline (seed 0). Every robot's CLIP node is
+#     nearly full with its own frames, so there is little spare capacity to trade
+#     (congested-channel has the lesson).
 name: spot-patrol-trace
 description: Spot follows a patrol given as a trace (t, x, y), out of Wi-Fi range at its far stop and back.
 duration_s: 300

@@ -109,7 +109,7 @@ def test_a_yml_path_is_a_file_and_an_unknown_name_lists_the_bundled(tmp_path):
         resolve_scenario_path("paper-5robots")
     (line,) = info.value.problems
     assert line.startswith("unknown scenario 'paper-5robots': not a file and not bundled (bundled: ")
-    assert "(bundled: paper-3robots, paper-3robots-ros2, paper-4devices, " in line
+    assert "(bundled: paper-3robots, paper-3robots-stage, paper-4devices, " in line
     assert line.endswith(", spot-out-of-range, spot-patrol-trace); did you mean 'paper-3robots'?")
 
 

@@ -140,4 +140,4 @@ def test_a_traced_member_with_an_unknown_profile_is_refused_for_the_profile_only
     problems = _problems(lambda d: d["fleet"][2].update(
         profile="robodog", mobility={"kind": "trace", "file": str(tmp_path / "walk.csv")}))
     assert problems == ["fleet.spot.profile: unknown device profile 'robodog' (bundled: husky, jackal, "
-                        "linux-laptop, spot)"]
+                        "linux-laptop, spot, stage/husky, stage/jackal, stage/linux-laptop, stage/spot)"]

@@ -19,7 +19,8 @@ from tests.paths import ROOT
 def test_an_unknown_profile_lists_every_bundled_one() -> None:
     with pytest.raises(ConfigError) as info:
         load_device("roomba")
-    assert info.value.problems == ["unknown device profile 'roomba' (bundled: husky, jackal, linux-laptop, spot)"]
+    assert info.value.problems == ["unknown device profile 'roomba' (bundled: husky, jackal, linux-laptop, spot, "
+                                                    "stage/husky, stage/jackal, stage/linux-laptop, stage/spot)"]
 
 
 def test_a_relative_path_is_read_against_the_scenario_folder_else_the_current_one(tmp_path, monkeypatch) -> None:

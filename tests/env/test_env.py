@@ -209,8 +209,10 @@ def test_infos_are_numbers_with_the_same_keys_at_every_step():
             o = dict(zip(OBS_FIELDS, obs[a], strict=True))
             assert o["available"] == info["available"] and o["is_host"] == (info["host"] == env.possible_agents.index(a))
             view = views.get(a, (None, False))[0]
-            if env.agents and view is not None:  # the paper's o_t^i and the robot type, then the two bits
-                assert obs[a][:AGENT_DIM].tobytes() == agent_vector(view).tobytes()
+            if env.agents and view is not None:  # the paper's o_t^i and the robot type, then the two bits,
+                # clipped into the space's bounds (frames run late here: slack below minus the budget)
+                low, high = env.obs_map.bounds.low[:AGENT_DIM], env.obs_map.bounds.high[:AGENT_DIM]
+                assert obs[a][:AGENT_DIM].tobytes() == np.clip(agent_vector(view), low, high).tobytes()
         if not env.agents:
             break
         if infos["husky"]["stage"] >= 0:

@@ -17,16 +17,17 @@ def example(name: str):  # noqa: ANN201 - the example's module
 
 
 @pytest.mark.slow
-def test_supersuit_sb3_ppo_learns_to_beat_random_actions():
-    """8,192 agent steps of PPO (about 1.2 episodes) are enough to learn that keeping stages on
-    their hosts beats arbitrary winners. The auction, which places stages by queue and link, stays
-    far ahead: that takes far longer to learn (docs/environments.md)."""
+def test_supersuit_sb3_ppo_learns_to_keep_stages_home():
+    """8,192 agent steps of PPO (about 1.2 episodes) learn to keep stages on their hosts: PPO
+    lands on the local policy. Under the callback model that is worse than random winners, which
+    spread the load of nearly full CLIP lines; the auction, which places stages by queue and
+    link, is far ahead of all three (docs/environments.md)."""
     pytest.importorskip("supersuit")
     pytest.importorskip("stable_baselines3")
     out = example("supersuit_sb3_ppo").main(["--steps", "8192", "--eval-seeds", "2"])
-    margin = 0.1 * abs(out["random"])
-    assert out["ppo"] > out["random"] + margin, out
-    assert out["auction"] > out["local"] > out["random"], out  # the ladder the numbers sit on
+    assert abs(out["ppo"] - out["local"]) < 0.05 * abs(out["local"]), out  # measured: 0.8 %
+    assert out["auction"] > out["random"] + 0.5 * abs(out["random"]), out
+    assert out["random"] > out["local"] + 0.05 * abs(out["local"]), out  # the ladder the numbers sit on
 
 
 @pytest.mark.slow

@@ -19,17 +19,19 @@ class PinEncoderToLaptop(cs.Scheduler):
         return next((i for i, b in enumerate(bidders) if b.device.id == want), 0)
 
 
-def _three_devices() -> cs.Scenario:
+def _three_devices(model: str = "") -> cs.Scenario:
+    """Husky hosting a slow SAM chain, Jackal and the laptop as executors; ``model="stage/"``
+    puts them on the stage model's profiles."""
     return validate_scenario({
         "name": "sender-crash", "duration_s": 20.0,
         "area": {"width_m": 60, "height_m": 40},
         "network": {"topology": "access_point", "access_point_position_m": [30, 20]},
         "fleet": [
-            {"id": "husky", "profile": "husky", "role": "host", "position_m": [20, 15],
+            {"id": "husky", "profile": f"{model}husky", "role": "host", "position_m": [20, 15],
              "pipelines": [{"name": "sam", "stages": ["sam_detector", "sam_encoder", "sam_decoder"],
                             "fps": 0.5, "latency_budget_s": 5.0}]},
-            {"id": "jackal", "profile": "jackal", "role": "executor", "position_m": [25, 20]},
-            {"id": "laptop", "profile": "linux-laptop", "role": "executor", "position_m": [31, 22]},
+            {"id": "jackal", "profile": f"{model}jackal", "role": "executor", "position_m": [25, 20]},
+            {"id": "laptop", "profile": f"{model}linux-laptop", "role": "executor", "position_m": [31, 22]},
         ],
     })
 
@@ -144,8 +146,9 @@ def test_a_leave_departs_once_its_work_is_done_and_a_join_brings_the_device_back
 
 def test_a_leaving_device_departs_at_the_instant_its_last_frame_leaves_it():
     """The drain waits on Holdings.when_empty, not on a poll: the departure lands on the event
-    that released the device's last frame, at that same clock time."""
-    sc = cs.with_changes(_three_devices(), {"faults": {"scheduled": [
+    that released the device's last frame, at that same clock time. (On the stage model, whose
+    encoder is on the laptop at 6.35 s.)"""
+    sc = cs.with_changes(_three_devices("stage/"), {"faults": {"scheduled": [
         {"at_s": 6.35, "kind": "leave", "device": "laptop"}]}})
     world = cs.World(sc, PinEncoderToLaptop(), seed=0)
     laptop, env = world.by_id["laptop"], world.env

@@ -16,7 +16,11 @@ from cohortsim.metrics.summary import read_summary
 
 @pytest.fixture(scope="module")
 def sprint():
-    return cs.run("fault-sprint", "auction", seed=0, trace=True)
+    """fault-sprint on the stage model's profiles, whose crash at seed 0 loses stages of both
+    kinds (held, and awarded in a call still open); on the callback model it loses two, held."""
+    sc = cs.load_scenario("fault-sprint")
+    sc = cs.with_changes(sc, {f"fleet.{m.id}.profile": f"stage/{m.profile}" for m in sc.fleet})
+    return cs.run(sc, "auction", seed=0, trace=True)
 
 
 def test_every_stage_lost_to_the_crash_is_one_trace_row_and_one_reauction(sprint):

@@ -42,7 +42,7 @@ def test_every_event_kind_has_a_style_and_the_legend_lists_what_is_shown():
 
 @pytest.fixture(scope="module")
 def battery_run():
-    """Jackal's pack of 0.25 Wh runs out at 13.3 s; the laptop joins at 14.5 s."""
+    """Jackal's pack of 0.25 Wh runs out at 14.3 s; the laptop joins at 14.5 s."""
     sc = cs.with_changes(cs.load_scenario("jackal-battery-dies"), {
         "duration_s": 30.0, "fleet.jackal.battery.capacity_wh": 0.25, "timeline_bin_s": 2.0,
         "faults.scheduled": [{"at_s": 14.5, "kind": "join", "device": "laptop"}]})
@@ -57,7 +57,7 @@ def test_timeline_and_fleet_map_mark_the_battery_cutoff_and_the_join(battery_run
     husky_fps, jackal_fps = fig.axes[0], fig.axes[1]  # husky, jackal, spot on the first row
     # a 30 s run: the time axis is in seconds, and each event line is named by its device
     assert fig.axes[4].get_xlabel() == "time (s)"
-    assert any(abs(line.get_xdata()[0] - 13.342755) < 1e-6 for line in jackal_fps.get_lines()
+    assert any(abs(line.get_xdata()[0] - 14.330376) < 1e-6 for line in jackal_fps.get_lines()
                if len(line.get_xdata()) == 2 and line.get_xdata()[0] == line.get_xdata()[1])
     assert sorted(t.get_text() for t in jackal_fps.texts) == ["jackal", "laptop"]
     assert [t.get_text() for t in husky_fps.texts] == ["laptop"]  # the executor, in every column

@@ -115,7 +115,7 @@ def test_a_callbacks_expected_cost_is_its_executor_line_plus_its_phases():
     callback's CPU phases and its stretched kernels; the processor's backlog is not read."""
     from cohortsim.protocol.observation import expected_cost_s, quickest
 
-    world = World(load_scenario("paper-3robots-ros2"), "auction", seed=0)
+    world = World(load_scenario("paper-3robots"), "auction", seed=0)
     dev = world.devices[0]
     gpu = dev.placement["sam_encoder"]
     assert dev.callbacks and gpu.cpu_in_s > 0 and gpu.cpu_out_s > 0

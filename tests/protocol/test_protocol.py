@@ -17,8 +17,8 @@ from tests.paths import DATA
 GOLDEN = json.loads((DATA / "protocol-golden.json").read_text())
 
 
-def scenario(offer: str) -> cs.Scenario:
-    return cs.with_changes(cs.load_scenario("paper-3robots"), {"protocol.offer": offer})
+def scenario(offer: str, base: str = "paper-3robots") -> cs.Scenario:
+    return cs.with_changes(cs.load_scenario(base), {"protocol.offer": offer})
 
 
 def offers_of(views) -> list[tuple[str, str, str, float, float]]:  # noqa: ANN001
@@ -85,9 +85,10 @@ def test_the_collector_and_the_env_see_the_same_offers(offer):
 @pytest.mark.heavy
 @pytest.mark.parametrize("key", ["auction device", "auction processor", "ga device"])
 def test_moving_the_rule_changed_no_result(key):
-    """Recorded before the rule moved from the schedulers' cpu_offers option to the scenario."""
+    """Recorded before the rule moved from the schedulers' cpu_offers option to the scenario, on
+    the stage model (then the only one)."""
     sched, offer = key.split()
-    d = cs.run(scenario(offer), sched, seed=0, duration_s=120).to_dict()
+    d = cs.run(scenario(offer, "paper-3robots-stage"), sched, seed=0, duration_s=120).to_dict()
     got = {"stages": d["stages_executed"], "succ": {h: d["hosts"][h]["success_rate"] for h in d["hosts"]},
            "bytes": d["network"]["bytes_moved"],
            "energy": {k: v["energy_wh"] for k, v in d["devices"].items()}}
@@ -113,11 +114,13 @@ def cli(*args: str):  # noqa: ANN202 - tests/clirun.Result
 
 @pytest.mark.torch  # the CLI imports the trainer
 def test_set_reaches_the_scenario_and_bad_sets_exit_2(tmp_path):
-    p = cli("run", "-s", "auction", "--set", "protocol.offer=processor", "--duration", "60", "--json")
+    p = cli("run", "paper-3robots-stage", "-s", "auction", "--set", "protocol.offer=processor", "--duration", "60",
+            "--json")
     assert p.returncode == 0, p.stderr
     processor = json.loads(p.stdout)
-    device = cs.run("paper-3robots", "auction", duration_s=60).to_dict()
-    # with CPU offers the light CLIP stages leave the SAM-saturated GPUs for idle CPUs
+    device = cs.run("paper-3robots-stage", "auction", duration_s=60).to_dict()
+    # under the stage model, with CPU offers the light CLIP stages leave the SAM-saturated GPUs
+    # for idle CPUs
     assert processor["devices"]["husky"]["cpu_util"] > device["devices"]["husky"]["cpu_util"] + 0.05
     assert processor["hosts"]["husky"]["success_rate"] > device["hosts"]["husky"]["success_rate"] + 0.3
     bad = cli("run", "--set", "protocol.offer=cheapest", "--duration", "5")

@@ -25,7 +25,7 @@ from tests.recordings.make_data import MCAP, SCENARIO, fresh_tables  # noqa: E40
 from tests.recordings.test_export import same_tables  # noqa: E402
 
 SC = cs.load_scenario(SCENARIO)
-TRUTH = load_device("jackal")
+TRUTH = load_device("stage/jackal")
 
 
 @pytest.fixture(scope="module")
@@ -91,7 +91,7 @@ def test_a_scenario_with_the_fitted_profile_reproduces_the_success(fitted, tmp_p
 
 def test_calibrate_writes_the_profile_and_its_report_and_nothing_on_error(tmp_path):
     out = tmp_path / "my-jackal.yaml"
-    p = run_cli("calibrate", str(MCAP), "--profile", "jackal", "--device", "jackal", "--scenario", str(SCENARIO),
+    p = run_cli("calibrate", str(MCAP), "--profile", "stage/jackal", "--device", "jackal", "--scenario", str(SCENARIO),
                 "--out", str(out))
     assert p.returncode == 0, p.stderr
     assert p.stdout.strip() == (f"fitted 12 models to jackal: wrote {out} and {tmp_path / 'my-jackal.calibration'}/ "
@@ -111,17 +111,17 @@ def test_calibrate_writes_the_profile_and_its_report_and_nothing_on_error(tmp_pa
     assert net.network.shadowing.sigma_db == pytest.approx(3.0, rel=0.2)
     # two devices recorded and none chosen: refused, and nothing is written
     bad = tmp_path / "bad.yaml"
-    p = run_cli("calibrate", str(MCAP), "--profile", "jackal", "--out", str(bad))
+    p = run_cli("calibrate", str(MCAP), "--profile", "stage/jackal", "--out", str(bad))
     assert p.returncode == 2 and p.stderr.strip() == (
         "error: --device: the recordings hold husky, jackal; say which to fit")
     assert not bad.exists() and not (tmp_path / "bad.calibration").exists()
-    p = run_cli("calibrate", str(MCAP), "--profile", "jackal", "--device", "jackal", "--keep", "motors",
+    p = run_cli("calibrate", str(MCAP), "--profile", "stage/jackal", "--device", "jackal", "--keep", "motors",
                 "--out", str(bad))
     assert p.returncode == 2 and "--keep 'motors': must be one of service, power, platform, battery, radio" in p.stderr
 
 
 def test_calibrate_never_replaces_what_it_did_not_write_without_force(tmp_path):
-    args = ("calibrate", str(MCAP), "--profile", "jackal", "--device", "jackal", "--scenario", str(SCENARIO))
+    args = ("calibrate", str(MCAP), "--profile", "stage/jackal", "--device", "jackal", "--scenario", str(SCENARIO))
     important = tmp_path / "important"
     important.mkdir()
     (important / "thesis.tex").write_text("years of work")
@@ -148,7 +148,7 @@ def test_calibrate_never_replaces_what_it_did_not_write_without_force(tmp_path):
 def test_what_a_recording_cannot_tell_is_refused_naming_it(recording):
     """Husky sat still beside the access point with an idle GPU most of the time: its link
     never changes distance much, and the calibration says what it cannot fit."""
-    husky = load_device("husky")
+    husky = load_device("stage/husky")
     with pytest.raises(ConfigError) as err:
         calibrate([recording], "rover", husky, SC.network, name="x")
     assert str(err.value).endswith("no records of device 'rover' (it has husky, jackal; choose one with --device)")
@@ -187,10 +187,9 @@ def test_empirical_service_times_are_the_measured_samples(recording):
 
 def test_a_callback_profile_keeps_its_service_times_and_says_why(recording):
     """A recorded stage time is a whole callback; fitting it as the kernel time of a profile that
-    runs stages as callbacks would count the CPU phases twice, so that part is kept."""
-    from cohortsim.config.loading import data_dir
-
-    base = load_device(str(data_dir("devices") / "ros2" / "jackal.yaml"))
+    runs stages as callbacks would count the CPU phases twice, so that part is kept (the bundled
+    profiles are callback profiles; the round trip's own recording is of the stage model's)."""
+    base = load_device("jackal")
     assert base.compute.callbacks
     cal = calibrate([recording], "jackal", base, SC.network, name="j")
     assert not any(f.what.startswith("service") for f in cal.fits)

@@ -45,11 +45,10 @@ def test_bc_learns_the_auctions_winner_and_is_deterministic():
     host_always = float(np.mean(a["winner"][rows] == a["host"][rows]))  # the simplest rule
     actor, log, val_agreement = _fit(a, 0)
     assert log[-1]["loss"] < log[0]["loss"]
-    # measured 0.68 against 0.52 (60 s, seed 0). Under the paper's offer rule every GPU queue is
-    # saturated and the auction's bids differ by its queued seconds, which o_t^i carries only as
-    # a stage count (a 0.38 s SAM encoder and a 5 ms CLIP stage both count 1): agreement tops out
-    # near 0.7 (0.90 when idle CPUs may be offered)
-    assert val_agreement > host_always + 0.1 and val_agreement > 0.65
+    # measured 0.84 against 0.79 (60 s, seed 0). Under the callback model the auction keeps
+    # most stages home (every CLIP node is nearly full with its own frames), so the host is
+    # already a strong rule; the margin is what BC learns beyond it
+    assert val_agreement > host_always + 0.025 and val_agreement > 0.8
     _, log2, val2 = _fit(a, 0)
     assert [e["loss"] for e in log] == [e["loss"] for e in log2] and val2 == val_agreement
 

@@ -19,19 +19,19 @@ from tests.config.test_bad_input import assert_bad, cli  # noqa: E402
 
 TWO_ROBOTS = """
 name: two-robots
-description: Jackal hosts SAM at 4 FPS, far beyond its GPU; an idle Husky nearby can take it.
+description: Jackal hosts SAM at 4 FPS, far beyond its GPU; an idle Husky nearby can take it (stage model).
 duration_s: 600
 area: {width_m: 20.0, height_m: 20.0}
 network: {topology: access_point, access_point_position_m: [10.0, 10.0]}
 fleet:
   - id: jackal
-    profile: jackal
+    profile: stage/jackal
     role: host
     position_m: [8.0, 10.0]
     pipelines:
       - {name: sam, stages: [sam_detector, sam_encoder, sam_decoder], fps: 4.0, latency_budget_s: 1.8}
   - id: husky
-    profile: husky
+    profile: stage/husky
     role: executor
     position_m: [12.0, 10.0]
 """
@@ -54,9 +54,11 @@ def _settings(sc, **kw) -> TrainSettings:
 @pytest.mark.slow
 def test_phase_c_learns_beyond_its_phase_a_clone(tmp_path):
     """Seeded and small: 300 s of auction data, 5 BC epochs, 30 updates of 1024 decisions,
-    without constraints. Slow-marked: tutorial 5 (tests/test_tutorials.py) trains the same
-    policy with the scenario's constraints in the default suite and asserts the same gains."""
-    sc = cs.load_scenario("paper-3robots")
+    without constraints, on the stage model (paper-3robots-stage), where a policy better than its
+    clone on every robot exists and is found in 30 updates. On the callback model the trainer
+    trades one robot's success for another's instead (tutorial 5, in `make test-slow`, shows
+    that), so a claim of "every robot gains" there would test the scenario, not the trainer."""
+    sc = cs.load_scenario("paper-3robots-stage")
     tr = Trainer(TrainSettings(scenario=sc, phases=("A", "C"), collect_seeds=1, collect_duration_s=300.0,
                                bc=BCConfig(epochs=5), updates=30, episode_s=300.0,
                                ppo=PPOConfig(decisions_per_update=1024), eval_seeds=(0,),

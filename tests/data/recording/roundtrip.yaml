@@ -20,7 +20,7 @@ network:
   rtt: {base_s: 0.005, knee_dbm: -62.0, slope_s_per_db: 0.003}
 fleet:
   - id: jackal
-    profile: jackal
+    profile: stage/jackal
     role: host
     position_m: [9.0, 20.0]
     mobility: {kind: waypoints, points_m: [[54.0, 20.0]], speed_mps: 1.0, loop: true, pause_s: 15.0}
@@ -28,6 +28,6 @@ fleet:
       - {name: clip, stages: [clip_text, clip_vision, clip_classify], fps: 4.0, latency_budget_s: 1.8}
       - {name: sam, stages: [sam_detector, sam_encoder, sam_decoder], fps: 2.0, latency_budget_s: 1.8}
   - id: husky
-    profile: husky
+    profile: stage/husky
     role: executor
     position_m: [7.0, 24.0]
