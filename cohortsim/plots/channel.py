@@ -41,7 +41,7 @@ def channel_figure(data: dict[str, Any]) -> Figure:
         c = color(sched, j)
         ax_u.plot(t, 100 * np.asarray(ch["utilisation"]), color=c, lw=1.4, label=label(sched))
         ax_q.plot(t, ch["queued_airtime_mean_s"], color=c, lw=1.4)
-        ax_q.plot(t, ch["queued_airtime_peak_s"], color=c, lw=0.8, alpha=0.45, ls=(0, (1, 1)))
+        ax_q.plot(t, ch["queued_airtime_peak_s"], color=c, lw=0.8, alpha=0.75, ls=(0, (1, 1)))
     ax_u.axhline(100, color="black", lw=0.8, ls=(0, (4, 3)))
     ax_u.set_ylim(0, 105)
     ax_u.set_ylabel(f"channel on air (% of each {bin_s:g} s bin)")
@@ -50,7 +50,10 @@ def channel_figure(data: dict[str, Any]) -> Figure:
     box = {"facecolor": "white", "alpha": 0.85, "edgecolor": "none", "pad": 1.0}
     ax_q.text(0.99, budget, f"{budget:g} s latency budget", va="bottom", ha="right", fontsize=7,
               transform=ax_q.get_yaxis_transform(), bbox=box, zorder=5)
-    ax_q.set_ylim(bottom=0)
+    # room above the budget line for its label, clear of the axis' top edge
+    peak = max((max(r["timeline"]["channel"]["queued_airtime_peak_s"], default=0.0) for r in runs.values()),
+               default=0.0)
+    ax_q.set_ylim(0, max(1.15 * budget, 1.05 * peak))
     ax_q.set_ylabel("airtime queued or on air (s)")
     ax_q.set_xlabel(unit)
     shown: set[str] = set()
@@ -59,11 +62,11 @@ def channel_figure(data: dict[str, Any]) -> Figure:
         ax.grid(alpha=0.3)
     handles, labels = ax_u.get_legend_handles_labels()
     handles += [ax_q.plot([], [], color="grey", lw=1.4, label="mean over the bin")[0],
-                ax_q.plot([], [], color="grey", lw=0.8, alpha=0.45, ls=(0, (1, 1)),
+                ax_q.plot([], [], color="grey", lw=0.8, alpha=0.75, ls=(0, (1, 1)),
                           label="peak within the bin")[0]]
     handles += legend_handles(shown)
     fig.legend(handles=handles, loc="outside right upper", fontsize=7,
-               title="scheduler, queue, events", title_fontsize=7)
+               title="scheduler, queue, events" if shown else "scheduler, queue", title_fontsize=7)
     n = first["timeline"]["channel"]["channels"]
     per = " (per channel, averaged over the " + f"{n} channels)" if n > 1 else ""
     fig.suptitle(f"{data['scenario']} (seed {data['seeds'][0]}): the shared Wi-Fi channel{per}",

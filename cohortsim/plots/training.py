@@ -16,6 +16,7 @@ Curves are drawn raw (faint) and as a moving average over 1/20 of the run (solid
 from __future__ import annotations
 
 import io
+import math
 from typing import Any
 
 import numpy as np
@@ -140,7 +141,12 @@ def offline_figure(log: list[dict[str, Any]]) -> Figure:
                      label=f"Phase {phase} actor loss")
     a_rows = [r for r in log if r.get("phase") == "A"]
     if a_rows:
-        ax2.plot(_col(a_rows, "epoch"), 100 * _col(a_rows, "train_agreement"), marker="o", ms=3)
+        agree = 100 * _col(a_rows, "train_agreement")
+        ax2.plot(_col(a_rows, "epoch"), agree, marker="o", ms=3)
+        # whole tens around the curve with at least 5 points of margin: a 1-point change over the
+        # epochs must not fill the axis and look large
+        ax2.set_ylim(max(0.0, 10 * math.floor((float(agree.min()) - 5) / 10)),
+                     min(100.0, 10 * math.ceil((float(agree.max()) + 5) / 10)))
     ax1.set_xlabel("epoch")
     ax1.set_title("offline losses")
     ax1.legend(fontsize=8)

@@ -116,6 +116,10 @@ def test_the_channel_figure_draws_each_bin_the_budget_and_the_events(battery_run
     labels = [t.get_text() for t in fig.legends[0].get_texts()]
     assert labels[:3] == ["Auction", "mean over the bin", "peak within the bin"]
     assert {"battery cutoff", "join"} <= set(labels)
+    assert fig.legends[0].get_title().get_text() == "scheduler, queue, events"
+    assert ax_q.get_ylim()[1] >= 1.15 * 1.8  # the budget's label sits below the top edge
+    quiet = run_data(cs.run("paper-3robots", "auction", seed=0, duration_s=20).to_dict())
+    assert channel_figure(quiet).legends[0].get_title().get_text() == "scheduler, queue"  # no events
     del summary["timeline"]["channel"]  # a summary written before the channel was recorded
     with pytest.raises(ValueError, match="no run in these results has the channel series"):
         channel_figure(run_data(summary))
@@ -205,6 +209,14 @@ def test_the_energy_figure_tells_coinciding_schedulers_apart_and_keeps_the_legen
     assert len({s[1] for s in styles}) == 3  # a dash style per scheduler, not only a colour
     assert styles[0][2] > styles[1][2]  # the solid first line is wide, underneath the others
     assert husky.get_xlabel() == "time (s)"
+    # one SoC range for every robot, so the slopes compare; the seed on every panel, and the bars
+    # say what they average
+    assert len({ax.get_ylim() for ax in fig.axes[:3]}) == 1 and fig.axes[0].get_ylim()[1] == 101.0
+    lowest = min(100 * min(r[0]["timeline"]["devices"][h]["soc"]) for r in data["results"].values()
+                 for h in ("husky", "jackal", "spot"))
+    assert lowest - 7.0 <= fig.axes[0].get_ylim()[0] < lowest
+    assert [ax.get_title() for ax in fig.axes[:3]] == [f"{h}: SoC at seed 0" for h in ("Husky", "Jackal", "Spot")]
+    assert fig.axes[3].get_title() == "compute energy, seed 0 (paper Table I)"
     fig.canvas.draw()
     legend = fig.legends[0].get_window_extent()
     assert [t.get_text() for t in fig.legends[0].get_texts()] == ["Baseline (local)", "Auction", "GA"]
@@ -225,3 +237,23 @@ def test_the_dual_legend_sits_beside_its_panel_and_epochs_tick_in_whole_numbers(
     for ax in fig.axes:
         ticks = [t for t in ax.get_xticks() if ax.get_xlim()[0] <= t <= ax.get_xlim()[1]]
         assert ticks == [0, 1, 2, 3, 4]
+    # agreement from 69 % to 70.2 %: the axis spans whole tens around it, not the 1.2 points
+    assert fig.axes[1].get_ylim() == (60.0, 80.0)
+
+
+def test_the_success_figure_says_when_its_runs_are_not_the_papers_and_shows_whiskers_below_zero():
+    from cohortsim.experiments.compare import compare
+    from cohortsim.plots.bars import success_figure
+
+    data = compare(cs.load_scenario("paper-3robots"), ["local", "auction"], [0, 1], duration_s=30).to_dict()
+    fig = success_figure(data)
+    ax = fig.axes[0]
+    assert ax.get_title().endswith("mean of 2 seeds, whiskers = 95 % CI; these runs are 0.5 min, the paper's 70")
+    assert "paper (Fig. 8, 70 min)" in [t.get_text() for t in fig.legends[0].get_texts()]
+    assert ax.get_ylim()[0] == 0 or min(r["success_pct"] - r["success_ci95_pct"] for r in data["table"]) < 0
+    # a wide interval on a low mean reaches below 0: the axis follows it instead of cutting it off
+    for row in data["table"]:
+        row["success_pct"], row["success_ci95_pct"] = 50.0, 1.0
+    assert success_figure(data).axes[0].get_ylim() == (0.0, 100.0)
+    data["table"][0]["success_pct"], data["table"][0]["success_ci95_pct"] = 3.0, 10.0
+    assert success_figure(data).axes[0].get_ylim() == (-9.0, 100.0)
