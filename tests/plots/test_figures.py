@@ -3,6 +3,7 @@ their legend, and `run --out` / `plot` writing them for a run folder."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 import cohortsim as cs
@@ -63,7 +64,7 @@ def test_timeline_and_fleet_map_mark_the_battery_cutoff_and_the_join(battery_run
     assert [t.get_text() for t in husky_fps.texts] == ["laptop"]  # the executor, in every column
     # goal and budget are named on the right-hand axis, outside the data; one latency range
     (goal_axis,) = husky_fps.child_axes
-    assert [t.get_text() for t in goal_axis.get_yticklabels()] == ["goal 2", "goal 4"]
+    assert [t.get_text() for t in goal_axis.get_yticklabels()] == ["sam goal 2", "clip goal 4"]
     assert [t.get_text() for t in fig.axes[3].child_axes[0].get_yticklabels()] == ["budget 1.8 s"]
     assert len({ax.get_ylim() for ax in fig.axes[3:6]}) == 1
     fig = fleet_map_figure(summary)
@@ -257,3 +258,29 @@ def test_the_success_figure_says_when_its_runs_are_not_the_papers_and_shows_whis
     assert success_figure(data).axes[0].get_ylim() == (0.0, 100.0)
     data["table"][0]["success_pct"], data["table"][0]["success_ci95_pct"] = 3.0, 10.0
     assert success_figure(data).axes[0].get_ylim() == (-9.0, 100.0)
+
+
+def test_a_long_timeline_merges_bins_exactly():
+    from cohortsim.plots.timeline import MAX_POINTS, merged
+
+    fps = [4.0, 2.0, 0.0, 3.0, 1.0]
+    lat = [1.0, 4.0, 9.9, 2.0, 5.0]  # the 9.9 of a bin with no frame is not a latency
+    f, lat_k = merged(fps, lat, 2)
+    assert list(f) == [3.0, 1.5]  # the mean FPS over each pair of equal bins; the odd bin dropped
+    assert list(lat_k) == pytest.approx([(4 * 1 + 2 * 4) / 6, 2.0])  # weighted by frames
+    f, lat_k = merged([0.0, 0.0], [1.0, 1.0], 2)
+    assert list(f) == [0.0] and np.isnan(lat_k[0])
+    # 70 minutes of 10 s bins (420) are drawn in 4-bin points: at most MAX_POINTS a line
+    sc = cs.with_changes(cs.load_scenario("paper-3robots"), {"duration_s": 4200.0 / 14, "timeline_bin_s": 10.0 / 14})
+    data = compare_data(sc)
+    fig = timeline_figure(data, "local", "auction")
+    lines = [ln for ln in fig.axes[0].get_lines() if len(ln.get_xdata()) > 2]
+    assert lines and all(len(ln.get_xdata()) <= MAX_POINTS for ln in lines)
+    assert max(len(ln.get_xdata()) for ln in lines) == 105  # 420 bins in groups of 4
+    assert fig.axes[0].get_ylabel() == f"achieved FPS (per {4 * 10.0 / 14:g} s)"
+
+
+def compare_data(sc):  # noqa: ANN001, ANN201
+    from cohortsim.experiments.compare import compare
+
+    return compare(sc, ["local", "auction"], [0]).to_dict()
