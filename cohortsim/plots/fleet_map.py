@@ -12,6 +12,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from matplotlib import colormaps
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.transforms import offset_copy
@@ -22,6 +23,9 @@ MARKERS = ["o", "s", "^", "D", "h", "p", "8", "d"]
 """Device markers, in fleet order; none is the access point's star or an event's marker."""
 AP_MARKER = "*"
 DOWN_LABEL = "down, or not in the fleet"
+RSSI_CMAP = colormaps["viridis"].with_extremes(bad="lightgrey")
+"""RSSI colours; a position without a link (down, absent, or out of range) is grey, as the
+colour bar says, not the colour of the weakest RSSI."""
 FAN_PT = 13.0  # points between the centres of events drawn at the same place
 
 
@@ -51,13 +55,14 @@ def fleet_map_figure(summary: dict[str, Any]) -> Figure:
     any_down = False
     for k, (dev_id, d) in enumerate(devs.items()):
         x, y, r = np.array(d["x_m"]), np.array(d["y_m"]), np.array(d["rssi_dbm"])
-        r = np.where(r < -150, np.nan, r)
+        down = ~np.array(d["up"], dtype=bool)
+        r = np.where((r < -150) | down, np.nan, r)  # no link: grey
         marker = MARKERS[k % len(MARKERS)]
         ax.plot(x, y, "-", color="lightgrey", lw=1, zorder=1)
-        sc = ax.scatter(x, y, c=r, cmap="viridis", vmin=-85, vmax=-35, s=18, zorder=2, marker=marker)
+        sc = ax.scatter(x, y, c=r, cmap=RSSI_CMAP, vmin=-85, vmax=-35, s=18, zorder=2, marker=marker,
+                        plotnonfinite=True)
         handles.append(Line2D([], [], marker=marker, ls="none", markerfacecolor="lightgrey",
                               markeredgecolor="black", markersize=6, label=dev_id))
-        down = ~np.array(d["up"], dtype=bool)
         if down.any():
             any_down = True
             ax.scatter(x[down], y[down], facecolor="none", edgecolor="black", s=60, lw=0.7, zorder=5)
@@ -81,8 +86,8 @@ def fleet_map_figure(summary: dict[str, Any]) -> Figure:
             shown.add(key)
     if tl.get("access_point_m"):
         ax.scatter(*tl["access_point_m"], marker=AP_MARKER, s=260, color="black", zorder=6)
-        ax.annotate("access point", tl["access_point_m"], textcoords="offset points",
-                    xytext=(9, -4), fontsize=8, zorder=6)
+        ax.annotate("access point", tl["access_point_m"], textcoords="offset points", xytext=(10, -14),
+                    fontsize=8, zorder=6, bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "none", "pad": 1})
         handles.append(Line2D([], [], marker=AP_MARKER, ls="none", color="black", markersize=10,
                               label="access point"))
     if tl.get("area_m"):
@@ -104,6 +109,6 @@ def fleet_map_figure(summary: dict[str, Any]) -> Figure:
     title = parts[0] if len(parts) == 1 else ", ".join(parts[:-1]) + " and " + parts[-1]
     fig.legend(handles=handles, fontsize=7, loc="outside lower center", ncol=min(len(handles), 6),
                title=title, title_fontsize=7)
-    ax.set_title(f"{summary['scenario']} / {summary['scheduler']}: positions every "
+    ax.set_title(f"{summary['scenario']} / {summary['scheduler']} (seed {summary['seed']}): positions every "
                  f"{tl['bin_s']:g} s, events where they happened", fontsize=10)
     return fig

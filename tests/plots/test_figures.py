@@ -284,3 +284,24 @@ def compare_data(sc):  # noqa: ANN001, ANN201
     from cohortsim.experiments.compare import compare
 
     return compare(sc, ["local", "auction"], [0]).to_dict()
+
+
+def test_the_fleet_map_greys_positions_without_a_link_and_names_the_seed(battery_run):
+    """Jackal's battery dies at 14.3 s: from then on its positions have no link, and are drawn
+    in the colour bar's grey, not in the colour of the weakest RSSI."""
+    from matplotlib.colors import to_rgba
+
+    from cohortsim.plots.fleet_map import fleet_map_figure
+
+    summary = battery_run.to_dict()
+    fig = fleet_map_figure(summary)
+    ax = fig.axes[0]
+    assert "(seed 0)" in ax.get_title()
+    d = summary["timeline"]["devices"]["jackal"]
+    up = d["up"]
+    jackal = next(c for c in ax.collections if c.get_array() is not None
+                  and [tuple(o) for o in c.get_offsets()] == list(zip(d["x_m"], d["y_m"], strict=True)))
+    colours = jackal.to_rgba(jackal.get_array())  # what the colour map draws for each position
+    grey = to_rgba("lightgrey")
+    assert not all(up) and len(colours) == len(up)
+    assert all((tuple(c) == grey) == (not u) for c, u in zip(colours, up, strict=True))
