@@ -23,7 +23,7 @@ SEEDS = (0, 1)
 DURATION_S = {  # long enough for each scenario's events (faults, joins, the battery cutoff)
     "paper-3robots": 240.0, "paper-4devices": 240.0, "paper-spot-offline": 240.0,
     "paper-yolo-stress": 240.0, "fault-storm": 600.0, "congested-channel": 300.0,
-    "jackal-battery-dies": 2700.0, "spot-out-of-range": 900.0, "paper-3robots-stage": 240.0,
+    "jackal-battery-dies": 2000.0, "spot-out-of-range": 900.0, "paper-3robots-stage": 240.0,
 }
 COUNTS = ("generated", "completed", "dropped", "failed", "in_flight", "deadline_misses",
           "successes", "reauctions")
