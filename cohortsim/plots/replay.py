@@ -2,9 +2,12 @@
 timeline bin, with the work flowing between devices and every event as it happens.
 
 Each frame is one timeline bin of the summary. A device is drawn where it was, filled by its
-link quality (grey when down), and labelled with the stages it ran in that bin. A line from a
-host to the device that ran its stages carries the stages moved in the bin (thicker = more).
-An event is shown with its marker from the bin it falls in, and named in the frame's caption.
+link quality (grey without a link, with a red edge when down), and labelled with the stages it
+ran in that bin, and "(down)" or "(absent)": absent before its first join, or after it left,
+down after a crash or a battery cutoff. An arrow from a host to the device that ran its
+stages carries the stages moved in the bin (thicker = more). An event is shown with its marker
+from the bin it falls in, and named in the frame's caption. A colour bar and a legend say what
+the colours, the arrows and the markers mean.
 """
 
 from __future__ import annotations
@@ -17,9 +20,11 @@ from typing import Any
 import numpy as np
 from matplotlib.animation import FuncAnimation, PillowWriter
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 
 from cohortsim.core import atomic
-from cohortsim.plots.events import STYLES, event_class
+from cohortsim.plots.events import STYLES, event_class, legend_handles
+from cohortsim.plots.fleet_map import RSSI_CMAP
 
 
 def flows(rows: Iterable[Mapping[str, Any]], bin_s: float) -> dict[int, Counter]:
@@ -28,6 +33,31 @@ def flows(rows: Iterable[Mapping[str, Any]], bin_s: float) -> dict[int, Counter]
     for r in rows:
         if r["outcome"] == "done":
             out[int(float(r["t_end"]) // bin_s)][(r["host"], r["executor"])] += 1
+    return out
+
+
+def absent_until(events: Iterable[tuple[float, str, str]], devices: Iterable[str]) -> dict[str, list[tuple[float, float]]]:
+    """Per device, the intervals it is not in the fleet: from the start to its first join when
+    its first membership event is a join (it starts outside), and from each leave (not a radio
+    range leave) to the next join."""
+    out: dict[str, list[tuple[float, float]]] = {d: [] for d in devices}
+    start: dict[str, float | None] = {}
+    for t, d, kind in events:
+        if d not in out or kind in ("leave:out-of-range", "join:in-range"):
+            continue
+        if kind == "join":
+            if d not in start:
+                out[d].append((0.0, t))
+            elif start[d] is not None:
+                out[d].append((start[d], t))
+            start[d] = None
+        elif kind == "leave":
+            start[d] = t
+        else:
+            start.setdefault(d, None)
+    for d, t in start.items():
+        if t is not None:
+            out[d].append((t, float("inf")))
     return out
 
 
@@ -58,9 +88,17 @@ def replay_figure_frames(summary: Mapping[str, Any], rows: Iterable[Mapping[str,
     if tl.get("access_point_m"):
         ax.scatter(*tl["access_point_m"], marker="*", s=200, color="black", zorder=2)  # as on the fleet map
     ax.grid(alpha=0.3)
-    dots = ax.scatter(np.zeros(len(ids)), np.zeros(len(ids)), s=180, c=np.zeros(len(ids)), cmap="viridis",
-                      vmin=-85, vmax=-35, edgecolor="black", zorder=4)
-    labels = [ax.text(0, 0, "", fontsize=8, zorder=6) for _ in ids]
+    dots = ax.scatter(np.zeros(len(ids)), np.zeros(len(ids)), s=180, c=np.zeros(len(ids)), cmap=RSSI_CMAP,
+                      vmin=-85, vmax=-35, edgecolor="black", zorder=4, plotnonfinite=True)
+    fig.colorbar(dots, ax=ax, label="RSSI of the device's link (dBm); grey = no link")
+    away = absent_until(events, ids)
+    labels = [ax.text(0, 0, "", fontsize=8, zorder=6,
+                      bbox={"facecolor": "white", "alpha": 0.7, "edgecolor": "none", "pad": 1}) for _ in ids]
+    legend = [Line2D([], [], color="#e6550d", lw=2, marker=">", markersize=6, label="stages moved, host to executor"),
+              Line2D([], [], marker="o", ls="none", markerfacecolor="lightgrey", markeredgecolor="red",
+                     markersize=8, label="down (red edge)")]
+    fig.legend(handles=legend + legend_handles({event_class(k) for _, _, k in events}), loc="outside lower center",
+               ncol=4, fontsize=7)
     lines: list[Any] = []
     marks: list[Any] = []
     caption = ax.set_title("")
@@ -72,9 +110,8 @@ def replay_figure_frames(summary: Mapping[str, Any], rows: Iterable[Mapping[str,
         marks.clear()
         xy = np.array([[devs[d]["x_m"][k], devs[d]["y_m"][k]] for d in ids])
         dots.set_offsets(xy)
-        rssi = np.array([devs[d]["rssi_dbm"][k] if devs[d]["up"][k] else -200.0 for d in ids])
-        dots.set_array(np.where(rssi < -150, -85.0, rssi))
-        dots.set_edgecolor(["black" if devs[d]["up"][k] else "red" for d in ids])
+        rssi = np.array([devs[d]["rssi_dbm"][k] if devs[d]["up"][k] else np.nan for d in ids])
+        dots.set_array(np.where(rssi < -150, np.nan, rssi))  # no link: the colour bar's grey
         pos = {d: xy[i] for i, d in enumerate(ids)}
         window = Counter()
         for b in range(k, min(k + step, n_bins)):
@@ -82,14 +119,17 @@ def replay_figure_frames(summary: Mapping[str, Any], rows: Iterable[Mapping[str,
         ran = Counter()
         for (host, ex), n in window.items():
             ran[ex] += n
-            if host != ex and host in pos and ex in pos:
-                (line,) = ax.plot(*zip(pos[host], pos[ex], strict=True), color="#e6550d",
-                                  lw=0.5 + 3.5 * min(1.0, n / (20.0 * step)), alpha=0.7, zorder=3)
-                lines.append(line)
+            if host != ex and host in pos and ex in pos:  # an arrow that stops at the dots' edges
+                lines.append(ax.annotate("", xy=pos[ex], xytext=pos[host], zorder=3, arrowprops={
+                    "arrowstyle": "-|>", "color": "#e6550d", "alpha": 0.7, "shrinkA": 9, "shrinkB": 9,
+                    "lw": 0.5 + 3.5 * min(1.0, n / (20.0 * step)), "mutation_scale": 12}))
+        t0, t1 = k * bin_s, min(k + step, n_bins) * bin_s
+        states = ["" if devs[d]["up"][k] else " (absent)" if any(a <= t0 < b for a, b in away[d]) else " (down)"
+                  for d in ids]
+        dots.set_edgecolor([{"": "black", " (absent)": "lightgrey"}.get(st, "red") for st in states])
         for i, d in enumerate(ids):
             labels[i].set_position((xy[i][0] + 0.015 * w, xy[i][1] + 0.02 * h))
-            labels[i].set_text(f"{d}{'' if devs[d]['up'][k] else ' (down)'}\n{ran[d]} stages")
-        t0, t1 = k * bin_s, min(k + step, n_bins) * bin_s
+            labels[i].set_text(f"{d}{states[i]}\n{ran[d]} stages")
         now = [f"{dv} {kind}" for t, dv, kind in events if t0 <= t < t1]
         for t, dv, kind in events:
             if t < t1:

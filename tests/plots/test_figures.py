@@ -164,7 +164,18 @@ def test_replay_writes_one_gif_frame_per_bin_and_names_the_events(tmp_path):
     fig, draw, frames = replay_figure_frames(summary, rows, max_frames=4)  # 10 bins thinned to every 3rd
     assert frames == [0, 3, 6, 9]
     draw(5)  # from bin 5 (t = 10 s, the crash) over three bins: to 16 s, the laptop's join too
-    assert fig.axes[0].get_title().endswith("t = 10-16 s   husky fail:fail, laptop join")
+    ax = fig.axes[0]
+    assert ax.get_title().endswith("t = 10-16 s   husky fail:fail, laptop join")
+    # husky crashed (down); the laptop has not joined yet (absent, not down)
+    said = {t.get_text().split("\n")[0] for t in ax.texts}
+    assert {"husky (down)", "laptop (absent)", "jackal", "spot"} <= said
+    # the work moved is drawn as arrows, host to executor, and a colour bar and a legend explain it
+    arrows = [a for a in ax.texts if getattr(a, "arrow_patch", None) is not None]
+    assert arrows and all(a.arrow_patch.get_arrowstyle().__class__.__name__ == "CurveFilledB" for a in arrows)
+    assert any("RSSI" in a.get_ylabel() for a in fig.axes[1:])  # the colour bar
+    assert "stages moved, host to executor" in [t.get_text() for t in fig.legends[0].get_texts()]
+    draw(0)
+    assert "laptop (absent)" in {t.get_text().split("\n")[0] for t in ax.texts}
     p = run_cli("replay", str(tmp_path))
     assert p.returncode == 2 and "summary.json not found" in p.stderr
 
