@@ -15,6 +15,7 @@ import numpy as np
 from matplotlib import colormaps
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
+from matplotlib.markers import MarkerStyle
 from matplotlib.transforms import offset_copy
 
 from cohortsim.plots.events import STYLES, event_class, legend_handles
@@ -81,8 +82,11 @@ def fleet_map_figure(summary: dict[str, Any]) -> Figure:
             st = STYLES[key]
             shift = offset_copy(ax.transData, fig=fig, x=FAN_PT * (n - (len(group) - 1) / 2), y=0.0,
                                 units="points")
-            ax.scatter([x], [y], marker=st.marker, color=st.color, s=80, lw=2, alpha=0.9, zorder=4,
-                       transform=shift)
+            # a filled marker is drawn hollow and a little larger than the device's, which shows
+            # through it; a line marker (| x +) has no face to hide anything
+            paint = {"facecolor": "none", "edgecolor": st.color} if MarkerStyle(st.marker).is_filled() \
+                else {"color": st.color}
+            ax.scatter([x], [y], marker=st.marker, s=130, lw=1.8, zorder=4, transform=shift, **paint)
             shown.add(key)
     if tl.get("access_point_m"):
         ax.scatter(*tl["access_point_m"], marker=AP_MARKER, s=260, color="black", zorder=6)
