@@ -61,6 +61,17 @@ def absent_until(events: Iterable[tuple[float, str, str]], devices: Iterable[str
     return out
 
 
+def _explain(fig: Figure, ax: Any, dots: Any, events: list[tuple[float, str, str]]) -> None:  # noqa: ANN401
+    """The colour bar of the dots' RSSI and a legend of the arrows, the down edge and the event
+    kinds of the run."""
+    fig.colorbar(dots, ax=ax, label="RSSI of the device's link (dBm); grey = no link")
+    legend = [Line2D([], [], color="#e6550d", lw=2, marker=">", markersize=6, label="stages moved, host to executor"),
+              Line2D([], [], marker="o", ls="none", markerfacecolor="lightgrey", markeredgecolor="red",
+                     markersize=8, label="down (red edge)")]
+    fig.legend(handles=legend + legend_handles({event_class(k) for _, _, k in events}), loc="outside lower center",
+               ncol=4, fontsize=7)
+
+
 def replay_figure_frames(summary: Mapping[str, Any], rows: Iterable[Mapping[str, Any]],
                          max_frames: int = 150) -> tuple[Figure, Callable[[int], list[Any]], list[int]]:
     """The figure, the function that draws the frame starting at a bin, and the bins that start
@@ -90,15 +101,10 @@ def replay_figure_frames(summary: Mapping[str, Any], rows: Iterable[Mapping[str,
     ax.grid(alpha=0.3)
     dots = ax.scatter(np.zeros(len(ids)), np.zeros(len(ids)), s=180, c=np.zeros(len(ids)), cmap=RSSI_CMAP,
                       vmin=-85, vmax=-35, edgecolor="black", zorder=4, plotnonfinite=True)
-    fig.colorbar(dots, ax=ax, label="RSSI of the device's link (dBm); grey = no link")
+    _explain(fig, ax, dots, events)
     away = absent_until(events, ids)
     labels = [ax.text(0, 0, "", fontsize=8, zorder=6,
                       bbox={"facecolor": "white", "alpha": 0.7, "edgecolor": "none", "pad": 1}) for _ in ids]
-    legend = [Line2D([], [], color="#e6550d", lw=2, marker=">", markersize=6, label="stages moved, host to executor"),
-              Line2D([], [], marker="o", ls="none", markerfacecolor="lightgrey", markeredgecolor="red",
-                     markersize=8, label="down (red edge)")]
-    fig.legend(handles=legend + legend_handles({event_class(k) for _, _, k in events}), loc="outside lower center",
-               ncol=4, fontsize=7)
     lines: list[Any] = []
     marks: list[Any] = []
     caption = ax.set_title("")
