@@ -113,6 +113,7 @@ def fleet_map_figure(summary: dict[str, Any]) -> Figure:
     title = parts[0] if len(parts) == 1 else ", ".join(parts[:-1]) + " and " + parts[-1]
     fig.legend(handles=handles, fontsize=7, loc="outside lower center", ncol=min(len(handles), 6),
                title=title, title_fontsize=7)
-    ax.set_title(f"{summary['scenario']} / {summary['scheduler']} (seed {summary['seed']}): positions every "
+    seed = f" (seed {summary['seed']})" if "seed" in summary else ""  # an env's live map has none
+    ax.set_title(f"{summary['scenario']} / {summary['scheduler']}{seed}: positions every "
                  f"{tl['bin_s']:g} s, events where they happened", fontsize=10)
     return fig
