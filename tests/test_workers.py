@@ -70,6 +70,10 @@ def test_a_stop_terminates_the_running_workers_at_once(exc):
     with pytest.raises(type(exc) if not isinstance(exc, KeyboardInterrupt) else Interrupted) as info:
         run_all(time.sleep, [0.0, 60.0, 60.0], jobs=2, on_result=_raise(exc))
     assert time.monotonic() - t0 < 20.0  # far less than one 60 s task
+    # gone: a terminated process is reaped as the OS gets to it, so a loaded machine gets a moment
+    deadline = time.monotonic() + 10.0
+    while multiprocessing.active_children() and time.monotonic() < deadline:
+        time.sleep(0.05)
     assert multiprocessing.active_children() == []
     assert signal.getsignal(signal.SIGINT) is handler
     if isinstance(exc, KeyboardInterrupt):

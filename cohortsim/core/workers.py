@@ -138,6 +138,9 @@ def _stop(pool: ProcessPoolExecutor, join_s: float = 2.0) -> None:
             proc.terminate()
         for proc in processes.values():
             proc.join(timeout=join_s)
+            if proc.is_alive():  # not gone in time on a loaded machine: no second chance
+                proc.kill()
+                proc.join(timeout=join_s)
         # A worker terminated while it was writing its result leaves half a message in the
         # result pipe, and the pool's manager thread then waits for the rest for ever; the
         # interpreter would wait for that thread at exit, so a stuck one is left behind instead.
