@@ -23,19 +23,18 @@ MAX_POINTS = 120
 
 
 def merged(fps: list[float], latency: list[float], k: int) -> tuple[np.ndarray, np.ndarray]:
-    """FPS and mean latency over groups of ``k`` bins: the FPS is the groups' mean (the bins
-    are equally wide), the latency the mean weighted by each bin's frames (nan where a group
-    completed none)."""
+    """FPS and mean latency over groups of ``k`` bins (the last group may be shorter): the FPS
+    is the group's mean (the bins are equally wide), the latency the mean weighted by each
+    bin's frames (nan where a group completed none)."""
     f = np.asarray(fps, dtype=float)
-    lat = np.where(f > 0, np.asarray(latency, dtype=float), 0.0)
-    n = len(f) // k * k
-    if n == 0:
-        return f, np.where(f > 0, lat, np.nan)
-    fk = f[:n].reshape(-1, k)
-    weight = fk.sum(axis=1)
+    if f.size == 0:
+        return f, f.copy()
+    lat = np.where(f > 0, np.asarray(latency, dtype=float), 0.0)  # a bin without frames has none
+    starts = np.arange(0, f.size, k)
+    frames = np.add.reduceat(f, starts)
     with np.errstate(invalid="ignore", divide="ignore"):
-        lat_k = np.where(weight > 0, (lat[:n].reshape(-1, k) * fk).sum(axis=1) / weight, np.nan)
-    return fk.mean(axis=1), lat_k
+        lat_k = np.where(frames > 0, np.add.reduceat(lat * f, starts) / frames, np.nan)
+    return frames / np.diff(np.append(starts, f.size)), lat_k
 
 
 def _goal_labels(pipelines: dict[str, Any]) -> tuple[list[float], list[str]]:

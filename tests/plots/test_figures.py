@@ -277,10 +277,12 @@ def test_a_long_timeline_merges_bins_exactly():
     fps = [4.0, 2.0, 0.0, 3.0, 1.0]
     lat = [1.0, 4.0, 9.9, 2.0, 5.0]  # the 9.9 of a bin with no frame is not a latency
     f, lat_k = merged(fps, lat, 2)
-    assert list(f) == [3.0, 1.5]  # the mean FPS over each pair of equal bins; the odd bin dropped
-    assert list(lat_k) == pytest.approx([(4 * 1 + 2 * 4) / 6, 2.0])  # weighted by frames
+    assert list(f) == [3.0, 1.5, 1.0]  # the mean FPS over each pair of bins; the last bin alone
+    assert list(lat_k) == pytest.approx([(4 * 1 + 2 * 4) / 6, 2.0, 5.0])  # weighted by frames
     f, lat_k = merged([0.0, 0.0], [1.0, 1.0], 2)
     assert list(f) == [0.0] and np.isnan(lat_k[0])
+    f, lat_k = merged(fps, lat, 1)  # no merging: the series itself, no latency without frames
+    assert list(f) == fps and list(lat_k[[0, 1, 3, 4]]) == [1.0, 4.0, 2.0, 5.0] and np.isnan(lat_k[2])
     # 70 minutes of 10 s bins (420) are drawn in 4-bin points: at most MAX_POINTS a line
     sc = cs.with_changes(cs.load_scenario("paper-3robots"), {"duration_s": 4200.0 / 14, "timeline_bin_s": 10.0 / 14})
     data = compare_data(sc)
