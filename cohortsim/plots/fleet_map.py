@@ -27,6 +27,13 @@ DOWN_LABEL = "down, or not in the fleet"
 RSSI_CMAP = colormaps["viridis"].with_extremes(bad="lightgrey")
 """RSSI colours; a position without a link (down, absent, or out of range) is grey, as the
 colour bar says, not the colour of the weakest RSSI."""
+
+
+def link_rssi(rssi: Any, up: Any) -> np.ndarray:  # noqa: ANN401 - sequences or arrays
+    """RSSI where the device has a link, nan (grey under ``RSSI_CMAP``) where it is down or
+    absent, or its link is down (the kernel reports -200 dBm then)."""
+    r = np.asarray(rssi, dtype=float)
+    return np.where((r < -150) | ~np.asarray(up, dtype=bool), np.nan, r)
 FAN_PT = 13.0  # points between the centres of events drawn at the same place
 
 
@@ -55,9 +62,8 @@ def fleet_map_figure(summary: dict[str, Any]) -> Figure:
     handles: list[Line2D] = []
     any_down = False
     for k, (dev_id, d) in enumerate(devs.items()):
-        x, y, r = np.array(d["x_m"]), np.array(d["y_m"]), np.array(d["rssi_dbm"])
+        x, y, r = np.array(d["x_m"]), np.array(d["y_m"]), link_rssi(d["rssi_dbm"], d["up"])
         down = ~np.array(d["up"], dtype=bool)
-        r = np.where((r < -150) | down, np.nan, r)  # no link: grey
         marker = MARKERS[k % len(MARKERS)]
         ax.plot(x, y, "-", color="lightgrey", lw=1, zorder=1)
         sc = ax.scatter(x, y, c=r, cmap=RSSI_CMAP, vmin=-85, vmax=-35, s=18, zorder=2, marker=marker,

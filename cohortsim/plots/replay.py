@@ -24,7 +24,7 @@ from matplotlib.lines import Line2D
 
 from cohortsim.core import atomic
 from cohortsim.plots.events import STYLES, event_class, legend_handles
-from cohortsim.plots.fleet_map import RSSI_CMAP
+from cohortsim.plots.fleet_map import RSSI_CMAP, link_rssi
 
 
 def flows(rows: Iterable[Mapping[str, Any]], bin_s: float) -> dict[int, Counter]:
@@ -116,8 +116,7 @@ def replay_figure_frames(summary: Mapping[str, Any], rows: Iterable[Mapping[str,
         marks.clear()
         xy = np.array([[devs[d]["x_m"][k], devs[d]["y_m"][k]] for d in ids])
         dots.set_offsets(xy)
-        rssi = np.array([devs[d]["rssi_dbm"][k] if devs[d]["up"][k] else np.nan for d in ids])
-        dots.set_array(np.where(rssi < -150, np.nan, rssi))  # no link: the colour bar's grey
+        dots.set_array(link_rssi([devs[d]["rssi_dbm"][k] for d in ids], [devs[d]["up"][k] for d in ids]))
         pos = {d: xy[i] for i, d in enumerate(ids)}
         window = Counter()
         for b in range(k, min(k + step, n_bins)):
