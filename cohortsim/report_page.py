@@ -50,7 +50,7 @@ CAPTIONS = {
     "energy": "State of charge over the mission, one panel per robot, and compute energy per scheduler.",
     "timeline": "Frame rate and latency over time per robot, with the goals, the budget and every event.",
     "fleet-map": "Where each device went, coloured by its link quality, with every event where it happened.",
-    "latency-breakdown": "Where a frame's time goes: bid window, input transfer, queue wait and service.",
+    "latency-breakdown": "Where a frame's time goes: bid window, input transfer, executor wait, then the callback's phases (deserialize, pre-process, kernels, post-process, serialize).",
     "channel": "The shared Wi-Fi channel: share of time on air, and the airtime queued (what a new "
                "transfer waits), against the latency budget.",
 }

@@ -116,8 +116,11 @@ def train(
     dataset: Annotated[Path | None, typer.Option(help="Offline dataset from `cohortsim collect` (default: collect one on training seeds).")] = None,
     updates: Annotated[int, typer.Option(help="Phase C updates (one per --decisions-per-update decisions of the fleet).")] = 300,
     decisions_per_update: Annotated[int, typer.Option(help="Phase C batch: the fleet's stage decisions per PPO update.")] = 2048,
-    dual_lr: Annotated[float, typer.Option(help="Step alpha of the Lagrangian duals' sub-gradient ascent, per update.")] = 0.05,
-    horizon_s: Annotated[float | None, typer.Option(help="Phase C: discount by simulated time, exp(-dt / HORIZON) between decisions (default: 0.99 per decision).")] = None,
+    dual_lr: Annotated[float, typer.Option(help="K_i of the PID Lagrangian duals: the integral gain (alone, the step of plain dual ascent), per update.")] = 0.05,
+    dual_kp: Annotated[float, typer.Option(help="K_p of the PID duals: the price of the current violation (0 with --dual-kd 0 and --dual-cap inf: plain dual ascent).")] = 1.0,
+    dual_kd: Annotated[float, typer.Option(help="K_d of the PID duals, on a violation's rise.")] = 0.0,
+    dual_cap: Annotated[float, typer.Option(help="The largest value a dual may take ('inf': no cap).")] = 10.0,
+    horizon_s: Annotated[float, typer.Option(help="Phase C: discount by simulated time, exp(-dt / HORIZON) between decisions, s (SAM's outcomes land seconds after the decision; 0.99 per decision, about 41 a second, would look 0.4 s ahead).")] = 5.0,
     seed: Annotated[int, typer.Option(help="Root seed of the whole run (networks, data, episodes).")] = 0,
     resume: Annotated[bool, typer.Option("--resume", help="Continue the run in --out exactly where its last checkpoint left it.")] = False,
     force: Annotated[bool, typer.Option("--force", help="Replace an existing policy in --out.")] = False,
@@ -141,6 +144,11 @@ def train(
 
     _check_positive({"--episode-s": episode_s, "--collect-duration": collect_duration,
                      "--eval-duration": eval_duration, "--dual-lr": dual_lr, "--horizon-s": horizon_s})
+    for name, value in (("--dual-kp", dual_kp), ("--dual-kd", dual_kd)):
+        if not (0 <= value < float("inf")):
+            raise typer.BadParameter(f"{name} must be a finite number >= 0 (got {value:g})")
+    if not dual_cap > 0:  # inf is allowed: no cap
+        raise typer.BadParameter(f"--dual-cap must be > 0 or inf (got {dual_cap:g})")
     wanted = _phases(phases, PHASES)
     for name, n, low in (("--updates", updates, 0), ("--seed", seed, 0), ("--collect-seeds", collect_seeds, 1),
                          ("--bc-epochs", bc_epochs, 1), ("--awr-epochs", awr_epochs, 1),
@@ -167,7 +175,8 @@ def train(
         eval_seeds=parse_eval_seeds(eval_seeds),
         eval_duration_s=eval_duration if eval_duration is not None else sc.duration_s,
         bc=BCConfig(epochs=bc_epochs), awr=AWRConfig(critic_epochs=awr_epochs, actor_epochs=awr_epochs),
-        ppo=PPOConfig(decisions_per_update=decisions_per_update, dual_lr=dual_lr, horizon_s=horizon_s),
+        ppo=PPOConfig(decisions_per_update=decisions_per_update, dual_lr=dual_lr, dual_kp=dual_kp,
+                      dual_kd=dual_kd, dual_cap=dual_cap, horizon_s=horizon_s),
         command=atomic.command_line())
     with _Progress(updates, quiet) as progress:
         trainer = Trainer(settings, out, progress)

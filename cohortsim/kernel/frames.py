@@ -82,7 +82,7 @@ class Frame:
     """One camera frame of one pipeline."""
 
     __slots__ = ("id", "source", "host", "t_arrive", "deadline_t", "z", "proc", "pending", "on", "outputs",
-                 "backoff_s")
+                 "backoff_s", "marks")
 
     def __init__(self, fid: int, source: FrameSource, t: float, z: tuple[float, ...]) -> None:
         self.id = fid
@@ -97,6 +97,7 @@ class Frame:
         # per stage: (who holds its output, that device's failure count when it produced it)
         self.outputs: list[tuple[Device, int] | None] = [None] * len(z)
         self.backoff_s = 0.0  # wait before the next step (the heartbeat timeout after a loss)
+        self.marks = (0.0, 0.0)  # the last callback's kernels: (start, end) times (the trace's phases)
 
     def interrupt(self, cause: object) -> None:
         """Deliver a failure to the frame's process (at most one outstanding)."""
@@ -171,9 +172,10 @@ class StagePath:
             except Exception as exc:
                 raise failure(self.scheduler, "on_frame_done", exc) from None
 
-    def stage_done(self, frame: Frame, i: int, winner: Device, processor: str, t_req: float,
+    def stage_done(self, frame: Frame, i: int, winner: Device, place: Placement, t_req: float,
                    t_x: float, t_q: float, t_s: float, t_e: float) -> None:
         """Book an executed stage: counters, the trace, hooks and scheduler feedback."""
+        processor = place.processor
         src = frame.source
         stats = src.stats
         winner.stages_run += 1
@@ -187,7 +189,7 @@ class StagePath:
         if self.trace is not None:
             self.trace((frame.id, src.host.id, src.pipeline, src.stages[i], winner.id, t_req, t_s,
                         t_e, t_s - t_q, t_e - t_s, t_q - t_x, t_e <= frame.deadline_t, "done",
-                        processor))
+                        processor, *_phases(frame, winner, place, t_s, t_e)))
         if self.stage_hook is not None:
             self.stage_hook(frame, i, winner, t_req, t_e)
         if self.stage_feedback:
@@ -210,7 +212,7 @@ class StagePath:
             now = self.env.now
             self.trace((frame.id, src.host.id, src.pipeline, src.stages[i],
                         winner.id if winner is not None else "", now, now, now, 0.0, 0.0, 0.0,
-                        False, "lost", ""))
+                        False, "lost", "", 0.0, 0.0, 0.0, 0.0, 0.0))
         frame.backoff_s = self.detect_timeout_s
 
 
@@ -253,6 +255,18 @@ class FrameSource:
                 else:
                     k.new_frame(self, z)
             yield env.timeout(period if periodic else arrivals.expovariate(self.fps))
+
+
+def _phases(frame: Frame, dev: Device, place: Placement, t_s: float,
+            t_e: float) -> tuple[float, float, float, float, float]:
+    """A served stage's (deserialize, pre, kernel, post, serialize) seconds (``TRACE_COLUMNS``)."""
+    if not dev.callbacks:
+        return 0.0, 0.0, t_e - t_s, 0.0, 0.0
+    k0, k1 = frame.marks
+    cpu_in, cpu_out = k0 - t_s, t_e - k1
+    deser = cpu_in * place.deserialize_s / place.cpu_in_s if place.cpu_in_s > 0.0 else 0.0
+    ser = cpu_out * place.serialize_s / place.cpu_out_s if place.cpu_out_s > 0.0 else 0.0
+    return deser, max(0.0, cpu_in - deser), k1 - k0, max(0.0, cpu_out - ser), ser  # max: rounding
 
 
 def run_frame(k: StagePath, frame: Frame) -> Generator[simpy.Event, Any, None]:
@@ -309,7 +323,7 @@ def run_frame(k: StagePath, frame: Frame) -> Generator[simpy.Event, Any, None]:
             t_q, t_s, t_e = yield from (serve_callback if winner.callbacks else serve)(k, frame, i, winner, place)
             holdings.occupy(frame)
             frame.keep(i, winner)
-            k.stage_done(frame, i, winner, place.processor, t_req, t_x, t_q, t_s, t_e)
+            k.stage_done(frame, i, winner, place, t_req, t_x, t_q, t_s, t_e)
             i += 1
         except simpy.Interrupt as intr:
             frame.pending = False
@@ -460,13 +474,15 @@ def serve_callback(k: StagePath, frame: Frame, i: int, dev: Device,
         if place.cpu_in_s > 0.0:
             job, on = cpu.start(place.cpu_in_s * jitter), cpu
             yield job.done
-        dev.advance(env.now)  # the temperature now, not at the last event
+        k0 = env.now
+        dev.advance(k0)  # the temperature now, not at the last event
         work = place.sampler(z) * dev.thermal.slowdown()
         if kernels is not None:
             job, on = kernels.start(work), kernels
             yield job.done
         else:  # one kernel at a time: the what-if of a GPU that is not time-sliced
             yield from _fifo_kernel(env, dev, work)
+        frame.marks = (k0, env.now)
         if place.cpu_out_s > 0.0:
             job, on = cpu.start(place.cpu_out_s * jitter), cpu
             yield job.done

@@ -8,9 +8,17 @@ from typing import IO
 
 TRACE_COLUMNS = ("frame_id", "host", "pipeline", "stage", "executor", "t_request", "t_start",
                  "t_end", "queue_wait_s", "service_s", "transfer_s", "deadline_met", "outcome",
-                 "processor")
+                 "processor", "deserialize_s", "pre_s", "kernel_s", "post_s", "serialize_s")
 """One row per stage execution (outcome ``done``) or lost stage (outcome ``lost``, with an empty
-``processor``). ``processor`` (gpu / cpu) came last, so older readers by position still work."""
+``processor``). ``processor`` (gpu / cpu) and the phases came last, so older readers by
+position still work.
+
+The phases split ``service_s`` (from the executor taking the callback to its end): under the
+callback model, deserialize the input and pre-process (CPU), the kernels (on ``processor``),
+post-process and serialize the output (CPU); each is the time it took, slowed by whatever it
+shared its processor with. The measured CPU phase before the kernels is split between
+deserialize and pre-process in the proportion of their nominal costs (likewise after). Under
+the stage model the whole service is ``kernel_s``. ``queue_wait_s`` is the executor wait."""
 
 
 class CsvSink:

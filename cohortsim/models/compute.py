@@ -81,6 +81,12 @@ class Placement:
     """Callback model: CPU seconds after them (post-process, serialize the output)."""
     phase_cv: float = 0.0
     """Callback model: the CPU phases' coefficient of variation (log-normal, mean 1 factor)."""
+    deserialize_s: float = 0.0
+    """Callback model: the part of ``cpu_in_s`` that deserializes the input message (the rest
+    pre-processes); the trace splits the measured phase in this proportion."""
+    serialize_s: float = 0.0
+    """Callback model: the part of ``cpu_out_s`` that serializes the output (the rest
+    post-processes)."""
     mean_s: float = field(init=False)
     """The sampler's mean service time, s (a field: bids read it for every bidder)."""
     phase: Sampler = field(init=False)
@@ -109,15 +115,17 @@ def place_stage(profile: DeviceProfile, stage: str) -> tuple[Placement, ...]:
     pw = profile.power
     spec = STAGES[stage]
     # the callback model's CPU phases: the message's bytes and the stage's own pre/post work
-    cpu_in = cost.pre_s + comp.deserialize_s_per_mb * spec.input_bytes / 1e6
-    cpu_out = cost.post_s + comp.serialize_s_per_mb * spec.output_bytes / 1e6
+    deser = comp.deserialize_s_per_mb * spec.input_bytes / 1e6
+    ser = comp.serialize_s_per_mb * spec.output_bytes / 1e6
+    cpu_in = cost.pre_s + deser
+    cpu_out = cost.post_s + ser
     cpus = comp.cores if comp.callbacks else comp.cpu_slots
     out = []
     if cost.gpu is not None and comp.gpu_slots > 0 and cost.vram_mb <= free_vram:
         out.append(Placement("gpu", Sampler(cost.gpu), cost.ram_mb, pw.gpu_peak_w - pw.gpu_idle_w,
-                             comp.gpu_slots, stage, cpu_in, cpu_out, comp.cpu_phase_cv))
+                             comp.gpu_slots, stage, cpu_in, cpu_out, comp.cpu_phase_cv, deser, ser))
     if cost.cpu is not None:
         out.append(Placement("cpu", Sampler(cost.cpu), cost.ram_mb,
                              (pw.cpu_peak_w - pw.cpu_idle_w) / cpus, cpus, stage, cpu_in, cpu_out,
-                             comp.cpu_phase_cv))
+                             comp.cpu_phase_cv, deser, ser))
     return tuple(out)

@@ -4,8 +4,11 @@ the per-stage path, from the run's trace.
 Each executed stage is a trace row. Its time from the host's call for bids to its end splits
 into the bid window (the call, the wait for bids and the award: ``t_start - t_request`` minus
 the two parts below), the transfer of its input to the executor (``transfer_s``), the wait in
-the executor's queue (``queue_wait_s``) and the service itself (``service_s``). Summed over a
-pipeline's stages and averaged over its frames, the four parts make the bar; the diamond is the
+the executor's line (``queue_wait_s``: under the callback model, the wait for the module's ROS 2
+executor) and the service itself, split into its phases: deserialize the input, pre-process,
+the kernels, post-process, serialize the output (``TRACE_COLUMNS``; the stage model has the
+kernels only). A trace written before the phases were recorded shows the service whole. Summed
+over a pipeline's stages and averaged over its frames, the parts make the bar; the diamond is the
 mean end-to-end latency from the summary (it adds the result's return to the host and any
 re-auction after a failure), and the dashed line the pipeline's latency budget.
 """
@@ -19,10 +22,15 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
+PHASES = ("deserialize_s", "pre_s", "kernel_s", "post_s", "serialize_s")
 PARTS = (("bid_window_s", "bid window (call, bids, award)", "#bdbdbd"),
          ("transfer_s", "input transfer", "#e6550d"),
-         ("queue_wait_s", "queue wait", "#3182bd"),
-         ("service_s", "service", "#31a354"))
+         ("queue_wait_s", "executor wait", "#3182bd"),
+         ("deserialize_s", "deserialize", "#c7e9c0"),
+         ("pre_s", "pre-process", "#74c476"),
+         ("kernel_s", "kernels (GPU or CPU)", "#006d2c"),
+         ("post_s", "post-process", "#fdae6b"),
+         ("serialize_s", "serialize", "#fdd0a2"))
 
 
 def breakdown(rows: Iterable[Mapping[str, Any]]) -> dict[tuple[str, str], dict[str, float]]:
@@ -41,7 +49,11 @@ def breakdown(rows: Iterable[Mapping[str, Any]]) -> dict[tuple[str, str], dict[s
         f["bid_window_s"] += max(window, 0.0)
         f["transfer_s"] += transfer
         f["queue_wait_s"] += wait
-        f["service_s"] += service
+        if "kernel_s" in r:
+            for p in PHASES:
+                f[p] += float(r[p])
+        else:  # an older trace: the service whole
+            f["kernel_s"] += service
     grouped: dict[tuple[str, str], list[dict[str, float]]] = defaultdict(list)
     for (host, pipeline, _), parts in per_frame.items():
         grouped[(host, pipeline)].append(parts)
@@ -59,6 +71,8 @@ def breakdown_figure(summary: Mapping[str, Any], rows: Iterable[Mapping[str, Any
     left = np.zeros(len(keys))
     for name, text, colour in PARTS:
         widths = np.array([parts[k][name] for k in keys])
+        if name in PHASES and name != "kernel_s" and not widths.any():
+            continue  # the stage model has no CPU phases: no empty legend entries
         ax.barh(y, widths, left=left, color=colour, label=text, height=0.6)
         left += widths
     for yi, (h, p) in zip(y, keys, strict=True):

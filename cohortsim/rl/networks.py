@@ -139,12 +139,15 @@ class NumpyActor:
 
 
 class Critic(nn.Module):
-    """V_phi(s_CT), with its own input normaliser."""
+    """V_phi(s_CT), with its own input normaliser; with ``heads`` > 1 one value per head
+    (the cost critic: one per constraint), shape (..., heads)."""
 
-    def __init__(self, state_dim: int, hidden: int = 64) -> None:
+    def __init__(self, state_dim: int, hidden: int = 64, heads: int = 1) -> None:
         super().__init__()
         self.norm = RunningNorm(state_dim)
-        self.v = mlp(state_dim, hidden, 1)
+        self.heads = heads
+        self.v = mlp(state_dim, hidden, heads)
 
     def forward(self, state: torch.Tensor) -> torch.Tensor:
-        return self.v(self.norm(state)).squeeze(-1)
+        v = self.v(self.norm(state))
+        return v.squeeze(-1) if self.heads == 1 else v

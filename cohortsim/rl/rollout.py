@@ -30,8 +30,8 @@ Batch = dict[str, np.ndarray]
 class DecisionStream:
     """Fixed-size column buffers of decisions and the team-reward terms that followed each."""
 
-    KEYS = ("obs", "mask", "winner", "host", "logp", "time_s", "successes", "misses", "energy_j",
-            "host_ok", "host_miss", "pipe_ok", "pipe_miss")
+    KEYS = ("obs", "mask", "winner", "host", "logp", "time_s", "successes", "misses", "cost",
+            "energy_j", "host_ok", "host_miss", "host_cost", "pipe_ok", "pipe_miss", "pipe_cost")
 
     def __init__(self, capacity: int, slots: int, hosts: int, pipelines: int) -> None:
         self.n = 0
@@ -43,21 +43,25 @@ class DecisionStream:
         self.time_s = np.zeros(capacity, np.float64)
         self.successes = np.zeros(capacity, np.float64)
         self.misses = np.zeros(capacity, np.float64)
+        self.cost = np.zeros(capacity, np.float64)  # graded (rl.reward.frame_cost)
         self.energy_j = np.zeros((capacity, slots), np.float64)
         self.host_ok = np.zeros((capacity, hosts), np.float64)
         self.host_miss = np.zeros((capacity, hosts), np.float64)
+        self.host_cost = np.zeros((capacity, hosts), np.float64)
         self.pipe_ok = np.zeros((capacity, pipelines), np.float64)
         self.pipe_miss = np.zeros((capacity, pipelines), np.float64)
+        self.pipe_cost = np.zeros((capacity, pipelines), np.float64)
 
     def credit(self, k: int, reward: TeamReward) -> None:
         """Row k gets the reward terms accumulated since it was decided."""
+        self.cost[k] = reward.cost
         ok, miss, per_dev, by_host, by_pipe = reward.drain()
         self.successes[k], self.misses[k] = ok, miss
         self.energy_j[k] = per_dev
-        for j, (h_ok, h_miss) in enumerate(by_host.values()):
-            self.host_ok[k, j], self.host_miss[k, j] = h_ok, h_miss
-        for j, (p_ok, p_miss) in enumerate(by_pipe.values()):
-            self.pipe_ok[k, j], self.pipe_miss[k, j] = p_ok, p_miss
+        for j, (h_ok, h_miss, h_cost) in enumerate(by_host.values()):
+            self.host_ok[k, j], self.host_miss[k, j], self.host_cost[k, j] = h_ok, h_miss, h_cost
+        for j, (p_ok, p_miss, p_cost) in enumerate(by_pipe.values()):
+            self.pipe_ok[k, j], self.pipe_miss[k, j], self.pipe_cost[k, j] = p_ok, p_miss, p_cost
 
     def columns(self, stop: int) -> Batch:
         return {k: getattr(self, k)[:stop].copy() for k in self.KEYS}

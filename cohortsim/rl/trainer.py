@@ -47,7 +47,7 @@ from cohortsim.rl.awr import AWRConfig, states, train_awr
 from cohortsim.rl.bc import BCConfig, agreement, train_bc
 from cohortsim.rl.checkpoint import save_policy
 from cohortsim.rl.dataset import split_by_chain, valid_rows, winner_weights
-from cohortsim.rl.mappo import Duals, PPOConfig, ppo_update
+from cohortsim.rl.mappo import Duals, PPOConfig, combined_advantage, ppo_update, violation, window_score
 from cohortsim.rl.networks import Critic, RunningNorm, SharedActor
 from cohortsim.rl.returns import gae_stream, time_discounts
 from cohortsim.rl.reward import RewardWeights, TeamReward
@@ -55,8 +55,9 @@ from cohortsim.rl.rollout import RolloutScheduler
 from cohortsim.rl.scheduler import RLScheduler
 from cohortsim.rl.spec import AGENT_DIM, AGENT_FIELDS, global_state, state_dim
 
-STATE_VERSION = 2
+STATE_VERSION = 3  # 3: cost critics, PID duals, the kept (best-feasible) actor
 PHASES = ("A", "B", "C")
+KEEP_WINDOW = 10  # updates whose mean the best-feasible checkpoint is judged on
 STATE_FILE = "train_state.pt"
 
 
@@ -98,10 +99,6 @@ class TrainSettings:
         d = {k: v for k, v in asdict(self).items()
              if k not in ("scenario", "updates", "eval_seeds", "eval_duration_s", "command")}
         d["scenario"] = fingerprint(self.scenario)
-        if d["ppo"]["horizon_s"] is None:  # the default, as before the option: earlier runs resume
-            del d["ppo"]["horizon_s"]
-        if not d["host_miss_limit"]:  # likewise
-            del d["host_miss_limit"]
         return json.loads(json.dumps(d, default=list))
 
 
@@ -149,10 +146,17 @@ class Trainer:
         self.actor = SharedActor(AGENT_DIM, settings.hidden)
         self.critic = Critic(state_dim(len(self.slot_ids)), settings.hidden)
         self.vnorm = RunningNorm(1)
-        self.opts = (torch.optim.Adam(self.actor.parameters(), lr=settings.ppo.actor_lr),
-                     torch.optim.Adam(self.critic.parameters(), lr=settings.ppo.critic_lr))
         self.duals = Duals(dict(settings.energy_limit_w), settings.miss_limit,
                            dict(settings.pipeline_miss_limit), dict(settings.host_miss_limit))
+        # one value head per constraint (PPO-Lagrangian's cost critics); none when unconstrained
+        k = len(self.duals.keys())
+        self.cost_critic = Critic(state_dim(len(self.slot_ids)), settings.hidden, heads=k) if k else None
+        self.cost_vnorm = RunningNorm(max(k, 1))
+        self.opts = (torch.optim.Adam(self.actor.parameters(), lr=settings.ppo.actor_lr),
+                     torch.optim.Adam(self.critic.parameters(), lr=settings.ppo.critic_lr),
+                     *([torch.optim.Adam(self.cost_critic.parameters(), lr=settings.ppo.critic_lr)]
+                       if self.cost_critic is not None else []))
+        self.kept: dict[str, Any] | None = None  # the best-feasible actor so far (``_keep``)
         self.done: list[str] = []
         self.update = 0
         self.episode = 0
@@ -185,7 +189,11 @@ class Trainer:
                 self._save(self._snapshot())
         if "C" in self.s.phases:
             self.phase_c()
+            if self.kept is not None:  # the policy is the best-feasible window's actor
+                self.actor.load_state_dict(self.kept["actor"])
             self.metrics["C"] = {"updates": self.update, "eval": self.evaluate(),
+                                 "kept": None if self.kept is None else
+                                 {k: self.kept[k] for k in ("update", "violation", "mean_reward")},
                                  "final_mean_reward": self._tail_mean("mean_reward")}
         if self.s.eval_seeds and "auction" not in self.metrics:
             self.metrics["auction"] = {"eval": self.evaluate(auction=True)}
@@ -314,24 +322,39 @@ class Trainer:
         """One PPO update on a batch of the fleet's decisions, then one dual step."""
         cfg, w = self.s.ppo, self.s.reward
         team = w.value(rows["successes"], rows["misses"], rows["energy_j"].sum(-1))
-        r = team - self.duals.prices(rows, self.slot_ids, self.pipeline_names, self.host_ids)  # team reward - prices
         s = torch.as_tensor(states(rows))
         s_next = torch.as_tensor(global_state(list(nxt_obs), list(nxt_mask))).unsqueeze(0)
+        s_all = torch.cat([s, s_next])
         self.critic.norm.update(s)
-        scale = float(torch.sqrt(self.vnorm.var + 1e-8))
-        with torch.no_grad():
-            v = self.critic(torch.cat([s, s_next])).numpy().astype(np.float64) * scale + float(self.vnorm.mean)
         discount = None if cfg.horizon_s is None else time_discounts(rows["time_s"], cfg.horizon_s)
-        adv, ret = gae_stream(r, v[:-1], float(v[-1]), cfg.gamma, cfg.lam, discount)
-        adv = (adv - adv.mean()) / (adv.std() + 1e-8)
+        with torch.no_grad():
+            v = self._values(self.critic, self.vnorm, s_all)
+        adv_r, ret = gae_stream(team, v[:-1], float(v[-1]), cfg.gamma, cfg.lam, discount)
         self.vnorm.update(torch.as_tensor(ret).unsqueeze(-1))
+        costs = self.duals.costs(rows, self.slot_ids, self.pipeline_names, self.host_ids)
+        adv_c = np.zeros_like(costs)
+        ret_c = np.zeros_like(costs)
+        cost_part = None
+        if self.cost_critic is not None:
+            self.cost_critic.norm.update(s)
+            with torch.no_grad():
+                vc = self._values(self.cost_critic, self.cost_vnorm, s_all)
+            for i in range(costs.shape[1]):
+                adv_c[:, i], ret_c[:, i] = gae_stream(costs[:, i], vc[:-1, i], float(vc[-1, i]), cfg.gamma,
+                                                      cfg.lam, discount)
+            self.cost_vnorm.update(torch.as_tensor(ret_c))
+            cost_part = (self.cost_critic, self.cost_vnorm)
+        lambdas = self.duals.lambdas()
+        adv = combined_advantage(adv_r, adv_c, lambdas)
+        r = team - costs @ lambdas  # for the log: the team reward less the constraints' prices
         batch = {"obs": torch.as_tensor(rows["obs"]), "mask": torch.as_tensor(rows["mask"]),
                  "winner": torch.as_tensor(rows["winner"]), "logp": torch.as_tensor(rows["logp"], dtype=torch.float32),
                  "host": torch.as_tensor(rows["host"]),
                  "adv": torch.as_tensor(adv, dtype=torch.float32),
-                 "ret": torch.as_tensor(ret, dtype=torch.float64), "state": s}
+                 "ret": torch.as_tensor(ret, dtype=torch.float64),
+                 "ret_c": torch.as_tensor(ret_c, dtype=torch.float64), "state": s}
         logs = ppo_update(self.actor, self.critic, self.vnorm, self.opts, batch, cfg, self._shuffle,
-                          self.slot_ids)
+                          self.slot_ids, cost_part)
         # constraint values over the batch's window
         t = rows["time_s"]
         span = max(float(t[-1] - t[0]), 1e-9)
@@ -365,11 +388,29 @@ class Trainer:
             row[f"lambda_miss_{k}"] = lam
         for k, lam in self.duals.host.items():
             row[f"lambda_host_{k}"] = lam
-        self.duals.step(cfg.dual_lr, energy_w, 1.0 - success if resolved else float("nan"), pipe_miss,
-                        host_miss)
+        self.duals.step(cfg, energy_w, 1.0 - success if resolved else float("nan"), pipe_miss, host_miss)
         self.update += 1
         self.log.append(row)
+        self._keep()
         self.progress("update", row)
+
+    @staticmethod
+    def _values(critic: Critic, vnorm: RunningNorm, s: torch.Tensor) -> np.ndarray:
+        """The critic's values of ``s`` in return units (de-normalised); (n,) or (n, heads)."""
+        return (critic(s).to(torch.float64) * torch.sqrt(vnorm.var + 1e-8) + vnorm.mean).numpy()
+
+    def _keep(self) -> None:
+        """Keep the actor of the best window of ``KEEP_WINDOW`` updates so far: feasible
+        before infeasible, then the higher team reward, or the smaller violation. The policy
+        folder gets this actor, not necessarily the last one."""
+        if len(self.log) < KEEP_WINDOW:
+            return
+        window = self.log[-KEEP_WINDOW:]
+        score = window_score(self.duals, window)
+        if self.kept is None or score > tuple(self.kept["score"]):
+            self.kept = {"score": list(score), "update": self.update, "violation": violation(self.duals, window),
+                         "mean_reward": float(np.mean([r["mean_reward"] for r in window])),
+                         "actor": copy.deepcopy(self.actor.state_dict())}
 
     # ---------------------------------------------------------------- evaluation
     def evaluate(self, auction: bool = False) -> dict[str, dict[str, float]]:
@@ -419,6 +460,8 @@ class Trainer:
             "actor": self.actor.state_dict(), "critic": self.critic.state_dict(),
             "value_norm": self.vnorm.state_dict(),
             "optimizers": [o.state_dict() for o in self.opts],
+            "cost_critic": self.cost_critic.state_dict() if self.cost_critic is not None else {},
+            "cost_value_norm": self.cost_vnorm.state_dict(), "kept": self.kept,
             "duals": self.duals.state(), "torch_rng": torch.get_rng_state()})
 
     def _restore(self, st: dict[str, Any]) -> None:
@@ -429,6 +472,10 @@ class Trainer:
         self.actor.load_state_dict(st["actor"])
         self.critic.load_state_dict(st["critic"])
         self.vnorm.load_state_dict(st["value_norm"])
+        if self.cost_critic is not None:
+            self.cost_critic.load_state_dict(st["cost_critic"])
+        self.cost_vnorm.load_state_dict(st["cost_value_norm"])
+        self.kept = st["kept"]
         for o, o_state in zip(self.opts, st["optimizers"], strict=True):
             o.load_state_dict(o_state)
         self.duals.load(st["duals"])

@@ -52,6 +52,12 @@ protocol:
 #   No schedule of this fleet brings SAM to its 2 FPS goal (each Grounding DINO line passes
 #   0.3-0.6 frames a second), so a third of the frames always miss; the local Baseline misses
 #   85 % and the auction 83 %, so the limit binds without asking for SAM.
+# - No robot and no pipeline worse off than running alone: each host misses at most what it
+#   misses in the local Baseline (success 21.5 / 11.6 / 10.4 %, floors 22 / 12 / 11 %), and so
+#   does CLIP over the fleet (Baseline 21.3 % success). SAM has no limit of its own: it misses
+#   every frame under every scheduler of this fleet, so any limit below 1 cannot be met.
 constraints:
   energy_w: {husky: 132.0, jackal: 33.0, spot: 198.0}
   deadline_miss_rate: 0.75
+  pipeline_miss_rate: {clip: 0.78}
+  host_miss_rate: {husky: 0.78, jackal: 0.88, spot: 0.89}

@@ -27,10 +27,30 @@ def test_the_breakdown_sums_each_frames_stages_then_averages_frames():
     ]
     got = breakdown(rows)[("h", "p")]
     # bid window = t_start - t_request - wait - transfer: frame 1 0.2 + 0.05, frame 2 0.2
+    # a trace without the phase columns (written before them) shows the service as the kernels
     assert got == pytest.approx({"bid_window_s": (0.25 + 0.2) / 2, "transfer_s": (0.25 + 0.0) / 2,
-                                 "queue_wait_s": (0.2 + 0.1) / 2, "service_s": (0.7 + 0.2) / 2})
+                                 "queue_wait_s": (0.2 + 0.1) / 2, "deserialize_s": 0.0, "pre_s": 0.0,
+                                 "kernel_s": (0.7 + 0.2) / 2, "post_s": 0.0, "serialize_s": 0.0})
     strings = [{k: str(v) for k, v in r.items()} for r in rows]  # as csv.DictReader gives them
     assert breakdown(strings)[("h", "p")] == pytest.approx(got)
+
+
+def test_the_breakdown_shows_a_callbacks_phases_and_they_add_up_to_its_service():
+    """On the callback model each stage's phases (deserialize, pre, kernels, post, serialize)
+    sum to its service; the breakdown's phases, summed, are the mean service per frame."""
+    sc = cs.with_changes(cs.load_scenario("paper-3robots"), {"duration_s": 30.0})
+    rows = cs.run(sc, "auction", seed=1, trace=True).trace
+    done = [r for r in rows if r["outcome"] == "done"]
+    assert len(done) > 500
+    for r in done:
+        phases = [r[p] for p in ("deserialize_s", "pre_s", "kernel_s", "post_s", "serialize_s")]
+        assert min(phases) >= 0.0 and sum(phases) == pytest.approx(r["service_s"], abs=1e-12)
+    parts = breakdown(rows)[("spot", "sam")]
+    frames = {r["frame_id"] for r in done if (r["host"], r["pipeline"]) == ("spot", "sam")}
+    service = sum(r["service_s"] for r in done if r["frame_id"] in frames) / len(frames)
+    phases = [parts[p] for p in ("deserialize_s", "pre_s", "kernel_s", "post_s", "serialize_s")]
+    assert sum(phases) == pytest.approx(service)
+    assert parts["pre_s"] > 0 and parts["post_s"] > 0 and parts["kernel_s"] > 0
 
 
 def test_every_event_kind_has_a_style_and_the_legend_lists_what_is_shown():
@@ -99,7 +119,9 @@ def test_the_breakdown_figure_has_a_bar_per_pipeline_and_the_budget(battery_run)
     ax = fig.axes[0]
     assert [t.get_text() for t in ax.get_yticklabels()] == [
         "husky / clip", "husky / sam", "jackal / clip", "jackal / sam", "spot / clip", "spot / sam"]
-    assert len(ax.patches) == 4 * 6  # four parts per bar
+    # bid window, transfer, executor wait and the callback's five phases
+    assert len(ax.patches) == 8 * 6
+    assert "executor wait" in [t.get_text() for t in fig.legends[0].get_texts()]
 
 
 def test_the_channel_figure_draws_each_bin_the_budget_and_the_events(battery_run):

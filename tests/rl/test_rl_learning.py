@@ -11,7 +11,14 @@ torch = pytest.importorskip("torch")
 
 from cohortsim.rl.awr import AWRConfig, train_awr  # noqa: E402
 from cohortsim.rl.bc import BCConfig, agreement, bc_loss, train_bc  # noqa: E402
-from cohortsim.rl.mappo import Duals, PPOConfig, actor_loss  # noqa: E402
+from cohortsim.rl.mappo import (  # noqa: E402
+    Duals,
+    PPOConfig,
+    actor_loss,
+    combined_advantage,
+    violation,
+    window_score,
+)
 from cohortsim.rl.networks import Critic, NumpyActor, RunningNorm, SharedActor  # noqa: E402
 from cohortsim.rl.reward import RewardWeights  # noqa: E402
 from cohortsim.rl.spec import AGENT_DIM, C_DIM, LOCAL_DIM, state_dim  # noqa: E402
@@ -126,33 +133,124 @@ def test_masked_slots_change_neither_losses_nor_gradients():
     assert all(torch.equal(x, y) for x, y in zip(out[0][3], out[1][3], strict=True))
 
 
+ASCENT = PPOConfig(dual_lr=0.1, dual_kp=0.0, dual_kd=0.0, dual_cap=float("inf"))  # plain dual ascent
+
+
 def test_dual_rises_while_violated_and_stays_zero_otherwise():
+    """K_p = K_d = 0 without a cap is the projected sub-gradient step [lambda + K_i e]_+."""
     d = Duals({"husky": 100.0}, miss_limit=0.1)
     for _ in range(5):
-        d.step(0.1, {"husky": 150.0}, miss_rate=0.3)
+        d.step(ASCENT, {"husky": 150.0}, miss_rate=0.3)
     assert d.energy["husky"] == pytest.approx(5 * 0.1 * 0.5)
     assert d.deadline == pytest.approx(5 * 0.1 * 0.2)
     for _ in range(100):  # satisfied: projected back to 0, never below
-        d.step(0.1, {"husky": 50.0}, miss_rate=0.0)
+        d.step(ASCENT, {"husky": 50.0}, miss_rate=0.0)
     assert d.energy["husky"] == 0.0 and d.deadline == 0.0
     free = Duals({"husky": 1e9}, miss_limit=1.0)
     for _ in range(10):
-        free.step(0.1, {"husky": 300.0}, miss_rate=0.9)
+        free.step(ASCENT, {"husky": 300.0}, miss_rate=0.9)
     assert free.energy["husky"] == 0.0 and free.deadline == 0.0
     none = Duals()
-    none.step(0.1, {"husky": 300.0}, miss_rate=1.0)
-    assert none.energy == {} and none.deadline == 0.0
+    none.step(ASCENT, {"husky": 300.0}, miss_rate=1.0)
+    assert none.energy == {} and none.deadline == 0.0 and none.keys() == []
 
 
-def test_pipeline_duals_price_only_their_pipelines_misses():
-    d = Duals(pipeline_miss_limit={"sam": 0.5})
-    d.step(1.0, {}, miss_rate=0.9, pipeline_miss={"sam": 0.8, "clip": 0.99})
-    assert d.pipeline == {"sam": pytest.approx(0.3)}
-    d.step(1.0, {}, miss_rate=0.9, pipeline_miss={"sam": float("nan")})  # nothing resolved
-    assert d.pipeline == {"sam": pytest.approx(0.3)}
-    b = {"misses": np.array([2.0, 0.0]), "pipe_miss": np.array([[1.0, 1.0], [0.0, 0.0]]),
-         "energy_j": np.zeros((2, 1))}
-    assert d.prices(b, ["husky"], ["clip", "sam"]) == pytest.approx([0.3, 0.0])
+def test_pid_dual_answers_at_once_and_falls_with_the_violation():
+    """K_p alone: lambda = K_p e while violated, 0 as soon as the constraint holds."""
+    cfg = PPOConfig(dual_lr=0.0, dual_kp=2.0, dual_kd=0.0)
+    d = Duals(miss_limit=0.5)
+    d.step(cfg, {}, miss_rate=0.8)
+    assert d.deadline == pytest.approx(0.6)
+    d.step(cfg, {}, miss_rate=0.7)
+    assert d.deadline == pytest.approx(0.4)
+    d.step(cfg, {}, miss_rate=0.4)
+    assert d.deadline == 0.0
+
+
+def test_pid_dual_derivative_acts_on_a_rise_only():
+    cfg = PPOConfig(dual_lr=0.0, dual_kp=0.0, dual_kd=5.0)
+    d = Duals(miss_limit=0.5)
+    d.step(cfg, {}, miss_rate=0.6)  # the first error has no predecessor: no rise
+    assert d.deadline == 0.0
+    d.step(cfg, {}, miss_rate=0.7)
+    assert d.deadline == pytest.approx(5.0 * 0.1)
+    d.step(cfg, {}, miss_rate=0.65)  # still violated but falling: the D term is 0
+    assert d.deadline == 0.0
+
+
+def test_pid_dual_is_capped_without_wind_up():
+    """At the cap the integral stops growing, so one satisfied update brings lambda under the
+    cap (plain ascent would sit at the cap for as many updates as it spent above it)."""
+    cfg = PPOConfig(dual_lr=0.1, dual_kp=0.0, dual_kd=0.0, dual_cap=1.0)
+    d = Duals(miss_limit=0.1)
+    for _ in range(200):
+        d.step(cfg, {}, miss_rate=0.6)
+        assert d.deadline <= 1.0
+    assert d.deadline == 1.0
+    assert d.integral["deadline"] == pytest.approx(10.0)  # cap / K_i, not 200 * 0.5
+    d.step(cfg, {}, miss_rate=0.05)
+    assert d.deadline == pytest.approx(0.1 * (10.0 - 0.05))
+    again = Duals(miss_limit=0.1)
+    again.load(d.state())
+    assert again.integral == d.integral and again.deadline == d.deadline
+
+
+def test_pipeline_and_host_duals_leave_nan_windows_alone():
+    d = Duals(pipeline_miss_limit={"sam": 0.5}, host_miss_limit={"spot": 0.6})
+    one = PPOConfig(dual_lr=1.0, dual_kp=0.0, dual_kd=0.0, dual_cap=float("inf"))
+    d.step(one, {}, miss_rate=0.9, pipeline_miss={"sam": 0.8, "clip": 0.99}, host_miss={"spot": 0.9})
+    assert d.pipeline == {"sam": pytest.approx(0.3)} and d.host == {"spot": pytest.approx(0.3)}
+    d.step(one, {}, miss_rate=0.9, pipeline_miss={"sam": float("nan")}, host_miss={"spot": float("nan")})
+    assert d.pipeline == {"sam": pytest.approx(0.3)} and d.host == {"spot": pytest.approx(0.3)}
+    for _ in range(10):  # satisfied: back to 0, never below
+        d.step(one, {}, miss_rate=0.0, pipeline_miss={"sam": 0.1}, host_miss={"spot": 0.1})
+    assert d.pipeline == {"sam": 0.0} and d.host == {"spot": 0.0}
+    assert "host" not in Duals().state()  # unconstrained runs save no host duals
+
+
+def test_cost_columns_follow_the_constraint_keys():
+    """One cost column per constraint, in keys() order: energy over the limit's joules, the
+    fleet's graded cost, a pipeline's, a host's."""
+    d = Duals({"spot": 200.0}, miss_limit=0.5, pipeline_miss_limit={"sam": 0.5},
+              host_miss_limit={"husky": 0.7})
+    assert d.keys() == ["energy:spot", "deadline", "pipeline:sam", "host:husky"]
+    b = {"time_s": np.array([0.0, 1.0]), "energy_j": np.array([[5.0, 400.0], [1.0, 100.0]]),
+         "cost": np.array([1.5, 0.25]), "pipe_cost": np.array([[0.5, 1.0], [0.0, 0.25]]),
+         "host_cost": np.array([[0.75, 0.0], [0.0, 0.0]])}
+    c = d.costs(b, ["husky", "spot"], ["clip", "sam"], ["husky", "spot"])
+    assert c.tolist() == [[2.0, 1.5, 1.0, 0.75], [0.5, 0.25, 0.25, 0.0]]
+    assert Duals().costs(b, ["husky", "spot"]).shape == (2, 0)
+
+
+def test_combined_advantage_moves_the_direction_not_the_size():
+    """(A_r - sum lambda_i A_c,i) / (1 + sum lambda_i) on normalised advantages: lambda 0 is the
+    reward's advantage; a large lambda points the step against the cost."""
+    adv_r = np.array([1.0, -1.0, 1.0, -1.0])
+    adv_c = np.array([[3.0], [3.0], [-1.0], [-1.0]])  # normalised: [1, 1, -1, -1]
+    assert combined_advantage(adv_r, adv_c, np.array([0.0])) == pytest.approx(adv_r, abs=1e-7)
+    assert combined_advantage(adv_r, adv_c, np.array([1.0])) == pytest.approx([0.0, -1.0, 1.0, 0.0], abs=1e-7)
+    big = combined_advantage(adv_r, adv_c, np.array([1e6]))
+    assert big == pytest.approx([-1.0, -1.0, 1.0, 1.0], abs=1e-5)
+    assert combined_advantage(adv_r, np.zeros((4, 0)), np.zeros(0)) == pytest.approx(adv_r)
+
+
+def test_window_score_prefers_feasible_then_reward_then_smaller_violation():
+    d = Duals({"husky": 100.0}, miss_limit=0.5, host_miss_limit={"spot": 0.8})
+
+    def row(w: float, miss: float, spot: float, reward: float) -> dict:
+        return {"energy_w_husky": w, "miss_rate": miss, "success_rate_spot": spot, "mean_reward": reward}
+
+    feasible_low = [row(90, 0.4, 0.3, 1.0), row(100, 0.5, 0.2, 2.0)]
+    feasible_high = [row(90, 0.4, 0.3, 5.0)]
+    slightly_off = [row(110, 0.4, 0.3, 50.0)]  # energy 10 % over its limit
+    far_off = [row(100, 0.9, 0.1, 90.0)]  # misses 0.4 over, spot 0.1 under its floor
+    assert violation(d, feasible_low) == 0.0
+    assert violation(d, slightly_off) == pytest.approx(0.1)
+    assert violation(d, far_off) == pytest.approx(0.4 + 0.1)
+    order = sorted([far_off, slightly_off, feasible_low, feasible_high], key=lambda w: window_score(d, w))
+    assert order == [far_off, slightly_off, feasible_low, feasible_high]
+    nan = [row(90, 0.4, float("nan"), 1.0)]  # spot resolved nothing in the window: not counted
+    assert violation(d, nan) == 0.0
 
 
 def test_numpy_actor_matches_the_torch_actor():
@@ -185,23 +283,3 @@ def test_numpy_actor_matches_the_shipped_policy_on_real_observations():
         mean, _ = actor(torch.as_tensor(obs))
     assert len(obs) > 1000
     assert np.max(np.abs(NumpyActor(actor)(obs) - mean.numpy())) < 1e-5  # measured: 9e-7
-
-
-def test_host_duals_price_only_their_hosts_misses():
-    """A success floor per robot: lambda_h rises while host h misses more than its limit, prices
-    only the frames h hosts, and a window with none of h's frames leaves it alone."""
-    d = Duals(host_miss_limit={"spot": 0.6})
-    d.step(1.0, {}, miss_rate=0.9, host_miss={"spot": 0.9, "husky": 1.0})
-    assert d.host == {"spot": pytest.approx(0.3)}
-    d.step(1.0, {}, miss_rate=0.9, host_miss={"spot": float("nan")})
-    assert d.host == {"spot": pytest.approx(0.3)}
-    b = {"misses": np.array([3.0, 1.0]), "pipe_miss": np.zeros((2, 1)), "energy_j": np.zeros((2, 1)),
-         "host_miss": np.array([[2.0, 1.0], [0.0, 1.0]])}
-    assert d.prices(b, ["husky"], ["clip"], ["husky", "spot"]) == pytest.approx([0.3, 0.3])
-    for _ in range(10):  # satisfied: back to 0, never below
-        d.step(1.0, {}, miss_rate=0.0, host_miss={"spot": 0.1})
-    assert d.host == {"spot": 0.0}
-    again = Duals(host_miss_limit={"spot": 0.6})
-    again.load(d.state() | {"host": {"spot": 0.25}})
-    assert again.host == {"spot": 0.25}
-    assert "host" not in Duals().state()  # unconstrained runs save what they always did

@@ -87,7 +87,8 @@ def test_satisfied_constraints_leave_training_identical_to_unconstrained(two_rob
     tight = Trainer(_settings(two_robots, energy_limit_w={"husky": 1.0}, miss_limit=0.0), tmp_path / "tight")
     tight.run()
     lam = [r["lambda_energy_husky"] for r in tight.log]
-    assert lam[0] == 0.0 and all(b > a for a, b in zip(lam, lam[1:], strict=False))
+    # 1 W against about 100: K_p e alone is far above the cap, so the price sits at the cap
+    assert lam[0] == 0.0 and lam[1:] == [PPOConfig().dual_cap] * (len(lam) - 1)
     assert not torch.equal(free.actor.state_dict()["mu.0.weight"], tight.actor.state_dict()["mu.0.weight"])
 
 
@@ -184,11 +185,14 @@ def test_offline_phases_honour_the_given_dataset(tmp_path):
                 tmp_path / "q").run()
 
 
-def test_a_time_horizon_is_part_of_a_runs_identity_and_the_default_is_as_before(two_robots):
-    """--horizon-s changes what training does, so a resumed run must share it; left unset it is
-    absent from the identity, so runs made before the option resume as they did."""
-    plain = TrainSettings(scenario=two_robots)
-    timed = TrainSettings(scenario=two_robots, ppo=PPOConfig(horizon_s=5.0))
-    assert "horizon_s" not in plain.identity()["ppo"]
-    assert timed.identity()["ppo"]["horizon_s"] == 5.0
-    assert {k: v for k, v in timed.identity()["ppo"].items() if k != "horizon_s"} == plain.identity()["ppo"]
+def test_every_phase_c_setting_is_part_of_a_runs_identity(two_robots):
+    """The time horizon and the PID gains change what training does, so a resumed run must
+    share them."""
+    plain = TrainSettings(scenario=two_robots).identity()["ppo"]
+    assert plain["horizon_s"] == 5.0
+    for change in ({"horizon_s": 2.0}, {"horizon_s": None}, {"dual_kp": 0.5}, {"dual_kd": 1.0},
+                   {"dual_cap": float("inf")}, {"dual_lr": 0.1}):
+        other = TrainSettings(scenario=two_robots, ppo=PPOConfig(**change)).identity()["ppo"]
+        (key,) = change
+        assert other != plain and {k: v for k, v in other.items() if k != key} == \
+            {k: v for k, v in plain.items() if k != key}, change
