@@ -168,14 +168,14 @@ def test_pid_dual_answers_at_once_and_falls_with_the_violation():
 
 
 def test_pid_dual_derivative_acts_on_a_rise_only():
-    cfg = PPOConfig(dual_lr=0.0, dual_kp=0.0, dual_kd=5.0)
+    cfg = PPOConfig(dual_lr=0.0, dual_kp=1.0, dual_kd=5.0)
     d = Duals(miss_limit=0.5)
     d.step(cfg, {}, miss_rate=0.6)  # the first error has no predecessor: no rise
-    assert d.deadline == 0.0
+    assert d.deadline == pytest.approx(0.1)
     d.step(cfg, {}, miss_rate=0.7)
-    assert d.deadline == pytest.approx(5.0 * 0.1)
-    d.step(cfg, {}, miss_rate=0.65)  # still violated but falling: the D term is 0
-    assert d.deadline == 0.0
+    assert d.deadline == pytest.approx(0.2 + 5.0 * 0.1)
+    d.step(cfg, {}, miss_rate=0.65)  # still violated but falling: the D term is 0, not negative
+    assert d.deadline == pytest.approx(0.15)
 
 
 def test_pid_dual_is_capped_without_wind_up():

@@ -196,3 +196,26 @@ def test_every_phase_c_setting_is_part_of_a_runs_identity(two_robots):
         (key,) = change
         assert other != plain and {k: v for k, v in other.items() if k != key} == \
             {k: v for k, v in plain.items() if k != key}, change
+
+
+def test_the_policy_is_the_best_feasible_window_not_the_last(two_robots, tmp_path):
+    """The kept actor is the one at the end of the best window of KEEP_WINDOW updates under
+    ``window_score``; the policy folder holds it, and the card says which update it was."""
+    from cohortsim.rl.checkpoint import load_policy
+    from cohortsim.rl.mappo import window_score
+    from cohortsim.rl.trainer import KEEP_WINDOW
+
+    tr = Trainer(_settings(two_robots, updates=24, miss_limit=0.3, energy_limit_w={"husky": 60.0}),
+                 tmp_path / "p")
+    tr.run()
+    scores = [window_score(tr.duals, tr.log[end - KEEP_WINDOW:end]) for end in range(KEEP_WINDOW, 25)]
+    best = KEEP_WINDOW + max(range(len(scores)), key=lambda i: (scores[i], -i))  # the first best
+    assert best < 24, "the last window is the best here: the test would not tell kept from last"
+    assert tr.kept["update"] == best
+    card = json.loads((tmp_path / "p" / "card.json").read_text())
+    assert card["held_out"]["C"]["kept"]["update"] == best
+    actor, _ = load_policy(tmp_path / "p")
+    for k, v in actor.state_dict().items():
+        assert torch.equal(v, tr.kept["actor"][k]), k
+    state = torch.load(tmp_path / "p" / "train_state.pt", weights_only=False)
+    assert not torch.equal(state["actor"]["mu.0.weight"], tr.kept["actor"]["mu.0.weight"])
