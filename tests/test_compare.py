@@ -14,8 +14,7 @@ from cohortsim.experiments.compare import compare
 from cohortsim.protocol.registry import SchedulerError
 from tests.clirun import run_cli
 
-FIGURES = ["success", "offload", "energy", "timeline-auction", "timeline-ga", "fleet-map-local",
-           "fleet-map-auction", "fleet-map-ga", "channel"]
+FIGURES = ["success", "offload", "energy", "timeline-auction", "timeline-ga", "fleet-map", "channel"]
 
 
 def _cli(*args: str):  # noqa: ANN202 - tests/clirun.Result
@@ -49,11 +48,18 @@ def test_compare_writes_json_and_every_figure(tmp_path):
             f = out / f"{stem}.{ext}"
             assert f.is_file() and f.stat().st_size > 5_000, f
     assert (out / "success.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert not list(out.glob("fleet-map-*.png"))  # no events here: one map serves every scheduler
     assert json.loads((out / "results.json").read_text())["seeds"] == [0, 1]
-    (out / "success.png").unlink()
+
+
+def test_plot_draws_the_figures_of_a_comparison_made_without_them(tmp_path):
+    out = tmp_path / "cmp"
+    assert run_cli(*FAST, "--out", str(out)).returncode == 0
+    assert not list(out.glob("*.png"))
     p = _cli("plot", str(out))
     assert p.returncode == 0, p.stderr
-    assert (out / "success.png").is_file()
+    assert {f.stem for f in out.glob("*.png")} == {"success", "offload", "energy", "timeline-local",
+                                                  "fleet-map-local", "channel"}
 
 
 def test_results_are_identical_for_any_number_of_jobs():
@@ -134,30 +140,32 @@ def test_compare_gives_each_scheduler_its_own_options(tmp_path):
     assert a.results["ga"][0]["hosts"] != b.results["ga"][0]["hosts"]  # the option took effect
 
 
-FAST = ("compare", "fault-sprint", "--schedulers", "local", "--seeds", "2", "--duration", "5", "--jobs", "1")
+FAST = ("compare", "fault-sprint", "--schedulers", "local", "--seeds", "2", "--duration", "5", "--jobs", "1",
+        "--no-figures")  # figures cost most of a short compare; test_compare_writes_json_and_every_figure draws them
 
 
 def test_a_folder_of_yours_is_never_written_into_without_force(tmp_path):
     mine = tmp_path / "mine"
     mine.mkdir()
     (mine / "results.json").write_text("my own results")
-    for args in (FAST, ("run", "fault-sprint", "--duration", "5")):
+    for args in (FAST, ("run", "fault-sprint", "--duration", "5", "--no-figures")):
         p = run_cli(*args, "--out", str(mine))
         assert p.returncode == 2 and "is not empty and was not written by cohortsim as a" in p.stderr, p.stderr
         assert (mine / "results.json").read_text() == "my own results"
         assert sorted(f.name for f in mine.iterdir()) == ["results.json"]
     p = run_cli(*FAST, "--out", str(mine), "--force")
     assert p.returncode == 0 and json.loads((mine / "results.json").read_text())["scenario"] == "fault-sprint"
+    assert not list(mine.glob("*.png")) and f"`cohortsim plot {mine}` draws them" in p.stdout  # --no-figures
     # a comparison folder is not a run folder, nor the other way round
-    assert run_cli("run", "fault-sprint", "--duration", "5", "--out", str(mine)).returncode == 2
+    assert run_cli("run", "fault-sprint", "--duration", "5", "--no-figures", "--out", str(mine)).returncode == 2
     older = tmp_path / "older"  # a comparison folder of a release before the mark
     (older / "runs").mkdir(parents=True)
     (older / "command.txt").write_text("cohortsim compare fault-sprint --out older\n")
     (older / "results.json").write_text("{}")
     assert run_cli(*FAST, "--out", str(older)).returncode == 0 and (older / ".cohortsim").is_file()
     run_dir = tmp_path / "run"
-    assert run_cli("run", "fault-sprint", "--duration", "5", "--out", str(run_dir)).returncode == 0
-    assert run_cli("run", "fault-sprint", "--duration", "5", "--out", str(run_dir)).returncode == 0  # its own
+    assert run_cli("run", "fault-sprint", "--duration", "5", "--no-figures", "--out", str(run_dir)).returncode == 0
+    assert run_cli("run", "fault-sprint", "--duration", "5", "--no-figures", "--out", str(run_dir)).returncode == 0  # its own
 
 
 def _timeless(doc):
@@ -217,7 +225,7 @@ def test_a_plugin_is_shown_and_stored_by_its_name(tmp_path, monkeypatch):
     assert list(result.results) == ["local", "queue-bids"]
     assert {r["scheduler"] for r in result.table()} == {"local", "queue-bids"}
     assert sorted(p.name for p in (out / "runs").iterdir()) == ["local-seed0.json", "queue-bids-seed0.json"]
-    assert (out / "fleet-map-queue-bids.png").is_file() and (out / "timeline-queue-bids.png").is_file()
+    assert (out / "timeline-queue-bids.png").is_file()
     assert list(json.loads((out / "results.json").read_text())["results"]) == ["local", "queue-bids"]
     with pytest.raises(SchedulerError, match="namedplug:QueueBids, namedplug:Same are all named 'queue-bids'"):
         compare(sc, ["namedplug:QueueBids", "namedplug:Same"], [0], jobs=1)

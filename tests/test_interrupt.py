@@ -91,7 +91,7 @@ def test_ctrl_c_on_compare_without_out_says_nothing_was_kept(tmp_path):
 
 def test_ctrl_c_on_sweep_keeps_its_rows_and_a_rerun_finishes_them(tmp_path):
     spec = tmp_path / "s.yaml"
-    spec.write_text("name: s\nbase: paper-3robots\nduration_s: 1200\nschedulers: [local]\nseeds: 3\n"
+    spec.write_text("name: s\nbase: paper-3robots\nduration_s: 400\nschedulers: [local]\nseeds: 3\n"
                     "parameters:\n  - {path: fleet.jackal.battery.capacity_wh, values: [100, 150, 200, 250]}\n")
     rows = tmp_path / "rows.csv"
     proc = _start(["sweep", str(spec), "--jobs", "2", "--out", str(rows)], tmp_path)
@@ -101,7 +101,7 @@ def test_ctrl_c_on_sweep_keeps_its_rows_and_a_rerun_finishes_them(tmp_path):
     kept = len(rows.read_text().splitlines()) - 1
     assert err.strip().splitlines()[-1] == (
         f"interrupted: {kept} of 12 runs finished; {kept} rows kept in {rows}; run the same command again to resume")
-    again = subprocess.run([sys.executable, "-m", "cohortsim", "sweep", str(spec), "--out", str(rows)],
+    again = subprocess.run([sys.executable, "-m", "cohortsim", "sweep", str(spec), "--jobs", "2", "--out", str(rows)],
                            cwd=tmp_path, capture_output=True, text=True, env=dict(os.environ, PYTHONPATH=str(ROOT)))
     assert again.returncode == 0, again.stderr
     assert again.stdout.strip().endswith(f"s: {12 - kept} runs done, {kept} already in {rows}")

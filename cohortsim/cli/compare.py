@@ -95,6 +95,7 @@ def compare(
     option: Annotated[list[str] | None, typer.Option("--option", "-o", help="A scheduler's option SCHEDULER.KEY=VALUE (repeatable), e.g. -o ga.population=64.")] = None,
     report: Annotated[bool, typer.Option("--report", help="Also write --out/report.html, one self-contained page.")] = False,
     force: Annotated[bool, typer.Option("--force", help="Write into --out even if it holds files cohortsim compare did not write.")] = False,
+    figures: Annotated[bool, typer.Option("--figures/--no-figures", help="Draw the figures into --out (PNG + SVG; `cohortsim plot` draws them later).")] = True,
 ) -> None:
     """Run every scheduler x seed in parallel and print the paper-shaped table."""
     check_duration(duration)
@@ -122,7 +123,7 @@ def compare(
         result = run_compare(sc, chosen, seed_list, jobs=jobs or os.cpu_count(), duration_s=duration,
                              progress=lambda k, n: bar.update(k), options=per_scheduler,
                              notice=lambda text: bar.note(text), out_dir=out, force=force,
-                             report=report, sets=set_)
+                             report=report, sets=set_, figures=figures)
     data = result.to_dict()
     if json_out:
         sys.stdout.write(json.dumps(data) + "\n")
@@ -131,7 +132,8 @@ def compare(
     console.print(table_of(data))
     console.print(comparison_key(data["table"]), style="dim", highlight=False, markup=False)
     if out is not None:
-        typer.echo(figures_line(out) + (f"; {out / 'report.html'}" if report else ""))
+        typer.echo((figures_line(out) if figures else f"wrote {out}/results.json (no figures: "
+                    f"`cohortsim plot {out}` draws them)") + (f"; {out / 'report.html'}" if report else ""))
 
 
 @app.command()

@@ -50,6 +50,7 @@ def run(
     set_: Annotated[list[str] | None, typer.Option("--set", help=SET_HELP)] = None,
     report: Annotated[bool, typer.Option("--report", help="Also write --out/report.html, one self-contained page.")] = False,
     force: Annotated[bool, typer.Option("--force", help="Write into --out even if it holds files cohortsim run did not write.")] = False,
+    figures: Annotated[bool, typer.Option("--figures/--no-figures", help="Draw the figures into --out (PNG + SVG; `cohortsim plot` draws them later).")] = True,
 ) -> None:
     """Run a scenario and print its summary."""
     check_duration(duration)
@@ -59,7 +60,7 @@ def run(
     if duration is not None:
         sc = with_changes(sc, {"duration_s": duration})
     sched = make_scheduler(scheduler, **parse_options(option or []))
-    written = {"out_dir": out, "report": report, "force": force}
+    written = {"out_dir": out, "report": report, "force": force, "figures": figures}
     try:
         if json_out or not sys.stderr.isatty():
             summary = run_api(sc, sched, seed, **written)
@@ -84,9 +85,11 @@ def run(
         if "policy_profile" in entry:
             typer.echo(f"policy masking: {dev} ({entry['profile']}) bids with the {entry['policy_profile']} policy")
     if out is not None:
-        figures = ", ".join(sorted(p.stem for p in out.glob("*.png")))
+        drawn = ", ".join(sorted(p.stem for p in out.glob("*.png")))
+        what = (f"and the figures {drawn} (PNG + SVG)" if figures
+                else f"(no figures: `cohortsim plot {out}` draws them)")
         typer.echo(f"wrote {out}/summary.json, trace.csv, telemetry.csv, scenario.yaml, command.txt "
-                   f"and the figures {figures} (PNG + SVG)" + (f"; {out / 'report.html'}" if report else ""))
+                   f"{what}" + (f"; {out / 'report.html'}" if report else ""))
 
 
 @app.command()

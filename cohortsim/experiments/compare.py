@@ -49,12 +49,11 @@ class Comparison:
     """Each compared scheduler as it was given (``module:Class``) -> its name, the key of
     ``results``."""
 
-    def write(self, out: Path, report: bool = False) -> list[Path]:
+    def write(self, out: Path, report: bool = False, figures: bool = True) -> list[Path]:
         """The comparison folder's own files, each atomically: results.json, the resolved
-        scenario.yaml, command.txt and every figure (PNG and SVG), then with ``report`` the
-        report page. The runs in ``out/runs`` are written as they finish, by ``compare``."""
-        from cohortsim.plots import write_all  # matplotlib: only when figures are drawn
-
+        scenario.yaml, command.txt and, unless ``figures`` is False, every figure (PNG and SVG),
+        then with ``report`` the report page. The runs in ``out/runs`` are written as they
+        finish, by ``compare``."""
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
         atomic.write_text(out / "results.json", json.dumps(self.to_dict()))
@@ -62,7 +61,11 @@ class Comparison:
             atomic.write_text(out / "scenario.yaml",
                               yaml.safe_dump(portable_dump(self.resolved), sort_keys=False))
         atomic.record_command(out)
-        written = write_all(self.to_dict(), out)
+        written: list[Path] = []
+        if figures:
+            from cohortsim.plots import write_all  # matplotlib: only when figures are drawn
+
+            written = write_all(self.to_dict(), out)
         if report:
             written.append(write_report(out))
         return written
@@ -123,7 +126,7 @@ def compare(scenario: Scenario, schedulers: Sequence[str], seeds: Sequence[int],
             runs_dir: Path | None = None,
             options: dict[str, dict[str, Any]] | None = None,
             notice: Callable[[str], None] | None = None,
-            out_dir: Path | None = None, force: bool = False, report: bool = False,
+            out_dir: Path | None = None, force: bool = False, report: bool = False, figures: bool = True,
             sets: Sequence[str] | None = None) -> Comparison:
     """Run every scheduler x seed; ``jobs`` worker processes (default: the core count).
     ``options`` gives a scheduler its options by name (``{"ga": {"population": 64}}``);
@@ -152,7 +155,7 @@ def compare(scenario: Scenario, schedulers: Sequence[str], seeds: Sequence[int],
         result = _compare(scenario, schedulers, seeds, jobs, progress, out_dir / "runs", options, notice, sets)
         total = len(schedulers) * len(seeds)
         try:
-            result.write(out_dir, report=report)
+            result.write(out_dir, report=report, figures=figures)
         except KeyboardInterrupt:
             raise Interrupted(total, total, f"all {total} kept in {out_dir / 'runs'}; run the same command "
                                             "again to write results.json and the figures") from None

@@ -48,11 +48,22 @@ def write_all(data: dict[str, Any], out_dir: Path) -> list[Path]:
     base = "local" if "local" in results else None
     for other in others or list(results)[:1]:
         paths += _save(timeline_figure(data, base, other), out_dir, f"timeline-{file_label(other)}")
-    for sched in results:
-        paths += _save(fleet_map_figure(results[sched][0]), out_dir, f"fleet-map-{file_label(sched)}")
+    for stem, summary, title in fleet_maps(results):
+        paths += _save(fleet_map_figure(summary, title), out_dir, stem)
     if any(has_channel(r[0]) for r in results.values()):
         paths += _save(channel_figure(data), out_dir, "channel")
     return paths
+
+
+def fleet_maps(results: dict[str, list[dict[str, Any]]]) -> list[tuple[str, dict[str, Any], str | None]]:
+    """A comparison's fleet maps: (file stem, the run drawn, its title's scheduler part).
+
+    Movement does not depend on the scheduler, but events can (a battery dies sooner under
+    one): one map when every scheduler's first run has the same events, else one each."""
+    firsts = [runs[0] for runs in results.values()]
+    if len(firsts) > 1 and all(f.get("events") == firsts[0].get("events") for f in firsts):
+        return [("fleet-map", firsts[0], "every scheduler (same movement and events)")]
+    return [(f"fleet-map-{file_label(s)}", runs[0], None) for s, runs in results.items()]
 
 
 def run_data(summary: dict[str, Any]) -> dict[str, Any]:

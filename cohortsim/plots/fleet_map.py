@@ -51,9 +51,11 @@ def _groups(points: list[tuple[float, float]], tol: float) -> list[list[int]]:
     return groups
 
 
-def fleet_map_figure(summary: dict[str, Any]) -> Figure:
+def fleet_map_figure(summary: dict[str, Any], schedulers: str | None = None) -> Figure:
     """Paths (sampled per timeline bin) coloured by the device's RSSI, with the events where
-    they happened and a legend of devices, access point and the event kinds shown."""
+    they happened and a legend of devices, access point and the event kinds shown.
+    ``schedulers`` replaces the summary's scheduler in the title (a comparison's one map for
+    every scheduler whose movement and events were the same)."""
     tl = summary["timeline"]
     devs = tl["devices"]
     fig = Figure(figsize=(9, 6), layout="constrained")
@@ -120,6 +122,6 @@ def fleet_map_figure(summary: dict[str, Any]) -> Figure:
     fig.legend(handles=handles, fontsize=7, loc="outside lower center", ncol=min(len(handles), 6),
                title=title, title_fontsize=7)
     seed = f" (seed {summary['seed']})" if "seed" in summary else ""  # an env's live map has none
-    ax.set_title(f"{summary['scenario']} / {summary['scheduler']}{seed}: positions every "
+    ax.set_title(f"{summary['scenario']} / {schedulers or summary['scheduler']}{seed}: positions every "
                  f"{tl['bin_s']:g} s, events where they happened", fontsize=10)
     return fig

@@ -66,8 +66,8 @@ class PPOConfig:
     range_coef: float = 1.0  # penalty on mean bids outside [0, 400] (u outside [-1, 1])
     value_coef: float = 0.5
     max_grad_norm: float = 0.5
-    dual_lr: float = 0.05  # K_i of the PID duals (the step of plain dual ascent)
-    dual_kp: float = 1.0  # K_p: a price that answers a violation at once, and falls with it
+    dual_lr: float = 0.2  # K_i of the PID duals (the step of plain dual ascent)
+    dual_kp: float = 5.0  # K_p: a price that answers a violation at once, and falls with it
     dual_kd: float = 0.0  # K_d, on the error's rise only
     dual_cap: float = 10.0  # the most a dual may reach (inf: no cap)
     horizon_s: float | None = 5.0  # discount by simulated time, exp(-dt / horizon_s); None: gamma per decision

@@ -93,9 +93,10 @@ REFUSED: dict[str, tuple[Callable[[dict[str, Any]], Any], list[str]]] = {
         ["fleet.spot.mobility: speed 1.7 m/s exceeds the profile's max_speed_mps 1.6"]),
     "a random-waypoint top speed over the profile's": (
         _random_waypoint(1.7), ["fleet.spot.mobility: speed 1.7 m/s exceeds the profile's max_speed_mps 1.6"]),
-    "an executor that runs pipelines": (
+    "an executor that runs pipelines": (  # every problem is named, the floor of a non-host too
         lambda d: d["fleet"][1].update(role="executor"),
-        ["fleet.jackal.pipelines: an executor-only device runs no pipelines"]),
+        ["fleet.jackal.pipelines: an executor-only device runs no pipelines",
+         "constraints.host_miss_rate.jackal: not a host of the fleet (its hosts: husky, spot)"]),
     "a host with no pipeline": (
         lambda d: d["fleet"][1].update(pipelines=[]),
         ["fleet.jackal.pipelines: a host needs at least one pipeline"]),

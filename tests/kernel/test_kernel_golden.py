@@ -10,16 +10,22 @@ import json
 
 import pytest
 
-from tests.golden import PATH, cases, key, run_case
+from tests.golden import DURATION_S, PATH, cases, key, run_case
 
 GOLDEN = json.loads(PATH.read_text())
+LONG_S = 900.0  # the cases this long or longer run in `make test-slow`; the short golden covers their events
+
+
+def _marked(case: tuple[str, str, int]):  # noqa: ANN202 - a pytest.param
+    slow = DURATION_S[case[0]] >= LONG_S
+    return pytest.param(case, marks=pytest.mark.slow if slow else (), id=key(*case).replace(" ", "-"))
 
 
 def test_the_golden_covers_every_case():
     assert sorted(GOLDEN) == sorted(key(*c) for c in cases())
 
 
-@pytest.mark.parametrize("case", cases(), ids=lambda c: key(*c).replace(" ", "-"))
+@pytest.mark.parametrize("case", [_marked(c) for c in cases()])
 def test_results_match_the_golden(case):
     want, got = GOLDEN[key(*case)], run_case(*case)
     assert got["counts"] == want["counts"]

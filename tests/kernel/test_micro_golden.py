@@ -58,7 +58,7 @@ def stage_hook_and_feedback_repeat_the_trace(g: dict) -> None:
     done = [r for r in g["trace"] if r[12] == "done"]
     assert len(done) == len(g["hooks"]["stage"]) == len(g["feedback"]["stage_done"]) > 0
     for row, hook, fb in zip(done, g["hooks"]["stage"], g["feedback"]["stage_done"], strict=True):
-        fid, host, pipeline, stage, executor, t_req, t_s, t_e, wait, service, transfer, met, _, proc = row
+        fid, host, pipeline, stage, executor, t_req, t_s, t_e, wait, service, transfer, met, _, proc, *phases = row
         assert hook == [fid, fb["stage_index"], executor, t_req, t_e]
         assert (fb["frame_id"], fb["host"], fb["pipeline"], fb["stage"], fb["executor"], fb["processor"]) == (
             fid, host, pipeline, stage, executor, proc)
@@ -66,6 +66,7 @@ def stage_hook_and_feedback_repeat_the_trace(g: dict) -> None:
         assert (fb["t_request"], fb["t_start"], fb["t_end"], fb["deadline_met"]) == (t_req, t_s, t_e, met)
         assert (fb["queue_wait_s"], fb["service_s"], fb["transfer_s"]) == (wait, service, transfer)
         assert math.isclose(service, t_e - t_s, abs_tol=1e-12) and wait >= 0.0 and transfer >= 0.0
+        assert len(phases) == 5 and min(phases) >= 0.0 and math.isclose(sum(phases), service, abs_tol=1e-12)
 
 
 def frame_feedback_repeats_the_frame_hook_and_adds_up_to_the_summary(g: dict) -> None:

@@ -61,13 +61,16 @@ def test_every_event_kind_has_a_style_and_the_legend_lists_what_is_shown():
     assert [h.get_label() for h in legend_handles({"back", "crash"})] == ["crash", "back in range"]
 
 
+def _battery_scenario():  # noqa: ANN202 - a Scenario
+    return cs.with_changes(cs.load_scenario("jackal-battery-dies"), {
+        "duration_s": 30.0, "fleet.jackal.battery.capacity_wh": 0.25, "timeline_bin_s": 2.0,
+        "faults.scheduled": [{"at_s": 14.5, "kind": "join", "device": "laptop"}]})
+
+
 @pytest.fixture(scope="module")
 def battery_run():
     """Jackal's pack of 0.25 Wh runs out at 14.3 s; the laptop joins at 14.5 s."""
-    sc = cs.with_changes(cs.load_scenario("jackal-battery-dies"), {
-        "duration_s": 30.0, "fleet.jackal.battery.capacity_wh": 0.25, "timeline_bin_s": 2.0,
-        "faults.scheduled": [{"at_s": 14.5, "kind": "join", "device": "laptop"}]})
-    return cs.run(sc, "auction", seed=0, trace=True)
+    return cs.run(_battery_scenario(), "auction", seed=0, trace=True)
 
 
 def test_timeline_and_fleet_map_mark_the_battery_cutoff_and_the_join(battery_run):
@@ -340,3 +343,20 @@ def test_the_fleet_map_greys_positions_without_a_link_and_names_the_seed(battery
     grey = to_rgba("lightgrey")
     assert not all(up) and len(colours) == len(up)
     assert all((tuple(c) == grey) == (not u) for c, u in zip(colours, up, strict=True))
+
+
+def test_a_comparison_draws_one_fleet_map_unless_the_schedulers_events_differ(battery_run):
+    """Movement is the same under every scheduler; events need not be (Jackal's pack dies at a
+    different time under local than under the auction)."""
+    from cohortsim.plots import fleet_maps
+
+    auction = battery_run.to_dict()
+    local = cs.run(_battery_scenario(), "local", seed=0).to_dict()
+    assert local["events"] != auction["events"]
+    assert [m[0] for m in fleet_maps({"local": [local], "auction": [auction]})] == [
+        "fleet-map-local", "fleet-map-auction"]
+    ((stem, drawn, title),) = fleet_maps({"auction": [auction], "again": [auction]})
+    assert (stem, drawn, title) == ("fleet-map", auction, "every scheduler (same movement and events)")
+    assert fleet_map_figure(drawn, title).axes[0].get_title().startswith(
+        "jackal-battery-dies / every scheduler (same movement and events) (seed 0)")
+    assert [m[0] for m in fleet_maps({"auction": [auction]})] == ["fleet-map-auction"]
