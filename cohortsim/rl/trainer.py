@@ -47,7 +47,14 @@ from cohortsim.rl.awr import AWRConfig, states, train_awr
 from cohortsim.rl.bc import BCConfig, agreement, train_bc
 from cohortsim.rl.checkpoint import save_policy
 from cohortsim.rl.dataset import split_by_chain, valid_rows, winner_weights
-from cohortsim.rl.mappo import Duals, PPOConfig, combined_advantage, ppo_update, violation, window_score
+from cohortsim.rl.mappo import (
+    Duals,
+    PPOConfig,
+    combined_advantage,
+    ppo_update,
+    violation,
+    window_score,
+)
 from cohortsim.rl.networks import Critic, RunningNorm, SharedActor
 from cohortsim.rl.returns import gae_stream, time_discounts
 from cohortsim.rl.reward import RewardWeights, TeamReward

@@ -234,15 +234,19 @@ def test_state_slots_and_reward_bookkeeping():
     assert s.shape == (state_dim(3),)
     mask = [infos[x]["available"] for x in ("husky", "jackal", "spot")]
     assert [s[i * SLOT_DIM + SLOT_DIM - 1] for i in range(3)] == [float(m) for m in mask]
-    total = {"successes": 0.0, "misses": 0.0}
+    total = {"successes": 0.0, "misses": 0.0, "cost": 0.0, "cost_clip": 0.0, "cost_sam": 0.0}
     while env.agents:
         obs, rew, term, trunc, infos = env.step({x: unit(10.0) for x in env.agents})
-        total["successes"] += infos["husky"]["reward_successes"]
-        total["misses"] += infos["husky"]["reward_misses"]
+        for k in total:
+            total[k] += infos["husky"][f"reward_{k}"]
     s = summarize(env.sim.world)
     pipes = [p for h in s.hosts.values() for p in h["pipelines"].values()]
     assert total["successes"] == sum(p["successes"] for p in pipes)
     assert total["misses"] == sum(p["completed"] - p["successes"] + p["dropped"] + p["failed"] for p in pipes)
+    # the graded cost: every lost frame costs 1, a completed miss at most 1, a success nothing
+    lost = sum(p["dropped"] + p["failed"] for p in pipes)
+    assert lost <= total["cost"] <= total["misses"] and total["cost"] > 0
+    assert total["cost_clip"] + total["cost_sam"] == pytest.approx(total["cost"])
 
 
 def _continue(env, seed, steps):
