@@ -41,27 +41,34 @@ def test_spot_offline_leaves_husky_and_jackal_near_where_they_were():
     assert two.network["bytes_moved"] < 0.4 * three.network["bytes_moved"]  # measured: 0.28 x
 
 
-def test_the_shipped_policy_favours_jackal_and_gives_spot_up():
-    """What the shipped policy does, not the paper's result (docs/rl-training.md): with every
-    CLIP node nearly full, it moves Jackal's CLIP work to peers, which raises Jackal and costs
-    Spot; SAM meets its goal under neither."""
+def test_the_shipped_policy_gains_on_husky_and_jackal_early_and_costs_spot():
+    """What the shipped policy does in a mission's first 10 minutes, not the paper's result
+    (docs/rl-training.md): with every CLIP node nearly full, it moves Jackal's CLIP work to
+    peers, which raises Husky and Jackal and costs Spot; SAM meets its goal under neither."""
     auction = cs.run("paper-3robots", "auction", seed=0, duration_s=600)
     rl = cs.run("paper-3robots", "rl", seed=0, duration_s=600)
-    # measured: jackal 25.3 against 15.2, spot 10.1 against 14.0
+    # measured: husky 26.4 against 20.2, jackal 25.5 against 15.2, spot 5.3 against 14.0
     assert rl.success("jackal") > auction.success("jackal") + 0.05
-    assert rl.success("spot") < auction.success("spot")
-    assert rl.devices["jackal"]["offload_share"] > auction.devices["jackal"]["offload_share"] + 0.1
+    assert rl.success("husky") > auction.success("husky") + 0.02
+    assert rl.success("spot") < auction.success("spot") - 0.03
+    assert rl.devices["jackal"]["offload_share"] > auction.devices["jackal"]["offload_share"] + 0.05
     for s in (rl, auction):
         assert max(s.hosts[h]["pipelines"]["sam"]["success_rate"] for h in s.hosts) == 0.0
 
 
 @pytest.mark.slow
-def test_over_the_mission_the_shipped_policy_beats_the_auction_on_the_fleet_but_not_on_spot():
-    """The card's held-out result at seed 0 (70 min): more of the fleet's frames succeed than
-    under the auction, Husky and Jackal gain, Spot loses."""
+def test_over_the_mission_the_shipped_policy_holds_every_floor_and_halves_huskys_energy():
+    """The card's held-out result at seed 0 (70 min): every robot at least at its Baseline floor
+    (paper-3robots' constraints), Husky above the auction, Jackal and Spot within a few points
+    of it, and Husky's compute energy under its limit where the auction's is over it."""
     auction = cs.run("paper-3robots", "auction", seed=0)
     rl = cs.run("paper-3robots", "rl", seed=0)
-    robots = ("husky", "jackal", "spot")
-    assert sum(rl.success(r) for r in robots) > sum(auction.success(r) for r in robots) + 0.15
-    assert rl.success("jackal") > auction.success("jackal") + 0.1
-    assert rl.success("spot") < auction.success("spot")
+    sc = cs.load_scenario("paper-3robots")
+    # measured: husky 24.9 / jackal 13.9 / spot 13.0 % against the auction's 20.9 / 13.2 / 13.3;
+    # Husky 92 Wh against 205 (the limit: 132 W over 70 min, 154 Wh)
+    for robot in ("husky", "jackal", "spot"):
+        assert rl.success(robot) >= 1.0 - sc.constraints.host_miss_rate[robot] - 0.01
+        assert rl.success(robot) > auction.success(robot) - 0.03
+    assert rl.success("husky") > auction.success("husky") + 0.02
+    limit_wh = sc.constraints.energy_w["husky"] * sc.duration_s / 3600
+    assert rl.devices["husky"]["energy_wh"] < 0.8 * limit_wh < auction.devices["husky"]["energy_wh"]

@@ -80,14 +80,19 @@ def test_the_shipped_policy_loads_and_its_card_tells_how_it_was_made():
     assert card["protocol_offer"] == "device"  # trained in the paper's regime
     assert card["held_out"]["A"]["held_out_agreement"] > 0.85  # the auction keeps most stages home
     held = card["held_out"]
-    # more of the fleet's frames succeed than under the auction or the clone (measured: 72.4
-    # against 48.9 and 45.9 points summed over the robots), but not on every robot: the policy
-    # trades Spot's success for Husky's and Jackal's (docs/rl-training.md), so the target of +5
-    # points on every robot is not met
+    # measured (seeds 0-2, 70 min): Phase C 25.0 / 13.6 / 12.8 %, the auction 22.2 / 12.8 /
+    # 13.9, the clone 16.8 / 7.4 / 21.7. Every robot holds its floor (the Baseline's success) and
+    # the fleet gains a little on the auction, but the target of +5 points on every robot is not
+    # met and Spot stays just under the auction (docs/rl-training.md)
+    sc = cs.load_scenario("paper-3robots")
     success = {k: held[k]["eval"]["success"] for k in ("A", "C", "auction")}
-    assert sum(success["C"].values()) > sum(success["auction"].values()) + 15
-    assert sum(success["C"].values()) > sum(success["A"].values()) + 15
-    assert success["C"]["jackal"] > success["auction"]["jackal"] + 5 > success["C"]["spot"] + 5
+    for robot, miss in sc.constraints.host_miss_rate.items():
+        assert success["C"][robot] >= 100 * (1 - miss), robot
+    assert sum(success["C"].values()) > sum(success["auction"].values()) + 2
+    assert success["C"]["husky"] > success["auction"]["husky"] + 2
+    assert success["C"]["spot"] < success["auction"]["spot"]
+    kept = held["C"]["kept"]  # the best-feasible window's actor, not the last update's
+    assert 10 <= kept["update"] < card["updates"] and kept["violation"] >= 0
     for dev, limit in cs.load_scenario("paper-3robots").constraints.energy_w.items():
         assert held["C"]["eval"]["compute_w"][dev] <= limit, dev
     assert "in_progress" not in card
