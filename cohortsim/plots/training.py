@@ -59,7 +59,10 @@ def loss_figure(log: list[dict[str, Any]], robots: list[str]) -> Figure:
         _curve(a, x, _col(log, f"actor_loss_{rb}"), "#2166ac", "actor loss")
         a.set_title(f"{rb.capitalize()}: actor loss")
         _curve(c, x, critic, "#b2182b", "critic loss")
-        c.set_title("critic loss (shared critic)")
+        if log and "cost_critic_loss" in log[0]:
+            _curve(c, x, _col(log, "cost_critic_loss"), "#762a83", "cost critic loss")
+            c.legend(fontsize=7)
+        c.set_title("critic losses (shared critics)")
         c.set_xlabel("update")
         for ax in (a, c):
             ax.grid(alpha=0.3)
@@ -93,13 +96,18 @@ def reward_figure(log: list[dict[str, Any]], robots: list[str]) -> Figure:
 
 
 def constraints_figure(log: list[dict[str, Any]], robots: list[str], miss_limit: float | None,
-                       pipeline_miss_limit: dict[str, float], energy_limit_w: dict[str, float]) -> Figure:
-    """Success per robot and per pipeline, and each constrained quantity against its limit."""
+                       pipeline_miss_limit: dict[str, float], energy_limit_w: dict[str, float],
+                       host_miss_limit: dict[str, float] | None = None) -> Figure:
+    """Success per robot and per pipeline, and each constrained quantity against its limit
+    (a robot's floor, 1 - its host miss limit, on the success panel)."""
     fig = Figure(figsize=(16, 3.6), layout="constrained")
     ax_r, ax_p, ax_m, ax_e = fig.subplots(1, 4)
     x = _col(log, "update")
     for i, rb in enumerate(robots):
         _curve(ax_r, x, 100 * _col(log, f"success_rate_{rb}"), f"C{i}", rb)
+        if rb in (host_miss_limit or {}):
+            ax_r.axhline(100 * (1.0 - host_miss_limit[rb]), color=f"C{i}", lw=0.8, ls=(0, (4, 3)),
+                         label=f"floor ({rb})")
     pipes = sorted(k.removeprefix("success_rate_") for k in (log[0] if log else {})
                    if k.startswith("success_rate_") and k.removeprefix("success_rate_") not in robots)
     for i, p in enumerate(pipes):
@@ -161,7 +169,7 @@ def offline_figure(log: list[dict[str, Any]]) -> Figure:
 def training_figures(log: list[dict[str, Any]], offline: list[dict[str, Any]],
                      robots: list[str], limits: dict[str, Any] | None = None) -> dict[str, bytes]:
     """PNG bytes by file name (only the figures that have data). ``limits``: the duals'
-    ``miss_limit``, ``pipeline_miss_limit`` and ``energy_limit_w``."""
+    ``miss_limit``, ``pipeline_miss_limit``, ``energy_limit_w`` and ``host_miss_limit``."""
     out = {}
     if log:
         lim = limits or {}
@@ -169,7 +177,7 @@ def training_figures(log: list[dict[str, Any]], offline: list[dict[str, Any]],
         out["fig5-reward-duals.png"] = _png(reward_figure(log, robots))
         out["success-constraints.png"] = _png(constraints_figure(
             log, robots, lim.get("miss_limit"), lim.get("pipeline_miss_limit", {}),
-            lim.get("energy_limit_w", {})))
+            lim.get("energy_limit_w", {}), lim.get("host_miss_limit", {})))
     if offline:
         out["offline.png"] = _png(offline_figure(offline))
     return out

@@ -538,7 +538,7 @@ class Trainer:
             d = self.duals
             extra.update(training_figures(self.log, self.offline_log, self.slot_ids, {
                 "miss_limit": d.miss_limit, "pipeline_miss_limit": d.pipeline_miss_limit,
-                "energy_limit_w": d.energy_limit_w}))
+                "energy_limit_w": d.energy_limit_w, "host_miss_limit": d.host_miss_limit}))
         card = self.card()
         if not final:  # the card of an interrupted run says so
             card["in_progress"] = True

@@ -224,6 +224,18 @@ def test_the_constraints_figure_draws_each_quantity_against_its_limit():
     assert list(lines["all frames"].get_ydata()) == pytest.approx([60] * 4)
     energy = {line.get_label(): line for line in ax_e.get_lines()}
     assert list(energy["a"].get_ydata()) == pytest.approx([0.50, 0.51, 0.52, 0.53])
+    floored = constraints_figure(_training_log(), ["a"], 0.4, {}, {}, {"a": 0.75})
+    success = {line.get_label(): line for line in floored.axes[0].get_lines()}
+    assert list(success["floor (a)"].get_ydata()) == pytest.approx([25, 25])  # 1 - the host's miss limit
+
+
+def test_the_loss_figure_draws_the_cost_critic_beside_the_critic():
+    from cohortsim.plots.training import loss_figure
+
+    log = [r | {"critic_loss": 1.0 / (r["update"]), "cost_critic_loss": 2.0, "actor_loss_a": 0.0}
+           for r in _training_log()]
+    ax = loss_figure(log, ["a"]).axes[1]
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["critic loss", "cost critic loss"]
 
 
 def test_a_dual_that_never_moves_is_dashed_and_says_so():
