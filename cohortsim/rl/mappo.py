@@ -23,7 +23,7 @@ not (docs/rl-training.md).
 Constraints follow PPO-Lagrangian with cost critics. Each constraint i (a robot's compute
 energy, the fleet's miss share, a pipeline's, a host's) has its own per-decision cost c_i (energy
 over the limit's joules; for the miss constraints the graded frame cost of ``rl.reward``, so a
-decision that brings SAM closer to its goal is credited even when SAM still misses), its own
+near miss costs less than a frame lost), its own
 value head V_c,i(s_CT) in a cost critic, and its own GAE advantage A_c,i. The actor follows
 
     A = (A_r - sum_i lambda_i A_c,i) / (1 + sum_i lambda_i),

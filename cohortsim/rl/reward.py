@@ -19,8 +19,9 @@ Beside the reward the same hook books each frame's **graded cost** g in [0, 1] (
 the per-frame signal of the trainer's cost critics: 0 for a success, 1 for a frame lost
 (dropped or failed), and for a completed frame that missed, how far it missed: the larger of
 its lateness against the budget and its pipeline's FPS deficit against the goal. A 0/1 miss
-cannot tell a decision that brought SAM from 0.5 to 1.8 FPS from one that did nothing; the
-graded cost can.
+cannot tell a near miss from a frame that was never close; the graded cost can. (A frame two
+budgets late or more costs 1 all the same: on paper-3robots SAM's frames are, so the graded
+cost gives SAM no more signal than a 0/1 miss.)
 """
 
 from __future__ import annotations
