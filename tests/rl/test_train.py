@@ -61,13 +61,16 @@ def test_phase_c_learns_beyond_its_phase_a_clone(tmp_path):
     sc = cs.load_scenario("paper-3robots-stage")
     tr = Trainer(TrainSettings(scenario=sc, phases=("A", "C"), collect_seeds=1, collect_duration_s=300.0,
                                bc=BCConfig(epochs=5), updates=30, episode_s=300.0,
-                               ppo=PPOConfig(decisions_per_update=1024), eval_seeds=(0,),
+                               ppo=PPOConfig(decisions_per_update=1024, horizon_s=None), eval_seeds=(0,),
                                eval_duration_s=300.0), tmp_path / "p")
     tr.run()
     a, c = tr.metrics["A"]["eval"]["success"], tr.metrics["C"]["eval"]["success"]
     auction = tr.metrics["auction"]["eval"]["success"]
-    # measured (seed 0): Phase A 11.7 / 48.0 / 34.3 %, Phase C 51.3 / 65.7 / 64.6 %, auction
-    # 27.3 / 22.5 / 26.8 %; team reward -9.8 per s over the first 10 updates, -1.9 over the last
+    # measured (seed 0): Phase A 11.7 / 48.0 / 34.3 %, Phase C 54.0 / 66.4 / 66.2 % (the kept
+    # actor is the last update's), auction 27.3 / 22.5 / 26.8 %; team reward -9.5 per s over the
+    # first 10 updates, -2.6 over the last. With 0.99 per decision (horizon_s=None), as this
+    # test was built; with the default 5 s horizon the same 30 updates gave 31.0 / 64.6 / 53.8 %:
+    # Husky only 3.7 points over the auction (a longer horizon learns slower here)
     for robot in ("husky", "jackal", "spot"):
         assert c[robot] > a[robot] + 10.0, (robot, a, c)
         assert c[robot] > auction[robot] + 10.0, (robot, auction, c)
