@@ -26,7 +26,7 @@ paper: $(VENV)/.installed  ## the paper's whole evaluation: four scenarios, thre
 	  $(BIN)/cohortsim compare $$s --seeds 3 --out results/$$s || exit 1; done
 	$(BIN)/python benchmarks/paper_tables.py results
 
-policy: $(VENV)/.installed  ## retrain the shipped RL policy (Phases A, B, C; about 12 minutes on 2 cores)
+policy: $(VENV)/.installed  ## retrain the shipped RL policy (Phases A, B, C; about 20 minutes on 2 cores)
 	$(BIN)/cohortsim train paper-3robots --updates 300 --seed 0 --out policies/cohort-paper --force
 
 test: $(VENV)/.installed  ## install, then run the default test suite (slow runs excluded) on 2 workers
