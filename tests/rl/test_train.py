@@ -165,6 +165,10 @@ def test_train_cli_smoke_of_all_three_phases(tmp_path):
     (["--resume"], "no training state"),
     (["--decisions-per-update", "0"], "--decisions-per-update"),
     (["--dual-lr", "-1"], "--dual-lr"),
+    (["--dual-kp", "-1"], "--dual-kp must be a finite number >= 0"),
+    (["--dual-kd", "inf"], "--dual-kd must be a finite number >= 0"),
+    (["--dual-cap", "0"], "--dual-cap must be > 0 or inf"),
+    (["--horizon-s", "0"], "--horizon-s"),
     (["--episode-s", "2", "--phases", "C"], "fewer than one update's 2048"),
 ])
 def test_train_cli_rejects_bad_flags(tmp_path, extra, needle):
