@@ -121,7 +121,7 @@ FAULTS: tuple[Fault, ...] = (
     Fault("kept-is-last", "cohortsim/rl/trainer.py",
           "if self.kept is None or score > tuple(self.kept[\"score\"]):", "if True:",
           "the policy is the last update's actor, not the best-feasible one",
-          (R + "test_train.py::test_the_policy_is_the_best_feasible_window_not_the_last",)),
+          (R + "test_train.py::test_the_kept_actor_is_the_best_windows_not_the_last_updates",)),
     # --- rl: returns, AWR, BC, the actor ---
     Fault("gae-no-lambda", "cohortsim/rl/returns.py",
           "last = delta[t] + discount[t] * lam * last", "last = delta[t] + discount[t] * last",

@@ -205,9 +205,11 @@ def test_every_phase_c_setting_is_part_of_a_runs_identity(two_robots):
             {k: v for k, v in plain.items() if k != key}, change
 
 
-def test_the_policy_is_the_best_feasible_window_not_the_last(two_robots, tmp_path):
+def test_the_policy_is_the_best_feasible_window_of_the_run(two_robots, tmp_path):
     """The kept actor is the one at the end of the best window of KEEP_WINDOW updates under
-    ``window_score``; the policy folder holds it, and the card says which update it was."""
+    ``window_score``; the policy folder holds it, and the card says which update it was. Where
+    in the run the best window falls depends on the CPU's rounding, so the choice of a window
+    other than the last is pinned by the test below, on a log built by hand."""
     from cohortsim.rl.checkpoint import load_policy
     from cohortsim.rl.mappo import window_score
     from cohortsim.rl.trainer import KEEP_WINDOW
@@ -217,12 +219,32 @@ def test_the_policy_is_the_best_feasible_window_not_the_last(two_robots, tmp_pat
     tr.run()
     scores = [window_score(tr.duals, tr.log[end - KEEP_WINDOW:end]) for end in range(KEEP_WINDOW, 25)]
     best = KEEP_WINDOW + max(range(len(scores)), key=lambda i: (scores[i], -i))  # the first best
-    assert best < 24, "the last window is the best here: the test would not tell kept from last"
     assert tr.kept["update"] == best
     card = json.loads((tmp_path / "p" / "card.json").read_text())
     assert card["held_out"]["C"]["kept"]["update"] == best
     actor, _ = load_policy(tmp_path / "p")
     for k, v in actor.state_dict().items():
         assert torch.equal(v, tr.kept["actor"][k]), k
-    state = torch.load(tmp_path / "p" / "train_state.pt", weights_only=False)
-    assert not torch.equal(state["actor"]["mu.0.weight"], tr.kept["actor"]["mu.0.weight"])
+
+
+def test_the_kept_actor_is_the_best_windows_not_the_last_updates():
+    """On a log built by hand: updates 1-20 meet the miss limit with a team reward that peaks
+    in the window ending at update 14, later ones break it. The kept actor is the one of update
+    14, as it was then (a copy, not the live network), whatever came after."""
+    from types import SimpleNamespace
+
+    from cohortsim.rl.mappo import Duals
+    from cohortsim.rl.trainer import KEEP_WINDOW
+
+    assert KEEP_WINDOW == 10
+    actor = torch.nn.Linear(1, 1)
+    run = SimpleNamespace(log=[], duals=Duals(miss_limit=0.5), update=0, actor=actor, kept=None)
+    for u in range(1, 31):
+        reward = -abs(u - 9.5)  # windows ending at 14 are centred on 9.5: the highest mean
+        run.log.append({"update": u, "mean_reward": reward, "miss_rate": 0.4 if u <= 20 else 0.9})
+        run.update = u
+        with torch.no_grad():
+            actor.weight.fill_(float(u))
+        Trainer._keep(run)
+    assert run.kept["update"] == 14 and run.kept["violation"] == 0.0
+    assert float(run.kept["actor"]["weight"]) == 14.0 and float(actor.weight) == 30.0
