@@ -247,4 +247,4 @@ def test_the_kept_actor_is_the_best_windows_not_the_last_updates():
             actor.weight.fill_(float(u))
         Trainer._keep(run)
     assert run.kept["update"] == 14 and run.kept["violation"] == 0.0
-    assert float(run.kept["actor"]["weight"]) == 14.0 and float(actor.weight) == 30.0
+    assert float(run.kept["actor"]["weight"]) == 14.0 and float(actor.weight.detach()) == 30.0
