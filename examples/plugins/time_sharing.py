@@ -1,0 +1,56 @@
+"""A hand-made what-if scheduler: the fleet takes turns at carrying the CLIP vision overflow.
+
+``TimeSharing`` runs every stage on its host (the local Baseline), except one stage
+(``stage``, CLIP vision by default): every ``period_s`` one host becomes the turn's *sink*, in
+the fleet's order, and each other host sends it a share (``share``) of that stage's frames.
+
+Why it helps on paper-3robots. A frame succeeds only while its pipeline's trailing FPS meets
+the goal (4 FPS for CLIP). Each robot's CLIP vision line passes about 3.5 frames a second, so
+running alone, or spreading the load evenly as the auction does, every robot sits a little
+below its goal and few CLIP frames count. Moving a tenth of two robots' CLIP vision frames onto
+the third lifts those two over the goal for the turn, while the sink, far under it, loses
+little it had. Rotating the sink every 30 s shares the gain out. The scheduler reads no
+telemetry, only the clock and who asked; it is not what the paper's RL does, but it shows how
+much a policy that coordinates over time could win here, and what a policy with no clock or
+memory in its observation cannot express (docs/paper.md, "Taking turns").
+
+Run it from this folder (a module in the current folder is found)::
+
+    cohortsim compare paper-3robots --schedulers local,auction,time_sharing:TimeSharing
+    cohortsim run paper-3robots -s time_sharing:TimeSharing -o period_s=60
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import cohortsim as cs
+
+
+class TimeSharing(cs.Scheduler):
+    """Local execution, with one stage's overflow carried by each host in turn."""
+
+    def __init__(self, period_s: float = 30.0, share: float = 0.1, stage: str = "clip_vision") -> None:
+        if not period_s > 0:
+            raise ValueError(f"period_s must be > 0, got {period_s}")
+        if not 0.0 <= share <= 1.0:
+            raise ValueError(f"share must be in [0, 1], got {share}")
+        super().__init__()
+        self.period_s, self.share, self.stage = float(period_s), float(share), stage
+
+    def start(self, ctx: cs.SchedulerContext) -> None:
+        self.rng, self.now = ctx.rng, ctx.now
+        self.hosts = [d.id for d in ctx.fleet if d.role == "host"]
+
+    def sink(self, t: float) -> str:
+        """The host that carries the overflow at time t."""
+        return self.hosts[int(t // self.period_s) % len(self.hosts)]
+
+    def choose(self, request: cs.StageRequest, bidders: Sequence[cs.BidderView]) -> int:
+        if request.stage != self.stage:
+            return 0  # the host is the first bidder whenever it can run the stage
+        sink = self.sink(self.now())
+        if request.host.id == sink or self.rng.random() >= self.share:
+            return 0
+        ids = [b.device.id for b in bidders]
+        return ids.index(sink) if sink in ids else 0  # the sink out of reach: keep it local

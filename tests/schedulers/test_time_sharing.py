@@ -1,0 +1,47 @@
+"""The time-sharing what-if plugin (examples/plugins/time_sharing.py): its turns, its options,
+and the claim docs/paper.md makes for it, that taking turns at carrying the CLIP vision
+overflow beats the auction on every robot of paper-3robots."""
+
+from __future__ import annotations
+
+import pytest
+
+from cohortsim import api
+from tests.paths import ROOT, load_script
+
+time_sharing = load_script(ROOT / "examples" / "plugins" / "time_sharing.py")
+
+
+def test_the_sink_rotates_through_the_hosts_in_fleet_order_each_period() -> None:
+    s = time_sharing.TimeSharing(period_s=30.0)
+    s.hosts = ["husky", "jackal", "spot"]
+    assert [s.sink(t) for t in (0.0, 29.9, 30.0, 59.9, 60.0, 90.0, 125.0)] == [
+        "husky", "husky", "jackal", "jackal", "spot", "husky", "jackal"]
+
+
+@pytest.mark.parametrize(("options", "message"), [
+    ({"period_s": 0.0}, "period_s must be > 0, got 0.0"),
+    ({"share": 1.5}, "share must be in [0, 1], got 1.5"),
+    ({"share": -0.1}, "share must be in [0, 1], got -0.1"),
+])
+def test_bad_options_are_refused_with_the_field_named(options: dict, message: str) -> None:
+    with pytest.raises(ValueError) as err:
+        time_sharing.TimeSharing(**options)
+    assert str(err.value) == message
+
+
+def test_with_no_share_nothing_leaves_its_host() -> None:
+    s = api.run("paper-3robots", time_sharing.TimeSharing(share=0.0), seed=0, duration_s=60)
+    assert [d["offload_share"] for d in s.devices.values()] == [0.0, 0.0, 0.0]
+
+
+def test_taking_turns_beats_the_auction_on_every_robot() -> None:
+    # Measured at seed 0 over 600 s: +6.2 / +4.6 / +6.6 points on the auction (over the full
+    # 70 minutes, seeds 0-2: +5.0 / +7.4 / +6.1). The margin leaves room for a CPU's rounding.
+    auction = api.run("paper-3robots", "auction", seed=0, duration_s=600)
+    turns = api.run("paper-3robots", time_sharing.TimeSharing(), seed=0, duration_s=600)
+    gains = {h: 100 * (turns.success(h) - auction.success(h)) for h in auction.hosts}
+    assert min(gains.values()) > 3.0, gains
+    # only the CLIP vision stages move, a share of each non-sink host's
+    for dev in turns.devices.values():
+        assert 0.0 < dev["offload_share"] < 0.1 / 3
