@@ -51,6 +51,7 @@ CAPTIONS = {
     "timeline": "Frame rate and latency over time per robot, with the goals, the budget and every event.",
     "fleet-map": "Where each device went, coloured by its link quality, with every event where it happened.",
     "latency-breakdown": "Where a frame's time goes: bid window, input transfer, executor wait, then the callback's phases (deserialize, pre-process, kernels, post-process, serialize).",
+    "latency-over-time": "The latency breakdown over time: the same parts per frame, stacked, in bins of the frames' start times, so a queue that builds shows as a growing band.",
     "channel": "The shared Wi-Fi channel: share of time on air, and the airtime queued (what a new "
                "transfer waits), against the latency budget.",
 }
@@ -103,7 +104,7 @@ def _events(events: list[list[Any]]) -> str:
 
 def _order(png: Path) -> tuple[int, str]:
     """Figures in reading order: the headline bars, then time, place and the breakdown."""
-    keys = ("success", "offload", "energy", "timeline", "latency-breakdown", "channel", "fleet-map")
+    keys = ("success", "offload", "energy", "timeline", "latency-breakdown", "latency-over-time", "channel", "fleet-map")
     rank = next((i for i, k in enumerate(keys) if png.stem == k or png.stem.startswith(k + "-")), len(keys))
     return rank, png.stem
 

@@ -42,7 +42,7 @@ def test_out_dir_holds_every_output(tmp_path):
     # the same folder as `cohortsim run --out`: one writer for both
     assert names == [".cohortsim", ".cohortsim.lock", "channel.png", "channel.svg", "command.txt",
                      "fleet-map.png", "fleet-map.svg", "latency-breakdown.png", "latency-breakdown.svg",
-                     "scenario.yaml", "summary.json", "telemetry.csv", "timeline.png", "timeline.svg",
+                     "latency-over-time.png", "latency-over-time.svg", "scenario.yaml", "summary.json", "telemetry.csv", "timeline.png", "timeline.svg",
                      "trace.csv"]
     doc = json.loads((out / "summary.json").read_text())
     assert doc["stages_executed"] == s.stages_executed

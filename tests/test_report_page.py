@@ -40,7 +40,8 @@ def test_the_page_holds_everything_and_links_nothing_outside(folders):
     run, cmp = (f.joinpath("report.html").read_text() for f in folders)
     events = run.split('id="events"')[1]
     assert "<td>fail:fail</td>" in events and "<td>join</td>" in events  # 30 s: before the leave at 45 s
-    assert (run.index('id="fig-timeline"') < run.index('id="fig-latency-breakdown"') < run.index('id="fig-channel"')
+    assert (run.index('id="fig-timeline"') < run.index('id="fig-latency-breakdown"') < run.index('id="fig-latency-over-time"')
+            < run.index('id="fig-channel"')
             < run.index('id="fig-fleet-map"'))
     assert "± is the half-width of the 95 % confidence interval" in cmp
     assert cmp.index('id="fig-success"') < cmp.index('id="fig-timeline-auction"')

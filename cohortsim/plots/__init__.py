@@ -17,14 +17,15 @@ matplotlib.use("Agg")  # headless: figures are files
 from matplotlib.figure import Figure  # noqa: E402
 
 from cohortsim.plots.bars import energy_figure, offload_figure, success_figure  # noqa: E402
-from cohortsim.plots.breakdown import breakdown_figure  # noqa: E402
+from cohortsim.plots.breakdown import FrameTimes, breakdown_figure  # noqa: E402
 from cohortsim.plots.channel import channel_figure, has_channel  # noqa: E402
 from cohortsim.plots.fleet_map import fleet_map_figure  # noqa: E402
+from cohortsim.plots.phase_timeline import phase_timeline_figure  # noqa: E402
 from cohortsim.plots.timeline import timeline_figure  # noqa: E402
 from cohortsim.protocol.registry import file_label  # noqa: E402
 
-__all__ = ["breakdown_figure", "channel_figure", "energy_figure", "fleet_map_figure", "offload_figure", "success_figure",
-           "timeline_figure", "write_all", "write_run_figures"]
+__all__ = ["breakdown_figure", "channel_figure", "energy_figure", "fleet_map_figure", "offload_figure",
+           "phase_timeline_figure", "success_figure", "timeline_figure", "write_all", "write_run_figures"]
 
 
 def _save(fig: Figure, out: Path, stem: str) -> list[Path]:
@@ -73,13 +74,15 @@ def run_data(summary: dict[str, Any]) -> dict[str, Any]:
 
 
 def write_run_figures(summary: dict[str, Any], trace_rows: Iterable[dict[str, Any]], out_dir: Path) -> list[Path]:
-    """The figures of one run (``run --out``): its timeline, fleet map, latency breakdown and
-    channel."""
+    """The figures of one run (``run --out``): its timeline, fleet map, latency breakdown (the
+    mean and over time) and channel."""
     out_dir.mkdir(parents=True, exist_ok=True)
     paths: list[Path] = []
     paths += _save(timeline_figure(run_data(summary), None, summary["scheduler"]), out_dir, "timeline")
     paths += _save(fleet_map_figure(summary), out_dir, "fleet-map")
-    paths += _save(breakdown_figure(summary, trace_rows), out_dir, "latency-breakdown")
+    frames = FrameTimes.from_trace(trace_rows)  # one pass over the trace for both figures
+    paths += _save(breakdown_figure(summary, frames), out_dir, "latency-breakdown")
+    paths += _save(phase_timeline_figure(summary, frames), out_dir, "latency-over-time")
     if has_channel(summary):
         paths += _save(channel_figure(run_data(summary)), out_dir, "channel")
     return paths

@@ -33,37 +33,83 @@ PARTS = (("bid_window_s", "bid window (call, bids, award)", "#bdbdbd"),
          ("serialize_s", "serialize", "#fdd0a2"))
 
 
+class FrameTimes(list):
+    """One trace's frames, each as (host, pipeline, t, parts): t is the frame's first call for
+    bids and parts its seconds in each of ``PARTS``, summed over its executed stages. Read once
+    from the trace, so a figure of the mean and one over time share one pass over the rows."""
+
+    @classmethod
+    def from_trace(cls, rows: Iterable[Mapping[str, Any]]) -> FrameTimes:
+        """``rows`` are trace records (the CSV's strings or a ``ListSink``'s values)."""
+        frames: dict[tuple[str, str, str], list[Any]] = {}
+        for r in rows:
+            if r["outcome"] != "done":
+                continue
+            key = (r["host"], r["pipeline"], str(r["frame_id"]))
+            t_request = float(r["t_request"])
+            f = frames.get(key)
+            if f is None:
+                f = frames[key] = [t_request, dict.fromkeys((p[0] for p in PARTS), 0.0)]
+            f[0] = min(f[0], t_request)
+            _add_stage(f[1], r)
+        return cls((host, pipeline, t, parts) for (host, pipeline, _), (t, parts) in frames.items())
+
+    def mean(self) -> dict[tuple[str, str], dict[str, float]]:
+        """(host, pipeline) -> mean seconds per frame in each part."""
+        grouped: dict[tuple[str, str], list[dict[str, float]]] = defaultdict(list)
+        for host, pipeline, _, parts in self:
+            grouped[(host, pipeline)].append(parts)
+        return {key: _mean(frames) for key, frames in grouped.items()}
+
+    def over_time(self, bin_s: float) -> dict[tuple[str, str], tuple[np.ndarray, dict[str, np.ndarray]]]:
+        """(host, pipeline) -> (bin starts, part -> mean seconds per frame of the frames that
+        started in each bin; nan in a bin where none did)."""
+        if not bin_s > 0:
+            raise ValueError(f"bin_s must be > 0, got {bin_s}")
+        grouped: dict[tuple[str, str], dict[int, list[dict[str, float]]]] = defaultdict(lambda: defaultdict(list))
+        for host, pipeline, t, parts in self:
+            grouped[(host, pipeline)][int(t // bin_s)].append(parts)
+        n = 1 + max((k for bins in grouped.values() for k in bins), default=-1)
+        out = {}
+        for key, bins in grouped.items():
+            series = {p: np.full(n, np.nan) for p, _, _ in PARTS}
+            for k, frames in bins.items():
+                for p, v in _mean(frames).items():
+                    series[p][k] = v
+            out[key] = (np.arange(n) * bin_s, series)
+        return out
+
+
+def _add_stage(parts: dict[str, float], r: Mapping[str, Any]) -> None:
+    """Add one executed stage's parts to its frame's."""
+    wait, service, transfer = float(r["queue_wait_s"]), float(r["service_s"]), float(r["transfer_s"])
+    window = float(r["t_start"]) - float(r["t_request"]) - wait - transfer
+    parts["bid_window_s"] += max(window, 0.0)
+    parts["transfer_s"] += transfer
+    parts["queue_wait_s"] += wait
+    if "kernel_s" in r:
+        for p in PHASES:
+            parts[p] += float(r[p])
+    else:  # an older trace: the service whole
+        parts["kernel_s"] += service
+
+
+def _mean(frames: list[dict[str, float]]) -> dict[str, float]:
+    return {p: float(np.mean([f[p] for f in frames])) for p, _, _ in PARTS}
+
+
 def breakdown(rows: Iterable[Mapping[str, Any]]) -> dict[tuple[str, str], dict[str, float]]:
     """(host, pipeline) -> mean seconds per frame in each part, over its executed stages.
 
     Per frame, each part is summed over the frame's stages; frames are then averaged. ``rows``
     are trace records (the CSV's strings or a ``ListSink``'s values)."""
-    per_frame: dict[tuple[str, str, str], dict[str, float]] = defaultdict(lambda: dict.fromkeys(
-        (p[0] for p in PARTS), 0.0))
-    for r in rows:
-        if r["outcome"] != "done":
-            continue
-        wait, service, transfer = float(r["queue_wait_s"]), float(r["service_s"]), float(r["transfer_s"])
-        window = float(r["t_start"]) - float(r["t_request"]) - wait - transfer
-        f = per_frame[(r["host"], r["pipeline"], str(r["frame_id"]))]
-        f["bid_window_s"] += max(window, 0.0)
-        f["transfer_s"] += transfer
-        f["queue_wait_s"] += wait
-        if "kernel_s" in r:
-            for p in PHASES:
-                f[p] += float(r[p])
-        else:  # an older trace: the service whole
-            f["kernel_s"] += service
-    grouped: dict[tuple[str, str], list[dict[str, float]]] = defaultdict(list)
-    for (host, pipeline, _), parts in per_frame.items():
-        grouped[(host, pipeline)].append(parts)
-    return {key: {p: float(np.mean([f[p] for f in frames])) for p, _, _ in PARTS}
-            for key, frames in grouped.items()}
+    return FrameTimes.from_trace(rows).mean()
 
 
-def breakdown_figure(summary: Mapping[str, Any], rows: Iterable[Mapping[str, Any]]) -> Figure:
-    """Stacked horizontal bars, one per (host, pipeline), in the summary's order."""
-    parts = breakdown(rows)
+def breakdown_figure(summary: Mapping[str, Any], rows: Iterable[Mapping[str, Any]] | FrameTimes) -> Figure:
+    """Stacked horizontal bars, one per (host, pipeline), in the summary's order. ``rows``: the
+    trace's records, or its ``FrameTimes`` already read."""
+    parts = (rows if isinstance(rows, FrameTimes) else FrameTimes.from_trace(rows)).mean()
     keys = [(h, p) for h, e in summary["hosts"].items() for p in e["pipelines"] if (h, p) in parts]
     fig = Figure(figsize=(9, 0.55 * len(keys) + 1.8), layout="constrained")
     ax = fig.subplots()

@@ -8,9 +8,10 @@ import pytest
 
 import cohortsim as cs
 from cohortsim.plots import run_data
-from cohortsim.plots.breakdown import breakdown, breakdown_figure
+from cohortsim.plots.breakdown import FrameTimes, breakdown, breakdown_figure
 from cohortsim.plots.events import event_class, legend_handles
 from cohortsim.plots.fleet_map import fleet_map_figure
+from cohortsim.plots.phase_timeline import bin_for, phase_timeline_figure
 from cohortsim.plots.timeline import timeline_figure
 from tests.clirun import run_cli
 
@@ -33,6 +34,42 @@ def test_the_breakdown_sums_each_frames_stages_then_averages_frames():
                                  "kernel_s": (0.7 + 0.2) / 2, "post_s": 0.0, "serialize_s": 0.0})
     strings = [{k: str(v) for k, v in r.items()} for r in rows]  # as csv.DictReader gives them
     assert breakdown(strings)[("h", "p")] == pytest.approx(got)
+
+
+def test_the_breakdown_over_time_bins_frames_by_their_first_call_and_leaves_empty_bins_empty():
+    rows = [  # frame 1 starts at 0.5 s (its second stage at 10.2 s still counts in bin 0)
+        _row(1, 0.5, 0.7, 0.1, 0.3, 0.0), _row(1, 10.2, 10.2, 0.2, 0.4, 0.0),
+        _row(2, 9.0, 9.1, 0.0, 0.2, 0.1),  # bin 0 too: the mean of frames 1 and 2
+        _row(3, 25.0, 25.0, 0.5, 1.0, 0.0),  # bin 2; bin 1 has no frame
+        _row(4, 3.0, 3.0, 0.0, 0.1, 0.0, pipeline="q"),
+    ]
+    frames = FrameTimes.from_trace(rows)
+    got = frames.over_time(10.0)
+    starts, parts = got[("h", "p")]
+    assert list(starts) == [0.0, 10.0, 20.0]
+    assert parts["queue_wait_s"][0] == pytest.approx((0.3 + 0.0) / 2)
+    assert parts["kernel_s"][0] == pytest.approx((0.7 + 0.2) / 2)
+    assert np.isnan(parts["queue_wait_s"][1]) and parts["queue_wait_s"][2] == pytest.approx(0.5)
+    assert list(got[("h", "q")][0]) == [0.0, 10.0, 20.0]  # every series spans the same bins
+    # the mean over time and the breakdown's mean are one computation
+    assert frames.mean() == breakdown(rows)
+    with pytest.raises(ValueError, match="bin_s must be > 0, got 0.0"):
+        frames.over_time(0.0)
+
+
+def test_the_bin_is_the_smallest_round_one_within_eighty_bins():
+    assert [bin_for(d) for d in (20.0, 80.0, 81.0, 600.0, 4200.0, 1e6)] == [1.0, 1.0, 2.0, 10.0, 60.0, 300.0]
+
+
+def test_the_latency_over_time_figure_has_a_panel_per_pipeline_and_host(battery_run):
+    summary = battery_run.to_dict()
+    fig = phase_timeline_figure(summary, FrameTimes.from_trace(battery_run.trace))
+    axes = fig.axes
+    assert [a.get_title() for a in axes] == ["husky / clip", "jackal / clip", "spot / clip",
+                                            "husky / sam", "jackal / sam", "spot / sam"]
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert labels[:3] == ["bid window (call, bids, award)", "input transfer", "executor wait"]
+    assert "kernels (GPU or CPU)" in labels and "latency budget" in labels
 
 
 def test_the_breakdown_shows_a_callbacks_phases_and_they_add_up_to_its_service():
@@ -156,13 +193,13 @@ def test_run_out_writes_the_figures_and_plot_redraws_a_run_folder(tmp_path):
     p = run_cli("run", "fault-sprint", "--duration", "20", "--out", str(out))
     assert p.returncode == 0, p.stderr
     assert p.stdout.strip().endswith("command.txt and the figures channel, fleet-map, latency-breakdown, "
-                                     "timeline (PNG + SVG)")
-    names = {"timeline", "fleet-map", "latency-breakdown", "channel"}
+                                     "latency-over-time, timeline (PNG + SVG)")
+    names = {"timeline", "fleet-map", "latency-breakdown", "latency-over-time", "channel"}
     assert {f.name for f in out.iterdir()} >= {f"{n}.{e}" for n in names for e in ("png", "svg")}
     for f in out.glob("*.png"):
         f.unlink()
     p = run_cli("plot", str(out))
-    assert p.returncode == 0 and p.stdout.strip() == f"wrote 8 files to {out}"
+    assert p.returncode == 0 and p.stdout.strip() == f"wrote 10 files to {out}"
     p = run_cli("plot", str(tmp_path))
     assert p.returncode == 2 and "give a folder written by `cohortsim compare --out` or `cohortsim run --out`" in p.stderr
 
