@@ -1,26 +1,32 @@
 """Environment speed: PettingZoo steps (stage auctions) per second with random bids, one core,
-and the cost of a reset.
+the cost of a reset, and the vector env's steps per second over n worlds against one.
 
-    python benchmarks/bench_env.py [--duration 600] [--scenario paper-3robots] [--actions bids]
+    python benchmarks/bench_env.py [--duration 600] [--scenario paper-3robots] [--actions bids] [--worlds 2]
 
 Random actions are drawn up front from each agent's action space, so the loop times the env.
+The vector comparison runs one world in this process and n worlds in worker processes
+(``cohortsim.env.vector_env``) for the same wall time each, back to back, three rounds
+interleaved; it reports world-steps per second and their ratio (the best round of each).
 """
 
 from __future__ import annotations
 
 import argparse
 import time
+from typing import Any
 
 import numpy as np
 
-from cohortsim.env import FleetEnv, FleetParallelEnv
+from cohortsim.env import FleetEnv, FleetParallelEnv, vector_env
 
+SECONDS = 5.0  # wall time of each vector measurement
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--scenario", default="paper-3robots")
     ap.add_argument("--duration", type=float, default=600.0)
     ap.add_argument("--actions", default="unit", choices=["unit", "bids"])
+    ap.add_argument("--worlds", type=int, default=2, help="worlds of the vector env (0: skip it)")
     args = ap.parse_args()
     rng = np.random.default_rng(0)
     env = FleetParallelEnv(args.scenario, duration_s=args.duration, actions=args.actions)
@@ -49,6 +55,34 @@ def main() -> None:
         env.reset(seed=seed)
     print(f"FleetParallelEnv reset() after the first: {(time.perf_counter() - t0) / 20 * 1e3:.1f} ms "
           "(mean of 20)")
+    if args.worlds:
+        vector_rates(args.scenario, args.duration, args.actions, args.worlds, vec)
+
+
+def _rate(env: Any, acts: np.ndarray, worlds: int) -> float:  # noqa: ANN401 - a vector env
+    """World-steps per second of ``env`` (a vector env) over ``SECONDS`` of wall time."""
+    env.reset(seed=0)
+    n, t0 = 0, time.perf_counter()
+    while time.perf_counter() - t0 < SECONDS:
+        env.step(acts[n & 0xFFF])
+        n += 1
+    return n * worlds / (time.perf_counter() - t0)
+
+
+def vector_rates(scenario: str, duration: float, actions: str, worlds: int, vec: np.ndarray) -> None:
+    """One world (in this process) against ``worlds`` in worker processes, interleaved."""
+    one = vector_env(1, scenario, asynchronous=False, duration_s=duration, actions=actions)
+    many = vector_env(worlds, scenario, duration_s=duration, actions=actions)
+    try:
+        a1 = vec[:, None, :]
+        an = np.repeat(vec[:, None, :], worlds, axis=1)
+        rounds = [(_rate(one, a1, 1), _rate(many, an, worlds)) for _ in range(3)]
+    finally:
+        one.close()
+        many.close()
+    r1, rn = max(r[0] for r in rounds), max(r[1] for r in rounds)
+    print(f"vector_env: 1 world {r1:,.0f} steps/s, {worlds} worlds in workers {rn:,.0f} world-steps/s "
+          f"= {rn / r1:.2f}x (best of 3 interleaved rounds of {SECONDS:g} s)")
 
 
 if __name__ == "__main__":

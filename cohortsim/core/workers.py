@@ -80,6 +80,21 @@ class _HeldCtrlC:
             signal.signal(signal.SIGINT, previous)
 
 
+@contextmanager
+def ctrl_c_held() -> Iterator[None]:
+    """Run the block whole: a Ctrl-C that arrives during it is raised as it ends. For a short
+    exchange with worker processes (one step of every world) that an interrupt halfway would
+    leave with answers unread. Only where Python's own Ctrl-C handler is in place: a program
+    that set its own, or ignores SIGINT, keeps what it chose."""
+    if (threading.current_thread() is not threading.main_thread()
+            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler):
+        yield
+        return
+    held = _HeldCtrlC()
+    with held.installed(), held.held():
+        yield
+
+
 def run_all(fn: Callable[[T], R], tasks: Sequence[T], *, jobs: int | None,
             on_result: Callable[[int, R], None]) -> None:
     """Call ``fn`` on every task, ``jobs`` at a time, and ``on_result(index, result)`` in the

@@ -1,0 +1,124 @@
+"""Vector envs: n worlds behind Gymnasium's vector API are n single envs seeded s, s+1, ...,
+step for step; bad counts are refused; Ctrl-C reaches the loop and not the workers."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from contextlib import closing
+
+import numpy as np
+import pytest
+
+from cohortsim.env import FleetEnv
+from cohortsim.env.vector import parallel_vector_env, vector_env
+from tests.paths import ROOT
+
+SCENARIO, DURATION = "fault-sprint", 20.0
+
+
+def _actions(space, n: int, steps: int) -> np.ndarray:  # noqa: ANN001
+    rng = np.random.default_rng(7)
+    return rng.uniform(space.low, space.high, size=(steps, n, *space.shape)).astype(np.float32)
+
+
+@pytest.mark.parametrize("asynchronous", [False, pytest.param(True, marks=pytest.mark.heavy)])
+def test_world_i_is_the_single_env_seeded_s_plus_i_step_for_step(asynchronous: bool) -> None:
+    n, steps, seed = 2, 60, 5
+    singles = [FleetEnv(SCENARIO, duration_s=DURATION) for _ in range(n)]
+    first = [e.reset(seed=seed + i)[0] for i, e in enumerate(singles)]
+    acts = _actions(singles[0].action_space, n, steps)
+    with closing(vector_env(n, SCENARIO, duration_s=DURATION, asynchronous=asynchronous)) as vec:
+        obs, _ = vec.reset(seed=seed)
+        assert obs.shape == (n, *singles[0].observation_space.shape)
+        np.testing.assert_array_equal(obs, np.stack(first))
+        for t in range(steps):
+            obs, rew, term, trunc, _ = vec.step(acts[t])
+            for i, e in enumerate(singles):
+                o, r, te, tr, _ = e.step(acts[t, i])
+                np.testing.assert_array_equal(obs[i], o)
+                assert (float(rew[i]), bool(term[i]), bool(trunc[i])) == (r, te, tr)
+    # and they are two episodes, not one twice
+    assert [e.sim.seed for e in singles] == [seed, seed + 1]
+    assert singles[0].sim.history != singles[1].sim.history
+
+
+def test_a_finished_world_starts_its_next_episode_by_itself() -> None:
+    with closing(vector_env(1, SCENARIO, duration_s=2.0, asynchronous=False)) as vec:
+        vec.reset(seed=0)
+        act = _actions(vec.single_action_space, 1, 1)[0]
+        ends = 0
+        for _ in range(400):
+            _, _, term, trunc, _ = vec.step(act)
+            ends += int(term[0] or trunc[0])
+        assert ends >= 2  # a 2 s episode is about 60 decisions
+
+
+@pytest.mark.parametrize("n", [0, -1, 1.5, True])
+def test_a_bad_world_count_is_refused(n) -> None:  # noqa: ANN001
+    with pytest.raises(ValueError, match=f"n must be a whole number >= 1, got {n!r}"):
+        vector_env(n, SCENARIO)
+    with pytest.raises(ValueError, match="n must be a whole number >= 1"):
+        parallel_vector_env(n, SCENARIO)
+
+
+@pytest.mark.parametrize("base_class", ["gymnasium", "stable_baselines3"])
+def test_the_pettingzoo_form_is_n_distinct_worlds_each_its_seeded_single_env(base_class: str) -> None:
+    from cohortsim.env import FleetParallelEnv
+
+    n, seed = 2, 3
+    vec = parallel_vector_env(n, SCENARIO, seed=seed, duration_s=DURATION, num_cpus=0, base_class=base_class)
+    try:
+        got = vec.reset()
+        obs = got[0] if base_class == "gymnasium" else got
+        singles = []
+        for i in range(n):  # world i: seeded seed + i when built, then its next episode
+            e = FleetParallelEnv(SCENARIO, duration_s=DURATION)
+            e.reset(seed=seed + i)
+            first, _ = e.reset()
+            singles.append(np.stack([first[a] for a in e.possible_agents]))
+        assert obs.shape == (n * len(e.possible_agents), *singles[0].shape[1:])
+        np.testing.assert_array_equal(obs, np.concatenate(singles))
+        assert not np.array_equal(singles[0], singles[1])  # not one episode copied n times
+    finally:
+        vec.close()
+    with pytest.raises(ValueError, match="base_class must be 'gymnasium' or 'stable_baselines3', got 'sb'"):
+        parallel_vector_env(1, SCENARIO, base_class="sb")
+
+
+LOOP = textwrap.dedent("""
+    import sys, numpy as np
+    from cohortsim.env.vector import vector_env
+    vec = vector_env(2, "paper-3robots", duration_s=600.0)
+    vec.reset(seed=0)
+    act = np.zeros((2, *vec.single_action_space.shape), dtype=np.float32)
+    steps = 0
+    try:
+        while True:
+            vec.step(act)
+            steps += 1
+            if steps == 20:
+                print("running", flush=True)
+    except KeyboardInterrupt:
+        vec.close()
+        print(f"stopped after {steps} steps", flush=True)
+""")
+
+
+@pytest.mark.heavy
+def test_ctrl_c_stops_the_loop_and_no_worker_prints_a_traceback(tmp_path) -> None:  # noqa: ANN001
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    proc = subprocess.Popen([sys.executable, "-c", LOOP], cwd=tmp_path, env=env, text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
+    assert proc.stdout.readline().strip() == "running"
+    t0 = time.monotonic()
+    os.killpg(proc.pid, signal.SIGINT)  # what a terminal's Ctrl-C sends: the whole group
+    out, err = proc.communicate(timeout=30)
+    assert proc.returncode == 0 and time.monotonic() - t0 < 10.0, err
+    assert out.startswith("stopped after ") and "Traceback" not in err, err
+    gone = subprocess.run(["pgrep", "-g", str(proc.pid)], capture_output=True).returncode != 0
+    assert gone  # no worker left behind
