@@ -1,10 +1,14 @@
-"""Independent runs on a process pool that stops promptly on Ctrl-C and keeps what finished.
+"""Independent runs on a process pool (or a Ray cluster) that stops promptly on Ctrl-C and
+keeps what finished.
 
-``compare``, ``sweep``, ``baseline`` and ``check`` hand their (scenario, scheduler, seed) runs
-to :func:`run_all`. Results are reported one by one as they finish, so the caller can store
-each at once; on Ctrl-C the pending runs are cancelled, the workers are terminated (they
-ignore SIGINT themselves, so a terminal's Ctrl-C, which reaches the whole process group,
-cannot kill them half-way through reporting), and :class:`Interrupted` says how many finished.
+``compare``, ``sweep``, ``baseline``, ``check`` and ``train``'s held-out evaluations hand their
+(scenario, scheduler, seed) runs to :func:`run_all`. Results are reported one by one as they
+finish, so the caller can store each at once; on Ctrl-C the pending runs are cancelled, the
+workers are terminated (they ignore SIGINT themselves, so a terminal's Ctrl-C, which reaches
+the whole process group, cannot kill them half-way through reporting), and
+:class:`Interrupted` says how many finished. ``backend="ray"`` sends the same tasks to Ray
+tasks instead, on a local Ray or the cluster at ``ray_address``; a run's result does not depend
+on where it ran (every run is seeded from its task alone).
 """
 
 from __future__ import annotations
@@ -95,11 +99,34 @@ def ctrl_c_held() -> Iterator[None]:
         yield
 
 
+BACKENDS = ("local", "ray")
+
+
+def check_backend(backend: str) -> None:
+    """Refuse an unknown backend, and ``ray`` without Ray installed, in one line each."""
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be local or ray (got {backend!r})")
+    if backend == "ray":
+        try:
+            import ray  # noqa: F401 - optional: only the ray backend needs it
+        except ImportError:
+            raise ValueError("--backend ray needs the ray extra: pip install 'cohortsim[ray]'") from None
+
+
 def run_all(fn: Callable[[T], R], tasks: Sequence[T], *, jobs: int | None,
-            on_result: Callable[[int, R], None]) -> None:
+            on_result: Callable[[int, R], None], backend: str = "local",
+            ray_address: str | None = None) -> None:
     """Call ``fn`` on every task, ``jobs`` at a time, and ``on_result(index, result)`` in the
     parent as each finishes (in completion order). A task's exception propagates after the
-    pool has stopped. Ctrl-C raises :class:`Interrupted` within about a second."""
+    pool has stopped. Ctrl-C raises :class:`Interrupted` within about a second.
+
+    ``backend="ray"``: each task is a Ray task, on the cluster at ``ray_address`` or on a local
+    Ray started for the call with ``jobs`` CPUs (and shut down after it); ``fn`` and the tasks
+    must pickle, as they must for the process pool."""
+    check_backend(backend)
+    if backend == "ray":
+        _run_all_ray(fn, tasks, jobs, on_result, ray_address)
+        return
     total = len(tasks)
     jobs = max(1, min(jobs or os.cpu_count() or 1, total or 1))
     done = 0
@@ -136,6 +163,71 @@ def run_all(fn: Callable[[T], R], tasks: Sequence[T], *, jobs: int | None,
         _stop(pool)
         raise
     pool.shutdown(wait=True)
+
+
+def _run_all_ray(fn: Callable[[T], R], tasks: Sequence[T], jobs: int | None,
+                 on_result: Callable[[int, R], None], address: str | None) -> None:
+    import ray  # optional: checked by check_backend
+
+    total, done = len(tasks), 0
+    started = not ray.is_initialized()
+    if started:
+        kwargs: dict[str, Any] = {"log_to_driver": False, "include_dashboard": False}
+        if address:
+            kwargs["address"] = address
+        elif jobs:
+            kwargs["num_cpus"] = jobs
+        ray.init(**kwargs)
+    ctrl_c = _HeldCtrlC()
+    refs: dict[Any, int] = {}
+    try:
+        with ctrl_c.installed():
+            remote = ray.remote(fn)
+            refs = {remote.remote(task): i for i, task in enumerate(tasks)}
+            pending = list(refs)
+            while pending:
+                # a timeout keeps the main thread waking up, so Ctrl-C is seen at once
+                ready, pending = ray.wait(pending, num_returns=1, timeout=0.5)
+                for ref in ready:
+                    result = _ray_result(ray, ref)
+                    with ctrl_c.held():
+                        on_result(refs[ref], result)
+                        done += 1
+    except KeyboardInterrupt:
+        _cancel(ray, refs)
+        raise Interrupted(done, total) from None
+    except BaseException:
+        _cancel(ray, refs)
+        raise
+    finally:
+        if started:
+            ray.shutdown()
+
+
+def _ray_result(ray: Any, ref: Any) -> Any:  # noqa: ANN401 - Ray's module and object ref
+    """A task's result; a task that raised re-raises its own exception here (a ConfigError
+    stays a ConfigError), not Ray's wrapper of it."""
+    try:
+        return ray.get(ref)
+    except ray.exceptions.RayTaskError as err:
+        cause = getattr(err, "cause", None)
+        if isinstance(cause, BaseException):
+            raise cause from None
+        raise
+
+
+def _cancel(ray: Any, refs: dict[Any, int]) -> None:  # noqa: ANN401
+    """Cancel every task not yet finished (a finished one ignores it); a second Ctrl-C cannot
+    interrupt this."""
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        for ref in refs:
+            try:
+                ray.cancel(ref, force=True)
+            except Exception:  # noqa: BLE001 - a task that already finished or failed
+                pass
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 _STUCK: list[Any] = []

@@ -70,9 +70,18 @@ class RLScheduler(Scheduler):
         self._setup(actor, card or {}, sample)
         return self
 
-    def _setup(self, actor: SharedActor, card: dict, sample: bool) -> None:
+    @classmethod
+    def from_numpy(cls, fast: NumpyActor, card: dict | None = None, sample: bool = False) -> RLScheduler:
+        """A scheduler around an actor's NumPy forward pass alone (held-out runs in workers,
+        which then need no torch)."""
+        self = cls.__new__(cls)
+        self._setup(None, card or {}, sample, fast)
+        return self
+
+    def _setup(self, actor: SharedActor | None, card: dict, sample: bool, fast: NumpyActor | None = None) -> None:
         self.actor, self.card = actor, card
-        self.fast = NumpyActor(actor)  # a torch call per auction would cost more than the stage
+        # a torch call per auction would cost more than the stage
+        self.fast = fast if fast is not None else NumpyActor(actor)
         self.sample = sample
         self.masked: dict[str, str] = {}
         self._type_onehot: dict[int, list[float]] = {}  # device index -> robot-type one-hot

@@ -40,13 +40,12 @@ from cohortsim.config.scenario import Scenario
 from cohortsim.core.errors import ConfigError
 from cohortsim.core.version import __version__
 from cohortsim.kernel.world import World
-from cohortsim.metrics.summary import summarize
-from cohortsim.protocol.registry import make_scheduler
 from cohortsim.rl import dataset as ds
 from cohortsim.rl.awr import AWRConfig, states, train_awr
 from cohortsim.rl.bc import BCConfig, agreement, train_bc
 from cohortsim.rl.checkpoint import save_policy
 from cohortsim.rl.dataset import split_by_chain, valid_rows, winner_weights
+from cohortsim.rl.evaluation import EvalTask, held_out
 from cohortsim.rl.mappo import (
     Duals,
     PPOConfig,
@@ -55,11 +54,10 @@ from cohortsim.rl.mappo import (
     violation,
     window_score,
 )
-from cohortsim.rl.networks import Critic, RunningNorm, SharedActor
+from cohortsim.rl.networks import Critic, NumpyActor, RunningNorm, SharedActor
 from cohortsim.rl.returns import gae_stream, time_discounts
 from cohortsim.rl.reward import RewardWeights, TeamReward
 from cohortsim.rl.rollout import RolloutScheduler
-from cohortsim.rl.scheduler import RLScheduler
 from cohortsim.rl.spec import AGENT_DIM, AGENT_FIELDS, global_state, state_dim
 
 STATE_VERSION = 3  # 3: cost critics, PID duals, the kept (best-feasible) actor
@@ -94,6 +92,11 @@ class TrainSettings:
     host_miss_limit: dict[str, float] = field(default_factory=dict)
     eval_seeds: tuple[int, ...] = (0, 1, 2)
     eval_duration_s: float = 600.0
+    eval_jobs: int | None = 1
+    """Processes for the held-out runs (None: the core count); they do not change results."""
+    backend: str = "local"
+    """Where the held-out runs go: ``local`` (a process pool) or ``ray``."""
+    ray_address: str | None = None
     hidden: int = 64
     bc: BCConfig = BCConfig()
     awr: AWRConfig = AWRConfig()
@@ -104,7 +107,8 @@ class TrainSettings:
     def identity(self) -> dict[str, Any]:
         """What a resumed run must share with the run it continues."""
         d = {k: v for k, v in asdict(self).items()
-             if k not in ("scenario", "updates", "eval_seeds", "eval_duration_s", "command")}
+             if k not in ("scenario", "updates", "eval_seeds", "eval_duration_s", "eval_jobs", "backend",
+                          "ray_address", "command")}
         d["scenario"] = fingerprint(self.scenario)
         return json.loads(json.dumps(d, default=list))
 
@@ -423,35 +427,14 @@ class Trainer:
     def evaluate(self, auction: bool = False) -> dict[str, dict[str, float]]:
         """Held-out evaluation with deterministic bids: per host the mean success rate (%), per
         pipeline name the success rate of its frames over every host (%), and per device the
-        mean compute power (W, the energy constraints' measure), over the seeds."""
-
+        mean compute power (W, the energy constraints' measure), over the seeds. The seeds run
+        as independent runs on ``eval_jobs`` processes or on Ray (``backend``)."""
         if not self.s.eval_seeds:
             return {}
         sc = with_changes(self.s.scenario, {"duration_s": self.s.eval_duration_s})
-        success: dict[str, list[float]] = {}
-        pipes: dict[str, list[float]] = {}
-        power: dict[str, list[float]] = {}
-        rng = torch.get_rng_state()
-        for seed in self.s.eval_seeds:
-            sched = make_scheduler("auction") if auction else RLScheduler.from_actor(
-                self.actor, {"profiles": self.profiles})
-            world = World(sc, sched, seed, base_dir=sc.base_dir)
-            world.run()
-            counts: dict[str, list[int]] = {}
-            for host, h in summarize(world).hosts.items():
-                success.setdefault(host, []).append(100.0 * h["success_rate"])
-                for name, p in h["pipelines"].items():
-                    c = counts.setdefault(name, [0, 0])
-                    c[0] += p["successes"]
-                    c[1] += p["completed"] + p["dropped"] + p["failed"]
-            for name, (ok, resolved) in counts.items():
-                pipes.setdefault(name, []).append(100.0 * ok / max(resolved, 1))
-            for d in world.devices:
-                power.setdefault(d.id, []).append(d.compute_j / self.s.eval_duration_s)
-        torch.set_rng_state(rng)
-        out = {"success": {h: float(np.mean(v)) for h, v in success.items()},
-               "pipeline_success": {k: float(np.mean(v)) for k, v in pipes.items()},
-               "compute_w": {d: float(np.mean(v)) for d, v in power.items()}}
+        fast = None if auction else NumpyActor(self.actor)
+        tasks = [EvalTask(sc, seed, fast, tuple(self.profiles)) for seed in self.s.eval_seeds]
+        out = held_out(tasks, jobs=self.s.eval_jobs, backend=self.s.backend, ray_address=self.s.ray_address)
         self.progress("eval", {"who": "auction" if auction else "policy", **out})
         return out
 

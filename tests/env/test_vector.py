@@ -122,3 +122,13 @@ def test_ctrl_c_stops_the_loop_and_no_worker_prints_a_traceback(tmp_path) -> Non
     assert out.startswith("stopped after ") and "Traceback" not in err, err
     gone = subprocess.run(["pgrep", "-g", str(proc.pid)], capture_output=True).returncode != 0
     assert gone  # no worker left behind
+
+
+@pytest.mark.heavy
+def test_the_docs_vector_env_example_runs() -> None:
+    text = (ROOT / "docs" / "environments.md").read_text(encoding="utf-8")
+    block = text.split("## Many worlds at once: vector envs", 1)[1].split("```python\n", 1)[1].split("```", 1)[0]
+    scope: dict = {}
+    exec(compile(block, "docs/environments.md", "exec"), scope)  # noqa: S102 - our own docs
+    assert scope["obs"].shape[0] == 4 and scope["sb3_env"].num_envs == 4 * 3
+    scope["sb3_env"].close()

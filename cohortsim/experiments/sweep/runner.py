@@ -16,7 +16,7 @@ from cohortsim.api import run
 from cohortsim.config.scenario import Scenario
 from cohortsim.core import atomic
 from cohortsim.core.version import __version__
-from cohortsim.core.workers import Interrupted, run_all
+from cohortsim.core.workers import Interrupted, check_backend, run_all
 from cohortsim.experiments.compare import run_key
 from cohortsim.experiments.sweep.rows import KEY_COLUMNS, RowFile, SweepRow, flatten, metric_columns
 from cohortsim.experiments.sweep.spec import SweepSpec
@@ -63,6 +63,7 @@ def _run_sweep(spec: SweepSpec, base: Scenario, resolved: list[tuple[dict[str, A
                out: Path, jobs: int | None, backend: str, ray_address: str | None,
                progress: Callable[[int, int], None] | None,
                stale: Callable[[int], None] | None) -> tuple[int, int]:
+    check_backend(backend)
     rows = RowFile(out, columns_for(spec, base)).open()
     tasks = plan(spec, resolved)
     wanted = {(t[0], t[3], t[4]): t[5] for t in tasks}
@@ -78,16 +79,12 @@ def _run_sweep(spec: SweepSpec, base: Scenario, resolved: list[tuple[dict[str, A
         progress(skipped, total)
     if not todo:
         return 0, skipped
-    if backend == "ray":
-        _run_ray(todo, rows, ray_address, jobs, progress, skipped, total)
-    elif backend == "local":
-        _run_local(todo, rows, jobs, progress, skipped, total)
-    else:
-        raise ValueError(f"backend must be local or ray (got {backend!r})")
+    _run(todo, rows, jobs, backend, ray_address, progress, skipped, total)
     return len(todo), skipped
 
 
-def _run_local(todo: list[Task], rows: RowFile, jobs: int | None, progress, done0: int, total: int) -> None:  # noqa: ANN001
+def _run(todo: list[Task], rows: RowFile, jobs: int | None, backend: str, ray_address: str | None,  # noqa: PLR0913
+         progress, done0: int, total: int) -> None:  # noqa: ANN001
     done = done0
 
     def finished(_: int, row: dict[str, Any]) -> None:
@@ -98,40 +95,7 @@ def _run_local(todo: list[Task], rows: RowFile, jobs: int | None, progress, done
             progress(done, total)
 
     try:
-        run_all(_execute, todo, jobs=jobs, on_result=finished)
+        run_all(_execute, todo, jobs=jobs, on_result=finished, backend=backend, ray_address=ray_address)
     except Interrupted:
         raise Interrupted(done, total, f"{done} rows kept in {rows.path}; run the same command "
                                        "again to resume") from None
-
-
-def _run_ray(todo: list[Task], rows: RowFile, address: str | None, jobs: int | None,
-             progress, done0: int, total: int) -> None:  # noqa: ANN001
-    try:
-        import ray
-    except ImportError:
-        raise ValueError("--backend ray needs the ray extra: pip install 'cohortsim[ray]'") from None
-    started = False
-    done = done0
-    if not ray.is_initialized():
-        kwargs: dict[str, Any] = {"log_to_driver": False, "include_dashboard": False}
-        if address:
-            kwargs["address"] = address
-        elif jobs:
-            kwargs["num_cpus"] = jobs
-        ray.init(**kwargs)
-        started = True
-    try:
-        remote = ray.remote(_execute)
-        pending = [remote.remote(t) for t in todo]
-        while pending:
-            ready, pending = ray.wait(pending, num_returns=1)
-            rows.append(ray.get(ready[0]))
-            done += 1
-            if progress:
-                progress(done, total)
-    except KeyboardInterrupt:
-        raise Interrupted(done, total, f"{done} rows kept in {rows.path}; run the same command "
-                                       "again to resume") from None
-    finally:
-        if started:
-            ray.shutdown()
