@@ -1,12 +1,16 @@
 """RLlib multi-agent PPO, one policy shared by every device (needs the ``rllib`` extra).
 
     pip install -e '.[env,rllib]'
-    python examples/rllib_ppo.py [--scenario fault-sprint] [--iterations 2]
+    python examples/rllib_ppo.py [--scenario fault-sprint] [--iterations 2] [--env-runners 2]
+    python examples/rllib_ppo.py --address auto --env-runners 16    # on a running Ray cluster
 
 RLlib's ``ParallelPettingZooEnv`` wraps the env; every agent maps to the one module "shared".
-Ray starts locally with no extra workers (``num_env_runners=0``: the driver samples). The env's
-agents are the scenario's devices for the whole episode, so RLlib's spaces, built at the first
-reset, cover a device that joins later.
+The env runners are Ray workers, each sampling its own copy of the env (``--env-runners 0``:
+the driver samples). Without ``--address`` Ray starts here with one CPU per runner (at least
+two); with it the script joins that cluster (``auto``: the one ``ray start --head`` made on
+this machine, or ``ray://host:10001`` for a remote head), and the runners spread over its
+nodes. Every node needs cohortsim installed. The env's agents are the scenario's devices for
+the whole episode, so RLlib's spaces, built at the first reset, cover a device that joins later.
 
 RLlib sums rewards over agents: its ``episode_return_mean`` is the team return times the number
 of devices. ``main`` reports both.
@@ -27,13 +31,13 @@ from ray.tune.registry import register_env
 from cohortsim.env import FleetParallelEnv
 
 
-def config(scenario: str, seed: int, batch: int) -> PPOConfig:
+def config(scenario: str, seed: int, batch: int, env_runners: int = 2) -> PPOConfig:
     register_env("cohortsim-fleet", lambda cfg: ParallelPettingZooEnv(
         FleetParallelEnv(cfg["scenario"], observations="normalised")))
     return (
         PPOConfig()
         .environment("cohortsim-fleet", env_config={"scenario": scenario})
-        .env_runners(num_env_runners=0)
+        .env_runners(num_env_runners=env_runners)
         .multi_agent(policies={"shared"}, policy_mapping_fn=lambda agent_id, *args, **kw: "shared")
         .rl_module(rl_module_spec=MultiRLModuleSpec(rl_module_specs={"shared": RLModuleSpec()}))
         .training(train_batch_size_per_learner=batch, minibatch_size=batch // 4, num_epochs=1)
@@ -47,14 +51,21 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--iterations", type=int, default=2)
     ap.add_argument("--batch", type=int, default=2048, help="env steps (auctions) per iteration")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--env-runners", type=int, default=2, help="Ray workers that sample (0: the driver)")
+    ap.add_argument("--address", default=None, help="a Ray cluster to join (default: start Ray here)")
     args = ap.parse_args(argv)
+    if args.env_runners < 0:
+        ap.error(f"--env-runners must be >= 0, got {args.env_runners}")
     t0 = time.perf_counter()
     started = not ray.is_initialized()
     if started:
-        ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, configure_logging=False)
+        where = ({"address": args.address} if args.address
+                 else {"num_cpus": max(2, args.env_runners)})
+        ray.init(**where, include_dashboard=False, log_to_driver=False, configure_logging=False)
     agents = len(FleetParallelEnv(args.scenario).possible_agents)
-    algo = config(args.scenario, args.seed, args.batch).build_algo()
+    algo = config(args.scenario, args.seed, args.batch, args.env_runners).build_algo()
     results = []
+    workers = algo.env_runner_group.num_healthy_remote_workers()  # the Ray workers that sample
     try:
         for i in range(args.iterations):
             r = algo.train()
@@ -69,7 +80,8 @@ def main(argv: list[str] | None = None) -> dict:
         algo.stop()
         if started:
             ray.shutdown()
-    return {"iterations": results, "agents": agents, "wall_s": time.perf_counter() - t0}
+    return {"iterations": results, "agents": agents, "env_runners": workers,
+            "wall_s": time.perf_counter() - t0}
 
 
 if __name__ == "__main__":

@@ -36,6 +36,7 @@ def test_rllib_multi_agent_ppo_with_a_shared_policy():
     out = example("rllib_ppo").main(["--iterations", "2", "--batch", "512"])
     steps = [r["env_steps"] for r in out["iterations"]]
     assert steps == [512, 1024]
+    assert out["env_runners"] == 2  # sampled by two Ray workers, not the driver
     assert out["agents"] == 4  # the laptop, absent at the first reset, has its spaces too
 
 
