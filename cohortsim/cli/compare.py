@@ -25,9 +25,10 @@ from cohortsim.cli.run import parse_options
 from cohortsim.config.loading import load_scenario
 from cohortsim.core import atomic
 from cohortsim.experiments.compare import compare as run_compare
+from cohortsim.experiments.compare import runnable_schedulers
 from cohortsim.metrics.report import COMPARISON_COLUMNS, comparison_key, comparison_rows
 from cohortsim.metrics.summary import read_summary
-from cohortsim.protocol.registry import SchedulerError, make_scheduler, resolve_scheduler
+from cohortsim.protocol.registry import make_scheduler
 from cohortsim.report_page import write_report
 
 
@@ -103,16 +104,7 @@ def compare(
     names = [s.strip() for s in schedulers.split(",") if s.strip()]
     if not names:
         raise typer.BadParameter("--schedulers is empty")
-    chosen = []
-    for name in names:
-        resolve_scheduler(name)  # unknown names fail here, before anything runs
-        if name == "rl":
-            try:
-                make_scheduler("rl")
-            except SchedulerError as exc:
-                print(f"notice: rl skipped: {exc}", file=sys.stderr)
-                continue
-        chosen.append(name)
+    chosen = runnable_schedulers(names, notice=lambda text: print(f"notice: {text}", file=sys.stderr))
     if not chosen:
         raise typer.BadParameter("no scheduler left to run")
     per_scheduler = scheduler_options(option or [], chosen)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import shlex
 import sys
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
@@ -14,6 +14,9 @@ from cohortsim.cli.progress import RunProgress
 from cohortsim.config.loading import load_scenario
 from cohortsim.core import atomic
 from cohortsim.core.workers import Interrupted
+
+if TYPE_CHECKING:
+    from cohortsim.config.scenario import Scenario
 
 
 def parse_limits(text: str | None) -> dict[str, float]:
@@ -137,35 +140,69 @@ def train(
     set_: Annotated[list[str] | None, typer.Option("--set", help=SET_HELP)] = None,
 ) -> None:
     """Train the hybrid-RL policy: behaviour cloning, AWR, then MAPPO with Lagrangian duals."""
-    from cohortsim.rl.awr import AWRConfig  # torch: only for training
-    from cohortsim.rl.bc import BCConfig  # torch: only for training
-    from cohortsim.rl.mappo import PPOConfig  # torch: only for training
-    from cohortsim.rl.trainer import PHASES, Trainer, TrainSettings  # torch: only for training
+    from cohortsim.rl.trainer import PHASES  # torch: only for training
 
     _check_positive({"--episode-s": episode_s, "--collect-duration": collect_duration,
                      "--eval-duration": eval_duration, "--dual-lr": dual_lr, "--horizon-s": horizon_s})
+    _check_duals(dual_kp, dual_kd, dual_cap)
+    wanted = _phases(phases, PHASES)
+    _check_at_least({"--updates": (updates, 0), "--seed": (seed, 0), "--collect-seeds": (collect_seeds, 1),
+                     "--bc-epochs": (bc_epochs, 1), "--awr-epochs": (awr_epochs, 1),
+                     "--decisions-per-update": (decisions_per_update, 8)})
+    if miss_limit is not None and not (0 <= miss_limit <= 1):
+        raise typer.BadParameter(f"--miss-limit must be in [0, 1] (got {miss_limit:g})")
+    _check_files(out, dataset, resume, force)
+    sc = apply_sets(load_scenario(scenario), set_)
+    settings = _settings(
+        sc, wanted, _energy_limits(sc, energy_limit_w), seed=seed, dataset=dataset,
+        collect_seeds=collect_seeds, collect_duration=collect_duration, updates=updates,
+        episode_s=episode_s, miss_limit=miss_limit, eval_seeds=eval_seeds, eval_duration=eval_duration,
+        bc_epochs=bc_epochs, awr_epochs=awr_epochs, decisions_per_update=decisions_per_update,
+        dual_lr=dual_lr, dual_kp=dual_kp, dual_kd=dual_kd, dual_cap=dual_cap, horizon_s=horizon_s)
+    trainer = _run(settings, out, updates, quiet, resume)
+    _print_results(trainer, out)
+
+
+def _check_duals(dual_kp: float, dual_kd: float, dual_cap: float) -> None:
+    """The PID gains must be finite numbers >= 0, the cap a number > 0 (inf: no cap)."""
     for name, value in (("--dual-kp", dual_kp), ("--dual-kd", dual_kd)):
         if not (0 <= value < float("inf")):
             raise typer.BadParameter(f"{name} must be a finite number >= 0 (got {value:g})")
     if not dual_cap > 0:  # inf is allowed: no cap
         raise typer.BadParameter(f"--dual-cap must be > 0 or inf (got {dual_cap:g})")
-    wanted = _phases(phases, PHASES)
-    for name, n, low in (("--updates", updates, 0), ("--seed", seed, 0), ("--collect-seeds", collect_seeds, 1),
-                         ("--bc-epochs", bc_epochs, 1), ("--awr-epochs", awr_epochs, 1),
-                         ("--decisions-per-update", decisions_per_update, 8)):
+
+
+def _check_at_least(counts: dict[str, tuple[int, int]]) -> None:
+    """Each count flag must be at least its lower bound (flag -> (value, bound))."""
+    for name, (n, low) in counts.items():
         if n < low:
             raise typer.BadParameter(f"{name} must be >= {low} (got {n})")
-    if miss_limit is not None and not (0 <= miss_limit <= 1):
-        raise typer.BadParameter(f"--miss-limit must be in [0, 1] (got {miss_limit:g})")
-    _check_files(out, dataset, resume, force)
-    sc = apply_sets(load_scenario(scenario), set_)
+
+
+def _energy_limits(sc: Scenario, text: str | None) -> dict[str, float]:
+    """The scenario's compute power limits with ``--energy-limit-w`` over them, each a device of the fleet."""
     limits = dict(sc.constraints.energy_w)
-    limits.update(parse_limits(energy_limit_w))
+    limits.update(parse_limits(text))
     ids = [m.id for m in sc.fleet]
     unknown = [k for k in limits if k not in ids]
     if unknown:
         raise typer.BadParameter(f"--energy-limit-w: unknown device {unknown[0]!r} (fleet: {', '.join(ids)})")
-    settings = TrainSettings(
+    return limits
+
+
+def _settings(sc: Scenario, wanted: tuple[str, ...], limits: dict[str, float], *,
+              seed: int, dataset: Path | None, collect_seeds: int, collect_duration: float, updates: int,
+              episode_s: float | None, miss_limit: float | None, eval_seeds: str,
+              eval_duration: float | None, bc_epochs: int, awr_epochs: int, decisions_per_update: int,
+              dual_lr: float, dual_kp: float, dual_kd: float, dual_cap: float,
+              horizon_s: float) -> Any:  # noqa: ANN401 - rl.trainer.TrainSettings (torch)
+    """The trainer's settings: the flags, with the scenario's duration and constraints where a flag is not given."""
+    from cohortsim.rl.awr import AWRConfig  # torch: only for training
+    from cohortsim.rl.bc import BCConfig  # torch: only for training
+    from cohortsim.rl.mappo import PPOConfig  # torch: only for training
+    from cohortsim.rl.trainer import TrainSettings  # torch: only for training
+
+    return TrainSettings(
         scenario=sc, seed=seed, phases=wanted, dataset=str(dataset) if dataset else None,
         collect_seeds=collect_seeds, collect_duration_s=collect_duration, updates=updates,
         episode_s=episode_s if episode_s is not None else sc.duration_s, energy_limit_w=limits,
@@ -178,6 +215,12 @@ def train(
         ppo=PPOConfig(decisions_per_update=decisions_per_update, dual_lr=dual_lr, dual_kp=dual_kp,
                       dual_kd=dual_kd, dual_cap=dual_cap, horizon_s=horizon_s),
         command=atomic.command_line())
+
+
+def _run(settings: Any, out: Path, updates: int, quiet: bool, resume: bool) -> Any:  # noqa: ANN401 - rl.trainer's TrainSettings, Trainer (torch)
+    """Run the trainer under its progress display; Ctrl-C says what is kept and how to resume."""
+    from cohortsim.rl.trainer import Trainer  # torch: only for training
+
     with _Progress(updates, quiet) as progress:
         trainer = Trainer(settings, out, progress)
         try:
@@ -188,7 +231,7 @@ def train(
             kept = (f"the last checkpoint in {out} is kept; resume with: {again}"
                     if (out / "train_state.pt").is_file() else f"no checkpoint was written yet in {out}")
             raise Interrupted(trainer.update, updates, kept, unit="updates") from None
-    _print_results(trainer, out)
+    return trainer
 
 
 def _check_positive(values: dict[str, float | None]) -> None:

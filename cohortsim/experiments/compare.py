@@ -25,7 +25,12 @@ from cohortsim.core.stats import mean_ci95
 from cohortsim.core.version import __version__
 from cohortsim.core.workers import Interrupted, run_all
 from cohortsim.metrics.summary import read_summary
-from cohortsim.protocol.registry import SchedulerError, file_label, make_scheduler
+from cohortsim.protocol.registry import (
+    SchedulerError,
+    file_label,
+    make_scheduler,
+    resolve_scheduler,
+)
 from cohortsim.report_page import write_report
 
 
@@ -118,6 +123,24 @@ def run_key(scenario: Scenario, scheduler: str, seed: int, options: dict[str, An
     text = json.dumps([resolved_inputs(scenario), scheduler, options or {}, seed, __version__],
                       sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()
+
+
+def runnable_schedulers(schedulers: Sequence[str], notice: Callable[[str], None] | None = None) -> list[str]:
+    """The schedulers a comparison can run, in the order given: each name is checked here,
+    before anything runs (an unknown one is a SchedulerError), and ``rl`` is left out, and
+    ``notice`` told why, when its default policy cannot be loaded (none there, or unreadable)."""
+    chosen = []
+    for name in schedulers:
+        resolve_scheduler(name)
+        if name == "rl":
+            try:
+                make_scheduler("rl")
+            except SchedulerError as exc:
+                if notice:
+                    notice(f"rl skipped: {exc}")
+                continue
+        chosen.append(name)
+    return chosen
 
 
 def compare(scenario: Scenario, schedulers: Sequence[str], seeds: Sequence[int], *,

@@ -298,14 +298,10 @@ def run_frame(k: StagePath, frame: Frame) -> Generator[simpy.Event, Any, None]:
                 award = yield from call_for_bids(k, frame, i, source)
             else:
                 award = local_award(frame, i)
-            if award is NoAward.NOBODY:
-                outcome = Outcome.FAILED
-                break
-            if award is NoAward.INPUT_LOST:
-                continue  # locate_input finds the stage to run again
-            if award is NoAward.UNREACHABLE:
-                frame.lose(i - 1)  # produce the input again somewhere reachable
-                frame.backoff_s = k.detect_timeout_s
+            if isinstance(award, NoAward):
+                if _no_award(k, frame, i, award):
+                    outcome = Outcome.FAILED
+                    break
                 continue
             winner, place = award
             # move the input to the winner: both ends hold the frame's work while it is sent
@@ -327,14 +323,30 @@ def run_frame(k: StagePath, frame: Frame) -> Generator[simpy.Event, Any, None]:
             i += 1
         except simpy.Interrupt as intr:
             frame.pending = False
-            holdings.occupy(frame)
-            cause = intr.cause
-            if cause is Cause.HOST_DOWN:
+            if _interrupted(k, frame, i, winner, intr.cause):
                 outcome = Outcome.FAILED
                 break
-            # before the award the only device interrupt is the winner vanishing in the window
-            k.stage_lost(frame, i, winner if winner is not None or isinstance(cause, str) else cause)
     k.frame_done(src, frame, outcome)
+
+
+def _no_award(k: StagePath, frame: Frame, i: int, award: NoAward) -> bool:
+    """Settle a stage awarded to nobody: True when the frame fails, else the loop goes on."""
+    if award is NoAward.NOBODY:
+        return True
+    if award is NoAward.UNREACHABLE:
+        frame.lose(i - 1)  # produce the input again somewhere reachable
+        frame.backoff_s = k.detect_timeout_s
+    return False  # INPUT_LOST: locate_input finds the stage to run again
+
+
+def _interrupted(k: StagePath, frame: Frame, i: int, winner: Device | None, cause: Any) -> bool:  # noqa: ANN401 - simpy's cause
+    """Settle an interrupt: True when the host is down (the frame fails), else the work is lost."""
+    k.holdings.occupy(frame)
+    if cause is Cause.HOST_DOWN:
+        return True
+    # before the award the only device interrupt is the winner vanishing in the window
+    k.stage_lost(frame, i, winner if winner is not None or isinstance(cause, str) else cause)
+    return False
 
 
 def locate_input(frame: Frame, i: int) -> tuple[int, Device | None]:

@@ -60,6 +60,30 @@ def fleet_map_figure(summary: dict[str, Any], schedulers: str | None = None) -> 
     devs = tl["devices"]
     fig = Figure(figsize=(9, 6), layout="constrained")
     ax = fig.subplots()
+    sc, handles, any_down = _draw_paths(ax, devs)
+    w, h = tl.get("area_m") or (1.0, 1.0)
+    shown = _draw_events(fig, ax, _event_places(summary["events"], devs), 0.01 * max(w, h))
+    if tl.get("access_point_m"):
+        handles.append(_draw_access_point(ax, tl["access_point_m"]))
+    if tl.get("area_m"):
+        ax.plot([0, w, w, 0, 0], [0, 0, h, h, 0], color="black", lw=0.8)
+    if sc is not None:
+        cb = fig.colorbar(sc, ax=ax)
+        cb.set_label("RSSI of the device's link (dBm); grey = no link")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    if max(w, h) / min(w, h) <= 3:  # equal axes unless the area is a long corridor
+        ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(alpha=0.3)
+    _legend(fig, handles, shown, any_down, bool(tl.get("access_point_m")))
+    seed = f" (seed {summary['seed']})" if "seed" in summary else ""  # an env's live map has none
+    ax.set_title(f"{summary['scenario']} / {schedulers or summary['scheduler']}{seed}: positions every "
+                 f"{tl['bin_s']:g} s, events where they happened", fontsize=10)
+    return fig
+
+
+def _draw_paths(ax: Any, devs: dict[str, Any]) -> tuple[Any, list[Line2D], bool]:  # noqa: ANN401 - Axes
+    """The devices' paths: the last scatter (for the colour bar), legend entries, whether any was down."""
     sc = None
     handles: list[Line2D] = []
     any_down = False
@@ -75,16 +99,25 @@ def fleet_map_figure(summary: dict[str, Any], schedulers: str | None = None) -> 
         if down.any():
             any_down = True
             ax.scatter(x[down], y[down], facecolor="none", edgecolor="black", s=60, lw=0.7, zorder=5)
-    w, h = tl.get("area_m") or (1.0, 1.0)
-    events = []
-    for t, dev_id, kind in summary["events"]:
+    return sc, handles, any_down
+
+
+def _event_places(events: list[Any], devs: dict[str, Any]) -> list[tuple[float, float, str]]:
+    """Each event of a mapped device as (x, y, event class), at the timeline sample nearest its time."""
+    out = []
+    for t, dev_id, kind in events:
         if dev_id not in devs:
             continue
         d = devs[dev_id]
         i = min(range(len(d["t"])), key=lambda j: abs(d["t"][j] - t))
-        events.append((d["x_m"][i], d["y_m"][i], event_class(kind)))
+        out.append((d["x_m"][i], d["y_m"][i], event_class(kind)))
+    return out
+
+
+def _draw_events(fig: Figure, ax: Any, events: list[tuple[float, float, str]], tol: float) -> set[str]:  # noqa: ANN401 - Axes
+    """The events' markers, fanned out where within ``tol`` of each other; the event classes drawn."""
     shown = set()
-    for group in _groups([(x, y) for x, y, _ in events], 0.01 * max(w, h)):
+    for group in _groups([(x, y) for x, y, _ in events], tol):
         for n, i in enumerate(group):
             x, y, key = events[i]
             st = STYLES[key]
@@ -96,32 +129,25 @@ def fleet_map_figure(summary: dict[str, Any], schedulers: str | None = None) -> 
                 else {"color": st.color}
             ax.scatter([x], [y], marker=st.marker, s=130, lw=1.8, zorder=4, transform=shift, **paint)
             shown.add(key)
-    if tl.get("access_point_m"):
-        ax.scatter(*tl["access_point_m"], marker=AP_MARKER, s=260, color="black", zorder=6)
-        ax.annotate("access point", tl["access_point_m"], textcoords="offset points", xytext=(10, -14),
-                    fontsize=8, zorder=6, bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "none", "pad": 1})
-        handles.append(Line2D([], [], marker=AP_MARKER, ls="none", color="black", markersize=10,
-                              label="access point"))
-    if tl.get("area_m"):
-        ax.plot([0, w, w, 0, 0], [0, 0, h, h, 0], color="black", lw=0.8)
-    if sc is not None:
-        cb = fig.colorbar(sc, ax=ax)
-        cb.set_label("RSSI of the device's link (dBm); grey = no link")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    if max(w, h) / min(w, h) <= 3:  # equal axes unless the area is a long corridor
-        ax.set_aspect("equal", adjustable="datalim")
-    ax.grid(alpha=0.3)
+    return shown
+
+
+def _draw_access_point(ax: Any, at: Any) -> Line2D:  # noqa: ANN401 - Axes, an (x, y) pair
+    """The access point's star and label; its legend entry."""
+    ax.scatter(*at, marker=AP_MARKER, s=260, color="black", zorder=6)
+    ax.annotate("access point", at, textcoords="offset points", xytext=(10, -14),
+                fontsize=8, zorder=6, bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "none", "pad": 1})
+    return Line2D([], [], marker=AP_MARKER, ls="none", color="black", markersize=10, label="access point")
+
+
+def _legend(fig: Figure, handles: list[Line2D], shown: set[str], any_down: bool, has_ap: bool) -> None:
+    """The legend of devices, access point, event classes and down rings, titled by what it holds."""
     handles += legend_handles(shown)
     if any_down:
         handles.append(Line2D([], [], marker="o", ls="none", markerfacecolor="none", markeredgecolor="black",
                               label=DOWN_LABEL))
-    parts = ["devices (marker; colour = RSSI)"] + (["access point"] if tl.get("access_point_m") else []) \
+    parts = ["devices (marker; colour = RSSI)"] + (["access point"] if has_ap else []) \
         + (["events"] if shown or any_down else [])
     title = parts[0] if len(parts) == 1 else ", ".join(parts[:-1]) + " and " + parts[-1]
     fig.legend(handles=handles, fontsize=7, loc="outside lower center", ncol=min(len(handles), 6),
                title=title, title_fontsize=7)
-    seed = f" (seed {summary['seed']})" if "seed" in summary else ""  # an env's live map has none
-    ax.set_title(f"{summary['scenario']} / {schedulers or summary['scheduler']}{seed}: positions every "
-                 f"{tl['bin_s']:g} s, events where they happened", fontsize=10)
-    return fig

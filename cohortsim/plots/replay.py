@@ -92,13 +92,7 @@ def replay_figure_frames(summary: Mapping[str, Any], rows: Iterable[Mapping[str,
 
     fig = Figure(figsize=(8, 6), layout="constrained")
     ax = fig.subplots()
-    ax.set_xlim(-0.03 * w, 1.03 * w)
-    ax.set_ylim(-0.03 * h, 1.03 * h)
-    ax.set_aspect("equal" if max(w, h) / min(w, h) <= 3 else "auto")
-    ax.plot([0, w, w, 0, 0], [0, 0, h, h, 0], color="black", lw=0.8)
-    if tl.get("access_point_m"):
-        ax.scatter(*tl["access_point_m"], marker="*", s=200, color="black", zorder=2)  # as on the fleet map
-    ax.grid(alpha=0.3)
+    _draw_area(ax, tl, w, h)
     dots = ax.scatter(np.zeros(len(ids)), np.zeros(len(ids)), s=180, c=np.zeros(len(ids)), cmap=RSSI_CMAP,
                       vmin=-85, vmax=-35, edgecolor="black", zorder=4, plotnonfinite=True)
     _explain(fig, ax, dots, events)
@@ -117,17 +111,7 @@ def replay_figure_frames(summary: Mapping[str, Any], rows: Iterable[Mapping[str,
         xy = np.array([[devs[d]["x_m"][k], devs[d]["y_m"][k]] for d in ids])
         dots.set_offsets(xy)
         dots.set_array(link_rssi([devs[d]["rssi_dbm"][k] for d in ids], [devs[d]["up"][k] for d in ids]))
-        pos = {d: xy[i] for i, d in enumerate(ids)}
-        window = Counter()
-        for b in range(k, min(k + step, n_bins)):
-            window.update(moved.get(b, Counter()))
-        ran = Counter()
-        for (host, ex), n in window.items():
-            ran[ex] += n
-            if host != ex and host in pos and ex in pos:  # an arrow that stops at the dots' edges
-                lines.append(ax.annotate("", xy=pos[ex], xytext=pos[host], zorder=3, arrowprops={
-                    "arrowstyle": "-|>", "color": "#e6550d", "alpha": 0.7, "shrinkA": 9, "shrinkB": 9,
-                    "lw": 0.5 + 3.5 * min(1.0, n / (20.0 * step)), "mutation_scale": 12}))
+        ran = _draw_flows(ax, lines, _moved_in(moved, k, step, n_bins), {d: xy[i] for i, d in enumerate(ids)}, step)
         t0, t1 = k * bin_s, min(k + step, n_bins) * bin_s
         states = ["" if devs[d]["up"][k] else " (absent)" if any(a <= t0 < b for a, b in away[d]) else " (down)"
                   for d in ids]
@@ -135,18 +119,62 @@ def replay_figure_frames(summary: Mapping[str, Any], rows: Iterable[Mapping[str,
         for i, d in enumerate(ids):
             labels[i].set_position((xy[i][0] + 0.015 * w, xy[i][1] + 0.02 * h))
             labels[i].set_text(f"{d}{states[i]}\n{ran[d]} stages")
-        now = [f"{dv} {kind}" for t, dv, kind in events if t0 <= t < t1]
-        for t, dv, kind in events:
-            if t < t1:
-                st = STYLES[event_class(kind)]
-                j = min(int(t // bin_s), n_bins - 1)
-                marks.append(ax.scatter(devs[dv]["x_m"][j], devs[dv]["y_m"][j], marker=st.marker, color=st.color,
-                                        s=70, zorder=5, alpha=1.0 if t0 <= t else 0.35))
-        caption.set_text(f"{summary['scenario']} / {summary['scheduler']}: t = {t0:.0f}-{t1:.0f} s"
-                         + (f"   {', '.join(now)}" if now else ""))
+        marks.extend(_event_marks(ax, devs, events, t0, t1, bin_s, n_bins))
+        caption.set_text(_caption(summary, events, t0, t1))
         return [dots, caption, *labels, *lines, *marks]
 
     return fig, draw, frames
+
+
+def _draw_area(ax: Any, tl: Mapping[str, Any], w: float, h: float) -> None:  # noqa: ANN401
+    """The area's limits, outline and grid, and the access point's star."""
+    ax.set_xlim(-0.03 * w, 1.03 * w)
+    ax.set_ylim(-0.03 * h, 1.03 * h)
+    ax.set_aspect("equal" if max(w, h) / min(w, h) <= 3 else "auto")
+    ax.plot([0, w, w, 0, 0], [0, 0, h, h, 0], color="black", lw=0.8)
+    if tl.get("access_point_m"):
+        ax.scatter(*tl["access_point_m"], marker="*", s=200, color="black", zorder=2)  # as on the fleet map
+    ax.grid(alpha=0.3)
+
+
+def _moved_in(moved: Mapping[int, Counter], k: int, step: int, n_bins: int) -> Counter:
+    """Stages run per (host, executor) in the frame's bins, from bin ``k`` on."""
+    window = Counter()
+    for b in range(k, min(k + step, n_bins)):
+        window.update(moved.get(b, Counter()))
+    return window
+
+
+def _draw_flows(ax: Any, lines: list[Any], window: Counter, pos: Mapping[str, Any], step: int) -> Counter:  # noqa: ANN401
+    """An arrow per host that moved stages to another device (onto ``lines``); stages run per executor."""
+    ran = Counter()
+    for (host, ex), n in window.items():
+        ran[ex] += n
+        if host != ex and host in pos and ex in pos:  # an arrow that stops at the dots' edges
+            lines.append(ax.annotate("", xy=pos[ex], xytext=pos[host], zorder=3, arrowprops={
+                "arrowstyle": "-|>", "color": "#e6550d", "alpha": 0.7, "shrinkA": 9, "shrinkB": 9,
+                "lw": 0.5 + 3.5 * min(1.0, n / (20.0 * step)), "mutation_scale": 12}))
+    return ran
+
+
+def _event_marks(ax: Any, devs: Mapping[str, Any], events: list[tuple[float, str, str]], t0: float,  # noqa: ANN401
+                 t1: float, bin_s: float, n_bins: int) -> list[Any]:
+    """The marker of every event before the frame's end, where its device was; faded before the frame."""
+    marks = []
+    for t, dv, kind in events:
+        if t < t1:
+            st = STYLES[event_class(kind)]
+            j = min(int(t // bin_s), n_bins - 1)
+            marks.append(ax.scatter(devs[dv]["x_m"][j], devs[dv]["y_m"][j], marker=st.marker, color=st.color,
+                                    s=70, zorder=5, alpha=1.0 if t0 <= t else 0.35))
+    return marks
+
+
+def _caption(summary: Mapping[str, Any], events: list[tuple[float, str, str]], t0: float, t1: float) -> str:
+    """The frame's title: scenario, scheduler, its time span and the events within it."""
+    now = [f"{dv} {kind}" for t, dv, kind in events if t0 <= t < t1]
+    return (f"{summary['scenario']} / {summary['scheduler']}: t = {t0:.0f}-{t1:.0f} s"
+            + (f"   {', '.join(now)}" if now else ""))
 
 
 def write_replay(summary: Mapping[str, Any], rows: Iterable[Mapping[str, Any]], path: Path,
