@@ -13,6 +13,7 @@ from cohortsim.core.stats import mean_ci95
 from cohortsim.experiments.compare import compare
 from cohortsim.protocol.registry import SchedulerError
 from tests.clirun import run_cli
+from tests.paths import ROOT
 
 FIGURES = ["success", "offload", "energy", "timeline-auction", "timeline-ga", "fleet-map", "channel"]
 
@@ -229,3 +230,30 @@ def test_a_plugin_is_shown_and_stored_by_its_name(tmp_path, monkeypatch):
     assert list(json.loads((out / "results.json").read_text())["results"]) == ["local", "queue-bids"]
     with pytest.raises(SchedulerError, match="namedplug:QueueBids, namedplug:Same are all named 'queue-bids'"):
         compare(sc, ["namedplug:QueueBids", "namedplug:Same"], [0], jobs=1)
+
+
+@pytest.mark.torch  # the rl scheduler
+def test_rl_without_a_policy_is_skipped_but_rl_given_a_policy_runs(tmp_path, monkeypatch):
+    """With no default policy, rl is left out with a notice; asked for with its own
+    ``policy`` option it is kept, and the folder it names is what it loads."""
+    from cohortsim.experiments.compare import runnable_schedulers
+    from cohortsim.rl import scheduler as rl_scheduler
+
+    shipped = ROOT / "policies" / "cohort-paper"
+    monkeypatch.setattr(rl_scheduler, "DEFAULT_POLICY", "no-such-policy")
+    notes: list[str] = []
+    assert runnable_schedulers(["local", "rl"], notice=notes.append) == ["local"]
+    assert len(notes) == 1 and notes[0].startswith("rl skipped: ")
+    notes.clear()
+    assert runnable_schedulers(["local", "rl"], {"rl": {"policy": str(shipped)}}, notes.append) == ["local", "rl"]
+    assert notes == []
+    with pytest.raises(SchedulerError):  # the user's own policy option: an error, not a skip
+        runnable_schedulers(["rl"], {"rl": {"policy": str(tmp_path / "missing")}}, notes.append)
+
+
+def test_a_bad_option_is_refused_before_the_comparison_folder_is_made(tmp_path):
+    out = tmp_path / "cmp"
+    with pytest.raises(SchedulerError, match="ga"):
+        compare(cs.load_scenario("paper-3robots"), ["local", "ga"], [0], duration_s=5,
+                   options={"ga": {"populaton": 8}}, out_dir=out)
+    assert not out.exists()

@@ -28,7 +28,6 @@ from cohortsim.experiments.compare import compare as run_compare
 from cohortsim.experiments.compare import runnable_schedulers
 from cohortsim.metrics.report import COMPARISON_COLUMNS, comparison_key, comparison_rows
 from cohortsim.metrics.summary import read_summary
-from cohortsim.protocol.registry import make_scheduler
 from cohortsim.report_page import write_report
 
 
@@ -60,9 +59,7 @@ def scheduler_options(items: list[str], schedulers: list[str]) -> dict[str, dict
             raise typer.BadParameter(f"--option must be SCHEDULER.KEY=VALUE with SCHEDULER one of "
                                      f"{', '.join(schedulers)} (got {item!r})")
         out.setdefault(owner, {}).update(parse_options([item[len(owner) + 1:]]))
-    for name, opts in out.items():
-        make_scheduler(name, **opts)  # a bad option fails here, naming the scheduler
-    return out
+    return out  # the library makes each scheduler with its options before anything runs
 
 
 def table_of(data: dict) -> Table:
@@ -104,10 +101,10 @@ def compare(
     names = [s.strip() for s in schedulers.split(",") if s.strip()]
     if not names:
         raise typer.BadParameter("--schedulers is empty")
-    chosen = runnable_schedulers(names, notice=lambda text: print(f"notice: {text}", file=sys.stderr))
+    per_scheduler = scheduler_options(option or [], names)
+    chosen = runnable_schedulers(names, per_scheduler, notice=lambda text: print(f"notice: {text}", file=sys.stderr))
     if not chosen:
         raise typer.BadParameter("no scheduler left to run")
-    per_scheduler = scheduler_options(option or [], chosen)
     if report and out is None:
         raise typer.BadParameter("--report needs --out (the page is written into that folder)")
     sc = apply_sets(load_scenario(scenario), set_)

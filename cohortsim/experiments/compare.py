@@ -125,14 +125,19 @@ def run_key(scenario: Scenario, scheduler: str, seed: int, options: dict[str, An
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def runnable_schedulers(schedulers: Sequence[str], notice: Callable[[str], None] | None = None) -> list[str]:
+def runnable_schedulers(schedulers: Sequence[str], options: dict[str, dict[str, Any]] | None = None,
+                        notice: Callable[[str], None] | None = None) -> list[str]:
     """The schedulers a comparison can run, in the order given: each name is checked here,
-    before anything runs (an unknown one is a SchedulerError), and ``rl`` is left out, and
-    ``notice`` told why, when its default policy cannot be loaded (none there, or unreadable)."""
+    before anything runs (an unknown one is a SchedulerError). ``rl`` with no options of its own
+    is left out, and ``notice`` told why, when its default policy cannot be loaded (none there,
+    or unreadable); given options (``-o rl.policy=PATH``), it is the user's choice, and an
+    error in it is raised like any other. Every chosen scheduler is then made with its options,
+    so a bad option fails here too, naming its scheduler."""
+    options = options or {}
     chosen = []
     for name in schedulers:
         resolve_scheduler(name)
-        if name == "rl":
+        if name == "rl" and not options.get("rl"):
             try:
                 make_scheduler("rl")
             except SchedulerError as exc:
@@ -140,6 +145,7 @@ def runnable_schedulers(schedulers: Sequence[str], notice: Callable[[str], None]
                     notice(f"rl skipped: {exc}")
                 continue
         chosen.append(name)
+    _labels(chosen, {k: v for k, v in _checked_options(schedulers, options).items() if k in chosen})
     return chosen
 
 
@@ -170,6 +176,7 @@ def compare(scenario: Scenario, schedulers: Sequence[str], seeds: Sequence[int],
     """
     if duration_s is not None:
         scenario = with_changes(scenario, {"duration_s": float(duration_s)})
+    _labels(schedulers, _checked_options(schedulers, options or {}))  # bad names and options: before any folder
     if out_dir is None:
         return _compare(scenario, schedulers, seeds, jobs, progress, runs_dir, options, notice, sets)
     out_dir = Path(out_dir)
@@ -190,10 +197,7 @@ def _compare(scenario: Scenario, schedulers: Sequence[str], seeds: Sequence[int]
              options: dict[str, dict[str, Any]] | None, notice: Callable[[str], None] | None,
              sets: Sequence[str] | None) -> Comparison:
     """The runs of a comparison, stored in and resumed from ``runs_dir`` when given."""
-    options = options or {}
-    unknown = sorted(set(options) - set(schedulers))
-    if unknown:
-        raise ValueError(f"options for {', '.join(unknown)}, which is not compared")
+    options = _checked_options(schedulers, options or {})
     labels = _labels(schedulers, options)
     tasks = [(scenario, s, seed, options.get(s, {})) for s in schedulers for seed in seeds]
     out: list[dict[str, Any] | None] = [None] * len(tasks)
@@ -233,6 +237,13 @@ def _compare(scenario: Scenario, schedulers: Sequence[str], seeds: Sequence[int]
     for (_, sched, _, _), res in zip(tasks, out, strict=True):
         results[labels[sched]].append(res)
     return Comparison(scenario.name, list(seeds), results, list(sets) if sets else None, scenario, labels)
+
+
+def _checked_options(schedulers: Sequence[str], options: dict[str, dict[str, Any]]) -> dict[str, dict[str, Any]]:
+    unknown = sorted(set(options) - set(schedulers))
+    if unknown:
+        raise ValueError(f"options for {', '.join(unknown)}, which is not compared")
+    return options
 
 
 def _labels(schedulers: Sequence[str], options: dict[str, dict[str, Any]]) -> dict[str, str]:
