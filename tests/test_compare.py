@@ -257,3 +257,28 @@ def test_a_bad_option_is_refused_before_the_comparison_folder_is_made(tmp_path):
         compare(cs.load_scenario("paper-3robots"), ["local", "ga"], [0], duration_s=5,
                    options={"ga": {"populaton": 8}}, out_dir=out)
     assert not out.exists()
+
+
+@pytest.mark.parametrize("command", [
+    ["compare", "fault-sprint", "--duration", "5"],
+    ["baseline", "fault-sprint", "--duration", "5", "--out", "{tmp}/qos.json"],
+    ["check", "fault-sprint", "--baseline", "{tmp}/qos.json"],
+    ["sweep", "sweeps/offer-rule.yaml", "--out", "{tmp}/rows.csv"],
+    ["train", "fault-sprint", "--out", "{tmp}/policy"],
+])
+def test_every_command_with_a_backend_refuses_an_unknown_one_before_anything_runs(tmp_path, command):
+    from tests.config.test_bad_input import assert_bad, cli
+
+    args = [a.replace("{tmp}", str(tmp_path)) for a in command]
+    res = cli(*args, "--backend", "dask")
+    assert_bad(res, "--backend must be local or ray (got 'dask')", located=False)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.heavy
+def test_compare_on_ray_gives_the_local_results(tmp_path):
+    pytest.importorskip("ray")
+    sc = cs.load_scenario("fault-sprint")
+    local = compare(sc, ["local", "auction"], [0, 1], jobs=2, duration_s=20).to_dict()
+    ray = compare(sc, ["local", "auction"], [0, 1], jobs=2, duration_s=20, backend="ray").to_dict()
+    assert _strip(ray) == _strip(local)

@@ -23,7 +23,7 @@ except ImportError:  # pragma: no cover - depends on the installed typer
 from cohortsim.config.loading import with_changes
 from cohortsim.core.errors import ConfigError, one_line
 from cohortsim.core.version import __version__
-from cohortsim.core.workers import Interrupted, left_blocked
+from cohortsim.core.workers import Interrupted, check_backend, left_blocked
 from cohortsim.protocol.registry import SchedulerError
 
 if TYPE_CHECKING:
@@ -54,6 +54,18 @@ def check_duration(duration: float | None) -> None:
     """``--duration`` must be a finite number > 0 when given."""
     if duration is not None and not (0 < duration < float("inf")):
         raise typer.BadParameter(f"--duration must be a finite number > 0 (got {duration:g})")
+
+
+BackendOption = Annotated[str, typer.Option(help="Where the runs go: local (a process pool) or ray.")]
+RayAddressOption = Annotated[str | None, typer.Option(help="Address of an existing Ray cluster (default: start Ray here with --jobs CPUs).")]
+
+
+def check_backend_flag(backend: str) -> None:
+    """``--backend`` must be local or ray, and ray must be installed, checked before anything runs."""
+    try:
+        check_backend(backend)
+    except ValueError as exc:
+        raise typer.BadParameter(str(exc).replace("backend must", "--backend must", 1)) from None
 
 
 SET_HELP = ("Change a scenario field, PATH=VALUE (repeatable), e.g. --set protocol.offer=processor "

@@ -15,8 +15,11 @@ from rich.table import Table
 from cohortsim.api import write_run_figures
 from cohortsim.cli import (
     SET_HELP,
+    BackendOption,
+    RayAddressOption,
     app,
     apply_sets,
+    check_backend_flag,
     check_duration,
     reports_interrupts,
 )
@@ -94,9 +97,12 @@ def compare(
     report: Annotated[bool, typer.Option("--report", help="Also write --out/report.html, one self-contained page.")] = False,
     force: Annotated[bool, typer.Option("--force", help="Write into --out even if it holds files cohortsim compare did not write.")] = False,
     figures: Annotated[bool, typer.Option("--figures/--no-figures", help="Draw the figures into --out (PNG + SVG; `cohortsim plot` draws them later).")] = True,
+    backend: BackendOption = "local",
+    ray_address: RayAddressOption = None,
 ) -> None:
     """Run every scheduler x seed in parallel and print the paper-shaped table."""
     check_duration(duration)
+    check_backend_flag(backend)
     seed_list = parse_seeds(seeds)
     names = [s.strip() for s in schedulers.split(",") if s.strip()]
     if not names:
@@ -112,7 +118,8 @@ def compare(
         result = run_compare(sc, chosen, seed_list, jobs=jobs or os.cpu_count(), duration_s=duration,
                              progress=lambda k, n: bar.update(k), options=per_scheduler,
                              notice=lambda text: bar.note(text), out_dir=out, force=force,
-                             report=report, sets=set_, figures=figures)
+                             report=report, sets=set_, figures=figures, backend=backend,
+                             ray_address=ray_address)
     data = result.to_dict()
     if json_out:
         sys.stdout.write(json.dumps(data) + "\n")

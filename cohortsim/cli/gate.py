@@ -12,7 +12,16 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from cohortsim.cli import SET_HELP, app, apply_sets, check_duration, reports_interrupts
+from cohortsim.cli import (
+    SET_HELP,
+    BackendOption,
+    RayAddressOption,
+    app,
+    apply_sets,
+    check_backend_flag,
+    check_duration,
+    reports_interrupts,
+)
 from cohortsim.cli.compare import parse_seeds
 from cohortsim.cli.progress import RunProgress
 from cohortsim.config import bounded
@@ -73,17 +82,20 @@ def baseline(
     seeds: Annotated[str, typer.Option(help="N (seeds 0..N-1) or a comma list.")] = "3",
     duration: Annotated[float | None, typer.Option(help="Simulated seconds (default: the scenario's).")] = None,
     jobs: Annotated[int | None, typer.Option(help="Worker processes.", min=1)] = None,
+    backend: BackendOption = "local",
+    ray_address: RayAddressOption = None,
     out: Annotated[Path, typer.Option(help="Baseline file to write.")] = Path("qos.json"),
     set_: Annotated[list[str] | None, typer.Option("--set", help=SET_HELP)] = None,
     force: Annotated[bool, typer.Option("--force", help="Replace --out even if it is not a baseline cohortsim wrote.")] = False,
 ) -> None:
     """Record per-robot success, p95 latency, energy and SoC drop (with their spread)."""
+    check_backend_flag(backend)
     atomic.check_file_target(out, force, atomic.starts_with('{\n  "kind": "' + BASELINE_KIND + '"'), "baseline")
     sc = _scenario(scenario, duration, set_)
     labels, seed_list = _labels(schedulers), parse_seeds(seeds)
     with RunProgress("baseline", len(set(labels.values())) * len(seed_list)) as bar:
         data = make_baseline(sc, labels, seed_list, jobs=jobs or os.cpu_count(),
-                             progress=lambda k, n: bar.update(k))
+                             progress=lambda k, n: bar.update(k), backend=backend, ray_address=ray_address)
     out.parent.mkdir(parents=True, exist_ok=True)
     atomic.write_text(out, json.dumps(data, indent=2) + "\n")
     typer.echo(f"wrote {out}: {', '.join(data['schedulers'])} on {sc.name}, seeds {data['seeds']}")
@@ -98,12 +110,15 @@ def check_cmd(
     schedulers: Annotated[str | None, typer.Option(help="Replace a baseline entry: label=scheduler,... (default: as recorded).")] = None,
     duration: Annotated[float | None, typer.Option(help="Must match the baseline's duration.")] = None,
     jobs: Annotated[int | None, typer.Option(help="Worker processes.", min=1)] = None,
+    backend: BackendOption = "local",
+    ray_address: RayAddressOption = None,
     junit: Annotated[Path | None, typer.Option(help="Also write JUnit XML here.")] = None,
     set_: Annotated[list[str] | None, typer.Option("--set", help=SET_HELP)] = None,
     allow_plugins: Annotated[bool, typer.Option("--allow-plugins", help="Import the module:Class schedulers the baseline names (this runs their code).")] = False,
 ) -> None:
     """Rerun with the baseline's seeds; exit 0 (pass), 1 (regression), 2 (bad input)."""
     tol = _tolerance(tolerance)
+    check_backend_flag(backend)
     if not baseline_file.exists():
         raise ConfigError([f"baseline not found: {baseline_file}"])
     text = bounded.read_text(baseline_file)
@@ -120,7 +135,7 @@ def check_cmd(
     impls = {**{k: v["scheduler"] for k, v in data["schedulers"].items()}, **(replaced or {})}
     with RunProgress("check", len(set(impls.values())) * len(data["seeds"])) as bar:
         findings = check(data, sc, tol, replaced, jobs=jobs or os.cpu_count(),
-                         progress=lambda k, n: bar.update(k))
+                         progress=lambda k, n: bar.update(k), backend=backend, ray_address=ray_address)
     table = Table(title=f"QoS check: {sc.name} against {baseline_file} (seeds {data['seeds']})")
     for col in ("scheduler", "robot", "metric", "baseline", "now", "paired change", "spread", "limit", "verdict"):
         table.add_column(col, justify="left" if col in ("scheduler", "robot", "metric", "verdict") else "right")

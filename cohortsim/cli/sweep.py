@@ -7,7 +7,14 @@ from typing import Annotated
 
 import typer
 
-from cohortsim.cli import app, check_duration, reports_interrupts
+from cohortsim.cli import (
+    BackendOption,
+    RayAddressOption,
+    app,
+    check_backend_flag,
+    check_duration,
+    reports_interrupts,
+)
 from cohortsim.cli.progress import RunProgress
 from cohortsim.config.loading import validate_scenario
 from cohortsim.core import atomic
@@ -22,21 +29,15 @@ from cohortsim.experiments.sweep.spec import load_sweep
 def sweep(
     sweep_file: Annotated[Path, typer.Argument(help="Sweep YAML (base scenario, parameters, schedulers, seeds).")],
     jobs: Annotated[int | None, typer.Option(help="Worker processes (default: the core count).", min=1)] = None,
-    backend: Annotated[str, typer.Option(help="local (process pool) or ray.")] = "local",
-    ray_address: Annotated[str | None, typer.Option(help="Address of an existing Ray cluster (default: start a local one).")] = None,
+    backend: BackendOption = "local",
+    ray_address: RayAddressOption = None,
     out: Annotated[Path | None, typer.Option(help="Rows file (CSV); default results/<sweep name>.csv. Rerunning resumes it.")] = None,
     dry_run: Annotated[bool, typer.Option("--dry-run", help="List the points and the runs, and run nothing.")] = False,
     allow_plugins: Annotated[bool, typer.Option("--allow-plugins", help="Import the module:Class schedulers the sweep file names (this runs their code).")] = False,
 ) -> None:
     """Run every point x scheduler x seed; append one row per run as it finishes."""
 
-    if backend not in ("local", "ray"):
-        raise typer.BadParameter(f"--backend must be local or ray (got {backend!r})")
-    if backend == "ray":
-        try:
-            import ray  # noqa: F401
-        except ImportError:
-            raise typer.BadParameter("--backend ray needs the ray extra: pip install 'cohortsim[ray]'") from None
+    check_backend_flag(backend)
     spec, base, resolved = load_sweep(sweep_file, plugins="import" if allow_plugins else "refuse")
     rows_path = out or Path("results") / f"{spec.name}.csv"
     if dry_run:

@@ -2,14 +2,24 @@
 
 from __future__ import annotations
 
+import os
 import shlex
 import sys
+from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from cohortsim.cli import SET_HELP, app, apply_sets, reports_interrupts
+from cohortsim.cli import (
+    SET_HELP,
+    BackendOption,
+    RayAddressOption,
+    app,
+    apply_sets,
+    check_backend_flag,
+    reports_interrupts,
+)
 from cohortsim.cli.progress import RunProgress
 from cohortsim.config.loading import load_scenario
 from cohortsim.core import atomic
@@ -138,9 +148,14 @@ def train(
     awr_epochs: Annotated[int, typer.Option(help="Phase B critic and actor epochs.")] = 10,
     quiet: Annotated[bool, typer.Option("--quiet", help="No progress output.")] = False,
     set_: Annotated[list[str] | None, typer.Option("--set", help=SET_HELP)] = None,
+    jobs: Annotated[int | None, typer.Option(help="Processes for the held-out evaluation runs (default: the core count); training itself is one process.", min=1)] = None,
+    backend: BackendOption = "local",
+    ray_address: RayAddressOption = None,
 ) -> None:
     """Train the hybrid-RL policy: behaviour cloning, AWR, then MAPPO with Lagrangian duals."""
     from cohortsim.rl.trainer import PHASES  # torch: only for training
+
+    check_backend_flag(backend)
 
     _check_positive({"--episode-s": episode_s, "--collect-duration": collect_duration,
                      "--eval-duration": eval_duration, "--dual-lr": dual_lr, "--horizon-s": horizon_s})
@@ -159,6 +174,7 @@ def train(
         episode_s=episode_s, miss_limit=miss_limit, eval_seeds=eval_seeds, eval_duration=eval_duration,
         bc_epochs=bc_epochs, awr_epochs=awr_epochs, decisions_per_update=decisions_per_update,
         dual_lr=dual_lr, dual_kp=dual_kp, dual_kd=dual_kd, dual_cap=dual_cap, horizon_s=horizon_s)
+    settings = replace(settings, eval_jobs=jobs or os.cpu_count(), backend=backend, ray_address=ray_address)
     trainer = _run(settings, out, updates, quiet, resume)
     _print_results(trainer, out)
 

@@ -23,7 +23,7 @@ from cohortsim.core import atomic
 from cohortsim.core.errors import ConfigError
 from cohortsim.core.stats import mean_ci95
 from cohortsim.core.version import __version__
-from cohortsim.core.workers import Interrupted, run_all
+from cohortsim.core.workers import Interrupted, check_backend, run_all
 from cohortsim.metrics.summary import read_summary
 from cohortsim.protocol.registry import (
     SchedulerError,
@@ -125,6 +125,15 @@ def run_key(scenario: Scenario, scheduler: str, seed: int, options: dict[str, An
     return hashlib.sha256(text.encode()).hexdigest()
 
 
+@dataclass(frozen=True)
+class Workers:
+    """Where a comparison's runs go: ``jobs`` processes here, or Ray tasks (``backend``)."""
+
+    jobs: int | None = None
+    backend: str = "local"
+    ray_address: str | None = None
+
+
 def runnable_schedulers(schedulers: Sequence[str], options: dict[str, dict[str, Any]] | None = None,
                         notice: Callable[[str], None] | None = None) -> list[str]:
     """The schedulers a comparison can run, in the order given: each name is checked here,
@@ -156,8 +165,11 @@ def compare(scenario: Scenario, schedulers: Sequence[str], seeds: Sequence[int],
             options: dict[str, dict[str, Any]] | None = None,
             notice: Callable[[str], None] | None = None,
             out_dir: Path | None = None, force: bool = False, report: bool = False, figures: bool = True,
-            sets: Sequence[str] | None = None) -> Comparison:
-    """Run every scheduler x seed; ``jobs`` worker processes (default: the core count).
+            sets: Sequence[str] | None = None, backend: str = "local",
+            ray_address: str | None = None) -> Comparison:
+    """Run every scheduler x seed; ``jobs`` worker processes (default: the core count), or Ray
+    tasks with ``backend="ray"`` (on the cluster at ``ray_address``, or a Ray started here):
+    the results are the same wherever the runs go.
     ``options`` gives a scheduler its options by name (``{"ga": {"population": 64}}``);
     ``sets`` records the ``--set`` changes the scenario carries.
 
@@ -177,12 +189,14 @@ def compare(scenario: Scenario, schedulers: Sequence[str], seeds: Sequence[int],
     if duration_s is not None:
         scenario = with_changes(scenario, {"duration_s": float(duration_s)})
     _labels(schedulers, _checked_options(schedulers, options or {}))  # bad names and options: before any folder
+    check_backend(backend)
+    where = Workers(jobs, backend, ray_address)
     if out_dir is None:
-        return _compare(scenario, schedulers, seeds, jobs, progress, runs_dir, options, notice, sets)
+        return _compare(scenario, schedulers, seeds, where, progress, runs_dir, options, notice, sets)
     out_dir = Path(out_dir)
     atomic.claim(out_dir, "comparison", force)
     with atomic.locked(out_dir):
-        result = _compare(scenario, schedulers, seeds, jobs, progress, out_dir / "runs", options, notice, sets)
+        result = _compare(scenario, schedulers, seeds, where, progress, out_dir / "runs", options, notice, sets)
         total = len(schedulers) * len(seeds)
         try:
             result.write(out_dir, report=report, figures=figures)
@@ -192,7 +206,7 @@ def compare(scenario: Scenario, schedulers: Sequence[str], seeds: Sequence[int],
     return result
 
 
-def _compare(scenario: Scenario, schedulers: Sequence[str], seeds: Sequence[int], jobs: int | None,  # noqa: PLR0913
+def _compare(scenario: Scenario, schedulers: Sequence[str], seeds: Sequence[int], where: Workers,  # noqa: PLR0913
              progress: Callable[[int, int], None] | None, runs_dir: Path | None,
              options: dict[str, dict[str, Any]] | None, notice: Callable[[str], None] | None,
              sets: Sequence[str] | None) -> Comparison:
@@ -227,7 +241,8 @@ def _compare(scenario: Scenario, schedulers: Sequence[str], seeds: Sequence[int]
             progress(sum(r is not None for r in out), len(tasks))
 
     try:
-        run_all(_one, [tasks[i] for i in todo], jobs=jobs, on_result=finished)
+        run_all(_one, [tasks[i] for i in todo], jobs=where.jobs, on_result=finished, backend=where.backend,
+                ray_address=where.ray_address)
     except Interrupted as stop:
         done = resumed + stop.done
         kept = (f"{done} kept in {runs_dir}; run the same command again to resume"

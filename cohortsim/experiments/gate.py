@@ -62,10 +62,12 @@ def _stats(values: list[float]) -> dict[str, Any]:
 
 
 def _collect(scenario: Scenario, schedulers: dict[str, str], seeds: list[int],
-             jobs: int | None, progress: Progress = None) -> dict[str, dict[str, dict[str, list[float]]]]:
+             jobs: int | None, progress: Progress = None, backend: str = "local",
+             ray_address: str | None = None) -> dict[str, dict[str, dict[str, list[float]]]]:
     """label -> robot -> metric -> per-seed values."""
     impls = list(dict.fromkeys(schedulers.values()))
-    result = compare(scenario, impls, seeds, jobs=jobs, progress=progress)
+    result = compare(scenario, impls, seeds, jobs=jobs, progress=progress, backend=backend,
+                     ray_address=ray_address)
     out: dict[str, dict[str, dict[str, list[float]]]] = {}
     for label, impl in schedulers.items():
         per_seed = [robot_metrics(s) for s in result.results[result.names[impl]]]
@@ -75,10 +77,12 @@ def _collect(scenario: Scenario, schedulers: dict[str, str], seeds: list[int],
 
 
 def make_baseline(scenario: Scenario, schedulers: dict[str, str], seeds: list[int],
-                  jobs: int | None = None, progress: Progress = None) -> dict[str, Any]:
+                  jobs: int | None = None, progress: Progress = None, backend: str = "local",
+                  ray_address: str | None = None) -> dict[str, Any]:
     """A QoS baseline: each scheduler (by label) run on each seed, its gated metrics per robot
-    and seed, and the fingerprint of the scenario they were recorded on."""
-    values = _collect(scenario, schedulers, seeds, jobs, progress)
+    and seed, and the fingerprint of the scenario they were recorded on. ``backend="ray"``
+    runs them as Ray tasks; the baseline is the same."""
+    values = _collect(scenario, schedulers, seeds, jobs, progress, backend, ray_address)
     return {
         "kind": BASELINE_KIND, "schema_version": SCHEMA_VERSION, "cohortsim_version": __version__,
         "scenario": scenario.name, "scenario_fingerprint": fingerprint(scenario),
@@ -203,7 +207,7 @@ class Finding:
 
 def check(baseline: dict[str, Any], scenario: Scenario, tolerance: dict[str, float],
           schedulers: dict[str, str] | None = None, jobs: int | None = None,
-          progress: Progress = None) -> list[Finding]:
+          progress: Progress = None, backend: str = "local", ray_address: str | None = None) -> list[Finding]:
     """Rerun the baseline's schedulers (or replacements, by label) on its seeds and compare."""
     labels = {label: entry["scheduler"] for label, entry in baseline["schedulers"].items()}
     if schedulers:
@@ -212,7 +216,7 @@ def check(baseline: dict[str, Any], scenario: Scenario, tolerance: dict[str, flo
             raise ConfigError([f"--schedulers: {', '.join(sorted(unknown))} not in the baseline "
                                f"(it has {', '.join(labels)})"])
         labels.update(schedulers)
-    values = _collect(scenario, labels, list(baseline["seeds"]), jobs, progress)
+    values = _collect(scenario, labels, list(baseline["seeds"]), jobs, progress, backend, ray_address)
     findings = []
     for label, entry in baseline["schedulers"].items():
         for robot, metrics in entry["robots"].items():
