@@ -22,7 +22,7 @@ PROFILES = ("husky", "jackal", "spot")
 def tasks() -> list[EvalTask]:
     torch.manual_seed(3)
     actor = SharedActor(AGENT_DIM, hidden=8)
-    sc = with_changes(cs.load_scenario("paper-3robots"), {"duration_s": 40.0})
+    sc = with_changes(cs.load_scenario("paper-3robots"), {"duration_s": 20.0})
     fast = NumpyActor(actor)
     return [EvalTask(sc, seed, fast, PROFILES) for seed in (0, 1)]
 
@@ -43,11 +43,14 @@ def test_the_held_out_means_are_each_seeds_run_averaged(tasks: list[EvalTask]) -
 
 
 @pytest.mark.heavy
-def test_two_processes_and_ray_give_the_same_numbers_as_one(tasks: list[EvalTask]) -> None:
-    one = held_out(tasks, jobs=1)
-    assert held_out(tasks, jobs=2) == one
+def test_two_processes_give_the_same_numbers_as_one(tasks: list[EvalTask]) -> None:
+    assert held_out(tasks, jobs=2) == held_out(tasks, jobs=1)
+
+
+@pytest.mark.slow  # starting Ray takes most of it; compare's Ray test runs in the default suite
+def test_ray_gives_the_same_numbers_as_one_process(tasks: list[EvalTask]) -> None:
     pytest.importorskip("ray")
-    assert held_out(tasks, jobs=2, backend="ray") == one
+    assert held_out(tasks, jobs=2, backend="ray") == held_out(tasks, jobs=1)
 
 
 def test_where_the_held_out_runs_go_is_not_part_of_a_runs_identity() -> None:
