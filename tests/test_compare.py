@@ -282,3 +282,15 @@ def test_compare_on_ray_gives_the_local_results(tmp_path):
     local = compare(sc, ["local", "auction"], [0, 1], jobs=2, duration_s=20).to_dict()
     ray = compare(sc, ["local", "auction"], [0, 1], jobs=2, duration_s=20, backend="ray").to_dict()
     assert _strip(ray) == _strip(local)
+
+
+def test_a_rerun_into_the_folder_leaves_no_figure_of_the_earlier_comparison(tmp_path):
+    out = tmp_path / "cmp"
+    sc = cs.load_scenario("fault-sprint")
+    compare(sc, ["local", "ga"], [0], duration_s=10, out_dir=out)
+    assert (out / "timeline-ga.png").exists()
+    (out / "notes.txt").write_text("mine")  # a file of the user's, not a figure
+    compare(sc, ["local", "auction"], [0], duration_s=10, out_dir=out)
+    figures = sorted(p.name for p in out.glob("*.png"))
+    assert "timeline-ga.png" not in figures and not (out / "timeline-ga.svg").exists()
+    assert "timeline-auction.png" in figures and (out / "notes.txt").read_text() == "mine"

@@ -71,6 +71,7 @@ class Comparison:
             from cohortsim.plots import write_all  # matplotlib: only when figures are drawn
 
             written = write_all(self.to_dict(), out)
+            _drop_stale_figures(out, written)
         if report:
             written.append(write_report(out))
         return written
@@ -132,6 +133,23 @@ class Workers:
     jobs: int | None = None
     backend: str = "local"
     ray_address: str | None = None
+
+
+FIGURE_PATTERNS = ("timeline-*", "fleet-map", "fleet-map-*", "channel")
+"""The comparison figures whose set depends on the results (the schedulers compared, whether
+their events agree, whether the runs have a channel series)."""
+
+
+def _drop_stale_figures(out: Path, written: Sequence[Path]) -> None:
+    """Remove the figures an earlier comparison drew into ``out`` that this one did not (a
+    scheduler no longer compared, per-scheduler fleet maps now drawn as one), so the folder and
+    its report page show these results only."""
+    keep = {p.name for p in written}
+    for pattern in FIGURE_PATTERNS:
+        for ext in ("png", "svg"):
+            for path in out.glob(f"{pattern}.{ext}"):
+                if path.name not in keep:
+                    path.unlink()
 
 
 def runnable_schedulers(schedulers: Sequence[str], options: dict[str, dict[str, Any]] | None = None,
