@@ -285,12 +285,20 @@ def test_compare_on_ray_gives_the_local_results(tmp_path):
 
 
 def test_a_rerun_into_the_folder_leaves_no_figure_of_the_earlier_comparison(tmp_path):
-    out = tmp_path / "cmp"
-    sc = cs.load_scenario("fault-sprint")
-    compare(sc, ["local", "ga"], [0], duration_s=10, out_dir=out)
-    assert (out / "timeline-ga.png").exists()
-    (out / "notes.txt").write_text("mine")  # a file of the user's, not a figure
-    compare(sc, ["local", "auction"], [0], duration_s=10, out_dir=out)
-    figures = sorted(p.name for p in out.glob("*.png"))
-    assert "timeline-ga.png" not in figures and not (out / "timeline-ga.svg").exists()
-    assert "timeline-auction.png" in figures and (out / "notes.txt").read_text() == "mine"
+    """What an earlier comparison drew and this one did not (a scheduler no longer compared,
+    per-scheduler fleet maps now one map) goes; this one's figures and the user's files stay."""
+    from cohortsim.experiments.compare import _drop_stale_figures
+
+    old = ["timeline-ga", "timeline-auction", "fleet-map-local", "fleet-map-auction", "channel", "success"]
+    for stem in old:
+        for ext in ("png", "svg"):
+            (tmp_path / f"{stem}.{ext}").write_text("figure")
+    (tmp_path / "notes.png").write_text("mine")
+    written = [tmp_path / f"{stem}.{ext}" for stem in ("timeline-auction", "fleet-map", "success")
+               for ext in ("png", "svg")]
+    for p in written:
+        p.write_text("new")
+    _drop_stale_figures(tmp_path, written)
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "fleet-map.png", "fleet-map.svg", "notes.png", "success.png", "success.svg",
+        "timeline-auction.png", "timeline-auction.svg"]
