@@ -331,12 +331,33 @@ class Trainer:
 
     def _ppo(self, rows: dict[str, np.ndarray], nxt_obs: np.ndarray, nxt_mask: np.ndarray) -> None:
         """One PPO update on a batch of the fleet's decisions, then one dual step."""
-        cfg, w = self.s.ppo, self.s.reward
-        team = w.value(rows["successes"], rows["misses"], rows["energy_j"].sum(-1))
+        cfg = self.s.ppo
+        team = self.s.reward.value(rows["successes"], rows["misses"], rows["energy_j"].sum(-1))
         s = torch.as_tensor(states(rows))
         s_next = torch.as_tensor(global_state(list(nxt_obs), list(nxt_mask))).unsqueeze(0)
-        s_all = torch.cat([s, s_next])
         self.critic.norm.update(s)
+        adv, ret, costs, ret_c, cost_part = self._advantages(rows, team, s, torch.cat([s, s_next]))
+        batch = {"obs": torch.as_tensor(rows["obs"]), "mask": torch.as_tensor(rows["mask"]),
+                 "winner": torch.as_tensor(rows["winner"]), "logp": torch.as_tensor(rows["logp"], dtype=torch.float32),
+                 "host": torch.as_tensor(rows["host"]),
+                 "adv": torch.as_tensor(adv, dtype=torch.float32),
+                 "ret": torch.as_tensor(ret, dtype=torch.float64),
+                 "ret_c": torch.as_tensor(ret_c, dtype=torch.float64), "state": s}
+        logs = ppo_update(self.actor, self.critic, self.vnorm, self.opts, batch, cfg, self._shuffle,
+                          self.slot_ids, cost_part)
+        # for the log: the team reward less the constraints' prices (the prices before this step)
+        row, measured = self._log_row(rows, team, team - costs @ self.duals.lambdas(), logs)
+        self.duals.step(cfg, *measured)
+        self.update += 1
+        self.log.append(row)
+        self._keep()
+        self.progress("update", row)
+
+    def _advantages(self, rows: dict[str, np.ndarray], team: np.ndarray, s: torch.Tensor,
+                    s_all: torch.Tensor) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, Any]:
+        """GAE of the reward and of each constraint's cost, combined at the current prices:
+        (advantage, reward returns, costs, cost returns, the cost critic and its normaliser)."""
+        cfg = self.s.ppo
         discount = None if cfg.horizon_s is None else time_discounts(rows["time_s"], cfg.horizon_s)
         with torch.no_grad():
             v = self._values(self.critic, self.vnorm, s_all)
@@ -355,18 +376,13 @@ class Trainer:
                                                       cfg.lam, discount)
             self.cost_vnorm.update(torch.as_tensor(ret_c))
             cost_part = (self.cost_critic, self.cost_vnorm)
-        lambdas = self.duals.lambdas()
-        adv = combined_advantage(adv_r, adv_c, lambdas)
-        r = team - costs @ lambdas  # for the log: the team reward less the constraints' prices
-        batch = {"obs": torch.as_tensor(rows["obs"]), "mask": torch.as_tensor(rows["mask"]),
-                 "winner": torch.as_tensor(rows["winner"]), "logp": torch.as_tensor(rows["logp"], dtype=torch.float32),
-                 "host": torch.as_tensor(rows["host"]),
-                 "adv": torch.as_tensor(adv, dtype=torch.float32),
-                 "ret": torch.as_tensor(ret, dtype=torch.float64),
-                 "ret_c": torch.as_tensor(ret_c, dtype=torch.float64), "state": s}
-        logs = ppo_update(self.actor, self.critic, self.vnorm, self.opts, batch, cfg, self._shuffle,
-                          self.slot_ids, cost_part)
-        # constraint values over the batch's window
+        return combined_advantage(adv_r, adv_c, self.duals.lambdas()), ret, costs, ret_c, cost_part
+
+    def _log_row(self, rows: dict[str, np.ndarray], team: np.ndarray, r: np.ndarray,
+                 logs: dict[str, float]) -> tuple[dict[str, Any], tuple[Any, ...]]:
+        """The update's log row, and the constraints measured over the batch's window (the
+        duals' step arguments: power per device, the miss share, per pipeline, per host)."""
+        w = self.s.reward
         t = rows["time_s"]
         span = max(float(t[-1] - t[0]), 1e-9)
         energy_w = {k: float(rows["energy_j"][:, i].sum()) / span for i, k in enumerate(self.slot_ids)}
@@ -399,11 +415,7 @@ class Trainer:
             row[f"lambda_miss_{k}"] = lam
         for k, lam in self.duals.host.items():
             row[f"lambda_host_{k}"] = lam
-        self.duals.step(cfg, energy_w, 1.0 - success if resolved else float("nan"), pipe_miss, host_miss)
-        self.update += 1
-        self.log.append(row)
-        self._keep()
-        self.progress("update", row)
+        return row, (energy_w, 1.0 - success if resolved else float("nan"), pipe_miss, host_miss)
 
     @staticmethod
     def _values(critic: Critic, vnorm: RunningNorm, s: torch.Tensor) -> np.ndarray:
