@@ -47,6 +47,22 @@ def _interrupt(proc: subprocess.Popen, times: int = 1) -> tuple[int, str, float]
     return proc.returncode, err, time.monotonic() - t0
 
 
+@pytest.mark.slow  # starting Ray and a first run: about half a minute
+def test_ctrl_c_on_compare_on_ray_keeps_finished_runs(tmp_path):
+    pytest.importorskip("ray")
+    out = tmp_path / "cmp"
+    proc = _start([*COMPARE, "--backend", "ray", "--out", str(out)], tmp_path)
+    _wait_for(lambda: len(list((out / "runs").glob("*.json"))) >= 1 if (out / "runs").is_dir() else False,
+              timeout_s=180)
+    rc, err, took = _interrupt(proc)
+    assert rc == 130 and took < 10.0, (rc, took, err)
+    kept = len(list((out / "runs").glob("*.json")))
+    assert err.strip().splitlines()[-1] == (f"interrupted: {kept} of 12 runs finished; {kept} kept in "
+                                            f"{out / 'runs'}; run the same command again to resume"), err
+    assert "Traceback" not in err and "INFO" not in err  # Ray's start-up notes are kept quiet
+    _wait_for(lambda: subprocess.run(["pgrep", "-g", str(proc.pid)], capture_output=True).returncode != 0, 20)
+
+
 @pytest.mark.parametrize("times", [pytest.param(1, marks=pytest.mark.slow), 2])  # one Ctrl-C: a minute
 def test_ctrl_c_on_compare_keeps_finished_runs_and_a_rerun_resumes(tmp_path, times):
     out = tmp_path / "cmp"

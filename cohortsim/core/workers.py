@@ -13,6 +13,7 @@ on where it ran (every run is seeded from its task alone).
 
 from __future__ import annotations
 
+import logging
 import os
 import signal
 import threading
@@ -172,7 +173,9 @@ def _run_all_ray(fn: Callable[[T], R], tasks: Sequence[T], jobs: int | None,
     total, done = len(tasks), 0
     started = not ray.is_initialized()
     if started:
-        kwargs: dict[str, Any] = {"log_to_driver": False, "include_dashboard": False}
+        # Ray's own start-up notes would break the one-line progress and error output
+        kwargs: dict[str, Any] = {"log_to_driver": False, "include_dashboard": False,
+                                  "logging_level": logging.ERROR}
         if address:
             kwargs["address"] = address
         elif jobs:
