@@ -7,7 +7,7 @@ energy, heat and utilisation exactly over the segment that just ended.
 
 from __future__ import annotations
 
-import math
+from math import exp as _exp
 
 import simpy
 
@@ -93,6 +93,8 @@ class Device:
         self._t = 0.0
         self._dist = mobility.state(0.0)[2]
         self._moves = not isinstance(mobility, Static)  # a static device travels no distance
+        self._distance_m = mobility.distance_m
+        self._drains = not self.battery.mains  # mains-powered nodes keep their charge
         self.gpu_busy_s = 0.0
         self.cpu_util_s = 0.0
         self.compute_j = 0.0
@@ -139,25 +141,32 @@ class Device:
         self.power_w = self.compute_w + self.radio_w + (self._platform if self.platform_on else 0.0)
 
     def advance(self, now: float) -> None:
-        """Integrate energy, heat and utilisation over [last change, now] at constant power."""
+        """Integrate energy, heat and utilisation over [last change, now] at constant power.
+
+        The hot path's most frequent call (about 7 integrations a stage): the thermal step, the
+        battery drain and the waypoint distance are written out here, with the same float
+        operations in the same order as ``Thermal.advance``, ``Battery.drain`` and
+        ``WaypointPath.distance_m``."""
         dt = now - self._t
         if dt <= 0.0:
             return
         self._t = now
         self.gpu_busy_s += self.gpu_util * dt
         self.cpu_util_s += self.cpu_util * dt
-        self.thermal.advance(dt, self.heat_w)
+        th = self.thermal  # Thermal.advance
+        t_inf = th.ambient_c + self.heat_w * th.r_th
+        th.temp_c = t_inf + (th.temp_c - t_inf) * _exp(-dt / th.tau_s)
         joules = self.power_w * dt
         if self._moves:
-            dist = self.mobility.distance_m(now)
+            dist = self._distance_m(now)
             if self.platform_on:
                 joules += self._motion * (dist - self._dist)
             self._dist = dist
         self.compute_j += self.compute_w * dt
         self.total_j += joules
-        self.battery.drain(joules)  # a call per event: 1 % of a mission's wall time, measured
-        w = 1.0 - math.exp(-dt / POWER_EWMA_S)
-        self.mean_power_w += w * (joules / dt - self.mean_power_w)
+        if self._drains:  # Battery.drain
+            self.battery.energy_j -= joules
+        self.mean_power_w += (1.0 - _exp(-dt / POWER_EWMA_S)) * (joules / dt - self.mean_power_w)
 
     def enqueue(self, processor: str, mean_s: float, stage: str | None = None, callback_s: float = 0.0) -> None:
         """A stage now waits for or runs on ``processor``: it counts in the queue length and its

@@ -134,8 +134,12 @@ class WaypointPath(Mobility):
             cycles, t = divmod(t, self.cycle_s)
         elif t >= self.cycle_s:
             return self._end[2]
-        leg = self._leg(t)
-        return leg.d0 + leg.fraction(t) * leg.length + cycles * self.cycle_m
+        leg = self.legs[self._i]
+        if not leg.t0 <= t <= leg.t1:  # the current leg answers most queries: _leg keeps it
+            leg = self._leg(t)
+        f = (t - leg.t0) * leg._inv_span  # Leg.fraction, written out (once per energy event)
+        f = 0.0 if f < 0.0 else 1.0 if f > 1.0 else f
+        return leg.d0 + f * leg.length + cycles * self.cycle_m
 
 
 class RandomWaypoint(Mobility):

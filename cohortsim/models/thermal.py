@@ -15,17 +15,18 @@ from cohortsim.config.device import ThermalSpec
 class Thermal:
     """Temperature state of one device."""
 
-    __slots__ = ("_amb", "_r", "_tau", "_thr", "_slope", "_cap", "temp_c")
+    __slots__ = ("ambient_c", "r_th", "tau_s", "_thr", "_slope", "_cap", "temp_c")
 
     def __init__(self, spec: ThermalSpec) -> None:
-        self._amb, self._r, self._tau = spec.ambient_c, spec.r_th_k_per_w, spec.tau_s
+        self.ambient_c, self.r_th, self.tau_s = spec.ambient_c, spec.r_th_k_per_w, spec.tau_s
         self._thr, self._slope, self._cap = spec.throttle_c, spec.slowdown_per_c, spec.max_slowdown
         self.temp_c = spec.ambient_c
 
     def advance(self, dt: float, heat_w: float) -> None:
-        """Move the temperature forward by dt seconds under constant heat_w."""
-        t_inf = self._amb + heat_w * self._r
-        self.temp_c = t_inf + (self.temp_c - t_inf) * math.exp(-dt / self._tau)
+        """Move the temperature forward by dt seconds under constant heat_w (``Device.advance``
+        has this step written out)."""
+        t_inf = self.ambient_c + heat_w * self.r_th
+        self.temp_c = t_inf + (self.temp_c - t_inf) * math.exp(-dt / self.tau_s)
 
 
     def slowdown(self) -> float:
