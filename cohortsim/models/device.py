@@ -140,6 +140,22 @@ class Device:
         self.platform_on = self.present and not self.dead_battery
         self.power_w = self.compute_w + self.radio_w + (self._platform if self.platform_on else 0.0)
 
+    def _load_changed(self) -> None:
+        """``_recompute`` after only ``n_cpu`` or ``n_gpu`` moved: the same formulas, minus the
+        terms that stand (the radio's, kept by ``radio``, and the platform's, moved only by
+        ``set_state``). A device that is off draws nothing from its processors: nothing moves."""
+        if self.alive and self.present:
+            n_cpu, n_gpu = self.n_cpu, self.n_gpu
+            cores, gpus = self._cpu_slots, self._gpu_slots
+            util = (self._cpu_base + (n_cpu if n_cpu < cores else cores) / cores
+                    + self._cpu_per_gpu * n_gpu)
+            self.cpu_util = util if util < 1.0 else 1.0
+            self.gpu_util = (n_gpu if n_gpu < gpus else gpus) / gpus
+            heat = self._cpu_idle + self._cpu_dyn * self.cpu_util + self._gpu_idle + self._gpu_dyn * self.gpu_util
+            self.heat_w = heat
+            self.compute_w = heat + self._payload
+            self.power_w = self.compute_w + self.radio_w + (self._platform if self.platform_on else 0.0)
+
     def advance(self, now: float) -> None:
         """Integrate energy, heat and utilisation over [last change, now] at constant power.
 
@@ -193,19 +209,19 @@ class Device:
         else:
             self.n_cpu += delta
         self.ram_busy_mb += delta * ram_mb
-        self._recompute()
+        self._load_changed()
 
     def _gpu_load(self, now: float, active: int) -> None:
         """The time-sliced GPU's count of active kernels changed (callback model)."""
         self.advance(now)
         self.n_gpu = active
-        self._recompute()
+        self._load_changed()
 
     def _cpu_load(self, now: float, active: int) -> None:
         """The cores' count of runnable CPU phases changed (callback model)."""
         self.advance(now)
         self.n_cpu = active
-        self._recompute()
+        self._load_changed()
 
     def radio(self, now: float, tx: int, rx: int) -> None:
         """A transfer starts (+1) or ends (-1) as sender (tx) or receiver (rx)."""

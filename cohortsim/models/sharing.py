@@ -82,18 +82,21 @@ class SharedProcessor:
 
     def _catch_up(self) -> None:
         now = self.env.now
-        if self.active:
-            self._v += (now - self._t) * self.rate(self.active)
+        k = self.active
+        if k:
+            c = self.servers  # rate(k), written out: with spare servers it is 1
+            self._v += (now - self._t) * (1.0 if k <= c else c / k / (1.0 + self.loss * (k - c)))
         self._t = now
 
     def start(self, work_s: float) -> Job:
         """Add a job of ``work_s`` seconds of one server's work; wait on ``job.done``."""
         self._catch_up()
-        job = Job(self._v + work_s, self.env.event(), next(self._count))
+        env = self.env
+        job = Job(self._v + work_s, env.event(), next(self._count))
         heapq.heappush(self._heap, job)
         self.active += 1
         if self.on_change is not None:
-            self.on_change(self.env.now, self.active)
+            self.on_change(env.now, self.active)
         self._reschedule()
         return job
 
@@ -115,13 +118,16 @@ class SharedProcessor:
         if not heap:
             self._timer = self._timed = None
             return
-        rate = self.rate(self.active)
-        if heap[0] is self._timed and rate == self._timed_rate:
+        first = heap[0]
+        k, c = self.active, self.servers
+        rate = 1.0 if k <= c else c / k / (1.0 + self.loss * (k - c))  # rate(k), written out
+        if first is self._timed and rate == self._timed_rate:
             return  # same first job at the same rate (spare servers): the pending timer holds
-        timer = self.env.timeout(max(0.0, (heap[0].finish_v - self._v) / rate))
+        delay = (first.finish_v - self._v) / rate
+        timer = self.env.timeout(delay if delay > 0.0 else 0.0)
         timer.callbacks.append(self._fire)
         self._timer = timer  # an older timer that still fires finds itself replaced
-        self._timed, self._timed_rate = heap[0], rate
+        self._timed, self._timed_rate = first, rate
 
     def _fire(self, timer: simpy.Event) -> None:
         if timer is not self._timer:
@@ -129,15 +135,17 @@ class SharedProcessor:
         self._timer = self._timed = None
         self._catch_up()
         heap = self._heap
+        done_v = self._v + _EPS
         finished = []
-        while heap and (not heap[0].active or heap[0].finish_v <= self._v + _EPS):
+        while heap and (not heap[0].active or heap[0].finish_v <= done_v):
             job = heapq.heappop(heap)
             if job.active:
                 job.active = False
                 finished.append(job)
-        self.active -= len(finished)
-        if finished and self.on_change is not None:
-            self.on_change(self.env.now, self.active)
+        if finished:
+            self.active -= len(finished)
+            if self.on_change is not None:
+                self.on_change(self._t, self.active)
         self._reschedule()
         for job in finished:
             job.done.succeed()
