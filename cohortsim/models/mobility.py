@@ -19,6 +19,10 @@ from cohortsim.config.scenario import (
 )
 
 
+_HOLD_MARGIN_S = 1e-6
+"""How far inside a waypoint pause ``WaypointPath.distance_m`` answers from memory, s."""
+
+
 class Leg:
     """Straight motion from p0 at t0 to p1 at t1 (p0 == p1 for a pause); d0 = distance before t0."""
 
@@ -95,6 +99,9 @@ class WaypointPath(Mobility):
         self._end = (pts[-1][0], pts[-1][1], d)
         self._last_t = -1.0
         self._last = self._end
+        # distance_m inside the pause under way: [_hold_lo, _hold_hi] (clock times) travels
+        # nothing, so it answers _hold_d without the cycle and leg arithmetic (none yet)
+        self._hold_lo, self._hold_hi, self._hold_d = 1.0, 0.0, 0.0
 
     def state(self, t: float) -> tuple[float, float, float]:
         if t == self._last_t:  # many questions arrive at one instant (bids, energy, telemetry)
@@ -127,9 +134,12 @@ class WaypointPath(Mobility):
 
     def distance_m(self, t: float) -> float:
         # the third entry of state(t), computed the same way without the position
+        if self._hold_lo <= t <= self._hold_hi:
+            return self._hold_d
         if self.cycle_s <= 0:
             return self._end[2]
         cycles = 0
+        clock = t
         if self.loop:
             cycles, t = divmod(t, self.cycle_s)
         elif t >= self.cycle_s:
@@ -139,7 +149,20 @@ class WaypointPath(Mobility):
             leg = self._leg(t)
         f = (t - leg.t0) * leg._inv_span  # Leg.fraction, written out (once per energy event)
         f = 0.0 if f < 0.0 else 1.0 if f > 1.0 else f
-        return leg.d0 + f * leg.length + cycles * self.cycle_m
+        d = leg.d0 + f * leg.length + cycles * self.cycle_m
+        if leg.length == 0.0:  # a pause: every query inside it gives this same d, bit for bit
+            self._hold_pause(clock - t, leg, d)
+        return d
+
+    def _hold_pause(self, start: float, leg: Leg, d: float) -> None:
+        """Remember the pause ``leg`` of the cycle that began at clock time ``start``.
+
+        The window stays _HOLD_MARGIN_S inside the pause at both ends, far above the rounding of
+        ``start`` (about 1e-12 s), so any clock time in it falls in the same cycle and the same
+        leg, where the distance is ``leg.d0 + 0.0 + cycles * cycle_m``: exactly ``d``."""
+        self._hold_lo = start + leg.t0 + _HOLD_MARGIN_S
+        self._hold_hi = start + leg.t1 - _HOLD_MARGIN_S
+        self._hold_d = d
 
 
 class RandomWaypoint(Mobility):
