@@ -90,9 +90,11 @@ class Network:
 
     def ap_link(self, dev: Device, now: float) -> LinkState:
         """The device's link to the access point (the weaker of uplink and downlink)."""
-        tick = self.tick(now)
+        if now != self._asked:  # tick(now) is known when the clock has not moved
+            self.tick(now)
         state = self._ap_links.get(dev.index)
         if state is None:
+            tick = self._tick
             x, y = dev.position(tick)
             d = math.hypot(x - self.ap_pos[0], y - self.ap_pos[1])
             shadow = self._shadowing((dev.id,)).at(tick)
@@ -128,7 +130,8 @@ class Network:
         """Route from a to b now (the same both ways)."""
         if a is b:
             return SAME
-        self.tick(now)
+        if now != self._asked:  # tick(now) is known when the clock has not moved
+            self.tick(now)
         key = (a.index, b.index) if a.index < b.index else (b.index, a.index)
         route = self._routes.get(key)
         if route is None:

@@ -46,7 +46,9 @@ def expected_cost_s(device: Device, placement: Placement) -> float:
                  else device.backlog_s[placement.processor] / placement.slots)
         # the kernels share their processor with what runs there now (time-slicing)
         shared = device.cpu_shared if placement.processor == "cpu" else device.gpu_shared
-        stretch = 1.0 / shared.rate(shared.active + 1) if device.time_sliced or placement.processor == "cpu" else 1.0
+        stretch = (1.0 / shared.rate(shared.active + 1)  # 1 with a server to spare
+                   if (device.time_sliced or placement.processor == "cpu") and shared.active >= shared.servers
+                   else 1.0)
         return (ahead + placement.cpu_in_s + placement.cpu_out_s
                 + placement.mean_s * stretch * device.thermal.slowdown())
     return (device.backlog_s[placement.processor] / placement.slots
