@@ -68,6 +68,7 @@ class BidWindow:
         host, src, now, stage = request.host, request.source, request.now, request.stage
         offers = Offers(request, net.channel_wait_s)
         quick = self.quickest
+        ap_link = net.ap_link if net.ap else None  # link_of's answer through an access point
         host_place = host.placement[stage] if host.available else None
         if host_place is not None:
             host.advance(now)
@@ -75,7 +76,8 @@ class BidWindow:
             if from_src.up:
                 if quick:
                     host_place = quickest(host, stage, host_place)[0]
-                offers.entries.append((host, host_place, from_src, net.link_of(host, None, now)))
+                offers.entries.append((host, host_place, from_src, ap_link(host, now) if ap_link is not None
+                                           else net.link_of(host, None, now)))
             else:
                 host_place = None
         wait = 0.0
@@ -98,7 +100,8 @@ class BidWindow:
             if from_src.up:  # a bidder the input cannot reach is of no use this round
                 if quick:
                     place = quickest(dev, stage, place)[0]
-                offers.entries.append((dev, place, from_src, net.link_of(dev, host, now)))
+                offers.entries.append((dev, place, from_src, ap_link(dev, now) if ap_link is not None
+                                           else net.link_of(dev, host, now)))
         # the host knows the membership; a silent member keeps it waiting for the whole window
         if missing:
             wait = window_s

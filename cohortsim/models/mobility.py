@@ -18,7 +18,6 @@ from cohortsim.config.scenario import (
     WaypointMobility,
 )
 
-
 _HOLD_MARGIN_S = 1e-6
 """How far inside a waypoint pause ``WaypointPath.distance_m`` answers from memory, s."""
 

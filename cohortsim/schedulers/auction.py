@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
-from cohortsim.protocol.auction import BID_MAX, Offers, clip_bid
+from cohortsim.protocol.auction import BID_MAX, BID_MIN, Offers
 from cohortsim.protocol.contract import Scheduler
 from cohortsim.protocol.observation import BidderView, expected_cost_s
 from cohortsim.protocol.request import StageRequest
@@ -68,7 +68,8 @@ class AuctionScheduler(Scheduler):
         if not is_host:
             cost += self.offload_penalty_s
         # energy-aware: joules of dynamic compute power for this stage, dearer on a low battery
-        soc = dev.battery.soc
+        battery = dev.battery
+        soc = battery.energy_j / battery.capacity_j  # battery.soc
         return cost * POINTS_PER_S + self.energy_weight * place.dyn_power_w * place.mean_s / (
             soc if soc > 0.01 else 0.01)
 
@@ -85,7 +86,8 @@ class AuctionScheduler(Scheduler):
         bid = self.cost_points
         best, best_i = BID_MAX + 1.0, 0
         for j, (dev, place, route, link) in enumerate(offers.entries):
-            c = clip_bid(bid(request, dev, place, route, link, busy))
+            c = bid(request, dev, place, route, link, busy)
+            c = BID_MAX if c != c else BID_MIN if c < BID_MIN else BID_MAX if c > BID_MAX else c  # clip_bid
             if c < best:
                 best, best_i = c, j
         return best_i
