@@ -499,7 +499,7 @@ def serve_callback(k: StagePath, frame: Frame, i: int, dev: Device,
             job, on = cpu.start(place.cpu_out_s * jitter), cpu
             yield job.done
     finally:
-        if on is not None:
+        if on is not None and job.active:
             on.cancel(job)  # a finished job is left alone
         if held_ram:
             dev.ram_busy_mb -= place.ram_mb

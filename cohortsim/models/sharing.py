@@ -90,13 +90,18 @@ class SharedProcessor:
 
     def start(self, work_s: float) -> Job:
         """Add a job of ``work_s`` seconds of one server's work; wait on ``job.done``."""
-        self._catch_up()
         env = self.env
+        now = env.now
+        k = self.active
+        if k:  # _catch_up, written out (a call per job start)
+            c = self.servers
+            self._v += (now - self._t) * (1.0 if k <= c else c / k / (1.0 + self.loss * (k - c)))
+        self._t = now
         job = Job(self._v + work_s, env.event(), next(self._count))
         heapq.heappush(self._heap, job)
-        self.active += 1
+        self.active = k = k + 1
         if self.on_change is not None:
-            self.on_change(env.now, self.active)
+            self.on_change(now, k)
         self._reschedule()
         return job
 
