@@ -385,7 +385,7 @@ def call_for_bids(k: StagePath, frame: Frame, i: int,
     collector = k.collector
     collector.control_messages += messages
     collector.auctions += 1
-    if not offers:
+    if not offers.entries:
         return NoAward.UNREACHABLE if source is not host else NoAward.NOBODY
     scheduler = k.scheduler
     try:
@@ -398,7 +398,7 @@ def call_for_bids(k: StagePath, frame: Frame, i: int,
         pick = operator.index(pick)
     except TypeError:
         raise SchedulerError(f"scheduler {scheduler.name!r} chose {pick!r}, not a bidder index") from None
-    if not 0 <= pick < len(offers):
+    if not 0 <= pick < len(offers.entries):
         raise SchedulerError(f"scheduler {scheduler.name!r} chose bidder {pick} of {len(offers)}")
     winner, place, _, _ = offers.entries[pick]
     if wait > 0.0:

@@ -42,7 +42,8 @@ class Job:
         self.order = order
 
     def __lt__(self, other: Job) -> bool:  # the heap's order: earliest finish, then arrival
-        return (self.finish_v, self.order) < (other.finish_v, other.order)
+        a, b = self.finish_v, other.finish_v  # (finish_v, order) < (other's), without the tuples
+        return a < b or (a == b and self.order < other.order)
 
 
 class SharedProcessor:
@@ -74,7 +75,8 @@ class SharedProcessor:
         self.on_change = on_change
 
     def rate(self, k: int) -> float:
-        """Work per second each of ``k`` active jobs receives."""
+        """Work per second each of ``k`` active jobs receives (written out, the same
+        expression, in the hot methods below)."""
         c = self.servers
         if k <= c:
             return 1.0
@@ -138,7 +140,12 @@ class SharedProcessor:
         if timer is not self._timer:
             return
         self._timer = self._timed = None
-        self._catch_up()
+        now = self.env.now
+        k = self.active
+        if k:  # _catch_up, written out (a call per completion)
+            c = self.servers
+            self._v += (now - self._t) * (1.0 if k <= c else c / k / (1.0 + self.loss * (k - c)))
+        self._t = now
         heap = self._heap
         done_v = self._v + _EPS
         finished = []
@@ -150,7 +157,7 @@ class SharedProcessor:
         if finished:
             self.active -= len(finished)
             if self.on_change is not None:
-                self.on_change(self._t, self.active)
+                self.on_change(now, self.active)
         self._reschedule()
         for job in finished:
             job.done.succeed()
