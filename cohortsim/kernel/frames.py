@@ -385,7 +385,7 @@ def call_for_bids(k: StagePath, frame: Frame, i: int,
     collector = k.collector
     collector.control_messages += messages
     collector.auctions += 1
-    if not offers:
+    if not offers.entries:
         return NoAward.UNREACHABLE if source is not host else NoAward.NOBODY
     scheduler = k.scheduler
     try:
@@ -398,7 +398,7 @@ def call_for_bids(k: StagePath, frame: Frame, i: int,
         pick = operator.index(pick)
     except TypeError:
         raise SchedulerError(f"scheduler {scheduler.name!r} chose {pick!r}, not a bidder index") from None
-    if not 0 <= pick < len(offers):
+    if not 0 <= pick < len(offers.entries):
         raise SchedulerError(f"scheduler {scheduler.name!r} chose bidder {pick} of {len(offers)}")
     winner, place, _, _ = offers.entries[pick]
     if wait > 0.0:
@@ -499,7 +499,7 @@ def serve_callback(k: StagePath, frame: Frame, i: int, dev: Device,
             job, on = cpu.start(place.cpu_out_s * jitter), cpu
             yield job.done
     finally:
-        if on is not None:
+        if on is not None and job.active:
             on.cancel(job)  # a finished job is left alone
         if held_ram:
             dev.ram_busy_mb -= place.ram_mb
