@@ -94,7 +94,6 @@ class Device:
         self._dist = mobility.state(0.0)[2]
         self._moves = not isinstance(mobility, Static)  # a static device travels no distance
         self._distance_m = mobility.distance_m
-        self._drains = not self.battery.mains  # mains-powered nodes keep their charge
         self.gpu_busy_s = 0.0
         self.cpu_util_s = 0.0
         self.compute_j = 0.0
@@ -159,19 +158,16 @@ class Device:
     def advance(self, now: float) -> None:
         """Integrate energy, heat and utilisation over [last change, now] at constant power.
 
-        The hot path's most frequent call (about 7 integrations a stage): the thermal step, the
-        battery drain and the waypoint distance are written out here, with the same float
-        operations in the same order as ``Thermal.advance``, ``Battery.drain`` and
-        ``WaypointPath.distance_m``."""
+        The hot path's most frequent call (about 7 integrations a stage). The thermal step and
+        the battery drain stay the models' own methods, so each model has one version; written
+        out here they would save a call each, a few per cent of a mission at most."""
         dt = now - self._t
         if dt <= 0.0:
             return
         self._t = now
         self.gpu_busy_s += self.gpu_util * dt
         self.cpu_util_s += self.cpu_util * dt
-        th = self.thermal  # Thermal.advance
-        t_inf = th.ambient_c + self.heat_w * th.r_th
-        th.temp_c = t_inf + (th.temp_c - t_inf) * _exp(-dt / th.tau_s)
+        self.thermal.advance(dt, self.heat_w)
         joules = self.power_w * dt
         if self._moves:
             dist = self._distance_m(now)
@@ -180,8 +176,7 @@ class Device:
             self._dist = dist
         self.compute_j += self.compute_w * dt
         self.total_j += joules
-        if self._drains:  # Battery.drain
-            self.battery.energy_j -= joules
+        self.battery.drain(joules)
         self.mean_power_w += (1.0 - _exp(-dt / POWER_EWMA_S)) * (joules / dt - self.mean_power_w)
 
     def enqueue(self, processor: str, mean_s: float, stage: str | None = None, callback_s: float = 0.0) -> None:
