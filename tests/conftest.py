@@ -33,7 +33,7 @@ _SHORT = "tests/kernel/test_kernel_short_golden.py::test_short_runs"
 _FIRST_FOR = {"kernel": (_MICRO, _SHORT, "tests/kernel/"), "models": (_MICRO, "tests/models/", _SHORT),
               "metrics": (_MICRO, "tests/metrics/"), "protocol": ("tests/protocol/", _MICRO),
               "config": ("tests/config/",), "schedulers": ("tests/schedulers/", _MICRO),
-              "gate": ("tests/test_gate.py",), "compare": ("tests/test_compare.py",),
+              "gate": ("tests/test_gate.py", "tests/test_gate_files.py"), "compare": ("tests/test_compare.py",),
               "sweep": ("tests/test_sweep.py",), "atomic": ("tests/test_atomic.py",),
               "workers": ("tests/test_workers.py",), "env": ("tests/env/",),
               "recordings": ("tests/recordings/",), "formats": ("tests/recordings/",),
