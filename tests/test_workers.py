@@ -80,3 +80,213 @@ def test_a_stop_terminates_the_running_workers_at_once(exc):
         assert (info.value.done, info.value.total) == (0, 3)
         assert info.value.line() == "interrupted: 0 of 3 runs finished"
         assert Interrupted(2, 5, "2 kept in x", unit="rows").line() == "interrupted: 2 of 5 rows finished; 2 kept in x"
+
+
+# --- the pieces one by one: fast, and first for a workers mutant ---
+
+def test_interrupted_says_what_finished_and_what_was_kept():
+    stop = Interrupted(2, 5)
+    assert isinstance(stop, KeyboardInterrupt) and stop.args == (2, 5)
+    assert (stop.done, stop.total, stop.kept, stop.unit) == (2, 5, "", "runs")
+    assert stop.line() == "interrupted: 2 of 5 runs finished"
+    kept = Interrupted(0, 3, "nothing kept", unit="rows")
+    assert kept.line() == "interrupted: 0 of 3 rows finished; nothing kept"
+
+
+def _handler(_: int) -> object:
+    return signal.getsignal(signal.SIGINT)
+
+
+def _fail(x: int) -> int:
+    if x == 2:
+        raise ValueError(f"task {x} failed")
+    return x
+
+
+class _Pool:
+    """What ``ProcessPoolExecutor`` was asked for, without starting processes for it."""
+
+    made: list[dict] = []
+
+    def __init__(self, max_workers, initializer):  # noqa: ANN001
+        from concurrent.futures import ThreadPoolExecutor
+
+        self.made.append({"max_workers": max_workers, "initializer": initializer})
+        self._pool = ThreadPoolExecutor(max_workers=max_workers)
+        self.shutdowns = []
+
+    def submit(self, fn, task):  # noqa: ANN001, ANN201
+        return self._pool.submit(fn, task)
+
+    def shutdown(self, **kw):  # noqa: ANN003
+        self.shutdowns.append(kw)
+        self._pool.shutdown(wait=kw.get("wait", True))
+
+
+@pytest.mark.parametrize(("jobs", "ntasks", "workers"), [(None, 7, "cpus"), (3, 7, 3), (5, 2, 2), (0, 3, "cpus"),
+                                                         (-4, 3, None), (1, 4, None), (4, 0, None), (None, 1, None)])
+def test_the_pool_has_as_many_workers_as_asked_but_no_more_than_tasks(monkeypatch, jobs, ntasks, workers):
+    from cohortsim.core import workers as mod
+
+    monkeypatch.setattr(mod, "ProcessPoolExecutor", _Pool)
+    monkeypatch.setattr(mod.os, "cpu_count", lambda: 2)
+    _Pool.made = []
+    got: dict[int, int] = {}
+    run_all(_square, list(range(ntasks)), jobs=jobs, on_result=got.__setitem__)
+    assert got == {i: i * i for i in range(ntasks)}
+    expected = {"cpus": 2}.get(workers, workers)
+    if expected is None:  # one at a time, in this process: no pool at all
+        assert _Pool.made == []
+    else:
+        assert _Pool.made == [{"max_workers": expected, "initializer": mod._ignore_sigint}]
+    monkeypatch.setattr(mod.os, "cpu_count", lambda: None)  # unknown: one at a time
+    _Pool.made = []
+    run_all(_square, [1, 2], jobs=None, on_result=got.__setitem__)
+    assert _Pool.made == []
+
+
+def test_one_job_runs_in_this_process_and_the_workers_ignore_ctrl_c():
+    import multiprocessing
+
+    pid = os.getpid()
+    got: list[int] = []
+    run_all(lambda _: os.getpid(), [0, 1], jobs=1, on_result=lambda i, v: got.append(v))  # a lambda: no pickling
+    assert got == [pid, pid]
+    handlers: list[object] = []
+    run_all(_handler, [0, 1], jobs=2, on_result=lambda i, v: handlers.append(v))
+    assert handlers == [signal.SIG_IGN, signal.SIG_IGN]
+    assert multiprocessing.active_children() == []  # waited for: the pool is shut down before returning
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_a_tasks_error_is_raised_as_it_is_after_the_pool_has_stopped(jobs):
+    import multiprocessing
+
+    before = signal.getsignal(signal.SIGINT)
+    got: list[int] = []
+    with pytest.raises(ValueError, match="^task 2 failed$"):
+        run_all(_fail, [0, 1, 2, 3], jobs=jobs, on_result=lambda i, v: got.append(v))
+    assert set(got) <= {0, 1, 3} and (jobs == 2 or got == [0, 1])
+    assert multiprocessing.active_children() == []
+    assert signal.getsignal(signal.SIGINT) is before
+
+
+def test_outside_the_main_thread_no_handler_is_set_and_the_runs_still_report():
+    import threading
+
+    got: dict[int, int] = {}
+    errors: list[BaseException] = []
+
+    def work() -> None:
+        try:
+            run_all(_square, [1, 2, 3], jobs=1, on_result=got.__setitem__)
+        except BaseException as exc:  # noqa: BLE001 - the test reports it
+            errors.append(exc)
+
+    before = signal.getsignal(signal.SIGINT)
+    t = threading.Thread(target=work)
+    t.start()
+    t.join()
+    assert errors == [] and got == {0: 1, 1: 4, 2: 9}
+    assert signal.getsignal(signal.SIGINT) is before
+
+
+def test_a_held_ctrl_c_is_raised_once_after_the_block_and_not_again():
+    from cohortsim.core.workers import _HeldCtrlC
+
+    held = _HeldCtrlC()
+    assert (held.holding, held.pending) == (False, False)
+    with pytest.raises(KeyboardInterrupt):
+        held.handler(signal.SIGINT, None)
+    with pytest.raises(KeyboardInterrupt), held.held():
+        assert held.holding is True
+        held.handler(signal.SIGINT, None)  # held: nothing raised here
+        assert held.pending is True
+    assert (held.holding, held.pending) == (False, False)
+    with held.held():  # nothing pending: nothing raised
+        pass
+    with pytest.raises(RuntimeError), held.held():
+        raise RuntimeError
+    assert held.holding is False
+
+
+class _Proc:
+    def __init__(self, log: list, name: str, dies_on: str) -> None:
+        self.log, self.name, self.dies_on, self.alive = log, name, dies_on, True
+
+    def terminate(self) -> None:
+        self.log.append(("terminate", self.name))
+        os.kill(os.getpid(), signal.SIGINT)  # a second Ctrl-C while stopping: ignored
+        if self.dies_on == "terminate":
+            self.alive = False
+
+    def kill(self) -> None:
+        self.log.append(("kill", self.name))
+        self.alive = False
+
+    def join(self, timeout: float) -> None:
+        self.log.append(("join", self.name, timeout))
+
+    def is_alive(self) -> bool:
+        return self.alive
+
+
+class _Thread:
+    def __init__(self, log: list, stuck: bool) -> None:
+        self.log, self.stuck = log, stuck
+
+    def join(self, timeout: float) -> None:
+        self.log.append(("manager join", timeout))
+
+    def is_alive(self) -> bool:
+        return self.stuck
+
+
+class _StoppedPool:
+    def __init__(self, log: list, procs: dict, manager: object) -> None:
+        self.log, self._processes, self._executor_manager_thread = log, procs, manager
+
+    def shutdown(self, **kw: object) -> None:
+        self.log.append(("shutdown", kw))
+
+
+def test_stop_terminates_every_worker_kills_the_stubborn_and_leaves_a_stuck_manager(monkeypatch):
+    from cohortsim.core import workers as mod
+
+    monkeypatch.setattr(mod, "_STUCK", [])
+    log: list = []
+    procs = {1: _Proc(log, "a", "terminate"), 2: _Proc(log, "b", "kill")}
+    handler = signal.getsignal(signal.SIGINT)
+    mod._stop(_StoppedPool(log, procs, _Thread(log, stuck=True)), join_s=0.25)
+    assert log == [("shutdown", {"wait": False, "cancel_futures": True}),
+                   ("terminate", "a"), ("terminate", "b"),
+                   ("join", "a", 0.25), ("join", "b", 0.25), ("kill", "b"), ("join", "b", 0.25),
+                   ("manager join", 0.25)]
+    assert signal.getsignal(signal.SIGINT) is handler
+    assert mod.left_blocked() is True and len(mod._STUCK) == 1
+
+    monkeypatch.setattr(mod, "_STUCK", [])
+    log.clear()
+    mod._stop(_StoppedPool(log, {1: _Proc(log, "a", "terminate")}, _Thread(log, stuck=False)))
+    assert log == [("shutdown", {"wait": False, "cancel_futures": True}), ("terminate", "a"),
+                   ("join", "a", 2.0), ("manager join", 2.0)]
+    assert mod._STUCK == [] and mod.left_blocked() is False
+    log.clear()
+    mod._stop(_StoppedPool(log, None, None))  # nothing started yet
+    assert log == [("shutdown", {"wait": False, "cancel_futures": True})]
+    assert mod.left_blocked() is False
+
+
+def test_stop_restores_the_handler_when_stopping_fails(monkeypatch):
+    from cohortsim.core import workers as mod
+
+    class Broken:
+        _processes = None
+
+        def shutdown(self, **kw: object) -> None:
+            raise OSError("gone")
+
+    handler = signal.getsignal(signal.SIGINT)
+    with pytest.raises(OSError, match="gone"):
+        mod._stop(Broken())
+    assert signal.getsignal(signal.SIGINT) is handler
