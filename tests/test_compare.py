@@ -28,6 +28,237 @@ def _strip(data: dict) -> dict:
     return data
 
 
+# --- the pieces one by one, fast, and first in this file so that a compare mutant meets them first ---
+
+from cohortsim.experiments import compare as cmp  # noqa: E402
+
+
+def _sprint(duration_s: float = 5.0):  # noqa: ANN202
+    return cs.with_changes(cs.load_scenario("fault-sprint"), {"duration_s": duration_s})
+
+
+def _summary(host_rates: dict, dev: dict) -> dict:
+    return {"hosts": {h: {"success_rate": s, "pipelines": p} for h, (s, p) in host_rates.items()},
+            "devices": dev}
+
+
+def _pipe(fps, p50, p95, rate, goal=10.0, budget=0.5):  # noqa: ANN001, ANN202
+    return {"fps": fps, "latency_p50_s": p50, "latency_p95_s": p95, "success_rate": rate,
+            "fps_goal": goal, "latency_budget_s": budget}
+
+
+def _dev(offload, cpu, gpu, energy, soc):  # noqa: ANN001, ANN202
+    return {"offload_share": offload, "cpu_util": cpu, "gpu_util": gpu, "energy_wh": energy, "soc_drop_pct": soc}
+
+
+def test_the_table_averages_each_hosts_columns_over_the_seeds():
+    run = [_summary({"r": (0.5, {"det": _pipe(8.0, 0.1, 0.3, 0.5), "seg": _pipe(2.0, 0.2, 0.4, 1.0, 3.0, 1.0)})},
+                    {"r": _dev(0.25, 0.5, 0.125, 1.0, 2.0)}),
+           _summary({"r": (1.0, {"det": _pipe(10.0, 0.3, 0.5, 1.0, 99.0), "seg": _pipe(4.0, 0.4, 0.6, 0.0)})},
+                    {"r": _dev(0.75, 0.25, 0.375, 3.0, 4.0)})]
+    solo = [_summary({"r": (0.25, {"det": _pipe(1.0, 1.0, 1.0, 0.25), "seg": _pipe(1.0, 1.0, 1.0, 0.25)})},
+                     {"r": _dev(0.0, 1.0, 0.0, 0.5, 0.5)})]
+    c = cmp.Comparison("s", [0, 1], {"a": run, "b": solo})
+    a, b = c.table()
+    succ, ci = mean_ci95([50.0, 100.0])
+    assert a == {"host": "r", "scheduler": "a", "success_pct": succ, "success_ci95_pct": ci,
+                 "pipelines": {"det": {"fps": 9.0, "latency_p50_s": 0.2, "latency_p95_s": 0.4, "success_rate": 0.75,
+                                       "fps_goal": 10.0, "latency_budget_s": 0.5},
+                               "seg": {"fps": 3.0, "latency_p50_s": pytest.approx(0.3), "latency_p95_s": 0.5,
+                                       "success_rate": 0.5, "fps_goal": 3.0, "latency_budget_s": 1.0}},
+                 "offload_pct": 50.0, "cpu_pct": 37.5, "gpu_pct": 25.0, "energy_wh": 2.0, "soc_drop_pct": 3.0}
+    assert (b["scheduler"], b["success_pct"], b["offload_pct"], b["cpu_pct"]) == ("b", 25.0, 0.0, 100.0)
+    assert math.isnan(b["success_ci95_pct"])
+    assert c.to_dict() == {"scenario": "s", "seeds": [0, 1], "results": {"a": run, "b": solo}, "table": [a, b]}
+    assert "set" not in cmp.Comparison("s", [0], {"b": solo}, sets=[]).to_dict()
+    assert cmp.Comparison("s", [0], {"b": solo}, sets=("x=1",)).to_dict()["set"] == ["x=1"]
+
+
+def test_a_comparison_writes_its_results_scenario_and_command_without_figures(tmp_path, monkeypatch):
+    import yaml
+
+    from cohortsim.config.loading import portable_dump
+
+    monkeypatch.setattr("sys.argv", ["/bin/cohortsim", "compare", "fault-sprint"])
+    sc = _sprint()
+    c = cmp.compare(sc, ["local"], [0], jobs=1, sets=["duration_s=5"])
+    assert (c.scenario, c.seeds, c.sets, c.resolved, c.names) == ("fault-sprint", [0], ["duration_s=5"], sc,
+                                                                  {"local": "local"})
+    out = tmp_path / "new" / "cmp"
+    assert c.write(out, figures=False) == []
+    assert json.loads((out / "results.json").read_text()) == json.loads(json.dumps(c.to_dict()))
+    assert yaml.safe_load((out / "scenario.yaml").read_text()) == json.loads(json.dumps(portable_dump(sc)))
+    assert list(yaml.safe_load((out / "scenario.yaml").read_text())) == list(portable_dump(sc))  # unsorted
+    assert (out / "command.txt").read_text() == "cohortsim compare fault-sprint\n"
+    c.resolved = None
+    other = tmp_path / "other"
+    c.write(other, figures=False)
+    assert sorted(p.name for p in other.iterdir()) == ["command.txt", "results.json"]
+    (page,) = c.write(other, figures=False, report=True)
+    assert page == other / "report.html" and page.is_file()
+
+
+def test_run_files_and_keys_name_what_a_run_was_computed_from():
+    from cohortsim.core.version import __version__
+
+    assert cmp.run_file_name("auction", 0) == "auction-seed0.json"
+    assert cmp.run_file_name("my.mod:Class", 12) == "my.mod_Class-seed12.json"
+    sc = _sprint()
+    key = cmp.run_key(sc, "auction", 1)
+    assert len(key) == 64 and int(key, 16) >= 0
+    assert key == cmp.run_key(_sprint(), "auction", 1, {}) == cmp.run_key(sc, "auction", 1, None)
+    others = {cmp.run_key(_sprint(6.0), "auction", 1), cmp.run_key(sc, "local", 1), cmp.run_key(sc, "auction", 2),
+              cmp.run_key(sc, "auction", 1, {"energy_weight": 0.5})}
+    assert key not in others and len(others) == 4
+    import hashlib
+
+    from cohortsim.config.fingerprint import resolved_inputs
+    text = json.dumps([resolved_inputs(sc), "auction", {}, 1, __version__], sort_keys=True, default=str)
+    assert key == hashlib.sha256(text.encode()).hexdigest()
+
+
+def _count_runs(monkeypatch):  # noqa: ANN001, ANN202
+    ran = []
+    real = cmp._one
+
+    def one(args):  # noqa: ANN001, ANN202
+        ran.append((args[1], args[2], args[3]))
+        return real(args)
+
+    monkeypatch.setattr(cmp, "_one", one)
+    return ran
+
+
+def test_stored_runs_are_read_back_and_the_rest_computed_with_progress(tmp_path, monkeypatch):
+    sc = _sprint()
+    runs = tmp_path / "runs"
+    ran = _count_runs(monkeypatch)
+    calls = []
+    first = cmp.compare(sc, ["local", "auction"], [0, 1], jobs=1, runs_dir=runs,
+                        progress=lambda d, n: calls.append((d, n)), options={"auction": {"energy_weight": 0.5}})
+    assert calls == [(0, 4), (1, 4), (2, 4), (3, 4), (4, 4)]
+    assert ran == [("local", 0, {}), ("local", 1, {}), ("auction", 0, {"energy_weight": 0.5}),
+                   ("auction", 1, {"energy_weight": 0.5})]
+    assert sorted(p.name for p in runs.iterdir()) == ["auction-seed0.json", "auction-seed1.json",
+                                                      "local-seed0.json", "local-seed1.json"]
+    doc = json.loads((runs / "auction-seed1.json").read_text())
+    assert doc == {"key": cmp.run_key(sc, "auction", 1, {"energy_weight": 0.5}),
+                   "summary": first.results["auction"][1]}
+    assert [r["seed"] for r in first.results["local"]] == [0, 1] and list(first.results) == ["local", "auction"]
+    (runs / "local-seed1.json").unlink()
+    notices, calls, ran[:] = [], [], []
+    again = cmp.compare(sc, ["local", "auction"], [0, 1], jobs=1, runs_dir=runs, notice=notices.append,
+                        progress=lambda d, n: calls.append((d, n)), options={"auction": {"energy_weight": 0.5}})
+    assert ran == [("local", 1, {})] and calls == [(3, 4), (4, 4)] and notices == []
+    assert again.results["auction"] == first.results["auction"]  # read back as stored
+    notices, ran[:] = [], []
+    changed = cmp.compare(sc, ["auction"], [0], jobs=1, runs_dir=runs, notice=notices.append)
+    assert ran == [("auction", 0, {})]
+    assert notices == [f"{runs / 'auction-seed0.json'}: computed from other inputs (the scenario, a profile, the "
+                       "options or the release changed); computed again"]
+    assert changed.results["auction"][0]["seed"] == 0
+    cmp.compare(sc, ["local"], [0], jobs=1, runs_dir=runs)  # no notice asked for: none given, no error
+    cmp.compare(sc, ["local"], [0], jobs=1)  # no progress asked for
+
+
+def test_a_stored_run_is_reused_only_when_it_fits(tmp_path):
+    sc = _sprint()
+    good = cmp.compare(sc, ["local"], [0], jobs=1).results["local"][0]
+    key = cmp.run_key(sc, "local", 0)
+    path = tmp_path / "r.json"
+    assert cmp._read_run(path, key) == (None, None)
+    for text, why in (("{", "unreadable"), ("[" * 100_000, "unreadable"), ("[]", "not a stored run"),
+                      (json.dumps({"key": key}), "not a stored run"),
+                      (json.dumps({"key": key, "summary": [1]}), "not a stored run"),
+                      (json.dumps({"key": "x", "summary": good}), "computed from other inputs (the scenario, a "
+                       "profile, the options or the release changed)")):
+        path.write_text(text)
+        assert cmp._read_run(path, key) == (None, why), text[:40]
+    bad = dict(good)
+    del bad["devices"]
+    path.write_text(json.dumps({"key": key, "summary": bad}))
+    stored, why = cmp._read_run(path, key)
+    assert stored is None and why.startswith("its summary does not fit (") and "devices" in why
+    path.write_text(json.dumps({"key": key, "summary": good}))
+    assert cmp._read_run(path, key) == (good, None)
+    path.unlink()
+    path.mkdir()
+    assert cmp._read_run(path, key) == (None, "unreadable")
+
+
+def test_options_for_a_scheduler_not_compared_and_two_of_one_name_are_refused():
+    sc = _sprint()
+    with pytest.raises(ValueError) as info:
+        cmp.compare(sc, ["local"], [0], jobs=1, options={"local": {}, "ga": {}, "auction": {}})
+    assert str(info.value) == "options for auction, ga, which is not compared"
+    assert cmp._labels(["local", "auction"], {}) == {"local": "local", "auction": "auction"}
+    with pytest.raises(SchedulerError) as info:
+        cmp._labels(["local", "tests.test_compare:LocalAgain"], {})
+    assert str(info.value) == ("schedulers local, tests.test_compare:LocalAgain are all named 'local'; give a "
+                               "plugin its own `name` to compare them")
+
+
+def test_a_ctrl_c_says_how_many_runs_finished_and_where_they_were_kept(tmp_path):
+    from cohortsim.core.workers import Interrupted
+
+    sc = _sprint()
+
+    def stop_after(n):  # noqa: ANN001, ANN202
+        def progress(done, total):  # noqa: ANN001, ANN202
+            if done >= n:
+                raise KeyboardInterrupt
+        return progress
+
+    with pytest.raises(Interrupted) as info:
+        cmp.compare(sc, ["local"], [0, 1, 2], jobs=1, progress=stop_after(1))
+    assert (info.value.done, info.value.total) == (0, 3)  # the run was stored, its count interrupted
+    assert info.value.line() == ("interrupted: 0 of 3 runs finished; nothing kept (give --out to keep finished "
+                                 "runs and resume)")
+    runs = tmp_path / "runs"
+    cmp.compare(sc, ["local"], [0], jobs=1, runs_dir=runs)
+    with pytest.raises(Interrupted) as info:
+        cmp.compare(sc, ["local"], [0, 1, 2], jobs=1, runs_dir=runs, progress=stop_after(3))
+    assert (info.value.done, info.value.total) == (2, 3)
+    assert info.value.kept == f"2 kept in {runs}; run the same command again to resume"
+
+
+def test_a_comparison_folder_is_claimed_locked_and_written(tmp_path, monkeypatch):
+    from cohortsim.core.workers import Interrupted
+
+    out = tmp_path / "cmp"
+    c = cmp.compare(_sprint(), ["local"], [0, 1], jobs=1, duration_s=4, out_dir=out, figures=False)
+    assert c.resolved.duration_s == 4.0 and c.results["local"][0]["sim_time_s"] == 4.0
+    assert sorted(p.name for p in out.iterdir()) == [".cohortsim", ".cohortsim.lock", "command.txt", "results.json",
+                                                     "runs", "scenario.yaml"]
+    assert (out / ".cohortsim").read_text() == "comparison\n"
+    assert sorted(p.name for p in (out / "runs").iterdir()) == ["local-seed0.json", "local-seed1.json"]
+    c = cmp.compare(_sprint(), ["local"], [0], jobs=1, out_dir=tmp_path / "page", figures=False, report=True)
+    assert (tmp_path / "page" / "report.html").is_file()
+
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "x").write_text("mine")
+    with pytest.raises(cs.ConfigError, match="is not empty and was not written by cohortsim as a comparison folder"):
+        cmp.compare(_sprint(), ["local"], [0], jobs=1, out_dir=mine)
+    cmp.compare(_sprint(), ["local"], [0], jobs=1, out_dir=mine, force=True, figures=False)
+    assert (mine / "x").read_text() == "mine" and (mine / "results.json").is_file()
+
+    def interrupted(self, out, report=False, figures=True):  # noqa: ANN001, ANN202
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cmp.Comparison, "write", interrupted)
+    with pytest.raises(Interrupted) as info:
+        cmp.compare(_sprint(), ["local"], [0, 1], jobs=1, out_dir=out)
+    assert (info.value.done, info.value.total) == (2, 2)
+    assert info.value.line() == (f"interrupted: 2 of 2 runs finished; all 2 kept in {out / 'runs'}; run the same "
+                                 "command again to write results.json and the figures")
+
+
+class LocalAgain(cs.Scheduler):
+    name = "local"
+
+
+
 @pytest.mark.torch  # the rl scheduler
 def test_compare_writes_json_and_every_figure(tmp_path):
     out = tmp_path / "cmp"
