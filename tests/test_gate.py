@@ -71,15 +71,22 @@ def test_stats_are_the_mean_and_the_sample_standard_deviation():
     assert gate._stats([2.0, 4.0])["std"] == pytest.approx(math.sqrt(2.0), rel=1e-12)
 
 
-def test_a_baseline_holds_every_labels_runs_per_robot_and_seed(sprint):
+def test_a_baseline_holds_every_labels_runs_per_robot_and_seed(sprint, monkeypatch):
     from cohortsim.config.fingerprint import fingerprint
     from cohortsim.core.version import __version__
     from cohortsim.experiments.compare import compare
 
     sc, _ = sprint
-    calls = []
+    calls, jobs = [], []
+
+    def compare_recording_jobs(*args, **kw):  # noqa: ANN002, ANN003, ANN202
+        jobs.append(kw["jobs"])
+        return compare(*args, **kw)
+
+    monkeypatch.setattr(gate, "compare", compare_recording_jobs)
     base = gate.make_baseline(sc, {"old": "auction", "new": "local"}, [0, 1], jobs=1,
                               progress=lambda d, n: calls.append((d, n)))
+    assert jobs == [1]  # the runs go to as many processes as asked
     assert calls[-1] == (4, 4)  # two schedulers x two seeds, auction once though two labels could share it
     assert {k: v for k, v in base.items() if k != "schedulers"} == {
         "kind": "cohortsim-qos-baseline", "schema_version": 1, "cohortsim_version": __version__,
@@ -111,6 +118,19 @@ def test_a_file_of_another_kind_is_refused_in_one_line(data):
     assert err.problems == ["x.json: not a cohortsim QoS baseline (kind != 'cohortsim-qos-baseline')"]
 
 
+def test_a_baseline_of_another_schema_version_or_with_a_bad_field_names_the_file(sprint):
+    _, base = sprint
+    other = copy.deepcopy(base)
+    other["schema_version"] = 2
+    assert _refused(other, "old.json").problems == [
+        "old.json: schema_version 2 is not 1, the version this cohortsim reads: a QoS baseline written by "
+        "another version"]
+    bad = copy.deepcopy(base)
+    bad["duration_s"] = -5.0
+    err = _refused(bad, "neg.json")
+    assert err.source == "neg.json" and err.problems == ["duration_s: must be > 0 (got -5.0)"]
+
+
 def test_every_problem_of_a_baseline_is_named_at_once(sprint):
     _, base = sprint
     bad = copy.deepcopy(base)
@@ -139,6 +159,12 @@ def test_a_baseline_of_another_duration_scenario_or_fleet_is_refused(sprint):
 
     sc, base = sprint
     gate.validate_baseline(base, sc, "qos.json")
+    assert _validate_problems({"kind": "x"}, sc).problems == [
+        "qos.json: not a cohortsim QoS baseline (kind != 'cohortsim-qos-baseline')"]
+    repeated = copy.deepcopy(base)
+    repeated["seeds"] = [1, 1]
+    err = _validate_problems(repeated, sc)  # read_baseline's checks, naming the file
+    assert err.source == "qos.json" and err.problems == ["seeds: [1, 1] repeats a seed (each seed is one paired run)"]
     err = _validate_problems(base, _sprint(7.5))
     assert err.problems == ["qos.json: baseline was recorded over 5 s and this check would run 7.5 s; drop "
                             "--duration (the check uses the baseline's) or record a baseline of that duration"]
@@ -222,6 +248,13 @@ def test_check_compares_paired_means_against_each_metrics_tolerance(monkeypatch)
     assert [f.metric for f in gate.check(_base(base), None, tol) if f.regressed] == [
         "success_rate", "latency_p95_s", "soc_drop_pct"]
     assert asked[-1][2:] == (None, None)
+
+
+def test_a_baseline_with_fewer_values_than_the_rerun_is_an_error_not_a_partial_check(monkeypatch):
+    values = {"success_rate": [1.0], "latency_p95_s": [1.0], "energy_wh": [1.0], "soc_drop_pct": [1.0]}
+    _fake_collect(monkeypatch, {"a": {"r": {m: [1.0, 0.0] for m in values}}})
+    with pytest.raises(ValueError, match="zip"):
+        gate.check(_base({"r": values}), None, gate.DEFAULT_TOLERANCE)
 
 
 def test_a_better_rerun_is_no_regression_and_a_drop_of_exactly_the_tolerance_passes(monkeypatch):

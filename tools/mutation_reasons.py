@@ -268,6 +268,10 @@ RULES: list[tuple[str, str, str]] = [
     ("cohortsim.metrics.report.print_summary", "",
      "The width of a console the caller did not give: the tests give one (and a pipe gets 200 columns, "
      "which the report's lines never reach); 1e6 or 1000001 give the same megabytes to one decimal."),
+    # --- the extended scope (issue 29): gate, atomic, workers, compare, ... ---
+    ("cohortsim.experiments.gate.validate_baseline", r'"XXrefuseXX"|"REFUSE"',
+     "`check_named_in_file` imports only for \"import\" and checks only the form for \"form\"; every "
+     "other value refuses a plugin, so a misspelt \"refuse\" refuses it with the same line."),
 ]
 
 
