@@ -34,7 +34,7 @@ _FIRST_FOR = {"kernel": (_MICRO, _SHORT, "tests/kernel/"), "models": (_MICRO, "t
               "metrics": (_MICRO, "tests/metrics/"), "protocol": ("tests/protocol/", _MICRO),
               "config": ("tests/config/",), "schedulers": ("tests/schedulers/", _MICRO),
               "gate": ("tests/test_gate.py", "tests/test_gate_files.py"), "compare": ("tests/test_compare.py",),
-              "sweep": ("tests/test_sweep.py",), "atomic": ("tests/test_atomic.py",),
+              "sweep": ("tests/test_sweep.py", "tests/test_sweep_spec.py"), "atomic": ("tests/test_atomic.py",),
               "workers": ("tests/test_workers.py",), "env": ("tests/env/",),
               "recordings": ("tests/recordings/",), "formats": ("tests/recordings/",),
               "calibration": ("tests/calibration/",), "errors": ("tests/config/",), "stats": ("tests/test_compare.py",)}

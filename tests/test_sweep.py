@@ -40,6 +40,200 @@ def _key_rows(path: Path) -> list[tuple]:
     return sorted(tuple(r.items()) for r in read_rows(path))
 
 
+# --- the rows file and the runner, piece by piece: fast, and first for a sweep mutant ---
+
+SMALL = {"name": "small", "base": "fault-sprint", "duration_s": 5.0, "schedulers": ["local", "auction"], "seeds": 1,
+         "parameters": [{"path": "fleet.jackal.battery.capacity_wh", "values": [100.0, 150.0]}]}
+
+
+def _summary() -> dict:
+    import cohortsim as cs
+
+    sc = cs.with_changes(cs.load_scenario("fault-sprint"), {"duration_s": 5.0})
+    return sc, cs.run(sc, "local", 0).to_dict()
+
+
+def test_a_row_flattens_the_summary_into_the_columns_of_the_header():
+    from cohortsim.experiments.sweep.rows import flatten, metric_columns
+    from cohortsim.metrics.catalogue import sweep_metrics
+
+    sc, summary = _summary()
+    row = flatten(summary)
+    assert list(row) == metric_columns(sc)  # the same columns in the same order
+    assert row["sim_time_s"] == summary["sim_time_s"] and row["stages_executed"] == summary["stages_executed"]
+    host = next(iter(summary["hosts"]))
+    pipe = next(iter(summary["hosts"][host]["pipelines"]))
+    k = sweep_metrics("host")[0]
+    assert row[f"{host}.{k}"] == summary["hosts"][host][k]
+    k = sweep_metrics("pipeline")[-1]
+    assert row[f"{host}.{pipe}.{k}"] == summary["hosts"][host]["pipelines"][pipe][k]
+    dev = list(summary["devices"])[-1]
+    k = sweep_metrics("device")[-1]
+    assert row[f"{dev}.{k}"] == summary["devices"][dev][k]
+    k = sweep_metrics("network")[0]
+    assert row[f"network.{k}"] == summary["network"][k]
+    cols = metric_columns(sc)
+    assert cols[:2] == ["sim_time_s", "stages_executed"] and cols[-1] == f"network.{sweep_metrics('network')[-1]}"
+    hosts = [m.id for m in sc.fleet if m.pipelines]
+    others = [m.id for m in sc.fleet if not m.pipelines]
+    assert others and not any(c.startswith(f"{o}.{sweep_metrics('host')[0]}") for o in others for c in cols)
+    assert all(f"{h}.{sweep_metrics('host')[0]}" in cols for h in hosts)
+    assert all(f"{m.id}.{k}" in cols for m in sc.fleet for k in sweep_metrics("device"))
+
+
+def test_the_parameters_of_a_rows_file_sit_between_the_version_and_the_first_metric():
+    from cohortsim.experiments.sweep.rows import parameter_columns
+
+    head = ["point", "scheduler", "seed", "run_key", "cohortsim_version", "a.b", "c", "sim_time_s", "stages_executed"]
+    assert parameter_columns(head) == ["a.b", "c"]
+    assert parameter_columns(["point", "scheduler", "seed", "a", "sim_time_s"]) == ["a"]  # an older file
+    assert parameter_columns(["point", "scheduler", "seed", "cohortsim_version", "a", "b"]) == ["a", "b"]
+    assert parameter_columns(["point", "scheduler", "seed", "cohortsim_version", "sim_time_s"]) == []
+
+
+def _rowfile(tmp_path, text=None):  # noqa: ANN001, ANN202
+    from cohortsim.experiments.sweep.rows import RowFile
+
+    path = tmp_path / "sub" / "rows.csv"
+    if text is not None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+    return RowFile(path, ["point", "scheduler", "seed", "run_key", "x", "y"])
+
+
+def test_a_new_rows_file_is_its_header_and_rows_append_as_exact_lines(tmp_path):
+    rows = _rowfile(tmp_path).open()
+    assert rows.path.read_text() == "point,scheduler,seed,run_key,x,y\n" and rows.done == {}
+    rows.append({"point": 1, "scheduler": "local", "seed": 2, "run_key": "k1", "x": 0.1, "y": "a,b"})
+    rows.append({"point": "0", "scheduler": "auction", "seed": "3", "run_key": "k2", "x": 1 / 3})
+    assert rows.path.read_text() == ("point,scheduler,seed,run_key,x,y\n1,local,2,k1,0.1,\"a,b\"\n"
+                                     "0,auction,3,k2,0.3333333333333333,\n")
+    assert rows.done == {(1, "local", 2): "k1", (0, "auction", 3): "k2"}
+    assert read_rows(rows.path) == [
+        {"point": "1", "scheduler": "local", "seed": "2", "run_key": "k1", "x": "0.1", "y": "a,b"},
+        {"point": "0", "scheduler": "auction", "seed": "3", "run_key": "k2", "x": "0.3333333333333333", "y": ""}]
+    again = _rowfile(tmp_path).open()
+    assert again.done == rows.done and again.path.read_text() == rows.path.read_text()
+    again.drop({(1, "local", 2), (9, "ga", 9)})
+    assert again.path.read_text() == "point,scheduler,seed,run_key,x,y\n0,auction,3,k2,0.3333333333333333,\n"
+    assert again.done == {(0, "auction", 3): "k2"}
+
+
+def test_resuming_drops_a_torn_last_line_and_refuses_a_foreign_file(tmp_path):
+    head = "point,scheduler,seed,run_key,x,y\n"
+    good = head + "0,local,0,k,1.5,\n"
+    for torn in ("1,local,0,k,2.", "1,local,0,k,2.5\n", "1,local,0,k,2.5,,,\n"):
+        rows = _rowfile(tmp_path, good + torn + "2,local,0,k,3.5,\n").open()
+        assert rows.path.read_text() == good and rows.done == {(0, "local", 0): "k"}, torn
+    assert sorted(p.name for p in rows.path.parent.iterdir()) == ["rows.csv"]
+    for text, empty in (("", "; it is empty"), ("point,scheduler\n", ""), ("point,scheduler,seed,run_key,x,y", "")):
+        rows = _rowfile(tmp_path, text)
+        with pytest.raises(ConfigError) as err:
+            rows.open()
+        assert err.value.problems == [f"{rows.path}: not this sweep's rows file (its header differs{empty}); use "
+                                      "another --out, or move it away to start afresh"]
+        assert rows.path.read_text() == text
+    rows = _rowfile(tmp_path, head + "0,local,zero-point-five-seeds-of-text,k,1,\n")
+    with pytest.raises(ConfigError) as err:
+        rows.open()
+    assert err.value.problems == [f"{rows.path}: line 2: point and seed must be whole numbers (got '0', "
+                                  "'zero-point-five-seed'); the file was edited"]
+    rows = _rowfile(tmp_path, head + "0,local,1,k,1,\n" + "one-more-point-than-twenty,local,1,k,1,\n")
+    with pytest.raises(ConfigError) as err:
+        rows.open()
+    assert err.value.problems[0].startswith(f"{rows.path}: line 3: point and seed must be whole numbers "
+                                            "(got 'one-more-point-than-', '1')")
+
+
+def _small(tmp_path, **over):  # noqa: ANN001, ANN202
+    spec = tmp_path / "small.yaml"
+    spec.write_text(yaml.safe_dump({**SMALL, **over}))
+    return load_sweep(spec)
+
+
+def test_the_plan_is_every_point_scheduler_and_seed_with_its_key(tmp_path):
+    from cohortsim.experiments.compare import run_key
+    from cohortsim.experiments.sweep.rows import metric_columns
+    from cohortsim.experiments.sweep.runner import columns_for, plan
+
+    spec, base, resolved = _small(tmp_path, seeds=[4, 2])
+    assert columns_for(spec, base) == ["point", "scheduler", "seed", "run_key", "cohortsim_version",
+                                       "fleet.jackal.battery.capacity_wh", *metric_columns(base)]
+    tasks = plan(spec, resolved)
+    assert [(t[0], t[3], t[4]) for t in tasks] == [(0, "local", 4), (0, "local", 2), (0, "auction", 4),
+                                                   (0, "auction", 2), (1, "local", 4), (1, "local", 2),
+                                                   (1, "auction", 4), (1, "auction", 2)]
+    assert tasks[5][1] == {"fleet.jackal.battery.capacity_wh": 150.0} and tasks[5][2] is resolved[1][1]
+    assert all(t[5] == run_key(t[2], t[3], t[4]) for t in tasks)
+
+
+def test_a_sweep_writes_each_row_once_and_a_rerun_skips_or_redoes_them(tmp_path):
+    from cohortsim import __version__
+    from cohortsim.experiments.sweep.runner import plan
+
+    spec, base, resolved = _small(tmp_path)
+    out = tmp_path / "rows.csv"
+    calls, stale = [], []
+    assert run_sweep(spec, base, resolved, out, jobs=1, progress=lambda d, n: calls.append((d, n)),
+                     stale=stale.append) == (4, 0)
+    assert calls == [(0, 4), (1, 4), (2, 4), (3, 4), (4, 4)] and stale == []
+    rows = read_rows(out)
+    tasks = plan(spec, resolved)
+    assert [(r["point"], r["scheduler"], r["seed"], r["run_key"]) for r in rows] == [
+        (str(t[0]), t[3], str(t[4]), t[5]) for t in tasks]
+    assert {r["cohortsim_version"] for r in rows} == {__version__}
+    assert [r["fleet.jackal.battery.capacity_wh"] for r in rows] == ["100.0", "100.0", "150.0", "150.0"]
+    assert {r["sim_time_s"] for r in rows} == {"5.0"}
+    calls = []
+    assert run_sweep(spec, base, resolved, out, jobs=1, progress=lambda d, n: calls.append((d, n))) == (0, 4)
+    assert calls == [(4, 4)]
+    spec2, base2, resolved2 = _small(tmp_path, parameters=[{"path": "fleet.jackal.battery.capacity_wh",
+                                                             "values": [100.0, 175.0]}])
+    calls = []
+    assert run_sweep(spec2, base2, resolved2, out, jobs=1, progress=lambda d, n: calls.append((d, n)),
+                     stale=stale.append) == (2, 2)
+    assert stale == [2] and calls == [(2, 4), (3, 4), (4, 4)]
+    assert sorted(r["fleet.jackal.battery.capacity_wh"] for r in read_rows(out)) == ["100.0", "100.0", "175.0",
+                                                                                     "175.0"]
+    spec3, base3, resolved3 = _small(tmp_path, schedulers=["local"], parameters=spec2.model_dump()["parameters"])
+    assert run_sweep(spec3, base3, resolved3, out, jobs=1) == (0, 2)  # no stale callback asked: none called
+    assert len(read_rows(out)) == 2
+    with pytest.raises(ValueError) as err:
+        run_sweep(spec, base, resolved, tmp_path / "other.csv", backend="dask")
+    assert str(err.value) == "backend must be local or ray (got 'dask')"
+
+
+def test_a_ctrl_c_in_a_sweep_says_how_many_rows_were_kept(tmp_path):
+    from cohortsim.core.workers import Interrupted
+
+    spec, base, resolved = _small(tmp_path)
+    out = tmp_path / "rows.csv"
+    run_sweep(spec, base, resolved[:1], out, jobs=1)  # the first point's two rows are there already
+
+    def progress(done, total):  # noqa: ANN001, ANN202
+        if done == 3:
+            raise KeyboardInterrupt
+
+    with pytest.raises(Interrupted) as info:
+        run_sweep(spec, base, resolved, out, jobs=1, progress=progress)
+    assert (info.value.done, info.value.total) == (3, 4)
+    assert info.value.kept == f"3 rows kept in {out}; run the same command again to resume"
+    assert len(read_rows(out)) == 3
+
+
+def test_a_row_names_its_run_and_point_and_fits_the_row_schema(tmp_path):
+    from cohortsim import __version__
+    from cohortsim.experiments.sweep.rows import flatten
+    from cohortsim.experiments.sweep.runner import _execute
+
+    sc, summary = _summary()
+    row = _execute((3, {"a.b": 1.5}, sc, "local", 0, "key"))
+    assert list(row)[:6] == ["point", "scheduler", "seed", "run_key", "cohortsim_version", "a.b"]
+    summary.pop("wall_time_s")
+    assert row == {"point": 3, "scheduler": "local", "seed": 0, "run_key": "key", "cohortsim_version": __version__,
+                   "a.b": 1.5, **flatten(summary)}
+
+
 @pytest.mark.heavy  # starts Ray, whose workers would not run a mutant
 def test_same_rows_for_jobs_1_jobs_2_and_ray(tmp_path):
     spec, base, resolved = load_sweep(_write(tmp_path, GRID))
