@@ -93,7 +93,7 @@ def test_write_text_writes_utf8_and_replaces_the_old_text(tmp_path):
 
 
 def test_a_new_folder_beside_is_empty_hidden_and_next_to_the_folder(tmp_path):
-    folder = tmp_path / "deep" / "bag"
+    folder = tmp_path / "deep" / "er" / "bag"
     new = atomic.new_folder_beside(folder)
     assert new.is_dir() and list(new.iterdir()) == []
     assert new.parent == folder.parent and new.name.startswith(".bag-")
@@ -224,6 +224,12 @@ def test_check_file_target_replaces_only_its_own_files_unless_forced(tmp_path):
     with pytest.raises(ConfigError) as err:
         atomic.check_file_target(target, False, lambda p: False, "export", "--mcap")
     assert err.value.problems[0].startswith(f"--mcap {target} exists and was not written by `cohortsim export`")
+    ours = atomic.starts_with("{}")  # a reader of the file's own content says it is ours
+    atomic.check_file_target(target, False, ours, "baseline")
+    target.write_text("[]")
+    with pytest.raises(ConfigError):
+        atomic.check_file_target(target, False, ours, "baseline")
+    target.write_text("{}")
     with pytest.raises(ConfigError):  # a folder of that name is not a file of ours
         atomic.check_file_target(tmp_path, False, lambda p: True, "baseline")
     assert target.read_text() == "{}"
@@ -303,3 +309,31 @@ def test_move_files_into_keeps_other_files_and_drops_the_temporary(tmp_path):
     assert not tmp.exists()
     assert {p.name: p.read_text() for p in out.iterdir()} == {"summary.json": "newer", "trace.csv": "t",
                                                                "notes.txt": "mine"}
+
+
+def test_a_first_swap_needs_no_old_folder_and_an_old_one_that_cannot_go_does_not_fail_it(tmp_path, monkeypatch):
+    folder = _folder(tmp_path, "bag", {"old.db3": "old"})
+    atomic.swap_in(_folder(tmp_path, ".bag-1", {"new.db3": "new"}), folder)  # no bag.old before it
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bag"]
+    assert (folder / "new.db3").read_text() == "new"
+    (folder / "busy.db3").write_text("held")
+    real_unlink = os.unlink
+
+    def unlink(name, *args, **kw):  # noqa: ANN001, ANN002, ANN003, ANN202
+        if str(name).endswith("busy.db3"):
+            raise PermissionError(1, "Operation not permitted", str(name))
+        return real_unlink(name, *args, **kw)
+
+    monkeypatch.setattr(os, "unlink", unlink)
+    atomic.swap_in(_folder(tmp_path, ".bag-2", {"newer.db3": "newer"}), folder)  # the swap has happened
+    assert sorted(p.name for p in folder.iterdir()) == ["newer.db3"]
+    assert sorted(p.name for p in (tmp_path / "bag.old").iterdir()) == ["busy.db3"]  # left behind, not an error
+
+
+def test_reading_the_umask_returns_it_and_leaves_it_as_it_was():
+    before = os.umask(0o027)
+    try:
+        assert atomic._read_umask() == 0o027
+        assert os.umask(0o027) == 0o027
+    finally:
+        os.umask(before)

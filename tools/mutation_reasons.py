@@ -272,6 +272,19 @@ RULES: list[tuple[str, str, str]] = [
     ("cohortsim.experiments.gate.validate_baseline", r'"XXrefuseXX"|"REFUSE"',
      "`check_named_in_file` imports only for \"import\" and checks only the form for \"form\"; every "
      "other value refuses a plugin, so a misspelt \"refuse\" refuses it with the same line."),
+    ("cohortsim.core.atomic._read_umask", r"os\.umask\(1\)",
+     "The mask set for the instant between the two calls is never seen (nothing is created in between): "
+     "the first call returns the real mask either way and the second puts it back."),
+    ("cohortsim.core.atomic.check_file_target", r"ours = None",
+     _FALSY),
+]
+_UTF8_HERE = ("Codec names are case-insensitive, and this machine's locale encoding is UTF-8, so leaving the "
+              "encoding out (or None) reads and writes the same bytes here (it would differ on a machine whose "
+              "locale is not UTF-8).")
+_UTF8_MUTANT = r'(?m)^\+.*(encoding=None|encoding="UTF-8"|write_text\(text, \)|"\\n", \)|open\(path, errors=)'
+RULES += [(f"cohortsim.core.atomic.{func}", _UTF8_MUTANT, _UTF8_HERE)
+          for func in ("write_text", "mark", "replaceable", "starts_with")]
+RULES += [
 ]
 
 
