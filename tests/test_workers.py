@@ -290,3 +290,29 @@ def test_stop_restores_the_handler_when_stopping_fails(monkeypatch):
     with pytest.raises(OSError, match="gone"):
         mod._stop(Broken())
     assert signal.getsignal(signal.SIGINT) is handler
+
+
+def test_a_workers_initializer_makes_it_ignore_ctrl_c():
+    from cohortsim.core import workers as mod
+
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        mod._ignore_sigint()
+        assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+    finally:
+        signal.signal(signal.SIGINT, before)
+
+
+def test_stop_does_not_need_the_pools_private_attributes():
+    """``_processes`` and the manager thread are the pool's private parts: a pool without them
+    (another Python's) is still shut down, and nothing is left blocked."""
+    from cohortsim.core import workers as mod
+
+    log: list = []
+
+    class Bare:
+        def shutdown(self, **kw: object) -> None:
+            log.append(kw)
+
+    mod._stop(Bare())
+    assert log == [{"wait": False, "cancel_futures": True}] and mod.left_blocked() is False

@@ -277,6 +277,10 @@ RULES: list[tuple[str, str, str]] = [
      "the first call returns the real mask either way and the second puts it back."),
     ("cohortsim.core.atomic.check_file_target", r"ours = None",
      _FALSY),
+    ("cohortsim.core.workers.run_all", r"wait\(pending, (timeout=None, |timeout=1\.5, |)return_when|timeout=0\.5, \)",
+     "How the parent waits for finished runs: it only changes when a finished run is reported (at once, or "
+     "by the next 0.5 or 1.5 s tick). The results, their indices and the counts are the same, and a Ctrl-C is "
+     "seen in a wait without a timeout too (a lock wait is interrupted by signals on POSIX). Timing only."),
 ]
 _UTF8_HERE = ("Codec names are case-insensitive, and this machine's locale encoding is UTF-8, so leaving the "
               "encoding out (or None) reads and writes the same bytes here (it would differ on a machine whose "
