@@ -277,6 +277,9 @@ RULES: list[tuple[str, str, str]] = [
      "the first call returns the real mask either way and the second puts it back."),
     ("cohortsim.core.atomic.check_file_target", r"ours = None",
      _FALSY),
+    ("cohortsim.core.workers.run_all", r"futures: dict\[Future, int\] = None",
+     "A starting value never read: `futures` is assigned before its first use, and a failure before that "
+     "(in `submit`) goes to `_stop`, which does not read it."),
     ("cohortsim.core.workers.run_all", r"wait\(pending, (timeout=None, |timeout=1\.5, |)return_when|timeout=0\.5, \)",
      "How the parent waits for finished runs: it only changes when a finished run is reported (at once, or "
      "by the next 0.5 or 1.5 s tick). The results, their indices and the counts are the same, and a Ctrl-C is "
