@@ -98,6 +98,23 @@ def test_a_comparison_writes_its_results_scenario_and_command_without_figures(tm
     assert page == other / "report.html" and page.is_file()
 
 
+def test_a_comparison_draws_its_figures_unless_told_not_to(tmp_path, monkeypatch):
+    import cohortsim.plots
+
+    drawn = []
+
+    def write_all(data, out):  # noqa: ANN001, ANN202
+        drawn.append((data, out))
+        return [out / "success.png"]
+
+    monkeypatch.setattr(cohortsim.plots, "write_all", write_all)
+    c = cmp.compare(_sprint(), ["local"], [0], jobs=1)
+    assert c.write(tmp_path) == [tmp_path / "success.png"]
+    ((data, out),) = drawn
+    assert out == tmp_path and json.dumps(data) == json.dumps(c.to_dict())  # NaN intervals: compared as text
+    assert c.write(tmp_path, figures=False) == [] and len(drawn) == 1
+
+
 def test_run_files_and_keys_name_what_a_run_was_computed_from():
     from cohortsim.core.version import __version__
 
