@@ -2,6 +2,13 @@
 the run's results.
 
     python tools/mutation_survivors.py [--mutants mutants] [--out docs/mutation-survivors.md]
+    python tools/mutation_survivors.py --mutants runs/gate --mutants runs/atomic --part extended
+
+``--mutants`` may be given more than once: the runs are counted together (a package run on its
+own, ``source_paths`` narrowed to it, leaves its own folder). With ``--part NAME`` the result is
+written as one part of ``--out``, between ``<!-- part NAME -->`` and ``<!-- end part NAME -->``
+(replaced if there, appended otherwise), and the rest of the file is kept: how the packages run
+one at a time are added beside the survivors of a run of the whole scope.
 
 Each survivor is shown with the reason it is equivalent (or why no test here can see it), from
 the rules in ``tools/mutation_reasons.py``; a survivor no rule explains is marked so, and the
@@ -57,6 +64,44 @@ def diff(funcs: dict[str, str], key: str) -> list[str]:
             if line[:1] in "+-" and line[:3] not in ("+++", "---")]
 
 
+def _package(parts: tuple[str, ...]) -> str:
+    """``models/`` for a file of a package; ``core/atomic.py`` for a module of the shared folders."""
+    if len(parts) <= 2:
+        return ""
+    if parts[1] in ("core", "experiments") and len(parts) == 3:
+        return f"{parts[1]}/{parts[2]}"
+    return f"{parts[1]}/"
+
+
+def read_all(roots: list[Path]) -> tuple[Counter, dict[str, Counter], dict[str, list[tuple[str, float, list[str]]]]]:
+    """``read`` over several run folders, counted together."""
+    total: Counter = Counter()
+    per_package: dict[str, Counter] = defaultdict(Counter)
+    left: dict[str, list[tuple[str, float, list[str]]]] = defaultdict(list)
+    for root in roots:
+        t, p, lft = read(root)
+        total.update(t)
+        for package, c in p.items():
+            per_package[package].update(c)
+        for func, mutants in lft.items():
+            left[func].extend(mutants)
+    return total, per_package, left
+
+
+def write_part(out: Path, name: str, text: str) -> None:
+    """Put ``text`` in ``out`` as the part ``name``: in place of that part, or at the end."""
+    start, end = f"<!-- part {name} -->", f"<!-- end part {name} -->"
+    old = out.read_text(encoding="utf-8") if out.is_file() else ""
+    block = f"{start}\n{text}\n{end}\n"
+    if start in old and end in old:
+        before, rest = old.split(start, 1)
+        after = rest.split(end, 1)[1].lstrip("\n")
+        new = before + block + after
+    else:
+        new = old.rstrip("\n") + ("\n\n" if old else "") + block
+    out.write_text(new, encoding="utf-8")
+
+
 def read(root: Path) -> tuple[Counter, dict[str, Counter], dict[str, list[tuple[str, float, list[str]]]]]:
     """Counts overall and per package, and the not-killed mutants per function."""
     total: Counter = Counter()
@@ -70,7 +115,7 @@ def read(root: Path) -> tuple[Counter, dict[str, Counter], dict[str, list[tuple[
             continue
         source = meta.with_suffix("")
         funcs = functions(source.read_text(encoding="utf-8")) if source.is_file() else {}
-        package = source.relative_to(root).parts[1] if len(source.relative_to(root).parts) > 2 else ""
+        package = _package(source.relative_to(root).parts)
         for key, code in sorted(data.get("exit_code_by_key", {}).items()):
             what = outcome(code)
             total[what] += 1
@@ -89,11 +134,13 @@ def score(c: Counter) -> tuple[int, int]:
     return c[KILLED] + c["timeout"], tested
 
 
-def markdown(total: Counter, per_package: dict[str, Counter], left: dict) -> str:
+def markdown(total: Counter, per_package: dict[str, Counter], left: dict, part: str | None = None) -> str:
     k, n = score(total)
     unexplained = sum(1 for func, mutants in left.items() for _, _, lines in mutants
                       if reason_for(func, lines) is None)
-    out = ["# Mutants not killed", "",
+    h = "#" if part is None else "##"  # a part sits one level down in the file
+    title = "Mutants not killed" if part is None else f"Mutants not killed: {part}"
+    out = [f"{h} {title}", "",
            "Written by `python tools/mutation_survivors.py` after a `make mutation` run; "
            "[testing.md](testing.md) says why they survive.", "",
            f"Killed (or timed out) {k:,} of {n:,} tested: {100 * k / max(n, 1):.1f} %. "
@@ -102,10 +149,10 @@ def markdown(total: Counter, per_package: dict[str, Counter], left: dict) -> str
     for package, c in sorted(per_package.items()):
         pk, pn = score(c)
         if pn:
-            out.append(f"| `{package}/` | {pk:,} / {pn:,} | {100 * pk / pn:.1f} % |")
+            out.append(f"| `{package}` | {pk:,} / {pn:,} | {100 * pk / pn:.1f} % |")
     out.append("")
     for func, mutants in sorted(left.items(), key=lambda kv: (-len(kv[1]), kv[0])):
-        out += [f"## `{func}` ({len(mutants)})", ""]
+        out += [f"{h}# `{func}` ({len(mutants)})", ""]
         for key, seconds, lines in mutants:
             why = reason_for(func, lines) or "**not yet explained**"
             out.append(f"- `{key.split('__mutmut_')[-1]}` ({seconds:.0f} s): {why}")
@@ -116,14 +163,21 @@ def markdown(total: Counter, per_package: dict[str, Counter], left: dict) -> str
 
 def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--mutants", type=Path, default=Path("mutants"))
+    ap.add_argument("--mutants", type=Path, action="append",
+                    help="a run's mutants/ folder (default mutants); more than one are counted together")
     ap.add_argument("--out", type=Path, default=Path("docs/mutation-survivors.md"))
+    ap.add_argument("--part", help="write the result as this part of --out, keeping the rest of the file")
     args = ap.parse_args(argv)
-    if not args.mutants.is_dir():
-        print(f"error: {args.mutants} not found (run `make mutation` first)", file=sys.stderr)
-        return 2
-    total, per_package, left = read(args.mutants)
-    args.out.write_text(markdown(total, per_package, left) + "\n", encoding="utf-8")
+    roots = args.mutants or [Path("mutants")]
+    for root in roots:
+        if not root.is_dir():
+            print(f"error: {root} not found (run `make mutation` first)", file=sys.stderr)
+            return 2
+    total, per_package, left = read_all(roots)
+    if args.part:
+        write_part(args.out, args.part, markdown(total, per_package, left, part=args.part))
+    else:
+        args.out.write_text(markdown(total, per_package, left) + "\n", encoding="utf-8")
     k, n = score(total)
     unexplained = sum(1 for func, mutants in left.items() for _, _, lines in mutants
                       if reason_for(func, lines) is None)
