@@ -127,6 +127,11 @@ def test_run_files_and_keys_name_what_a_run_was_computed_from():
     others = {cmp.run_key(_sprint(6.0), "auction", 1), cmp.run_key(sc, "local", 1), cmp.run_key(sc, "auction", 2),
               cmp.run_key(sc, "auction", 1, {"energy_weight": 0.5})}
     assert key not in others and len(others) == 4
+    from pathlib import Path
+
+    # options given through the API need not be JSON: they are keyed by their text
+    assert cmp.run_key(sc, "p:S", 1, {"file": Path("a.npz")}) == cmp.run_key(sc, "p:S", 1, {"file": "a.npz"})
+    assert cmp.run_key(sc, "p:S", 1, {"file": Path("a.npz")}) != cmp.run_key(sc, "p:S", 1, {"file": Path("b.npz")})
     import hashlib
 
     from cohortsim.config.fingerprint import resolved_inputs
@@ -196,6 +201,9 @@ def test_a_stored_run_is_reused_only_when_it_fits(tmp_path):
     path.write_text(json.dumps({"key": key, "summary": bad}))
     stored, why = cmp._read_run(path, key)
     assert stored is None and why.startswith("its summary does not fit (") and "devices" in why
+    path.write_text(json.dumps({"key": key, "summary": {**good, "schema_version": 1}}))
+    assert cmp._read_run(path, key) == (None, f"its summary does not fit ({path}: schema_version 1 is not 2, the "
+                                              "version this cohortsim reads: a run summary written by another version)")
     path.write_text(json.dumps({"key": key, "summary": good}))
     assert cmp._read_run(path, key) == (good, None)
     path.unlink()
@@ -251,6 +259,22 @@ def test_a_comparison_folder_is_claimed_locked_and_written(tmp_path, monkeypatch
     assert sorted(p.name for p in (out / "runs").iterdir()) == ["local-seed0.json", "local-seed1.json"]
     c = cmp.compare(_sprint(), ["local"], [0], jobs=1, out_dir=tmp_path / "page", figures=False, report=True)
     assert (tmp_path / "page" / "report.html").is_file()
+    jobs, calls = [], []
+    real_run_all = cmp.run_all
+
+    def run_all(fn, tasks, *, jobs: int | None, on_result):  # noqa: ANN001, ANN202
+        jobs_seen.append(jobs)
+        return real_run_all(fn, tasks, jobs=jobs, on_result=on_result)
+
+    jobs_seen = jobs
+    monkeypatch.setattr(cmp, "run_all", run_all)
+    c = cmp.compare(_sprint(), ["local", "auction"], [0], jobs=1, out_dir=tmp_path / "opts", figures=False,
+                    progress=lambda d, n: calls.append((d, n)), options={"auction": {"energy_weight": 0.5}})
+    assert jobs == [1] and calls == [(0, 2), (1, 2), (2, 2)]
+    stored = json.loads((tmp_path / "opts" / "runs" / "auction-seed0.json").read_text())
+    assert stored["key"] == cmp.run_key(c.resolved, "auction", 0, {"energy_weight": 0.5})
+    with pytest.raises(ValueError, match="^options for ga, which is not compared$"):
+        cmp.compare(_sprint(), ["local"], [0], jobs=1, out_dir=tmp_path / "opts", options={"ga": {}})
 
     mine = tmp_path / "mine"
     mine.mkdir()

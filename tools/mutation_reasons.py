@@ -292,6 +292,9 @@ _UTF8_MUTANT = r'(?m)^\+.*(encoding=None|encoding="UTF-8"|write_text\(text, \)|"
 RULES += [(f"cohortsim.core.atomic.{func}", _UTF8_MUTANT, _UTF8_HERE)
           for func in ("write_text", "mark", "replaceable", "starts_with")]
 RULES += [
+    ("cohortsim.experiments.compare._read_run", _UTF8_MUTANT, _UTF8_HERE),
+    ("cohortsim.experiments.compare.Comparison.write", r"sort_keys=None",
+     "yaml's `sort_keys` is only tested for truth: None keeps the order, as False does."),
 ]
 
 
