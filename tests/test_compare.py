@@ -211,6 +211,18 @@ def test_a_stored_run_is_reused_only_when_it_fits(tmp_path):
     assert cmp._read_run(path, key) == (None, "unreadable")
 
 
+def test_bad_options_fail_before_anything_runs_and_runs_go_into_new_folders(tmp_path):
+    sc = _sprint()
+    calls = []
+    with pytest.raises(SchedulerError, match="population: must be >= 4"):
+        cmp.compare(sc, ["local", "ga"], [0], jobs=1, options={"ga": {"population": 2}},
+                    progress=lambda d, n: calls.append((d, n)), runs_dir=tmp_path / "r")
+    assert calls == [] and not (tmp_path / "r").exists()
+    deep = tmp_path / "a" / "b" / "runs"
+    cmp.compare(sc, ["local"], [0], jobs=1, runs_dir=deep)
+    assert [p.name for p in deep.iterdir()] == ["local-seed0.json"]
+
+
 def test_options_for_a_scheduler_not_compared_and_two_of_one_name_are_refused():
     sc = _sprint()
     with pytest.raises(ValueError) as info:
@@ -271,6 +283,8 @@ def test_a_comparison_folder_is_claimed_locked_and_written(tmp_path, monkeypatch
     c = cmp.compare(_sprint(), ["local", "auction"], [0], jobs=1, out_dir=tmp_path / "opts", figures=False,
                     progress=lambda d, n: calls.append((d, n)), options={"auction": {"energy_weight": 0.5}})
     assert jobs == [1] and calls == [(0, 2), (1, 2), (2, 2)]
+    c = cmp.compare(_sprint(), ["local"], [0], jobs=1, out_dir=tmp_path / "sets", figures=False, sets=["x=1"])
+    assert c.sets == ["x=1"] and json.loads((tmp_path / "sets" / "results.json").read_text())["set"] == ["x=1"]
     stored = json.loads((tmp_path / "opts" / "runs" / "auction-seed0.json").read_text())
     assert stored["key"] == cmp.run_key(c.resolved, "auction", 0, {"energy_weight": 0.5})
     with pytest.raises(ValueError, match="^options for ga, which is not compared$"):

@@ -293,6 +293,11 @@ RULES += [(f"cohortsim.core.atomic.{func}", _UTF8_MUTANT, _UTF8_HERE)
           for func in ("write_text", "mark", "replaceable", "starts_with")]
 RULES += [
     ("cohortsim.experiments.compare._read_run", _UTF8_MUTANT, _UTF8_HERE),
+    ("cohortsim.experiments.compare._compare", r"zip\(tasks, out, (strict=None|strict=False|)\)",
+     "`out` is made as one slot per task (`[None] * len(tasks)`), so the two always pair up and zip's "
+     "strictness never decides."),
+    ("cohortsim.experiments.compare._compare", r"if \(runs_dir is not None\) or True else",
+     "The keys are read only when runs are stored (`runs_dir`): computing them anyway costs time, not results."),
     ("cohortsim.experiments.compare.Comparison.write", r"sort_keys=None",
      "yaml's `sort_keys` is only tested for truth: None keeps the order, as False does."),
 ]
