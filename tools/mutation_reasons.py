@@ -298,7 +298,7 @@ RULES += [
      "strictness never decides."),
     ("cohortsim.experiments.compare._compare", r"if \(runs_dir is not None\) or True else",
      "The keys are read only when runs are stored (`runs_dir`): computing them anyway costs time, not results."),
-    ("cohortsim.experiments.compare.Comparison.write", r"sort_keys=None",
+    ("cohortsim.experiments.compare.x.Comparison.write", r"sort_keys=None",
      "yaml's `sort_keys` is only tested for truth: None keeps the order, as False does."),
 ]
 
