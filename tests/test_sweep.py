@@ -234,6 +234,94 @@ def test_a_row_names_its_run_and_point_and_fits_the_row_schema(tmp_path):
                    "a.b": 1.5, **flatten(summary)}
 
 
+class _FakeRay:
+    """What ``_run_ray`` asks of Ray, answered in this process: each task runs when it is got."""
+
+    def __init__(self, initialized: bool = False, stop_at: int | None = None) -> None:
+        self.initialized, self.stop_at = initialized, stop_at
+        self.calls: list = []
+
+    def is_initialized(self) -> bool:
+        return self.initialized
+
+    def init(self, **kw):  # noqa: ANN003, ANN201
+        self.calls.append(("init", kw))
+        self.initialized = True
+
+    def shutdown(self) -> None:
+        self.calls.append(("shutdown",))
+
+    def remote(self, fn):  # noqa: ANN001, ANN201
+        ray = self
+
+        class Remote:
+            @staticmethod
+            def remote(task):  # noqa: ANN001, ANN205
+                ray.calls.append(("submit", task[0], task[3], task[4]))
+                return (fn, task)
+        return Remote
+
+    def wait(self, pending, num_returns):  # noqa: ANN001, ANN201
+        self.calls.append(("wait", len(pending), num_returns))
+        return pending[:1], pending[1:]
+
+    def get(self, ref):  # noqa: ANN001, ANN201
+        fn, task = ref
+        if self.stop_at is not None and sum(c[0] == "get" for c in self.calls) == self.stop_at:
+            raise KeyboardInterrupt
+        self.calls.append(("get", task[0]))
+        return fn(task)
+
+
+def test_the_ray_backend_asks_ray_for_each_run_and_stores_rows_as_they_come(tmp_path, monkeypatch):
+    from cohortsim.core.workers import Interrupted
+
+    spec, base, resolved = _small(tmp_path)
+    ray = _FakeRay()
+    monkeypatch.setitem(sys.modules, "ray", ray)
+    calls = []
+    out = tmp_path / "ray.csv"
+    assert run_sweep(spec, base, resolved, out, jobs=3, backend="ray", progress=lambda d, n: calls.append((d, n))) == (4, 0)
+    assert ray.calls[0] == ("init", {"log_to_driver": False, "include_dashboard": False, "num_cpus": 3})
+    assert [c for c in ray.calls if c[0] == "submit"] == [("submit", 0, "local", 0), ("submit", 0, "auction", 0),
+                                                          ("submit", 1, "local", 0), ("submit", 1, "auction", 0)]
+    assert [c for c in ray.calls if c[0] == "wait"] == [("wait", 4, 1), ("wait", 3, 1), ("wait", 2, 1), ("wait", 1, 1)]
+    assert ray.calls[-1] == ("shutdown",) and calls == [(0, 4), (1, 4), (2, 4), (3, 4), (4, 4)]
+    local = tmp_path / "local.csv"
+    run_sweep(spec, base, resolved, local, jobs=1)
+    assert _key_rows(out) == _key_rows(local)
+
+    ray = _FakeRay()
+    monkeypatch.setitem(sys.modules, "ray", ray)
+    run_sweep(spec, base, resolved, tmp_path / "a.csv", backend="ray", ray_address="ray://head:10001")
+    assert ray.calls[0] == ("init", {"log_to_driver": False, "include_dashboard": False, "address": "ray://head:10001"})
+    ray = _FakeRay()
+    monkeypatch.setitem(sys.modules, "ray", ray)
+    run_sweep(spec, base, resolved, tmp_path / "b.csv", backend="ray")  # no jobs: Ray's own count
+    assert ray.calls[0] == ("init", {"log_to_driver": False, "include_dashboard": False})
+    ray = _FakeRay(initialized=True)  # the caller's Ray: used, and left running
+    monkeypatch.setitem(sys.modules, "ray", ray)
+    run_sweep(spec, base, resolved, tmp_path / "c.csv", backend="ray", jobs=2)
+    assert not [c for c in ray.calls if c[0] in ("init", "shutdown")]
+
+    ray = _FakeRay(stop_at=2)
+    monkeypatch.setitem(sys.modules, "ray", ray)
+    stopped = tmp_path / "stopped.csv"
+    with pytest.raises(Interrupted) as info:
+        run_sweep(spec, base, resolved, stopped, backend="ray", jobs=1)
+    assert (info.value.done, info.value.total) == (2, 4)
+    assert info.value.kept == f"2 rows kept in {stopped}; run the same command again to resume"
+    assert len(read_rows(stopped)) == 2 and ray.calls[-1] == ("shutdown",)
+
+
+def test_the_ray_backend_without_ray_installed_says_how_to_get_it(tmp_path, monkeypatch):
+    spec, base, resolved = _small(tmp_path)
+    monkeypatch.setitem(sys.modules, "ray", None)  # import ray raises ImportError
+    with pytest.raises(ValueError) as err:
+        run_sweep(spec, base, resolved, tmp_path / "rows.csv", backend="ray")
+    assert str(err.value) == "--backend ray needs the ray extra: pip install 'cohortsim[ray]'"
+
+
 @pytest.mark.heavy  # starts Ray, whose workers would not run a mutant
 def test_same_rows_for_jobs_1_jobs_2_and_ray(tmp_path):
     spec, base, resolved = load_sweep(_write(tmp_path, GRID))
