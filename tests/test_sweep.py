@@ -106,8 +106,8 @@ def test_a_new_rows_file_is_its_header_and_rows_append_as_exact_lines(tmp_path):
     assert rows.path.read_text() == "point,scheduler,seed,run_key,x,y\n" and rows.done == {}
     rows.append({"point": 1, "scheduler": "local", "seed": 2, "run_key": "k1", "x": 0.1, "y": "a,b"})
     rows.append({"point": "0", "scheduler": "auction", "seed": "3", "run_key": "k2", "x": 1 / 3})
-    assert rows.path.read_text() == ("point,scheduler,seed,run_key,x,y\n1,local,2,k1,0.1,\"a,b\"\n"
-                                     "0,auction,3,k2,0.3333333333333333,\n")
+    assert rows.path.read_bytes() == (b"point,scheduler,seed,run_key,x,y\n1,local,2,k1,0.1,\"a,b\"\n"
+                                      b"0,auction,3,k2,0.3333333333333333,\n")  # \n line ends, not csv's \r\n
     assert rows.done == {(1, "local", 2): "k1", (0, "auction", 3): "k2"}
     assert read_rows(rows.path) == [
         {"point": "1", "scheduler": "local", "seed": "2", "run_key": "k1", "x": "0.1", "y": "a,b"},
@@ -226,12 +226,15 @@ def test_a_row_names_its_run_and_point_and_fits_the_row_schema(tmp_path):
     from cohortsim.experiments.sweep.rows import flatten
     from cohortsim.experiments.sweep.runner import _execute
 
-    sc, summary = _summary()
-    row = _execute((3, {"a.b": 1.5}, sc, "local", 0, "key"))
+    import cohortsim as cs
+
+    sc, _ = _summary()
+    row = _execute((3, {"a.b": 1.5}, sc, "local", 2, "key"))
     assert list(row)[:6] == ["point", "scheduler", "seed", "run_key", "cohortsim_version", "a.b"]
-    summary.pop("wall_time_s")
-    assert row == {"point": 3, "scheduler": "local", "seed": 0, "run_key": "key", "cohortsim_version": __version__,
+    summary = cs.run(sc, "local", 2).to_dict()  # the row's own seed
+    assert row == {"point": 3, "scheduler": "local", "seed": 2, "run_key": "key", "cohortsim_version": __version__,
                    "a.b": 1.5, **flatten(summary)}
+    assert flatten(summary) != flatten(cs.run(sc, "local", 0).to_dict())
 
 
 class _FakeRay:

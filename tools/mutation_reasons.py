@@ -293,6 +293,10 @@ RULES += [(f"cohortsim.core.atomic.{func}", _UTF8_MUTANT, _UTF8_HERE)
           for func in ("write_text", "mark", "replaceable", "starts_with")]
 RULES += [
     ("cohortsim.experiments.compare._read_run", _UTF8_MUTANT, _UTF8_HERE),
+    ("cohortsim.experiments.sweep.rows.x.RowFile.append", _UTF8_MUTANT, _UTF8_HERE),
+    ("cohortsim.experiments.sweep.rows.x.RowFile.drop", _UTF8_MUTANT, _UTF8_HERE),
+    ("cohortsim.experiments.sweep.rows.x.RowFile.append", r"row\.get\(c, (None)?\)",
+     "csv writes None as an empty field, the same as the \"\" default."),
     ("cohortsim.experiments.compare._compare", r"zip\(tasks, out, (strict=None|strict=False|)\)",
      "`out` is made as one slot per task (`[None] * len(tasks)`), so the two always pair up and zip's "
      "strictness never decides."),
