@@ -203,6 +203,22 @@ def test_a_sweep_writes_each_row_once_and_a_rerun_skips_or_redoes_them(tmp_path)
     assert str(err.value) == "backend must be local or ray (got 'dask')"
 
 
+def test_a_local_sweep_runs_on_as_many_processes_as_asked(tmp_path, monkeypatch):
+    from cohortsim.experiments.sweep import runner
+
+    spec, base, resolved = _small(tmp_path)
+    asked = []
+    real = runner.run_all
+
+    def run_all(fn, tasks, *, jobs, on_result):  # noqa: ANN001, ANN202
+        asked.append((jobs, len(tasks)))
+        return real(fn, tasks, jobs=1, on_result=on_result)
+
+    monkeypatch.setattr(runner, "run_all", run_all)
+    run_sweep(spec, base, resolved, tmp_path / "rows.csv", jobs=3)
+    assert asked == [(3, 4)]
+
+
 def test_a_ctrl_c_in_a_sweep_says_how_many_rows_were_kept(tmp_path):
     from cohortsim.core.workers import Interrupted
 

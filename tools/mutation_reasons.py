@@ -288,7 +288,7 @@ RULES: list[tuple[str, str, str]] = [
 _UTF8_HERE = ("Codec names are case-insensitive, and this machine's locale encoding is UTF-8, so leaving the "
               "encoding out (or None) reads and writes the same bytes here (it would differ on a machine whose "
               "locale is not UTF-8).")
-_UTF8_MUTANT = r'(?m)^\+.*(encoding=None|encoding="UTF-8"|write_text\(text, \)|"\\n", \)|open\(path, errors=)'
+_UTF8_MUTANT = r'(?m)^\+.*(encoding=None|encoding="UTF-8"|write_text\(text, \)|"\\n", \)|open\(path, errors=|open\("a", \)|read_text\(\))'
 RULES += [(f"cohortsim.core.atomic.{func}", _UTF8_MUTANT, _UTF8_HERE)
           for func in ("write_text", "mark", "replaceable", "starts_with")]
 RULES += [
