@@ -125,6 +125,8 @@ def test_resuming_drops_a_torn_last_line_and_refuses_a_foreign_file(tmp_path):
     for torn in ("1,local,0,k,2.", "1,local,0,k,2.5\n", "1,local,0,k,2.5,,,\n"):
         rows = _rowfile(tmp_path, good + torn + "2,local,0,k,3.5,\n").open()
         assert rows.path.read_text() == good and rows.done == {(0, "local", 0): "k"}, torn
+    rows = _rowfile(tmp_path, good + "1,local,0,k,2.")  # the kill tore the last line
+    assert rows.open() is rows and rows.path.read_text() == good and rows.done == {(0, "local", 0): "k"}
     assert sorted(p.name for p in rows.path.parent.iterdir()) == ["rows.csv"]
     for text, empty in (("", "; it is empty"), ("point,scheduler\n", ""), ("point,scheduler,seed,run_key,x,y", "")):
         rows = _rowfile(tmp_path, text)
@@ -143,6 +145,14 @@ def test_resuming_drops_a_torn_last_line_and_refuses_a_foreign_file(tmp_path):
         rows.open()
     assert err.value.problems[0].startswith(f"{rows.path}: line 3: point and seed must be whole numbers "
                                             "(got 'one-more-point-than-', '1')")
+
+
+def test_a_rows_file_larger_than_a_scenario_file_may_be_is_read(tmp_path):
+    key = "k" * 100_000
+    text = "point,scheduler,seed,run_key,x,y\n" + "".join(f"{i},local,0,{key},1,\n" for i in range(90))
+    assert len(text) > 8 * 1024 * 1024  # over the limit of the files a user writes by hand
+    rows = _rowfile(tmp_path, text).open()
+    assert len(rows.done) == 90 and rows.done[(89, "local", 0)] == key
 
 
 def _small(tmp_path, **over):  # noqa: ANN001, ANN202

@@ -295,6 +295,11 @@ RULES += [
     ("cohortsim.experiments.compare._read_run", _UTF8_MUTANT, _UTF8_HERE),
     ("cohortsim.experiments.sweep.rows.x.RowFile.append", _UTF8_MUTANT, _UTF8_HERE),
     ("cohortsim.experiments.sweep.rows.x.RowFile.drop", _UTF8_MUTANT, _UTF8_HERE),
+    ("cohortsim.experiments.sweep.rows.x.RowFile.open", r"limit=(2 << 40|1 << 41)",
+     "Another limit of a terabyte or more: no rows file comes near either (the test reads one over the "
+     "8 MiB default)."),
+    ("cohortsim.experiments.sweep.rows.x.RowFile.open", r"mkdir\((parents=None, |parents=False, |)exist_ok=True\)",
+     "`atomic.write_text`, which writes the header right after, makes the missing folders itself."),
     ("cohortsim.experiments.sweep.rows.x.RowFile.append", r"row\.get\(c, (None)?\)",
      "csv writes None as an empty field, the same as the \"\" default."),
     ("cohortsim.experiments.compare._compare", r"zip\(tasks, out, (strict=None|strict=False|)\)",
