@@ -295,6 +295,12 @@ RULES += [
     ("cohortsim.experiments.compare._read_run", _UTF8_MUTANT, _UTF8_HERE),
     ("cohortsim.experiments.sweep.rows.x.RowFile.append", _UTF8_MUTANT, _UTF8_HERE),
     ("cohortsim.experiments.sweep.rows.x.RowFile.drop", _UTF8_MUTANT, _UTF8_HERE),
+    ("cohortsim.experiments.sweep.spec.load_sweep", r'"XXrefuseXX"|"REFUSE"',
+     "`check_named_in_file` imports only for \"import\" and checks only the form for \"form\"; every "
+     "other value refuses a plugin, so a misspelt default \"refuse\" refuses it with the same line."),
+    ("cohortsim.experiments.sweep.spec.points", r"zip\(paths, combo, (strict=None|strict=False|)\)",
+     "Each combination of `itertools.product` has one value per parameter, so it always pairs up with "
+     "the paths and zip's strictness never decides."),
     ("cohortsim.experiments.sweep.rows.x.RowFile.open", r"limit=(2 << 40|1 << 41)",
      "Another limit of a terabyte or more: no rows file comes near either (the test reads one over the "
      "8 MiB default)."),
