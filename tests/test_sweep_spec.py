@@ -76,3 +76,33 @@ def test_a_base_file_beside_the_sweep_is_read_and_a_plugin_is_refused_unless_all
     with pytest.raises(ConfigError) as info:
         load_sweep(path, plugins="import")  # asked: imported, and there is no such module
     assert info.value.problems[0].startswith("schedulers[1]: ") and "plug" in info.value.problems[0]
+
+
+def test_an_unknown_key_gets_the_closest_fields_name_and_a_yaml_base_beside_the_sweep_is_read(tmp_path):
+    data = {"name": "s", "base": "fault-sprint", "schedulers": ["local"], "seeds": 1,
+            "paramters": [{"path": "network.path_loss.exponent", "values": [3.0]}]}
+    with pytest.raises(ConfigError) as info:
+        load_sweep(_write(tmp_path, data))
+    assert info.value.problems == ["parameters: required field is missing",
+                                   "paramters: unknown key; did you mean 'parameters'?"]
+    bad_value = {**data, "parameters": [{"path": "network.path_loss.exponent", "values": []}]}
+    bad_value.pop("paramters")
+    with pytest.raises(ConfigError) as info:
+        load_sweep(_write(tmp_path, bad_value))
+    assert info.value.problems == ["parameters[0].values: must have at least 1 item (got [])"]
+    shutil.copy(ROOT / "scenarios" / "stress" / "fault-sprint.yaml", tmp_path / "mine.yaml")
+    (tmp_path / "elsewhere").mkdir()
+    spec, sc, _ = load_sweep(_write(tmp_path / "elsewhere", {**bad_value, "base": "../mine.yaml",
+                                                             "parameters": data["paramters"]}))
+    assert sc.name == "fault-sprint" and spec.base == "../mine.yaml"
+
+
+def test_a_bad_point_is_named_by_every_parameters_value(tmp_path):
+    data = {"name": "s", "base": "fault-sprint", "schedulers": ["local"], "seeds": 1,
+            "parameters": [{"path": "network.path_loss.exponent", "values": [3.0]},
+                           {"path": "fleet.jackal.battery.capacity_wh", "values": [-5.0]}]}
+    with pytest.raises(ConfigError) as info:
+        load_sweep(_write(tmp_path, data))
+    assert info.value.problems[0].startswith(
+        "parameters (network.path_loss.exponent=3.0, fleet.jackal.battery.capacity_wh=-5.0): "
+        "fleet.jackal.battery.capacity_wh: must be > 0")
