@@ -248,11 +248,10 @@ def test_a_ctrl_c_in_a_sweep_says_how_many_rows_were_kept(tmp_path):
 
 
 def test_a_row_names_its_run_and_point_and_fits_the_row_schema(tmp_path):
+    import cohortsim as cs
     from cohortsim import __version__
     from cohortsim.experiments.sweep.rows import flatten
     from cohortsim.experiments.sweep.runner import _execute
-
-    import cohortsim as cs
 
     sc, _ = _summary()
     row = _execute((3, {"a.b": 1.5}, sc, "local", 2, "key"))
