@@ -167,6 +167,11 @@ def test_a_tasks_error_is_raised_as_it_is_after_the_pool_has_stopped(jobs):
     with pytest.raises(ValueError, match="^task 2 failed$"):
         run_all(_fail, [0, 1, 2, 3], jobs=jobs, on_result=lambda i, v: got.append(v))
     assert set(got) <= {0, 1, 3} and (jobs == 2 or got == [0, 1])
+    import time
+
+    deadline = time.monotonic() + 10.0  # terminated workers are reaped as the OS gets to them
+    while multiprocessing.active_children() and time.monotonic() < deadline:
+        time.sleep(0.05)
     assert multiprocessing.active_children() == []
     assert signal.getsignal(signal.SIGINT) is before
 

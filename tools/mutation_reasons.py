@@ -301,6 +301,15 @@ RULES += [
     ("cohortsim.experiments.sweep.spec.points", r"zip\(paths, combo, (strict=None|strict=False|)\)",
      "Each combination of `itertools.product` has one value per parameter, so it always pairs up with "
      "the paths and zip's strictness never decides."),
+    ("cohortsim.experiments.sweep.rows.read_rows", r'encoding=None|encoding="UTF-8"|open\(newline=""\)', _UTF8_HERE),
+    ("cohortsim.experiments.sweep.rows.read_rows", r'newline=None|encoding="utf-8", \)',
+     "csv asks for newline=\"\" for fields with line breaks in them; a rows file has \\n line ends and "
+     "only numbers, ids and paths in its fields, so universal newlines read the same rows."),
+    ("cohortsim.experiments.sweep.runner._run_ray", r"started = None",
+     _FALSY),
+    ("cohortsim.experiments.sweep.spec.load_sweep", r"format_validation_error\(exc, None, SweepSpec\)",
+     "The data only names list members by id or name; a sweep's lists (parameters, schedulers, seeds) have "
+     "neither, so the paths read the same without it (tests/test_sweep_spec.py pins one: parameters[0].values)."),
     ("cohortsim.experiments.sweep.rows.x.RowFile.open", r"limit=(2 << 40|1 << 41)",
      "Another limit of a terabyte or more: no rows file comes near either (the test reads one over the "
      "8 MiB default)."),

@@ -65,11 +65,12 @@ def diff(funcs: dict[str, str], key: str) -> list[str]:
 
 
 def _package(parts: tuple[str, ...]) -> str:
-    """``models/`` for a file of a package; ``core/atomic.py`` for a module of the shared folders."""
+    """``models/`` for a file of a package; ``core/atomic.py`` or ``experiments/sweep/`` inside the
+    folders that hold several packages' modules."""
     if len(parts) <= 2:
         return ""
-    if parts[1] in ("core", "experiments") and len(parts) == 3:
-        return f"{parts[1]}/{parts[2]}"
+    if parts[1] in ("core", "experiments", "env"):
+        return f"{parts[1]}/{parts[2]}" + ("/" if len(parts) > 3 else "")
     return f"{parts[1]}/"
 
 
