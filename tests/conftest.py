@@ -33,8 +33,8 @@ _SHORT = "tests/kernel/test_kernel_short_golden.py::test_short_runs"
 _FIRST_FOR = {"kernel": (_MICRO, _SHORT, "tests/kernel/"), "models": (_MICRO, "tests/models/", _SHORT),
               "metrics": (_MICRO, "tests/metrics/"), "protocol": ("tests/protocol/", _MICRO),
               "config": ("tests/config/",), "schedulers": ("tests/schedulers/", _MICRO),
-              "gate": ("tests/test_gate.py",), "compare": ("tests/test_compare.py",),
-              "sweep": ("tests/test_sweep.py",), "atomic": ("tests/test_atomic.py",),
+              "gate": ("tests/test_gate.py", "tests/test_gate_files.py"), "compare": ("tests/test_compare.py",),
+              "sweep": ("tests/test_sweep.py", "tests/test_sweep_spec.py"), "atomic": ("tests/test_atomic.py",),
               "workers": ("tests/test_workers.py",), "env": ("tests/env/",),
               "recordings": ("tests/recordings/",), "formats": ("tests/recordings/",),
               "calibration": ("tests/calibration/",), "errors": ("tests/config/",), "stats": ("tests/test_compare.py",)}

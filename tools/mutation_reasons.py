@@ -268,6 +268,62 @@ RULES: list[tuple[str, str, str]] = [
     ("cohortsim.metrics.report.print_summary", "",
      "The width of a console the caller did not give: the tests give one (and a pipe gets 200 columns, "
      "which the report's lines never reach); 1e6 or 1000001 give the same megabytes to one decimal."),
+    # --- the extended scope (issue 29): gate, atomic, workers, compare, ... ---
+    ("cohortsim.experiments.gate.validate_baseline", r'"XXrefuseXX"|"REFUSE"',
+     "`check_named_in_file` imports only for \"import\" and checks only the form for \"form\"; every "
+     "other value refuses a plugin, so a misspelt \"refuse\" refuses it with the same line."),
+    ("cohortsim.core.atomic._read_umask", r"os\.umask\(1\)",
+     "The mask set for the instant between the two calls is never seen (nothing is created in between): "
+     "the first call returns the real mask either way and the second puts it back."),
+    ("cohortsim.core.atomic.check_file_target", r"ours = None",
+     _FALSY),
+    ("cohortsim.core.workers.run_all", r"futures: dict\[Future, int\] = None",
+     "A starting value never read: `futures` is assigned before its first use, and a failure before that "
+     "(in `submit`) goes to `_stop`, which does not read it."),
+    ("cohortsim.core.workers.run_all", r"wait\(pending, (timeout=None, |timeout=1\.5, |)return_when|timeout=0\.5, \)",
+     "How the parent waits for finished runs: it only changes when a finished run is reported (at once, or "
+     "by the next 0.5 or 1.5 s tick). The results, their indices and the counts are the same, and a Ctrl-C is "
+     "seen in a wait without a timeout too (a lock wait is interrupted by signals on POSIX). Timing only."),
+]
+_UTF8_HERE = ("Codec names are case-insensitive, and this machine's locale encoding is UTF-8, so leaving the "
+              "encoding out (or None) reads and writes the same bytes here (it would differ on a machine whose "
+              "locale is not UTF-8).")
+_UTF8_MUTANT = r'(?m)^\+.*(encoding=None|encoding="UTF-8"|write_text\(text, \)|"\\n", \)|open\(path, errors=|open\("a", \)|read_text\(\))'
+RULES += [(f"cohortsim.core.atomic.{func}", _UTF8_MUTANT, _UTF8_HERE)
+          for func in ("write_text", "mark", "replaceable", "starts_with")]
+RULES += [
+    ("cohortsim.experiments.compare._read_run", _UTF8_MUTANT, _UTF8_HERE),
+    ("cohortsim.experiments.sweep.rows.x.RowFile.append", _UTF8_MUTANT, _UTF8_HERE),
+    ("cohortsim.experiments.sweep.rows.x.RowFile.drop", _UTF8_MUTANT, _UTF8_HERE),
+    ("cohortsim.experiments.sweep.spec.load_sweep", r'"XXrefuseXX"|"REFUSE"',
+     "`check_named_in_file` imports only for \"import\" and checks only the form for \"form\"; every "
+     "other value refuses a plugin, so a misspelt default \"refuse\" refuses it with the same line."),
+    ("cohortsim.experiments.sweep.spec.points", r"zip\(paths, combo, (strict=None|strict=False|)\)",
+     "Each combination of `itertools.product` has one value per parameter, so it always pairs up with "
+     "the paths and zip's strictness never decides."),
+    ("cohortsim.experiments.sweep.rows.read_rows", r'encoding=None|encoding="UTF-8"|open\(newline=""\)', _UTF8_HERE),
+    ("cohortsim.experiments.sweep.rows.read_rows", r'newline=None|encoding="utf-8", \)',
+     "csv asks for newline=\"\" for fields with line breaks in them; a rows file has \\n line ends and "
+     "only numbers, ids and paths in its fields, so universal newlines read the same rows."),
+    ("cohortsim.experiments.sweep.runner._run_ray", r"started = None",
+     _FALSY),
+    ("cohortsim.experiments.sweep.spec.load_sweep", r"format_validation_error\(exc, None, SweepSpec\)",
+     "The data only names list members by id or name; a sweep's lists (parameters, schedulers, seeds) have "
+     "neither, so the paths read the same without it (tests/test_sweep_spec.py pins one: parameters[0].values)."),
+    ("cohortsim.experiments.sweep.rows.x.RowFile.open", r"limit=(2 << 40|1 << 41)",
+     "Another limit of a terabyte or more: no rows file comes near either (the test reads one over the "
+     "8 MiB default)."),
+    ("cohortsim.experiments.sweep.rows.x.RowFile.open", r"mkdir\((parents=None, |parents=False, |)exist_ok=True\)",
+     "`atomic.write_text`, which writes the header right after, makes the missing folders itself."),
+    ("cohortsim.experiments.sweep.rows.x.RowFile.append", r"row\.get\(c, (None)?\)",
+     "csv writes None as an empty field, the same as the \"\" default."),
+    ("cohortsim.experiments.compare._compare", r"zip\(tasks, out, (strict=None|strict=False|)\)",
+     "`out` is made as one slot per task (`[None] * len(tasks)`), so the two always pair up and zip's "
+     "strictness never decides."),
+    ("cohortsim.experiments.compare._compare", r"if \(runs_dir is not None\) or True else",
+     "The keys are read only when runs are stored (`runs_dir`): computing them anyway costs time, not results."),
+    ("cohortsim.experiments.compare.x.Comparison.write", r"sort_keys=None",
+     "yaml's `sort_keys` is only tested for truth: None keeps the order, as False does."),
 ]
 
 
