@@ -275,8 +275,9 @@ def test_a_comparison_folder_is_claimed_locked_and_written(tmp_path, monkeypatch
     jobs, calls = [], []
     real_run_all = cmp.run_all
 
-    def run_all(fn, tasks, *, jobs: int | None, on_result):  # noqa: ANN001, ANN202
+    def run_all(fn, tasks, *, jobs: int | None, on_result, backend, ray_address):  # noqa: ANN001, ANN202
         jobs_seen.append(jobs)
+        assert (backend, ray_address) == ("local", None)
         return real_run_all(fn, tasks, jobs=jobs, on_result=on_result)
 
     jobs_seen = jobs

@@ -209,7 +209,7 @@ def _fake_collect(monkeypatch, new):  # noqa: ANN001, ANN202
     """``check`` without running anything: the rerun's values are ``new`` (label -> robot -> metric)."""
     asked = []
 
-    def collect(scenario, schedulers, seeds, jobs, progress=None):  # noqa: ANN001, ANN202
+    def collect(scenario, schedulers, seeds, jobs, progress=None, backend="local", ray_address=None):  # noqa: ANN001, ANN202
         asked.append((dict(schedulers), list(seeds), jobs, progress))
         return {label: new[label] for label in schedulers}
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import signal
 import subprocess
 import sys
@@ -220,13 +221,13 @@ def test_a_local_sweep_runs_on_as_many_processes_as_asked(tmp_path, monkeypatch)
     asked = []
     real = runner.run_all
 
-    def run_all(fn, tasks, *, jobs, on_result):  # noqa: ANN001, ANN202
-        asked.append((jobs, len(tasks)))
+    def run_all(fn, tasks, *, jobs, on_result, backend, ray_address):  # noqa: ANN001, ANN202
+        asked.append((jobs, len(tasks), backend, ray_address))
         return real(fn, tasks, jobs=1, on_result=on_result)
 
     monkeypatch.setattr(runner, "run_all", run_all)
     run_sweep(spec, base, resolved, tmp_path / "rows.csv", jobs=3)
-    assert asked == [(3, 4)]
+    assert asked == [(3, 4, "local", None)]
 
 
 def test_a_ctrl_c_in_a_sweep_says_how_many_rows_were_kept(tmp_path):
@@ -262,8 +263,20 @@ def test_a_row_names_its_run_and_point_and_fits_the_row_schema(tmp_path):
     assert flatten(summary) != flatten(cs.run(sc, "local", 0).to_dict())
 
 
+class _Ref:
+    """A stand-in ObjectRef: hashable, as Ray's are."""
+
+    def __init__(self, fn, task) -> None:  # noqa: ANN001
+        self.fn, self.task = fn, task
+
+
 class _FakeRay:
-    """What ``_run_ray`` asks of Ray, answered in this process: each task runs when it is got."""
+    """What ``core.workers``' Ray backend asks of Ray, answered in this process: each task runs
+    when it is got."""
+
+    class exceptions:  # noqa: N801 - Ray's module of that name
+        class RayTaskError(Exception):
+            pass
 
     def __init__(self, initialized: bool = False, stop_at: int | None = None) -> None:
         self.initialized, self.stop_at = initialized, stop_at
@@ -286,15 +299,18 @@ class _FakeRay:
             @staticmethod
             def remote(task):  # noqa: ANN001, ANN205
                 ray.calls.append(("submit", task[0], task[3], task[4]))
-                return (fn, task)
+                return _Ref(fn, task)
         return Remote
 
-    def wait(self, pending, num_returns):  # noqa: ANN001, ANN201
+    def wait(self, pending, num_returns, timeout=None):  # noqa: ANN001, ANN201
         self.calls.append(("wait", len(pending), num_returns))
         return pending[:1], pending[1:]
 
+    def cancel(self, ref, force=False):  # noqa: ANN001, ANN201
+        self.calls.append(("cancel", ref.task[0]))
+
     def get(self, ref):  # noqa: ANN001, ANN201
-        fn, task = ref
+        fn, task = ref.fn, ref.task
         if self.stop_at is not None and sum(c[0] == "get" for c in self.calls) == self.stop_at:
             raise KeyboardInterrupt
         self.calls.append(("get", task[0]))
@@ -310,7 +326,8 @@ def test_the_ray_backend_asks_ray_for_each_run_and_stores_rows_as_they_come(tmp_
     calls = []
     out = tmp_path / "ray.csv"
     assert run_sweep(spec, base, resolved, out, jobs=3, backend="ray", progress=lambda d, n: calls.append((d, n))) == (4, 0)
-    assert ray.calls[0] == ("init", {"log_to_driver": False, "include_dashboard": False, "num_cpus": 3})
+    quiet = {"log_to_driver": False, "include_dashboard": False, "logging_level": logging.ERROR}
+    assert ray.calls[0] == ("init", {**quiet, "num_cpus": 3})
     assert [c for c in ray.calls if c[0] == "submit"] == [("submit", 0, "local", 0), ("submit", 0, "auction", 0),
                                                           ("submit", 1, "local", 0), ("submit", 1, "auction", 0)]
     assert [c for c in ray.calls if c[0] == "wait"] == [("wait", 4, 1), ("wait", 3, 1), ("wait", 2, 1), ("wait", 1, 1)]
@@ -322,11 +339,11 @@ def test_the_ray_backend_asks_ray_for_each_run_and_stores_rows_as_they_come(tmp_
     ray = _FakeRay()
     monkeypatch.setitem(sys.modules, "ray", ray)
     run_sweep(spec, base, resolved, tmp_path / "a.csv", backend="ray", ray_address="ray://head:10001")
-    assert ray.calls[0] == ("init", {"log_to_driver": False, "include_dashboard": False, "address": "ray://head:10001"})
+    assert ray.calls[0] == ("init", {**quiet, "address": "ray://head:10001"})
     ray = _FakeRay()
     monkeypatch.setitem(sys.modules, "ray", ray)
     run_sweep(spec, base, resolved, tmp_path / "b.csv", backend="ray")  # no jobs: Ray's own count
-    assert ray.calls[0] == ("init", {"log_to_driver": False, "include_dashboard": False})
+    assert ray.calls[0] == ("init", quiet)
     ray = _FakeRay(initialized=True)  # the caller's Ray: used, and left running
     monkeypatch.setitem(sys.modules, "ray", ray)
     run_sweep(spec, base, resolved, tmp_path / "c.csv", backend="ray", jobs=2)
