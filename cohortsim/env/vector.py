@@ -32,9 +32,11 @@ def _quiet_worker() -> None:
         signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def _maker(make: Callable[..., Any], scenario: str | Scenario | None, kwargs: dict[str, Any]) -> Callable[[], Any]:
+def _maker(make: Callable[..., Any], scenario: str | Scenario | None, kwargs: dict[str, Any],
+           in_worker: bool = True) -> Callable[[], Any]:
     def build() -> Any:  # noqa: ANN401 - a FleetEnv or a FleetParallelEnv
-        _quiet_worker()
+        if in_worker:  # built in this process (synchronous), the caller's Ctrl-C stays as it is
+            _quiet_worker()
         return make(scenario, **kwargs)
     return build
 
@@ -72,7 +74,7 @@ def vector_env(n: int, scenario: str | Scenario | None = None, *, asynchronous: 
     ``context``: the multiprocessing start method of the workers (the platform's default, fork
     on Linux; "spawn" needs the calling script's ``if __name__ == "__main__":`` guard)."""
     _check_count(n)
-    fns = [_maker(FleetEnv, scenario, env_kwargs) for _ in range(n)]
+    fns = [_maker(FleetEnv, scenario, env_kwargs, in_worker=asynchronous) for _ in range(n)]
     if asynchronous:
         return FleetAsyncVectorEnv(fns, shared_memory=True, context=context)
     return gymnasium.vector.SyncVectorEnv(fns)
@@ -101,15 +103,18 @@ def parallel_vector_env(n: int, scenario: str | Scenario | None = None, *, seed:
     if num_cpus is None:
         num_cpus = min(n, multiprocessing.cpu_count())
 
-    def world(i: int) -> Callable[[], Any]:
+    in_workers = min(num_cpus, n) > 1  # SuperSuit runs the worlds here with 0 or 1
+
+    def world(i: int, in_worker: bool = in_workers) -> Callable[[], Any]:
         def build() -> Any:  # noqa: ANN401 - SuperSuit's MarkovVectorEnv
-            _quiet_worker()
+            if in_worker:
+                _quiet_worker()
             env = FleetParallelEnv(scenario, **env_kwargs)
             env.reset(seed=seed + i)  # seeds the world's generator; its episodes follow from it
             return pettingzoo_env_to_vec_env_v1(env)
         return build
 
-    probe = world(0)()
+    probe = world(0, in_worker=False)()  # the spaces, read here
     vec = MakeCPUAsyncConstructor(min(num_cpus, n))([world(i) for i in range(n)], probe.observation_space,
                                                      probe.action_space)
     if base_class == "gymnasium":
