@@ -105,6 +105,7 @@ def test_ctrl_c_on_compare_without_out_says_nothing_was_kept(tmp_path):
         "runs finished; nothing kept (give --out to keep finished runs and resume)"), err
 
 
+@pytest.mark.slow  # 17 s; compare's Ctrl-C test stays in the default suite
 def test_ctrl_c_on_sweep_keeps_its_rows_and_a_rerun_finishes_them(tmp_path):
     spec = tmp_path / "s.yaml"
     spec.write_text("name: s\nbase: paper-3robots\nduration_s: 400\nschedulers: [local]\nseeds: 3\n"

@@ -367,6 +367,7 @@ def test_the_ray_backend_without_ray_installed_says_how_to_get_it(tmp_path, monk
     assert str(err.value) == "--backend ray needs the ray extra: pip install 'cohortsim[ray]'"
 
 
+@pytest.mark.slow  # starts Ray; compare's Ray test stays in the default suite
 @pytest.mark.heavy  # starts Ray, whose workers would not run a mutant
 def test_same_rows_for_jobs_1_jobs_2_and_ray(tmp_path):
     spec, base, resolved = load_sweep(_write(tmp_path, GRID))

@@ -12,7 +12,7 @@ from cohortsim.kernel.telemetry import TELEMETRY_COLUMNS
 from cohortsim.kernel.trace import ListSink
 from cohortsim.kernel.world import World
 
-pytestmark = pytest.mark.heavy
+pytestmark = [pytest.mark.heavy, pytest.mark.slow]  # 50 s of missions: in make test-slow, which CI runs
 
 
 def _conserved(s: cs.Summary) -> None:

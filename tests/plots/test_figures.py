@@ -204,6 +204,7 @@ def test_run_out_writes_the_figures_and_plot_redraws_a_run_folder(tmp_path):
     assert p.returncode == 2 and "give a folder written by `cohortsim compare --out` or `cohortsim run --out`" in p.stderr
 
 
+@pytest.mark.slow  # 14 s of GIF frames; in make test-slow
 def test_replay_writes_one_gif_frame_per_bin_and_names_the_events(tmp_path):
     from PIL import Image
 

@@ -71,6 +71,7 @@ def test_the_export_holds_what_the_run_did(tables):
     assert all(math.isnan(r) for r, u in zip(tables.of("links", "jackal")["rssi_dbm"], up, strict=True) if not u)
 
 
+@pytest.mark.slow  # 16 s: every format written and read back; in make test-slow
 def test_every_format_reads_back_the_same_tables(tables, tmp_path):
     write_bag(tables, tmp_path / "sqlite", "sqlite3")
     write_bag(tables, tmp_path / "mcapbag", "mcap")

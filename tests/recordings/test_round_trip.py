@@ -120,6 +120,7 @@ def test_calibrate_writes_the_profile_and_its_report_and_nothing_on_error(tmp_pa
     assert p.returncode == 2 and "--keep 'motors': must be one of service, power, platform, battery, radio" in p.stderr
 
 
+@pytest.mark.slow  # 17 s of calibrations: in make test-slow, which CI runs
 def test_calibrate_never_replaces_what_it_did_not_write_without_force(tmp_path):
     args = ("calibrate", str(MCAP), "--profile", "stage/jackal", "--device", "jackal", "--scenario", str(SCENARIO))
     important = tmp_path / "important"
