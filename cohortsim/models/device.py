@@ -120,30 +120,22 @@ class Device:
 
     # ------------------------------------------------------------------ power and state
     def _recompute(self) -> None:
-        """Derive instantaneous power from the load counters (after they changed)."""
+        """Derive instantaneous power from the load counters and the flags (after they changed)."""
+        self.platform_on = self.present and not self.dead_battery
+        if self.alive and self.present:
+            self.radio_w = self.n_tx * self._tx_w + self.n_rx * self._rx_w
+            self._load_changed()  # the processor terms and the total
+        else:
+            self.cpu_util = self.gpu_util = self.heat_w = self.compute_w = self.radio_w = 0.0
+            self.power_w = self.compute_w + self.radio_w + (self._platform if self.platform_on else 0.0)
+
+    def _load_changed(self) -> None:
+        """The processor terms of the power after ``n_cpu`` or ``n_gpu`` moved, and the total;
+        the radio's term (kept by ``radio``) and the platform's (moved only by ``set_state``)
+        stand. A device that is off draws nothing from its processors: nothing moves."""
         if self.alive and self.present:
             # what top and nvidia-smi report: the share of cores busy, the share of time a
             # kernel runs (the callback model may hold more jobs than servers: they share them)
-            n_cpu, n_gpu = self.n_cpu, self.n_gpu
-            cores, gpus = self._cpu_slots, self._gpu_slots
-            util = (self._cpu_base + (n_cpu if n_cpu < cores else cores) / cores
-                    + self._cpu_per_gpu * n_gpu)
-            self.cpu_util = util if util < 1.0 else 1.0
-            self.gpu_util = (n_gpu if n_gpu < gpus else gpus) / gpus
-            heat = self._cpu_idle + self._cpu_dyn * self.cpu_util + self._gpu_idle + self._gpu_dyn * self.gpu_util
-            self.heat_w = heat
-            self.compute_w = heat + self._payload
-            self.radio_w = self.n_tx * self._tx_w + self.n_rx * self._rx_w
-        else:
-            self.cpu_util = self.gpu_util = self.heat_w = self.compute_w = self.radio_w = 0.0
-        self.platform_on = self.present and not self.dead_battery
-        self.power_w = self.compute_w + self.radio_w + (self._platform if self.platform_on else 0.0)
-
-    def _load_changed(self) -> None:
-        """``_recompute`` after only ``n_cpu`` or ``n_gpu`` moved: the same formulas, minus the
-        terms that stand (the radio's, kept by ``radio``, and the platform's, moved only by
-        ``set_state``). A device that is off draws nothing from its processors: nothing moves."""
-        if self.alive and self.present:
             n_cpu, n_gpu = self.n_cpu, self.n_gpu
             cores, gpus = self._cpu_slots, self._gpu_slots
             util = (self._cpu_base + (n_cpu if n_cpu < cores else cores) / cores
