@@ -118,7 +118,7 @@ FAULTS: tuple[Fault, ...] = (
           "    return max(late, deficit)", "    return 1.0",
           "every miss costs a whole frame: a decision that helps SAM is not credited",
           (R + "test_reward.py",)),
-    Fault("kept-is-last", "cohortsim/rl/trainer.py",
+    Fault("kept-is-last", "cohortsim/rl/learner.py",
           "if self.kept is None or score > tuple(self.kept[\"score\"]):", "if True:",
           "the policy is the last update's actor, not the best-feasible one",
           (R + "test_train.py::test_the_kept_actor_is_the_best_windows_not_the_last_updates",)),

@@ -27,6 +27,7 @@ import numpy as np
 from cohortsim.config.documents import Document, read_document
 from cohortsim.config.fingerprint import fingerprint
 from cohortsim.core import atomic
+from cohortsim.core.errors import ConfigError
 from cohortsim.core.version import __version__
 from cohortsim.kernel.world import World
 from cohortsim.protocol.auction import BID_MAX, clip_bid, winner_index
@@ -199,6 +200,35 @@ def load(path: Path) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     read_document(DatasetHeader, head, str(path), what="dataset", version_field="dataset_version",
                   version=DATASET_VERSION)
     return head, arrays
+
+
+def for_training(file: str | None, slot_ids: list[str], scenario: Any, seeds: list[int], scratch: Path,
+                 progress: Any = None) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """The trainer's offline dataset: the file ``--dataset`` names, checked against this
+    cohortsim's observation spec and the scenario's device slots, or, with no file, the
+    auction's decisions on ``scenario`` at each of ``seeds``, saved through ``scratch`` (a
+    temporary file, removed) so the arrays are exactly what a ``cohortsim collect`` file holds.
+    ``progress(kind, info)`` hears of each collected seed."""
+    if file:
+        try:
+            head, a = load(Path(file))
+        except (OSError, ValueError, KeyError) as exc:
+            raise ConfigError([f"--dataset: cannot read {file} ({exc})"]) from None
+        if head.get("observation_fields") != list(AGENT_FIELDS):
+            raise ConfigError(["--dataset: observation_fields do not match this cohortsim's spec"])
+        if [x["id"] for x in head["slots"]] != slot_ids:
+            raise ConfigError([f"--dataset: its device slots {[x['id'] for x in head['slots']]} "
+                               f"are not the scenario's {slot_ids}"])
+        return head, a
+    parts = []
+    for k, seed in enumerate(seeds):
+        if progress is not None:
+            progress("collect", {"seed": seed, "k": k, "of": len(seeds)})
+        parts.append(collect_run(scenario, "auction", seed))
+    save(scratch, parts)
+    head, a = load(scratch)
+    scratch.unlink()
+    return head, a
 
 
 def valid_rows(a: dict[str, np.ndarray]) -> np.ndarray:

@@ -219,12 +219,12 @@ def test_the_policy_is_the_best_feasible_window_of_the_run(two_robots, tmp_path)
     tr.run()
     scores = [window_score(tr.duals, tr.log[end - KEEP_WINDOW:end]) for end in range(KEEP_WINDOW, 25)]
     best = KEEP_WINDOW + max(range(len(scores)), key=lambda i: (scores[i], -i))  # the first best
-    assert tr.kept["update"] == best
+    assert tr.learner.kept["update"] == best
     card = json.loads((tmp_path / "p" / "card.json").read_text())
     assert card["held_out"]["C"]["kept"]["update"] == best
     actor, _ = load_policy(tmp_path / "p")
     for k, v in actor.state_dict().items():
-        assert torch.equal(v, tr.kept["actor"][k]), k
+        assert torch.equal(v, tr.learner.kept["actor"][k]), k
 
 
 def test_the_kept_actor_is_the_best_windows_not_the_last_updates():
@@ -233,18 +233,18 @@ def test_the_kept_actor_is_the_best_windows_not_the_last_updates():
     14, as it was then (a copy, not the live network), whatever came after."""
     from types import SimpleNamespace
 
+    from cohortsim.rl.learner import KEEP_WINDOW, Learner
     from cohortsim.rl.mappo import Duals
-    from cohortsim.rl.trainer import KEEP_WINDOW
 
     assert KEEP_WINDOW == 10
     actor = torch.nn.Linear(1, 1)
-    run = SimpleNamespace(log=[], duals=Duals(miss_limit=0.5), update=0, actor=actor, kept=None)
+    run = SimpleNamespace(duals=Duals(miss_limit=0.5), actor=actor, kept=None)
+    log = []
     for u in range(1, 31):
         reward = -abs(u - 9.5)  # windows ending at 14 are centred on 9.5: the highest mean
-        run.log.append({"update": u, "mean_reward": reward, "miss_rate": 0.4 if u <= 20 else 0.9})
-        run.update = u
+        log.append({"update": u, "mean_reward": reward, "miss_rate": 0.4 if u <= 20 else 0.9})
         with torch.no_grad():
             actor.weight.fill_(float(u))
-        Trainer._keep(run)
+        Learner.keep(run, log, u)
     assert run.kept["update"] == 14 and run.kept["violation"] == 0.0
     assert float(run.kept["actor"]["weight"]) == 14.0 and float(actor.weight.detach()) == 30.0
