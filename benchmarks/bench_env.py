@@ -1,12 +1,14 @@
 """Environment speed: PettingZoo steps (stage auctions) per second with random bids, one core,
 the cost of a reset, and the vector env's steps per second over n worlds against one.
 
-    python benchmarks/bench_env.py [--duration 600] [--scenario paper-3robots] [--actions bids] [--worlds 2]
+    python benchmarks/bench_env.py [--duration 600] [--scenario paper-3robots] [--actions bids] [--worlds 4]
+                                   [--workers 2]
 
 Random actions are drawn up front from each agent's action space, so the loop times the env.
-The vector comparison runs one world in this process and n worlds in worker processes
-(``cohortsim.env.vector_env``) for the same wall time each, back to back, three rounds
-interleaved; it reports world-steps per second and their ratio (the best round of each).
+The vector comparison runs one world in this process and n worlds spread over worker processes
+(``cohortsim.env.vector_env(n, workers=w)``, each worker stepping its block of worlds per
+message) for the same wall time each, back to back, three rounds interleaved; it reports
+world-steps per second and their ratio (the best round of each).
 """
 
 from __future__ import annotations
@@ -26,7 +28,8 @@ def main() -> None:
     ap.add_argument("--scenario", default="paper-3robots")
     ap.add_argument("--duration", type=float, default=600.0)
     ap.add_argument("--actions", default="unit", choices=["unit", "bids"])
-    ap.add_argument("--worlds", type=int, default=2, help="worlds of the vector env (0: skip it)")
+    ap.add_argument("--worlds", type=int, default=4, help="worlds of the vector env (0: skip it)")
+    ap.add_argument("--workers", type=int, default=2, help="worker processes of the vector env")
     args = ap.parse_args()
     rng = np.random.default_rng(0)
     env = FleetParallelEnv(args.scenario, duration_s=args.duration, actions=args.actions)
@@ -56,7 +59,7 @@ def main() -> None:
     print(f"FleetParallelEnv reset() after the first: {(time.perf_counter() - t0) / 20 * 1e3:.1f} ms "
           "(mean of 20)")
     if args.worlds:
-        vector_rates(args.scenario, args.duration, args.actions, args.worlds, vec)
+        vector_rates(args.scenario, args.duration, args.actions, args.worlds, args.workers, vec)
 
 
 def _rate(env: Any, acts: np.ndarray, worlds: int) -> float:  # noqa: ANN401 - a vector env
@@ -69,10 +72,10 @@ def _rate(env: Any, acts: np.ndarray, worlds: int) -> float:  # noqa: ANN401 - a
     return n * worlds / (time.perf_counter() - t0)
 
 
-def vector_rates(scenario: str, duration: float, actions: str, worlds: int, vec: np.ndarray) -> None:
-    """One world (in this process) against ``worlds`` in worker processes, interleaved."""
+def vector_rates(scenario: str, duration: float, actions: str, worlds: int, workers: int, vec: np.ndarray) -> None:
+    """One world (in this process) against ``worlds`` over ``workers`` processes, interleaved."""
     one = vector_env(1, scenario, asynchronous=False, duration_s=duration, actions=actions)
-    many = vector_env(worlds, scenario, duration_s=duration, actions=actions)
+    many = vector_env(worlds, scenario, duration_s=duration, actions=actions, workers=workers)
     try:
         a1 = vec[:, None, :]
         an = np.repeat(vec[:, None, :], worlds, axis=1)
@@ -81,7 +84,7 @@ def vector_rates(scenario: str, duration: float, actions: str, worlds: int, vec:
         one.close()
         many.close()
     r1, rn = max(r[0] for r in rounds), max(r[1] for r in rounds)
-    print(f"vector_env: 1 world {r1:,.0f} steps/s, {worlds} worlds in workers {rn:,.0f} world-steps/s "
+    print(f"vector_env: 1 world {r1:,.0f} steps/s, {worlds} worlds in {workers} workers {rn:,.0f} world-steps/s "
           f"= {rn / r1:.2f}x (best of 3 interleaved rounds of {SECONDS:g} s)")
 
 

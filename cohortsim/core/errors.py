@@ -30,6 +30,11 @@ class ConfigError(Exception):
         prefix = f"{self.source}: " if self.source else ""
         super().__init__("\n".join(prefix + p for p in self.problems))
 
+    def __reduce__(self) -> tuple[type, tuple[list[str], str | None]]:
+        # rebuilt from its parts: the default would pass the joined message back as
+        # ``problems`` (one problem per character) when a worker process sends it here
+        return type(self), (self.problems, self.source)
+
 
 # Tags pydantic adds to the location of an error inside a discriminated union (mobility kinds,
 # service-time distributions) or a wrapped validator; they are not YAML keys.

@@ -19,11 +19,13 @@ from collections.abc import Callable
 from typing import Any
 
 import gymnasium
+import numpy as np
 
 from cohortsim.config.scenario import Scenario
 from cohortsim.core.workers import ctrl_c_held
 from cohortsim.env.gym_env import FleetEnv
 from cohortsim.env.parallel import FleetParallelEnv
+from cohortsim.env.vector_block import STEP_FIELDS, WorldBlock, unpack_step
 
 
 def _quiet_worker() -> None:
@@ -41,22 +43,169 @@ def _maker(make: Callable[..., Any], scenario: str | Scenario | None, kwargs: di
     return build
 
 
-class FleetAsyncVectorEnv(gymnasium.vector.AsyncVectorEnv):
-    """Gymnasium's ``AsyncVectorEnv``, with each exchange with the workers held whole: a Ctrl-C
-    in the middle of reading the worlds' answers would leave some unread, and ``close()`` would
-    then wait for them forever. The interrupt is raised as soon as the exchange ends."""
+class FleetVectorEnv(gymnasium.vector.VectorEnv):
+    """``n`` :class:`FleetEnv` worlds in ``workers`` processes, behind Gymnasium's vector API.
 
-    def step_wait(self, timeout: float | None = None):  # noqa: ANN201 - Gymnasium's step tuple
-        with ctrl_c_held():
-            return super().step_wait(timeout)
+    Each worker holds a contiguous block of the worlds (world i in worker ``i * workers // n``)
+    and steps the whole block per message (``vector_block.WorldBlock``), so one step of the
+    vector is one round trip per worker, not one per world. (Gymnasium's own ``AsyncVectorEnv``
+    has a process per world: at a step of about 0.3 ms its round trip cost as much as the step,
+    and two worlds in two processes ran slower than one.) Results are ``SyncVectorEnv``'s over
+    the same worlds, whatever the number of workers: next-step autoreset, and infos with their
+    ``_key`` masks.
 
-    def reset_wait(self, timeout: float | None = None):  # noqa: ANN201
-        with ctrl_c_held():
-            return super().reset_wait(timeout)
+    Each exchange (the message out to every worker, every answer back) is held whole against
+    Ctrl-C, which is raised when it ends; the workers ignore SIGINT, so ``close()`` always finds
+    them waiting. An error in a world is raised here, after the workers are closed.
+    """
 
-    def call_wait(self, timeout: float | None = None):  # noqa: ANN201
+    def __init__(self, n: int, scenario: str | Scenario | None, env_kwargs: dict[str, Any],
+                 workers: int, context: str | None = None) -> None:
+        self.num_envs = n
+        bounds = [i * n // workers for i in range(workers + 1)]
+        self._blocks = list(zip(bounds, bounds[1:], strict=False))
+        ctx = multiprocessing.get_context(context)
+        self._conns: list[Any] = []
+        self._procs: list[Any] = []
+        self.closed = False
+        for lo, hi in self._blocks:
+            parent, child = ctx.Pipe()
+            proc = ctx.Process(target=_serve, args=(child, scenario, env_kwargs, hi - lo), daemon=True)
+            proc.start()
+            child.close()
+            self._conns.append(parent)
+            self._procs.append(proc)
+        obs_space, act_space, metadata, self.render_mode = self._gather()[0]
+        self.metadata = dict(metadata, autoreset_mode=gymnasium.vector.AutoresetMode.NEXT_STEP)
+        self.single_observation_space, self.single_action_space = obs_space, act_space
+        self.observation_space = gymnasium.vector.utils.batch_space(obs_space, n)
+        self.action_space = gymnasium.vector.utils.batch_space(act_space, n)
+        self._obs = gymnasium.vector.utils.create_empty_array(obs_space, n)
+
+    def reset(self, *, seed: int | list[int | None] | None = None,
+              options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        """Gymnasium's seeding: ``None`` for fresh seeds, ``s`` for s, s + 1, ..., or a list;
+        ``options["reset_mask"]`` resets only the worlds it marks."""
+        seeds = [None] * self.num_envs if seed is None else (
+            [seed + i for i in range(self.num_envs)] if isinstance(seed, int) else list(seed))
+        if len(seeds) != self.num_envs:
+            raise ValueError(f"reset: {len(seeds)} seeds for {self.num_envs} worlds")
+        options = dict(options or {})
+        mask = options.pop("reset_mask", None)
+        asked = [w for w, (lo, hi) in enumerate(self._blocks) if mask is None or np.any(mask[lo:hi])]
+        for w in asked:
+            lo, hi = self._blocks[w]
+            self._conns[w].send(("reset", (seeds[lo:hi], options or None, None if mask is None else mask[lo:hi])))
+        infos: dict[str, Any] = {}
+        for w, (obs, world_infos) in zip(asked, self._gather(asked), strict=True):
+            lo, _ = self._blocks[w]
+            self._obs[lo:lo + len(obs)] = obs  # the worlds not reset keep their last observation
+            for j, info in world_infos:
+                infos = self._add_info(infos, info, lo + j)
+        return self._obs.copy(), infos
+
+    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        actions = np.asarray(actions)
+        for conn, (lo, hi) in zip(self._conns, self._blocks, strict=True):
+            conn.send(("step", actions[lo:hi]))
+        answers = self._gather()
+        if all(isinstance(a, np.ndarray) for a in answers) and len({a.dtype for a in answers}) == 1:
+            out = unpack_step(answers)
+        else:  # some block's infos could not be packed: merged world by world
+            out = self._merge([a if isinstance(a, tuple) else _unpacked(a) for a in answers])
+        self._obs = out[0]
+        return out[0].copy(), *out[1:]
+
+    def _merge(self, parts: list[tuple]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        """The blocks' plain answers as one step tuple, infos merged as ``SyncVectorEnv`` does."""
+        infos: dict[str, Any] = {}
+        for (lo, _), part in zip(self._blocks, parts, strict=True):
+            for j, info in enumerate(part[4]):
+                infos = self._add_info(infos, info, lo + j)
+        return (*(np.concatenate([p[i] for p in parts]) for i in range(4)), infos)
+
+    def call(self, name: str, *args: Any, **kwargs: Any) -> tuple[Any, ...]:
+        """Call ``name`` on every world (an attribute's value if it is not callable), in order."""
+        for conn in self._conns:
+            conn.send(("call", (name, args, kwargs)))
+        return tuple(v for block in self._gather() for v in block)
+
+    def get_attr(self, name: str) -> tuple[Any, ...]:
+        return self.call(name)
+
+    def _gather(self, which: list[int] | None = None) -> list[Any]:
+        """Every asked worker's answer, read whole; a world's error is raised after closing."""
+        which = list(range(len(self._conns))) if which is None else which
+        answers, error = [], None
         with ctrl_c_held():
-            return super().call_wait(timeout)
+            for w in which:
+                try:
+                    ok, value = self._conns[w].recv()
+                except EOFError:
+                    ok, value = False, RuntimeError(f"vector_env: worker {w} ended "
+                                                    f"(exit code {self._procs[w].exitcode})")
+                if not ok and error is None:
+                    error = value
+                answers.append(value)
+        if error is not None:
+            self.close()
+            raise error
+        return answers
+
+    def close_extras(self, **kwargs: Any) -> None:
+        """End the workers: each closes its worlds and exits; one that does not is stopped."""
+        for conn in self._conns:
+            try:
+                conn.send(("close", None))
+            except (BrokenPipeError, OSError):
+                pass
+        for conn, proc in zip(self._conns, self._procs, strict=True):
+            proc.join(timeout=10)
+            if proc.is_alive():
+                proc.terminate()
+                proc.join()
+            conn.close()
+
+
+def _unpacked(rec: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
+    """A block's packed step as its plain answer, each info value of its world's own kind."""
+    keys = rec.dtype.names[len(STEP_FIELDS):]
+    return (rec["_obs_"].copy(), rec["_reward_"].copy(), rec["_terminated_"].copy(), rec["_truncated_"].copy(),
+            [{k: _plain(row[k]) for k in keys} for row in rec])
+
+
+def _plain(value: Any) -> Any:  # noqa: ANN401 - a packed info value
+    """A packed info value batched again as the world's own would be: a NumPy number keeps
+    its type, a bool is a Python bool again (NumPy's is not a number to Gymnasium)."""
+    if isinstance(value, np.bool_):
+        return bool(value)
+    return value if value.ndim == 0 else value.copy()
+
+
+def _serve(conn: Any, scenario: str | Scenario | None, env_kwargs: dict[str, Any], count: int) -> None:  # noqa: ANN401
+    """A worker: ``count`` worlds in a :class:`WorldBlock`, answering (ok, value) per message."""
+    _quiet_worker()
+    try:
+        block = WorldBlock(_maker(FleetEnv, scenario, env_kwargs, in_worker=False), count)
+        conn.send((True, (block.single_observation_space, block.single_action_space, block.metadata,
+                          block.render_mode)))
+    except Exception as exc:  # noqa: BLE001 - sent to the parent, which raises it
+        conn.send((False, exc))
+        return
+    while True:
+        cmd, data = conn.recv()
+        if cmd == "close":
+            block.close()
+            return
+        try:
+            if cmd == "step":
+                conn.send((True, block.step(data)))
+            elif cmd == "reset":
+                conn.send((True, block.reset(*data)))
+            else:  # "call"
+                conn.send((True, block.call(*data)))
+        except Exception as exc:  # noqa: BLE001 - sent to the parent, which raises it
+            conn.send((False, exc))
 
 
 def _check_count(n: int) -> None:
@@ -65,19 +214,26 @@ def _check_count(n: int) -> None:
 
 
 def vector_env(n: int, scenario: str | Scenario | None = None, *, asynchronous: bool = True,
-               context: str | None = None, **env_kwargs: Any) -> gymnasium.vector.VectorEnv:
+               workers: int | None = None, context: str | None = None,
+               **env_kwargs: Any) -> gymnasium.vector.VectorEnv:
     """``n`` :class:`FleetEnv` worlds behind Gymnasium's vector API.
 
     ``env_kwargs`` go to each ``FleetEnv`` (``duration_s``, ``actions``, ``observations``,
     ``reward_weights``). Observations come batched, shape ``(n, *single_observation_space.shape)``;
     a finished world resets itself at its next step (Gymnasium's next-step autoreset).
-    ``context``: the multiprocessing start method of the workers (the platform's default, fork
-    on Linux; "spawn" needs the calling script's ``if __name__ == "__main__":`` guard)."""
+    ``workers``: processes the worlds are spread over, each stepping its block of worlds per
+    message (default: one per world, at most the core count). ``asynchronous=False`` runs every
+    world in this process (``SyncVectorEnv``). ``context``: the multiprocessing start method of
+    the workers (the platform's default, fork on Linux; "spawn" needs the calling script's
+    ``if __name__ == "__main__":`` guard)."""
     _check_count(n)
-    fns = [_maker(FleetEnv, scenario, env_kwargs, in_worker=asynchronous) for _ in range(n)]
-    if asynchronous:
-        return FleetAsyncVectorEnv(fns, shared_memory=True, context=context)
-    return gymnasium.vector.SyncVectorEnv(fns)
+    if workers is not None and (not isinstance(workers, int) or isinstance(workers, bool) or workers < 1):
+        raise ValueError(f"workers must be a whole number >= 1, got {workers!r}")
+    if not asynchronous:
+        return gymnasium.vector.SyncVectorEnv([_maker(FleetEnv, scenario, env_kwargs, in_worker=False)
+                                               for _ in range(n)])
+    workers = min(n, workers or multiprocessing.cpu_count())
+    return FleetVectorEnv(n, scenario, env_kwargs, workers, context)
 
 
 def parallel_vector_env(n: int, scenario: str | Scenario | None = None, *, seed: int = 0,

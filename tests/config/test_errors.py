@@ -216,3 +216,14 @@ def test_an_unknown_key_gets_the_closest_field_of_its_own_level():
     assert problems(lambda d: d["area"].update(seed=1)) == ["area.seed: unknown key"]
     assert problems(lambda d: d["fleet"][0]["pipelines"][0].update(fpss=2)) == [
         "fleet.husky.pipelines.clip.fpss: unknown key; did you mean 'fps'?"]
+
+
+def test_a_config_error_sent_from_a_worker_process_arrives_whole():
+    """Pickled (as a process pool or a vector env's worker sends it), it keeps its problems
+    and source; the default pickling passed the joined message back as the problem list."""
+    import pickle
+
+    err = ConfigError(["fleet[0].profile: no such device", "duration_s: must be > 0"], source="my.yaml")
+    back = pickle.loads(pickle.dumps(err))
+    assert type(back) is ConfigError
+    assert (back.problems, back.source, str(back)) == (err.problems, "my.yaml", str(err))

@@ -47,6 +47,78 @@ def test_world_i_is_the_single_env_seeded_s_plus_i_step_for_step(asynchronous: b
     assert singles[0].sim.history != singles[1].sim.history
 
 
+@pytest.mark.parametrize("workers", [1, 2, 3])
+def test_worlds_in_blocks_give_what_one_process_gives_infos_and_autoresets_included(workers: int) -> None:
+    """Three worlds of a 2 s mission (about 60 decisions, so each ends and restarts within
+    the 150 steps) over 1, 2 or 3 workers: observations, rewards, flags and every info key
+    with its mask equal SyncVectorEnv's over the same worlds, step for step."""
+    n, steps = 3, 150
+    with closing(vector_env(n, SCENARIO, duration_s=2.0, asynchronous=False)) as ref, \
+            closing(vector_env(n, SCENARIO, duration_s=2.0, workers=workers)) as vec:
+        assert len(vec._procs) == workers and vec._blocks == [(i * n // workers, (i + 1) * n // workers)
+                                                              for i in range(workers)]
+        acts = _actions(vec.single_action_space, n, steps)
+        got, want = vec.reset(seed=11), ref.reset(seed=11)
+        _assert_same(got, want)
+        ends = 0
+        for t in range(steps):
+            got, want = vec.step(acts[t]), ref.step(acts[t])
+            _assert_same(got, want)
+            ends += int(np.sum(want[2] | want[3]))
+        assert ends >= n  # every world finished at least once and was reset by the step after
+        assert vec.get_attr("device_ids") == ref.get_attr("device_ids")
+        assert vec.call("render") == (None,) * n  # no render mode: nothing drawn
+
+
+def _assert_same(got: tuple, want: tuple) -> None:
+    for g, w in zip(got[:-1], want[:-1], strict=True):
+        np.testing.assert_array_equal(g, w)
+        assert g.dtype == w.dtype
+    assert got[-1].keys() == want[-1].keys()
+    for k in want[-1]:
+        np.testing.assert_array_equal(got[-1][k], want[-1][k], err_msg=k)
+        assert got[-1][k].dtype == want[-1][k].dtype, k
+
+
+def test_a_reset_mask_resets_only_the_worlds_it_marks() -> None:
+    n = 3
+    with closing(vector_env(n, SCENARIO, duration_s=DURATION, asynchronous=False)) as ref, \
+            closing(vector_env(n, SCENARIO, duration_s=DURATION, workers=2)) as vec:
+        acts = _actions(vec.single_action_space, n, 5)
+        vec.reset(seed=0)
+        ref.reset(seed=0)
+        for t in range(5):
+            vec.step(acts[t])
+            ref.step(acts[t])
+        mask = np.array([False, False, True])  # only world 2, in the second worker
+        got = vec.reset(seed=[None, None, 40], options={"reset_mask": mask})
+        want = ref.reset(seed=[None, None, 40], options={"reset_mask": mask})
+        np.testing.assert_array_equal(got[0][2], want[0][2])
+        np.testing.assert_array_equal(got[0][:2], ref._observations[:2])  # kept their last step
+        _assert_same(vec.step(acts[0]), ref.step(acts[0]))
+
+
+def test_a_worlds_error_is_raised_here_and_the_workers_end() -> None:
+    from cohortsim.core.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="no-such-scenario"):
+        vector_env(2, "no-such-scenario", workers=2)
+    with closing(vector_env(2, SCENARIO, duration_s=DURATION, workers=2)) as vec:
+        procs = list(vec._procs)
+        with pytest.raises(RuntimeError, match="step\\(\\) called on a finished episode; call reset\\(\\)"):
+            vec.step(np.zeros((2, *vec.single_action_space.shape), np.float32))  # before any reset
+        assert vec.closed and all(not p.is_alive() for p in procs)
+    with pytest.raises(ValueError, match="reset: 1 seeds for 2 worlds"), \
+            closing(vector_env(2, SCENARIO, duration_s=DURATION, workers=1)) as vec:
+        vec.reset(seed=[1])
+
+
+@pytest.mark.parametrize("workers", [0, -2, 1.5, True])
+def test_a_bad_worker_count_is_refused(workers) -> None:  # noqa: ANN001
+    with pytest.raises(ValueError, match=f"workers must be a whole number >= 1, got {workers!r}"):
+        vector_env(2, SCENARIO, workers=workers)
+
+
 def test_a_finished_world_starts_its_next_episode_by_itself() -> None:
     with closing(vector_env(1, SCENARIO, duration_s=2.0, asynchronous=False)) as vec:
         vec.reset(seed=0)
