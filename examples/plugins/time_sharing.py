@@ -2,7 +2,9 @@
 
 ``TimeSharing`` runs every stage on its host (the local Baseline), except one stage
 (``stage``, CLIP vision by default): every ``period_s`` one host becomes the turn's *sink*, in
-the fleet's order, and each other host sends it a share (``share``) of that stage's frames.
+the fleet's order, and each other host sends it a share (``share``) of that stage's frames:
+drawn at random, or, with ``every=k``, every k-th frame by frame id (no draw at all, as a
+deployed policy's argmin would decide).
 
 Why it helps on paper-3robots. A frame succeeds only while its pipeline's trailing FPS meets
 the goal (4 FPS for CLIP). Each robot's CLIP vision line passes about 3.5 frames a second, so
@@ -18,6 +20,7 @@ Run it from this folder (a module in the current folder is found)::
 
     cohortsim compare paper-3robots --schedulers local,auction,time_sharing:TimeSharing
     cohortsim run paper-3robots -s time_sharing:TimeSharing -o period_s=60
+    cohortsim run paper-3robots -s time_sharing:TimeSharing -o every=7
 """
 
 from __future__ import annotations
@@ -30,13 +33,17 @@ import cohortsim as cs
 class TimeSharing(cs.Scheduler):
     """Local execution, with one stage's overflow carried by each host in turn."""
 
-    def __init__(self, period_s: float = 30.0, share: float = 0.1, stage: str = "clip_vision") -> None:
+    def __init__(self, period_s: float = 30.0, share: float = 0.1, stage: str = "clip_vision",
+                 every: int | None = None) -> None:
         if not period_s > 0:
             raise ValueError(f"period_s must be > 0, got {period_s}")
         if not 0.0 <= share <= 1.0:
             raise ValueError(f"share must be in [0, 1], got {share}")
+        if every is not None and (isinstance(every, bool) or int(every) != every or every < 1):
+            raise ValueError(f"every must be a whole number >= 1, got {every}")
         super().__init__()
         self.period_s, self.share, self.stage = float(period_s), float(share), stage
+        self.every = None if every is None else int(every)
 
     def start(self, ctx: cs.SchedulerContext) -> None:
         self.rng, self.now = ctx.rng, ctx.now
@@ -50,7 +57,12 @@ class TimeSharing(cs.Scheduler):
         if request.stage != self.stage:
             return 0  # the host is the first bidder whenever it can run the stage
         sink = self.sink(self.now())
-        if request.host.id == sink or self.rng.random() >= self.share:
+        if request.host.id == sink:
+            return 0
+        if self.every is not None:
+            if request.frame_id % self.every:
+                return 0
+        elif self.rng.random() >= self.share:
             return 0
         ids = [b.device.id for b in bidders]
         return ids.index(sink) if sink in ids else 0  # the sink out of reach: keep it local

@@ -4,6 +4,8 @@ overflow beats the auction on every robot of paper-3robots."""
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import pytest
 
 from cohortsim import api
@@ -23,6 +25,8 @@ def test_the_sink_rotates_through_the_hosts_in_fleet_order_each_period() -> None
     ({"period_s": 0.0}, "period_s must be > 0, got 0.0"),
     ({"share": 1.5}, "share must be in [0, 1], got 1.5"),
     ({"share": -0.1}, "share must be in [0, 1], got -0.1"),
+    ({"every": 0}, "every must be a whole number >= 1, got 0"),
+    ({"every": 2.5}, "every must be a whole number >= 1, got 2.5"),
 ])
 def test_bad_options_are_refused_with_the_field_named(options: dict, message: str) -> None:
     with pytest.raises(ValueError) as err:
@@ -45,3 +49,24 @@ def test_taking_turns_beats_the_auction_on_every_robot() -> None:
     # only the CLIP vision stages move, a share of each non-sink host's
     for dev in turns.devices.values():
         assert 0.0 < dev["offload_share"] < 0.1 / 3
+
+
+def test_a_share_by_frame_id_needs_no_draw_and_also_beats_the_auction() -> None:
+    """``every=7``: each other host sends the sink every 7th CLIP vision frame by frame id, a
+    rule with no random draw (a deployed policy's argmin is deterministic too). Measured at seed
+    0 over 600 s: 26.2 / 24.4 / 25.2 % against the auction's 20.2 / 15.2 / 14.0."""
+    auction = api.run("paper-3robots", "auction", seed=0, duration_s=600)
+    turns = api.run("paper-3robots", time_sharing.TimeSharing(every=7), seed=0, duration_s=600)
+    gains = {h: 100 * (turns.success(h) - auction.success(h)) for h in auction.hosts}
+    assert min(gains.values()) > 3.0, gains
+    # the sink of each turn takes exactly the frames whose id is a multiple of 7
+    s = time_sharing.TimeSharing(every=7)
+    s.hosts, s.now = ["husky", "jackal", "spot"], lambda: 31.0  # Jackal's turn
+    views = [SimpleNamespace(device=SimpleNamespace(id=i)) for i in s.hosts]
+    husky = views[0].device
+
+    def asked(frame_id: int, stage: str = "clip_vision", host: object = husky) -> int:
+        return s.choose(SimpleNamespace(stage=stage, host=host, frame_id=frame_id), views)
+
+    assert [asked(f) for f in (14, 15, 21)] == [1, 0, 1]
+    assert asked(14, stage="sam_decoder") == 0 and asked(14, host=views[1].device) == 0
