@@ -134,6 +134,7 @@ def train(
     dual_kd: Annotated[float, typer.Option(help="K_d of the PID duals, on a violation's rise.")] = 0.0,
     dual_cap: Annotated[float, typer.Option(help="The largest value a dual may take ('inf': no cap).")] = 10.0,
     horizon_s: Annotated[float, typer.Option(help="Phase C: discount by simulated time, exp(-dt / HORIZON) between decisions, s (SAM's outcomes land seconds after the decision; 0.99 per decision, about 41 a second, would look 0.4 s ahead).")] = 5.0,
+    clock_period: Annotated[float | None, typer.Option(help="A what-if, not the paper's observation: the actor also sees the clock's phase in this period, s (sin and cos), so bids can take turns. Default: no clock.")] = None,
     seed: Annotated[int, typer.Option(help="Root seed of the whole run (networks, data, episodes).")] = 0,
     resume: Annotated[bool, typer.Option("--resume", help="Continue the run in --out exactly where its last checkpoint left it.")] = False,
     force: Annotated[bool, typer.Option("--force", help="Replace an existing policy in --out.")] = False,
@@ -158,7 +159,8 @@ def train(
     check_backend_flag(backend)
 
     _check_positive({"--episode-s": episode_s, "--collect-duration": collect_duration,
-                     "--eval-duration": eval_duration, "--dual-lr": dual_lr, "--horizon-s": horizon_s})
+                     "--eval-duration": eval_duration, "--dual-lr": dual_lr, "--horizon-s": horizon_s,
+                     "--clock-period": clock_period})
     _check_duals(dual_kp, dual_kd, dual_cap)
     wanted = _phases(phases, PHASES)
     _check_at_least({"--updates": (updates, 0), "--seed": (seed, 0), "--collect-seeds": (collect_seeds, 1),
@@ -174,7 +176,8 @@ def train(
         episode_s=episode_s, miss_limit=miss_limit, eval_seeds=eval_seeds, eval_duration=eval_duration,
         bc_epochs=bc_epochs, awr_epochs=awr_epochs, decisions_per_update=decisions_per_update,
         dual_lr=dual_lr, dual_kp=dual_kp, dual_kd=dual_kd, dual_cap=dual_cap, horizon_s=horizon_s)
-    settings = replace(settings, eval_jobs=jobs or os.cpu_count(), backend=backend, ray_address=ray_address)
+    settings = replace(settings, eval_jobs=jobs or os.cpu_count(), backend=backend, ray_address=ray_address,
+                       clock_period_s=clock_period)
     trainer = _run(settings, out, updates, quiet, resume)
     _print_results(trainer, out)
 

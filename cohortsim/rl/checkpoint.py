@@ -13,12 +13,13 @@ from pathlib import Path
 from typing import Any, Literal
 
 import torch
+from pydantic import Field
 
 from cohortsim.config.documents import Document, read_document
 from cohortsim.core import atomic
 from cohortsim.core.errors import ConfigError
 from cohortsim.rl.networks import Critic, SharedActor
-from cohortsim.rl.spec import AGENT_DIM, AGENT_FIELDS
+from cohortsim.rl.spec import actor_fields
 
 CARD_SCHEMA_VERSION = 1
 
@@ -30,6 +31,8 @@ class PolicyCard(Document):
     schema_version: Literal[1]
     observation_fields: list[str]
     hidden: int
+    clock_period_s: float | None = Field(default=None, gt=0)
+    """A policy that sees the clock's phase in this period (a what-if: ``rl.spec.CLOCK_FIELDS``)."""
     profiles: list[str]
     """The device profiles the policy was trained with, by slot."""
     phases: list[Literal["A", "B", "C"]] = []
@@ -59,8 +62,11 @@ def save_policy(folder: Path, actor: SharedActor, card: dict[str, Any],
     ``extra`` maps file names to contents written alongside (training state, logs, figures),
     so a checkpoint is swapped in as a whole or not at all."""
     folder = Path(folder)
-    full = dict(card, schema_version=CARD_SCHEMA_VERSION, observation_fields=list(AGENT_FIELDS),
-                hidden=actor.mu[0].out_features)
+    full = dict(card, schema_version=CARD_SCHEMA_VERSION,
+                observation_fields=list(actor_fields(card.get("clock_period_s"))), hidden=actor.mu[0].out_features)
+    if actor.mu[0].in_features != len(full["observation_fields"]):
+        raise ValueError(f"the actor takes {actor.mu[0].in_features} fields, the card names "
+                         f"{len(full['observation_fields'])}")
     PolicyCard.model_validate(full)  # a card that could not be read back is a bug: fail here
     tmp = atomic.new_folder_beside(folder)
     torch.save(actor.state_dict(), tmp / "actor.pt")
@@ -85,10 +91,11 @@ def load_policy(folder: Path) -> tuple[SharedActor, dict[str, Any]]:
         raise ConfigError([f"{card_path}: not JSON"]) from None
     read_document(PolicyCard, card, str(card_path), what="policy card",
                   version_field="schema_version", version=CARD_SCHEMA_VERSION)
-    if card.get("observation_fields") != list(AGENT_FIELDS):
+    fields = actor_fields(card.get("clock_period_s"))
+    if card.get("observation_fields") != list(fields):
         raise ConfigError([f"{card_path}: observation_fields do not match this cohortsim's "
-                           f"observation spec ({AGENT_DIM} fields)"])
-    actor = SharedActor(AGENT_DIM, hidden=int(card.get("hidden", 64)))
+                           f"observation spec ({len(fields)} fields)"])
+    actor = SharedActor(len(fields), hidden=int(card.get("hidden", 64)))
     weights = folder / "actor.pt"
     if not weights.is_file():
         raise ConfigError([f"policy {folder}: actor.pt {'is not a file' if weights.exists() else 'missing'}"])

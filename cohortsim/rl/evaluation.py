@@ -31,13 +31,16 @@ class EvalTask:
     seed: int
     actor: NumpyActor | None
     profiles: tuple[str, ...]
+    clock_period_s: float | None = None
+    """The policy's clock period (a policy that sees the clock), or None."""
 
 
 def run_one(task: EvalTask) -> dict[str, Any]:
     """Per host the success rate (%), per pipeline its (successes, frames resolved), per
     device its mean compute power (W)."""
     sched = (make_scheduler("auction") if task.actor is None
-             else RLScheduler.from_numpy(task.actor, {"profiles": list(task.profiles)}))
+             else RLScheduler.from_numpy(task.actor, {"profiles": list(task.profiles),
+                                                      "clock_period_s": task.clock_period_s}))
     sc = task.scenario
     world = World(sc, sched, task.seed, base_dir=sc.base_dir)
     world.run()

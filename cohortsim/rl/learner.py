@@ -40,11 +40,12 @@ def critic_values(critic: Critic, vnorm: RunningNorm, s: torch.Tensor) -> np.nda
 
 class Learner:
     """The networks and prices of one training run over ``slots`` device slots. ``duals``
-    names the constraints; ``ppo`` sets the learning rates and the update."""
+    names the constraints; ``ppo`` sets the learning rates and the update; the actor reads
+    ``obs_dim`` fields (the paper's, or with the clock's)."""
 
-    def __init__(self, slots: int, hidden: int, duals: Duals, ppo: PPOConfig) -> None:
+    def __init__(self, slots: int, hidden: int, duals: Duals, ppo: PPOConfig, obs_dim: int = AGENT_DIM) -> None:
         self.ppo = ppo
-        self.actor = SharedActor(AGENT_DIM, hidden)
+        self.actor = SharedActor(obs_dim, hidden)
         self.critic = Critic(state_dim(slots), hidden)
         self.vnorm = RunningNorm(1)
         self.duals = duals

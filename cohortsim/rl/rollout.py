@@ -33,9 +33,9 @@ class DecisionStream:
     KEYS = ("obs", "mask", "winner", "host", "logp", "time_s", "successes", "misses", "cost",
             "energy_j", "host_ok", "host_miss", "host_cost", "pipe_ok", "pipe_miss", "pipe_cost")
 
-    def __init__(self, capacity: int, slots: int, hosts: int, pipelines: int) -> None:
+    def __init__(self, capacity: int, slots: int, hosts: int, pipelines: int, obs_dim: int = AGENT_DIM) -> None:
         self.n = 0
-        self.obs = np.zeros((capacity, slots, AGENT_DIM), np.float32)
+        self.obs = np.zeros((capacity, slots, obs_dim), np.float32)
         self.mask = np.zeros((capacity, slots), bool)
         self.winner = np.zeros(capacity, np.int64)
         self.host = np.zeros(capacity, np.int64)
@@ -79,8 +79,9 @@ class RolloutScheduler(RLScheduler):
     """Samples softmin winners with ``rng`` and hands full batches to ``on_batch``."""
 
     def __init__(self, actor: SharedActor, rng: np.random.Generator, decisions_per_update: int,
-                 on_batch: Callable[[Batch, np.ndarray, np.ndarray], None]) -> None:
-        self._setup(actor, {}, sample=True)
+                 on_batch: Callable[[Batch, np.ndarray, np.ndarray], None],
+                 clock_period_s: float | None = None) -> None:
+        self._setup(actor, {"clock_period_s": clock_period_s}, sample=True)
         self._act_rng = rng  # training owns its action stream (seeded per episode)
         self.per_update = decisions_per_update
         self.on_batch = on_batch
@@ -94,7 +95,7 @@ class RolloutScheduler(RLScheduler):
         super().start(ctx)
         hosts = sum(1 for f in ctx.fleet if f.role == "host")
         pipes = len({p.name for p in ctx.pipelines})
-        self.stream = DecisionStream(self.per_update + 1, len(ctx.fleet), hosts, pipes)
+        self.stream = DecisionStream(self.per_update + 1, len(ctx.fleet), hosts, pipes, self.actor.mu[0].in_features)
 
     def refresh(self) -> None:
         """Take the actor's weights again (after an optimiser step)."""

@@ -27,7 +27,7 @@ from cohortsim.protocol.observation import BidderView
 from cohortsim.protocol.request import StageRequest
 from cohortsim.rl.checkpoint import load_policy
 from cohortsim.rl.networks import BID_SCALE, NumpyActor, SharedActor
-from cohortsim.rl.spec import ROBOT_TYPES, robot_type_index
+from cohortsim.rl.spec import ROBOT_TYPES, clock_phase, robot_type_index
 
 DEFAULT_POLICY = "cohort-paper"
 
@@ -83,6 +83,7 @@ class RLScheduler(Scheduler):
         # a torch call per auction would cost more than the stage
         self.fast = fast if fast is not None else NumpyActor(actor)
         self.sample = sample
+        self.clock_period_s: float | None = card.get("clock_period_s")  # a policy that sees the clock
         self.masked: dict[str, str] = {}
         self._type_onehot: dict[int, list[float]] = {}  # device index -> robot-type one-hot
 
@@ -105,12 +106,16 @@ class RLScheduler(Scheduler):
 
     def observe(self, bidders: Sequence[BidderView]) -> np.ndarray:
         """o_t^i of every bidder (rows in bidder order, float32), with the policy-masking
-        substitution of robot types."""
+        substitution of robot types, and the clock's phase for a policy that sees it."""
         types = self._type_onehot
         flat: list[float] = []
+        clock: list[float] = []
+        if self.clock_period_s is not None and bidders:
+            clock = [float(x) for x in clock_phase(bidders[0].request.now, self.clock_period_s)]
         for b in bidders:  # one flat list converts to an array faster than nested rows
             flat += b.values()
             flat += types[b.device.index]
+            flat += clock
         return np.array(flat, dtype=np.float32).reshape(len(bidders), -1)
 
     def bids(self, request: StageRequest, bidders: Sequence[BidderView]) -> list[float]:

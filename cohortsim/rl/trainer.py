@@ -49,6 +49,7 @@ from cohortsim.rl.mappo import Duals, PPOConfig
 from cohortsim.rl.networks import NumpyActor
 from cohortsim.rl.reward import RewardWeights, TeamReward
 from cohortsim.rl.rollout import RolloutScheduler
+from cohortsim.rl.spec import actor_fields, with_clock
 from cohortsim.rl.train_state import (
     STATE_FILE,
     STATE_VERSION,
@@ -95,6 +96,9 @@ class TrainSettings:
     """Where the held-out runs go: ``local`` (a process pool) or ``ray``."""
     ray_address: str | None = None
     hidden: int = 64
+    clock_period_s: float | None = None
+    """A what-if, not the paper's observation: the actor also sees the clock's phase in this
+    period (``rl.spec.CLOCK_FIELDS``), so bids can take turns."""
     bc: BCConfig = BCConfig()
     awr: AWRConfig = AWRConfig()
     ppo: PPOConfig = PPOConfig()
@@ -135,7 +139,7 @@ class Trainer:
         self.learner = Learner(len(self.slot_ids), settings.hidden,
                                Duals(dict(settings.energy_limit_w), settings.miss_limit,
                                      dict(settings.pipeline_miss_limit), dict(settings.host_miss_limit)),
-                               settings.ppo)
+                               settings.ppo, len(actor_fields(settings.clock_period_s)))
         self.actor, self.duals = self.learner.actor, self.learner.duals
         self.done: list[str] = []
         self.update = 0
@@ -194,6 +198,10 @@ class Trainer:
                 s.dataset, self.slot_ids, with_changes(s.scenario, {"duration_s": s.collect_duration_s}),
                 [collect_seed(s.seed, k) for k in range(s.collect_seeds)],
                 self.out.with_name(f".{self.out.name}-collect.npz"), self.progress)
+            head, a = self._data
+            # the dataset holds the paper's observation; a policy with a clock sees each
+            # decision's clock phase as well
+            self._data = head, {**a, "obs": with_clock(a["obs"], a["time_s"], s.clock_period_s)}
         return self._data
 
     def _split(self) -> tuple[dict[str, np.ndarray], np.ndarray, np.ndarray]:
@@ -257,7 +265,8 @@ class Trainer:
                 if self.update >= self._target and not holder["stop"].triggered:
                     holder["stop"].succeed(False)
 
-        sched = RolloutScheduler(self.actor, act_rng, self.s.ppo.decisions_per_update, on_batch)
+        sched = RolloutScheduler(self.actor, act_rng, self.s.ppo.decisions_per_update, on_batch,
+                                 self.s.clock_period_s)
         world = World(sc, sched, phase_c_seed(self.s.seed, e), base_dir=sc.base_dir)
         sched.attach(TeamReward(world, self.s.reward))
         env = world.env
@@ -307,7 +316,7 @@ class Trainer:
             return {}
         sc = with_changes(self.s.scenario, {"duration_s": self.s.eval_duration_s})
         fast = None if auction else NumpyActor(self.actor)
-        tasks = [EvalTask(sc, seed, fast, tuple(self.profiles)) for seed in self.s.eval_seeds]
+        tasks = [EvalTask(sc, seed, fast, tuple(self.profiles), self.s.clock_period_s) for seed in self.s.eval_seeds]
         out = held_out(tasks, jobs=self.s.eval_jobs, backend=self.s.backend, ray_address=self.s.ray_address)
         self.progress("eval", {"who": "auction" if auction else "policy", **out})
         return out
@@ -342,6 +351,7 @@ class Trainer:
         return {"cohortsim_version": __version__, "scenario": s.scenario.name,
                 "protocol_offer": s.scenario.protocol.offer,
                 "scenario_fingerprint": fingerprint(s.scenario), "profiles": self.profiles,
+                **({"clock_period_s": s.clock_period_s} if s.clock_period_s is not None else {}),
                 "slots": self.slot_ids, "phases": [p for p in PHASES if p in self.done or
                                                     (p == "C" and self.update > 0)],
                 "updates": self.update, "episodes": self.episode, "seed": s.seed,
@@ -378,3 +388,5 @@ def _check(settings: TrainSettings) -> None:
         | {phase_c_seed(settings.seed, e) for e in range(5_000)})
     if overlap:
         raise ConfigError([f"--eval-seeds: {sorted(overlap)} are training seeds"])
+    if settings.clock_period_s is not None and not settings.clock_period_s > 0:
+        raise ConfigError([f"--clock-period: must be > 0 s, got {settings.clock_period_s:g}"])
