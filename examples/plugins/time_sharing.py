@@ -3,8 +3,10 @@
 ``TimeSharing`` runs every stage on its host (the local Baseline), except one stage
 (``stage``, CLIP vision by default): every ``period_s`` one host becomes the turn's *sink*, in
 the fleet's order, and each other host sends it a share (``share``) of that stage's frames:
-drawn at random, or, with ``every=k``, every k-th frame by frame id (no draw at all, as a
-deployed policy's argmin would decide).
+drawn at random; with ``every=k``, every k-th frame by frame id; or, with ``max_queue=q``,
+every frame while the sink's device queue (the ``queue`` field of its observation) is at most
+q. The last two draw nothing, as a deployed policy's argmin decides, and the last reads only
+the clock and the paper's observation.
 
 Why it helps on paper-3robots. A frame succeeds only while its pipeline's trailing FPS meets
 the goal (4 FPS for CLIP). Each robot's CLIP vision line passes about 3.5 frames a second, so
@@ -21,6 +23,7 @@ Run it from this folder (a module in the current folder is found)::
     cohortsim compare paper-3robots --schedulers local,auction,time_sharing:TimeSharing
     cohortsim run paper-3robots -s time_sharing:TimeSharing -o period_s=60
     cohortsim run paper-3robots -s time_sharing:TimeSharing -o every=7
+    cohortsim run paper-3robots -s time_sharing:TimeSharing -o max_queue=8
 """
 
 from __future__ import annotations
@@ -34,16 +37,19 @@ class TimeSharing(cs.Scheduler):
     """Local execution, with one stage's overflow carried by each host in turn."""
 
     def __init__(self, period_s: float = 30.0, share: float = 0.1, stage: str = "clip_vision",
-                 every: int | None = None) -> None:
+                 every: int | None = None, max_queue: float | None = None) -> None:
         if not period_s > 0:
             raise ValueError(f"period_s must be > 0, got {period_s}")
         if not 0.0 <= share <= 1.0:
             raise ValueError(f"share must be in [0, 1], got {share}")
         if every is not None and (isinstance(every, bool) or int(every) != every or every < 1):
             raise ValueError(f"every must be a whole number >= 1, got {every}")
+        if every is not None and max_queue is not None:
+            raise ValueError("every and max_queue are two share rules: give one")
         super().__init__()
         self.period_s, self.share, self.stage = float(period_s), float(share), stage
         self.every = None if every is None else int(every)
+        self.max_queue = None if max_queue is None else float(max_queue)
 
     def start(self, ctx: cs.SchedulerContext) -> None:
         self.rng, self.now = ctx.rng, ctx.now
@@ -59,10 +65,13 @@ class TimeSharing(cs.Scheduler):
         sink = self.sink(self.now())
         if request.host.id == sink:
             return 0
+        ids = [b.device.id for b in bidders]
+        if self.max_queue is not None:
+            i = ids.index(sink) if sink in ids else 0
+            return i if bidders[i].queue <= self.max_queue else 0
         if self.every is not None:
             if request.frame_id % self.every:
                 return 0
         elif self.rng.random() >= self.share:
             return 0
-        ids = [b.device.id for b in bidders]
         return ids.index(sink) if sink in ids else 0  # the sink out of reach: keep it local
