@@ -1,8 +1,9 @@
 """Many worlds at once: the Gymnasium env behind Gymnasium's vector API, and the PettingZoo env
 as a SuperSuit vector env (the form Stable-Baselines3 trains on).
 
-Each world is its own simulation in its own worker process (``asynchronous=True``) or in this
-one (``False``, for debugging). ``reset(seed=s)`` seeds world i with ``s + i`` (Gymnasium's
+Each world is its own simulation; the worlds are spread in blocks over worker processes
+(``asynchronous=True``, :class:`FleetVectorEnv`) or all run in this one (``False``, Gymnasium's
+``SyncVectorEnv``, for debugging). ``reset(seed=s)`` seeds world i with ``s + i`` (Gymnasium's
 rule), so world i is the same episode as ``FleetEnv(...).reset(seed=s + i)``; later episodes
 draw their seeds from each world's own generator, as a single env does.
 
