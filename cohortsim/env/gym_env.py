@@ -105,6 +105,8 @@ class FleetEnv(PicklesByReplay, gym.Env):
     def step(self, action: np.ndarray):
         if self.sim is None or self.sim.decision is None:
             raise RuntimeError("step() called on a finished episode; call reset()")
+        if np.shape(action) != self.action_space.shape:  # a longer vector would be read silently
+            raise ValueError(f"action: shape {np.shape(action)}, but the action space's is {self.action_space.shape}")
         sim = self.sim
         d = sim.decision
         bids = self.act_map.bids(action)

@@ -338,3 +338,16 @@ def test_sb3_example_runs():
     pytest.importorskip("stable_baselines3")
     out = _load_example("sb3_ppo").main(["--steps", "1024", "--duration", "30"])
     assert out["finite"]
+
+
+def test_the_gym_env_refuses_an_action_of_another_shape():
+    """A longer vector would otherwise be read silently (its first values as bids, its last as
+    the keep flag), a shorter one would bid for the wrong slots."""
+    env = FleetEnv("fault-sprint", duration_s=5.0)
+    env.reset(seed=0)
+    shape = env.action_space.shape
+    for bad in (np.zeros(shape[0] + 1, np.float32), np.zeros(shape[0] - 1, np.float32), np.zeros((1, *shape))):
+        with pytest.raises(ValueError) as err:
+            env.step(bad)
+        assert str(err.value) == f"action: shape {bad.shape}, but the action space's is {shape}"
+    env.step(np.zeros(shape, np.float32))  # the right shape still steps
