@@ -76,7 +76,7 @@ class FleetVectorEnv(gymnasium.vector.VectorEnv):
             child.close()
             self._conns.append(parent)
             self._procs.append(proc)
-        obs_space, act_space, metadata, self.render_mode = self._gather()[0]
+        obs_space, act_space, metadata, self.render_mode = self._exchange({})[0]
         self.metadata = dict(metadata, autoreset_mode=gymnasium.vector.AutoresetMode.NEXT_STEP)
         self.single_observation_space, self.single_action_space = obs_space, act_space
         self.observation_space = gymnasium.vector.utils.batch_space(obs_space, n)
@@ -93,12 +93,10 @@ class FleetVectorEnv(gymnasium.vector.VectorEnv):
             raise ValueError(f"reset: {len(seeds)} seeds for {self.num_envs} worlds")
         options = dict(options or {})
         mask = options.pop("reset_mask", None)
-        asked = [w for w, (lo, hi) in enumerate(self._blocks) if mask is None or np.any(mask[lo:hi])]
-        for w in asked:
-            lo, hi = self._blocks[w]
-            self._conns[w].send(("reset", (seeds[lo:hi], options or None, None if mask is None else mask[lo:hi])))
+        asked = {w: ("reset", (seeds[lo:hi], options or None, None if mask is None else mask[lo:hi]))
+                 for w, (lo, hi) in enumerate(self._blocks) if mask is None or np.any(mask[lo:hi])}
         infos: dict[str, Any] = {}
-        for w, (obs, world_infos) in zip(asked, self._gather(asked), strict=True):
+        for w, (obs, world_infos) in zip(asked, self._exchange(asked), strict=True):
             lo, _ = self._blocks[w]
             self._obs[lo:lo + len(obs)] = obs  # the worlds not reset keep their last observation
             for j, info in world_infos:
@@ -107,9 +105,7 @@ class FleetVectorEnv(gymnasium.vector.VectorEnv):
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         actions = np.asarray(actions)
-        for conn, (lo, hi) in zip(self._conns, self._blocks, strict=True):
-            conn.send(("step", actions[lo:hi]))
-        answers = self._gather()
+        answers = self._exchange({w: ("step", actions[lo:hi]) for w, (lo, hi) in enumerate(self._blocks)})
         if all(isinstance(a, np.ndarray) for a in answers) and len({a.dtype for a in answers}) == 1:
             out = unpack_step(answers)
         else:  # some block's infos could not be packed: merged world by world
@@ -127,18 +123,22 @@ class FleetVectorEnv(gymnasium.vector.VectorEnv):
 
     def call(self, name: str, *args: Any, **kwargs: Any) -> tuple[Any, ...]:
         """Call ``name`` on every world (an attribute's value if it is not callable), in order."""
-        for conn in self._conns:
-            conn.send(("call", (name, args, kwargs)))
-        return tuple(v for block in self._gather() for v in block)
+        answers = self._exchange({w: ("call", (name, args, kwargs)) for w in range(len(self._conns))})
+        return tuple(v for block in answers for v in block)
 
     def get_attr(self, name: str) -> tuple[Any, ...]:
         return self.call(name)
 
-    def _gather(self, which: list[int] | None = None) -> list[Any]:
-        """Every asked worker's answer, read whole; a world's error is raised after closing."""
-        which = list(range(len(self._conns))) if which is None else which
+    def _exchange(self, messages: dict[int, tuple[str, Any]]) -> list[Any]:
+        """Send each worker its message, then read the answer of each, in order: the whole
+        exchange held against Ctrl-C, so no message is left half-written and no answer unread.
+        With no messages, every worker's unasked first answer (its spaces) is read. A world's
+        error is raised after the workers are closed."""
+        which = list(messages) or list(range(len(self._conns)))
         answers, error = [], None
         with ctrl_c_held():
+            for w, message in messages.items():
+                self._conns[w].send(message)
             for w in which:
                 try:
                     ok, value = self._conns[w].recv()

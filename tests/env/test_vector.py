@@ -163,7 +163,10 @@ def test_the_pettingzoo_form_is_n_distinct_worlds_each_its_seeded_single_env(bas
 
 
 LOOP = textwrap.dedent("""
-    import sys, numpy as np
+    import signal, sys, numpy as np
+    # Ctrl-C raises here, as in a program started from a terminal: a test suite started in the
+    # background (nohup, '&') passes SIGINT on ignored, and the loop would never see the signal
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     from cohortsim.env.vector import vector_env
     vec = vector_env(2, "paper-3robots", duration_s=600.0)
     vec.reset(seed=0)
