@@ -327,6 +327,58 @@ RULES += [
 ]
 
 
+_TAKE_ALONG = ("numpy's `take_along_axis` takes axis=-1 when none is given, which is this array's last axis: "
+               "the same elements.")
+_STRICT_DRAW = ("`rng.random()` draws multiples of 2**-53 in [0, 1): it equals the rate (or 0.5) with probability "
+                "2**-53 a draw, and `< 1.0` holds for every draw, so `<=` for `<` changes nothing in any run.")
+_STABLE_CASE = "numpy reads the sort's kind case-insensitively: \"STABLE\" is the stable sort."
+RULES += [
+    ("cohortsim.schedulers.ga.x.GAScheduler._links", r"zip\(fleet, pos, (strict=None|strict=False|)\)",
+     "`pos` is made from `self._ids`, one entry per fleet member, so it always pairs up with the fleet and "
+     "zip's strictness never decides."),
+    ("cohortsim.schedulers.evolver.evolve", r'kind="STABLE"', _STABLE_CASE),
+    ("cohortsim.schedulers.evolver.evolve", r"rng\.integers\(n, size=",
+     "`integers(0, n)` and `integers(n)` are the same call (low defaults to 0): the same draws."),
+    ("cohortsim.schedulers.evolver.evolve", r"np\.argmin\(costs\[contenders\], axis=2\)\[\.\.\., None\], \)",
+     _TAKE_ALONG),
+    ("cohortsim.schedulers.evolver.evolve", r"< 0\.5\) & \(rng.*<= ops\.crossover_rate|<= 0\.5\)|<= ops\.mutation_rate",
+     _STRICT_DRAW),
+    ("cohortsim.schedulers.evolver._random_allowed", r'kind="STABLE"', _STABLE_CASE),
+    ("cohortsim.schedulers.evolver._random_allowed", r"np\.argsort\(~allowed, kind=\"stable\"\)",
+     "argsort's default axis is -1, the devices' axis of this 2-D mask: the same order."),
+    ("cohortsim.schedulers.evolver._random_allowed", r"pick\[:, :, None\], \)", _TAKE_ALONG),
+    ("cohortsim.schedulers.ga.x.GAScheduler._cost", r"astype\(None\)",
+     "`astype(None)` is float64, as `astype(float)` is."),
+    ("cohortsim.schedulers.ga.x.GAScheduler._cost", r"busy / 1\.0", "Dividing by 1.0 is multiplying by it."),
+    ("cohortsim.schedulers.ga.x.GAScheduler._cost", r"take_along_axis\(wq, pop, \)", _TAKE_ALONG),
+    ("cohortsim.schedulers.ga.x.GAScheduler._cost", r"out=None, where=jobs > 0|\(busy \* 1\.0, jobs, where=jobs > 0\)",
+     "Without `out`, the entries of devices with no job are left unset; they are never read: `wait` takes only "
+     "the devices a gene is placed on, and each of those has jobs > 0 (a gene's weight is fps x horizon / "
+     "slots, and fps > 0)."),
+    ("cohortsim.schedulers.auction.x.AuctionScheduler.decide", r"BID_MAX \+ 2\.0",
+     "Any start above BID_MAX: every clipped bid is at most BID_MAX, so the first bidder beats either."),
+    ("cohortsim.schedulers.auction.x.AuctionScheduler.decide", r"best_i = BID_MAX \+ 1\.0, 1",
+     "The first bidder's clipped bid is at most BID_MAX, below the start, so `best_i` is always set by the loop "
+     "(the kernel never calls decide with no bidders: it returns NOBODY or UNREACHABLE first)."),
+    ("cohortsim.schedulers.auction.x.AuctionScheduler.decide", r"\(c < BID_MIN\) and False|c <= BID_MIN",
+     "Every term of the bid is a time, a byte count or a non-negative weight times energy, so no bid is below "
+     "BID_MIN = 0; one at exactly 0 is 0 either way."),
+    ("cohortsim.schedulers.auction.x.AuctionScheduler.decide", r"c >= BID_MAX",
+     "A bid of exactly BID_MAX becomes BID_MAX: the same value."),
+    ("cohortsim.schedulers.auction.x.AuctionScheduler.cost_points", r"(?m)^\+\s+moves = 1\s*$",
+     "The first transfer counted: `moves` is 0 there, so `= 1` and `+= 1` give 1."),
+    ("cohortsim.schedulers.auction.x.AuctionScheduler.cost_points", r"rate >= 1\.0|soc >= 0\.01",
+     "At exactly the floor (1 bit/s, 1 % charge) both branches divide by the same number."),
+    ("cohortsim.schedulers.ga.x.GAScheduler.__init__", r'takes, (2)?\)',
+     "Each of format_validation_error's lines names `: unknown key` at most once, so replacing the first "
+     "occurrence or all of them is the same."),
+    ("cohortsim.schedulers.ga.x.GAScheduler._tables", r"from_host = np\.zeros\(genes, (dtype=None)?\)",
+     "`from_host` is only np.where's condition: 1.0 and 0.0 select as True and False do (and its entries are "
+     "set from booleans)."),
+    ("cohortsim.schedulers.ga.md1_wait", r"rho <= RHO_KNEE",
+     "The two branches meet at the knee: at rho = 0.95 both give 0.95 S / (2 x 0.05), by the same expression."),
+]
+
 def reason_for(function: str, diff_lines: list[str]) -> str | None:
     """The reason of the first rule for ``function`` whose pattern matches the mutant's diff."""
     text = "\n".join(diff_lines)

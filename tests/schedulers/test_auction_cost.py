@@ -3,6 +3,8 @@ loop against the same choice made through the bidders' views."""
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from cohortsim.config.loading import load_scenario
@@ -34,6 +36,83 @@ ROUTE = Route(True, 4e-6, 0.006, -55.0)
 def _energy(dev, place, weight):  # noqa: ANN001, ANN202
     soc = dev.battery.soc
     return weight * place.dyn_power_w * place.mean_s / (soc if soc > 0.01 else 0.01)
+
+
+# --- the winner's rule in the fused loop, the link floor, and the baseline's choice ---
+
+def _place(dev):  # noqa: ANN001, ANN202
+    return dev.placements["sam_encoder"][0]
+
+
+def test_the_fused_decide_clips_bids_as_the_protocol_does(world):
+    from dataclasses import replace
+
+    from cohortsim.protocol.auction import winner_index
+
+    host, other = world.devices[0], world.devices[1]
+    req = _req(host)
+    a = AuctionScheduler(energy_weight=0.0)
+    slow, slower = Route(True, 0.0, 2e3, -80.0), Route(True, 0.0, 1e4, -80.0)  # 1,000 s and 5,000 s to get the input
+
+    def decide(entries, request=req, scheduler=a):  # noqa: ANN001, ANN202
+        offers = Offers(request, 0.0)
+        offers.entries = entries
+        bids = scheduler.bids(request, offers.views())
+        offers._views = None
+        assert scheduler.decide(request, offers) == winner_index(bids)  # the protocol's rule, on the raw bids
+        return scheduler.decide(request, offers)
+
+    # every bid above 400 points is 400: a tie, which the first bidder wins, whatever its raw bid
+    assert decide([(host, _place(host), slower, LINK), (other, _place(other), slow, LINK)]) == 0
+    # a NaN bid counts as the worst, 400: the first bidder still wins a tie with a saturated bid
+    nothing = replace(req, input_bytes=0)  # 0 bytes x infinite airtime per byte
+    assert decide([(host, _place(host), Route(True, math.inf, 0.0, -80.0), LINK),
+                   (other, _place(other), slow, LINK)], nothing) == 0
+    # a bid just under the top beats a saturated one ahead of it
+    plain = a.cost_points(req, other, _place(other), ROUTE, LINK, 0.0)
+    assert plain < 399.5
+    near_top = AuctionScheduler(energy_weight=0.0, offload_penalty_s=(399.5 - plain) / POINTS_PER_S)
+    assert near_top.cost_points(req, other, _place(other), ROUTE, LINK, 0.0) == pytest.approx(399.5)
+    assert decide([(host, _place(host), slower, LINK), (other, _place(other), ROUTE, LINK)], req, near_top) == 1
+    # and one just over it is 400, a tie with the saturated bid ahead of it
+    over_top = AuctionScheduler(energy_weight=0.0, offload_penalty_s=(400.5 - plain) / POINTS_PER_S)
+    assert over_top.cost_points(req, other, _place(other), ROUTE, LINK, 0.0) == pytest.approx(400.5)
+    assert decide([(host, _place(host), slower, LINK), (other, _place(other), ROUTE, LINK)], req, over_top) == 0
+
+
+def test_a_subclass_that_changes_the_bid_is_decided_by_its_own_bid(world):
+    from cohortsim.protocol.auction import BID_MAX, winner_index
+
+    class Dearest(AuctionScheduler):  # the dearest bidder wins: an inverted auction
+        name = "auction-dearest"
+
+        def bid(self, req, v):  # noqa: ANN001, ANN201
+            return BID_MAX - super().bid(req, v)
+
+    req, offers = _offers(world)
+    cheapest = AuctionScheduler().decide(req, offers)
+    inverted = Dearest()
+    assert not inverted._plain
+    want = winner_index([BID_MAX - AuctionScheduler().bid(req, v) for v in offers.views()])
+    assert inverted.decide(req, offers) == want != cheapest
+
+
+def test_a_link_faster_than_one_bit_per_second_is_priced_at_its_own_rate(world):
+    host, other = world.devices[0], world.devices[1]
+    a = AuctionScheduler(energy_weight=0.0)
+    base = a.cost_points(_req(host, index=2), other, _place(other), SAME, LinkState(True, -90.0, 1e9, 0.0, 0), 0.0)
+    for rate in (1.5, 2.0):
+        got = a.cost_points(_req(host, index=2), other, _place(other), SAME, LinkState(True, -90.0, rate, 0.0, 0), 0.0)
+        assert got - base == pytest.approx(64 * 8.0 * (1 / rate - 1 / 1e9) * POINTS_PER_S, rel=1e-9), rate
+
+
+def test_the_local_baseline_asked_anyway_keeps_the_stage_on_its_host(world):
+    from cohortsim.schedulers.local import LocalScheduler
+
+    req, offers = _offers(world)
+    views = offers.views()
+    assert LocalScheduler.uses_auction is False and views[0].is_host and not views[1].is_host
+    assert LocalScheduler().choose(req, views) == 0
 
 
 def test_the_bid_is_service_transfers_channel_queue_penalty_and_energy(world):

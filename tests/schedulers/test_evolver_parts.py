@@ -9,6 +9,50 @@ import pytest
 from cohortsim.schedulers.evolver import EvolverSettings, _random_allowed, evolve
 
 
+def test_each_draw_is_the_kth_allowed_device_in_fleet_order_in_a_large_fleet():
+    """A uniform draw u over a gene's c allowed devices picks the floor(u c)-th of them in fleet
+    order; with 40 devices (past the size where numpy's default sort is still stable) too."""
+    rng = np.random.default_rng(3)
+    allowed = rng.random((5, 40)) < 0.4
+    allowed[:, 7] = True
+    got = _random_allowed(allowed, 50, np.random.default_rng(11))
+    u = np.random.default_rng(11).random((50, 5))
+    for i in range(50):
+        for g in range(5):
+            devices = np.flatnonzero(allowed[g])
+            assert got[i, g] == devices[int(u[i, g] * len(devices))], (i, g)
+
+
+def test_no_genes_hands_the_cost_an_index_matrix():
+    table = np.ones((0, 3))
+
+    def cost(pop):  # noqa: ANN001, ANN202 - a cost that indexes by the assignment, as the GA's does
+        return 2.5 + table[np.arange(pop.shape[1]), pop].sum(axis=1)
+
+    plan, c = evolve(cost, np.zeros((0, 3), bool), EvolverSettings(), np.random.default_rng(0))
+    assert plan.tolist() == [] and c == 2.5
+
+
+def test_among_equally_good_plans_the_first_found_is_kept():
+    """Elites are taken in cost order, ties in population order: of the plans that tie for the
+    lowest cost, the GA keeps the first it drew, whatever the population's size (40 here, past
+    the size where a sort that is not stable reorders ties)."""
+    genes, devices = 6, 3
+    allowed = np.ones((genes, devices), bool)
+    worse = np.ones(genes, dtype=np.int64)  # a seed that costs 1
+
+    def cost(pop):  # noqa: ANN001, ANN202 - only gene 0 counts: every plan with it on device 0 costs 0
+        return (pop[:, 0] != 0).astype(float)
+
+    for s in range(8):
+        first = _random_allowed(allowed, 40, np.random.default_rng(s))  # evolve's first draw
+        first[0] = worse
+        want = first[np.flatnonzero(cost(first) == 0.0)[0]]
+        plan, c = evolve(cost, allowed, EvolverSettings(population=40, generations=5, mutation_rate=0.0),
+                         np.random.default_rng(s), seeds=worse[None, :])
+        assert c == 0.0 and plan.tolist() == want.tolist(), s
+
+
 def test_random_draws_are_uniform_over_each_genes_allowed_devices():
     allowed = np.array([[True, False, True, False], [False, False, False, True], [True, True, True, True]])
     pop = _random_allowed(allowed, 4000, np.random.default_rng(1))

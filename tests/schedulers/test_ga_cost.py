@@ -127,6 +127,125 @@ def _ctx(topology: str = "mesh", telemetry: dict | None = None, access_point=(0.
                             np_rng=np.random.default_rng(0), network=net, pipelines=pipes), timers
 
 
+# --- links at ranges where every metre counts, the reach mask, slow pipelines, exact deadlines ---
+
+def test_peer_links_from_broadcast_positions_off_the_axes_and_a_silent_device_at_the_origin():
+    """At 20 m the RTT grows with every metre (and every dB of shadowing), so each distance is
+    checked: r1 and r2 are 20 m apart off both axes; e1 has broadcast nothing and counts as at
+    (0, 0)."""
+    from cohortsim.models.radio import RadioModel
+    from cohortsim.models.route import direct
+
+    tel = {"r1": {"x_m": 1.0, "y_m": 2.0}, "e1": {"up": 1.0}, "r2": {"x_m": 13.0, "y_m": 18.0}}
+    ctx, _ = _ctx(telemetry=tel)
+    ga = GAScheduler()
+    ga.start(ctx)
+    spb, rtt = ga._links()
+    radio = RadioModel(ctx.network)
+    radios = [(20.0, 2.0), (23.0, 0.0), (18.0, 1.0)]
+    pos = [(1.0, 2.0), (0.0, 0.0), (13.0, 18.0)]
+    for a in range(3):
+        for b in range(3):
+            if a != b:
+                d = math.hypot(pos[a][0] - pos[b][0], pos[a][1] - pos[b][1])
+                r = direct(radio.peer_link(*radios[a], *radios[b], d, 0.0))
+                assert (spb[a, b], rtt[a, b]) == (r.s_per_byte, r.rtt_s), (a, b)
+    assert 0.01 < rtt[0, 2] < 0.03 and len({rtt[0, 1], rtt[0, 2], rtt[1, 2]}) == 3  # on the RTT's slope
+
+
+def test_access_point_links_measure_from_where_the_access_point_is():
+    from cohortsim.models.radio import RadioModel
+    from cohortsim.models.route import via_access_point
+
+    tel = {"r1": {"x_m": 25.0, "y_m": 10.0}, "e1": {"x_m": 5.0, "y_m": 30.0}, "r2": {"x_m": 17.0, "y_m": 26.0}}
+    ctx, _ = _ctx("access_point", tel, access_point=(5.0, 10.0))  # each robot 20 m from it
+    ga = GAScheduler()
+    ga.start(ctx)
+    spb, rtt = ga._links()
+    radio = RadioModel(ctx.network)
+    ap = ctx.network.access_point_tx_power_dbm
+    at_20 = [radio.ap_link(20.0, 2.0, ap, 20.0, 0.0), radio.ap_link(23.0, 0.0, ap, 20.0, 0.0),
+             radio.ap_link(18.0, 1.0, ap, 20.0, 0.0)]
+    for a in range(3):
+        for b in range(3):
+            if a != b:
+                assert (spb[a, b], rtt[a, b]) == tuple(via_access_point(at_20[a], at_20[b])[1:3]), (a, b)
+    assert at_20[0].rtt_s != radio.ap_link(20.0, 2.0, ap, 20.5, 0.0).rtt_s  # half a metre shows
+
+
+def test_a_device_out_of_range_of_the_host_is_not_offered_its_stages():
+    near = {"r1": {"x_m": 0.0, "y_m": 0.0}, "e1": {"x_m": 10.0, "y_m": 0.0}, "r2": {"x_m": 3.0, "y_m": 4.0}}
+    far = {**near, "e1": {"x_m": 100.0, "y_m": 0.0}}  # no link at 100 m
+    for tel, e1 in ((near, True), (far, False)):
+        ctx, _ = _ctx(telemetry=tel)
+        ga = GAScheduler(slots_per_pipeline=1)
+        ga.start(ctx)
+        t = ga._tables()
+        assert t.allowed.tolist() == [[True, False, True], [True, e1, False], [True, False, True]], e1
+        assert math.isinf(t.spb[0, 1]) is not e1
+
+
+@pytest.mark.parametrize("seed", range(2))
+def test_the_fitness_of_pipelines_under_one_frame_per_slot(seed):
+    """0.1 and 0.05 fps over a 10 s horizon in 4 slots: a quarter and an eighth of a frame per
+    slot, so a device or the channel can have less than one job to share."""
+    rng = np.random.default_rng(seed)
+    pipes = [NS(stages=("a", "b"), budget_s=0.8, fps=0.1), NS(stages=("d",), budget_s=0.3, fps=0.05)]
+    k, n = 4, 3
+    ga = GAScheduler(slots_per_pipeline=k, miss_weight=1.5, energy_weight=0.01, horizon_s=10.0)
+    ga.ctx = NS(pipelines=pipes)
+    t = _tables(rng, pipes, k, n)
+    assert t.weight.max() < 1.0
+    pop = rng.integers(0, n, size=(30, t.service.shape[0]))
+    pop[0] = t.host
+    pop[1] = t.host
+    pop[1, 0] = 1  # one stage away from its host: less than one transfer per slot on the channel
+    got = ga._cost(pop, t)
+    want = [_reference(list(map(int, row)), t, pipes, k, 10.0, 1.5, 0.01) for row in pop]
+    assert got == pytest.approx(want, rel=1e-12, abs=1e-12)
+
+
+def test_a_device_no_stage_is_placed_on_costs_no_warning():
+    import warnings
+
+    rng = np.random.default_rng(0)
+    pipes = [NS(stages=("a", "b"), budget_s=0.8, fps=3.0)]
+    ga = GAScheduler(slots_per_pipeline=2, horizon_s=10.0)
+    ga.ctx = NS(pipelines=pipes)
+    t = _tables(rng, pipes, 2, 3)
+    pop = np.zeros((2, 4), dtype=np.int64)  # everything on device 0: devices 1 and 2 idle
+    pop[1] = [0, 1, 0, 1]  # device 2 idle
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # 0 / 0 for an idle device would warn in every plan
+        got = ga._cost(pop, t)
+    want = [_reference(list(map(int, row)), t, pipes, 2, 10.0, 2.0, 1e-4) for row in pop]
+    assert got == pytest.approx(want, rel=1e-12)
+
+
+def test_a_frame_done_exactly_at_its_budget_is_not_a_miss():
+    """One stage on its host, 2 frames per slot of 0.25 s each over a 1 s horizon: utilisation
+    0.5, an M/D/1 wait of 0.5 x 0.25 / (2 x 0.5) = 0.125 s, a latency of 0.375 s, all exact."""
+    ga = GAScheduler(slots_per_pipeline=1, horizon_s=1.0, miss_weight=2.0, energy_weight=0.0)
+    one = np.zeros((1, 1))
+    t = PlanTables(allowed=np.ones((1, 1), bool), seed=np.zeros(1, np.int64), service=np.full((1, 1), 0.25),
+                   dyn_w=one, slots=np.ones((1, 1)), host=np.zeros(1, np.int64), in_bytes=np.zeros(1),
+                   from_host=np.ones(1, bool), out_bytes=np.zeros(1), weight=np.full(1, 2.0), spb=one, rtt=one,
+                   backlog=np.zeros(1))
+    pop = np.zeros((1, 1), np.int64)
+    ga.ctx = NS(pipelines=[NS(stages=("a",), budget_s=0.375)])
+    assert ga._cost(pop, t).tolist() == [2.0 * (0.375 / 0.375)]  # met: no miss term
+    ga.ctx = NS(pipelines=[NS(stages=("a",), budget_s=0.25)])
+    assert ga._cost(pop, t).tolist() == [2.0 * (0.375 / 0.25 + 2.0)]  # missed: two budgets more
+
+
+def test_a_misspelt_option_gets_the_closest_name():
+    with pytest.raises(ValueError) as err:
+        GAScheduler(populaton=64)
+    assert str(err.value) == ("populaton: unknown key (its options: population, generations, tournament, "
+                              "crossover_rate, mutation_rate, elite, interval_s, horizon_s, slots_per_pipeline, "
+                              "miss_weight, energy_weight); did you mean 'population'?")
+
+
 def test_the_tables_come_from_the_public_facts_and_the_last_broadcast():
     tel = {"r1": {"x_m": 0.0, "y_m": 0.0, "queue": 2.0, "up": 1.0}, "e1": {"x_m": 30.0, "y_m": 40.0, "up": 0.0},
            "r2": {"x_m": 3.0, "y_m": 4.0, "queue": 1.0}}
