@@ -47,8 +47,11 @@ def outcome(code: int | None) -> str:
 
 
 def functions(source: str) -> dict[str, str]:
+    """Each function's source by name: its lines, from ``def`` to its end (ast.get_source_segment
+    splits the whole file again for every function, which took minutes on a file of mutants)."""
+    lines = source.splitlines()
     tree = ast.parse(source)
-    return {n.name: ast.get_source_segment(source, n) or "" for n in ast.walk(tree)
+    return {n.name: "\n".join(lines[n.lineno - 1:n.end_lineno]).lstrip() for n in ast.walk(tree)
             if isinstance(n, ast.FunctionDef | ast.AsyncFunctionDef)}
 
 
