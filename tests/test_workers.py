@@ -15,6 +15,213 @@ def _square(x: int) -> int:
     return x * x
 
 
+# --- the Ray backend against a stand-in Ray (Ray itself is never started here) ---
+
+class _RayRef:
+    def __init__(self, fn, task) -> None:  # noqa: ANN001
+        self.fn, self.task = fn, task
+
+
+class _StandInRay:
+    """What ``run_all(backend="ray")`` asks of Ray, answered in this process. ``order`` is the
+    order in which tasks finish (by task value); ``wait`` hands back one finished task a call."""
+
+    class exceptions:  # noqa: N801 - Ray's module of that name
+        class RayTaskError(Exception):
+            pass
+
+    def __init__(self, initialized: bool = False, order: list | None = None,
+                 cancel_fails: tuple = ()) -> None:
+        self.initialized, self.order, self.cancel_fails = initialized, order, cancel_fails
+        self.calls: list = []
+
+    def is_initialized(self) -> bool:
+        return self.initialized
+
+    def init(self, **kw):  # noqa: ANN003, ANN201
+        self.calls.append(("init", kw))
+        self.initialized = True
+
+    def shutdown(self) -> None:
+        self.calls.append(("shutdown",))
+
+    def remote(self, fn):  # noqa: ANN001, ANN201
+        ray = self
+
+        class Remote:
+            @staticmethod
+            def remote(task):  # noqa: ANN001, ANN205
+                ray.calls.append(("submit", task))
+                return _RayRef(fn, task)
+        return Remote
+
+    def wait(self, pending, num_returns, timeout=None):  # noqa: ANN001, ANN201
+        self.calls.append(("wait", [r.task for r in pending], num_returns, timeout))
+        first = pending[0] if self.order is None else min(pending, key=lambda r: self.order.index(r.task))
+        return [first], [r for r in pending if r is not first]
+
+    def get(self, ref):  # noqa: ANN001, ANN201
+        self.calls.append(("get", ref.task))
+        return ref.fn(ref.task)
+
+    def cancel(self, ref, force=False):  # noqa: ANN001, ANN201
+        self.calls.append(("cancel", ref.task, force, signal.getsignal(signal.SIGINT) is signal.SIG_IGN))
+        if ref.task in self.cancel_fails:
+            raise RuntimeError("already finished")
+
+
+_QUIET = {"log_to_driver": False, "include_dashboard": False, "logging_level": 40}  # logging.ERROR
+
+
+def _ray(monkeypatch, **kw):  # noqa: ANN001, ANN003, ANN202
+    import sys
+
+    ray = _StandInRay(**kw)
+    monkeypatch.setitem(sys.modules, "ray", ray)
+    return ray
+
+
+def test_the_ray_backend_reports_each_result_with_its_index_as_it_finishes(monkeypatch):
+    ray = _ray(monkeypatch, order=[3, 1, 2])
+    got: list = []
+    handler = signal.getsignal(signal.SIGINT)
+    run_all(_square, [1, 2, 3], jobs=2, backend="ray", on_result=lambda i, v: got.append((i, v)))
+    assert got == [(2, 9), (0, 1), (1, 4)]  # completion order, each with its task's index
+    assert ray.calls[0] == ("init", {**_QUIET, "num_cpus": 2})
+    assert [c for c in ray.calls if c[0] == "submit"] == [("submit", 1), ("submit", 2), ("submit", 3)]
+    waits = [c for c in ray.calls if c[0] == "wait"]
+    assert [w[1:3] for w in waits] == [([1, 2, 3], 1), ([1, 2], 1), ([2], 1)]
+    assert all(0 < w[3] <= 1.0 for w in waits)  # it wakes up, so a Ctrl-C is seen within a second
+    assert ray.calls[-1] == ("shutdown",) and signal.getsignal(signal.SIGINT) is handler
+
+
+def test_the_ray_backend_starts_ray_on_the_address_or_with_jobs_cpus_and_leaves_a_running_one(monkeypatch):
+    ray = _ray(monkeypatch)
+    run_all(_square, [1], jobs=4, backend="ray", ray_address="ray://head:10001", on_result=lambda i, v: None)
+    assert ray.calls[0] == ("init", {**_QUIET, "address": "ray://head:10001"})  # the cluster's CPUs, not 4
+    ray = _ray(monkeypatch)
+    run_all(_square, [1], jobs=None, backend="ray", on_result=lambda i, v: None)
+    assert ray.calls[0] == ("init", _QUIET)  # no jobs: Ray counts the CPUs
+    ray = _ray(monkeypatch, initialized=True)  # the caller's Ray: used as it is, and left running
+    got: dict = {}
+    run_all(_square, [1, 2], jobs=2, backend="ray", on_result=got.__setitem__)
+    assert got == {0: 1, 1: 4}
+    assert not [c for c in ray.calls if c[0] in ("init", "shutdown")]
+
+
+def test_a_ctrl_c_under_ray_cancels_every_task_and_says_what_finished(monkeypatch):
+    ray = _ray(monkeypatch, cancel_fails=(10,))
+    handler = signal.getsignal(signal.SIGINT)
+
+    def on_result(i: int, value: int) -> None:
+        if i == 1:
+            os.kill(os.getpid(), signal.SIGINT)  # while the second result is stored: held, then raised
+
+    with pytest.raises(Interrupted) as stop:
+        run_all(_square, [10, 20, 30, 40], jobs=2, backend="ray", on_result=on_result)
+    assert (stop.value.done, stop.value.total) == (2, 4)
+    # every task is cancelled (one that finished may refuse: the rest still are), with Ctrl-C ignored meanwhile
+    assert [c for c in ray.calls if c[0] == "cancel"] == [("cancel", t, True, True) for t in (10, 20, 30, 40)]
+    assert ray.calls[-1] == ("shutdown",) and signal.getsignal(signal.SIGINT) is handler
+
+
+def test_a_tasks_error_under_ray_is_its_own_exception_after_the_tasks_are_cancelled(monkeypatch):
+    from cohortsim.core.errors import ConfigError
+
+    ray = _ray(monkeypatch)
+
+    def get(ref):  # noqa: ANN001, ANN202 - Ray wraps what the task raised
+        ray.calls.append(("get", ref.task))
+        if ref.task == 2:
+            err = ray.exceptions.RayTaskError("wrapped")
+            err.cause = ConfigError(["scenario: bad"])
+            raise err
+        return ref.fn(ref.task)
+
+    ray.get = get
+    got: list = []
+    with pytest.raises(ConfigError) as info:
+        run_all(_square, [1, 2, 3], jobs=1, backend="ray", on_result=lambda i, v: got.append(v))
+    assert str(info.value) == str(ConfigError(["scenario: bad"])) and info.value.__suppress_context__
+    assert got == [1] and [c[1] for c in ray.calls if c[0] == "cancel"] == [1, 2, 3]
+    assert ray.calls[-1] == ("shutdown",)
+
+    def get_without_cause(ref):  # noqa: ANN001, ANN202 - a wrapper that carries no cause
+        raise ray.exceptions.RayTaskError("no cause")
+
+    ray.get = get_without_cause
+    with pytest.raises(_StandInRay.exceptions.RayTaskError, match="no cause"):
+        run_all(_square, [1], jobs=1, backend="ray", on_result=lambda i, v: None)
+
+
+def test_an_error_while_handing_tasks_to_ray_is_raised_as_it_is(monkeypatch):
+    ray = _ray(monkeypatch)
+
+    def remote(fn):  # noqa: ANN001, ANN202 - a function Ray cannot serialise
+        raise TypeError("cannot pickle 'generator' object")
+
+    ray.remote = remote
+    with pytest.raises(TypeError) as info:
+        run_all(_square, [1, 2], jobs=2, backend="ray", on_result=lambda i, v: None)
+    assert str(info.value) == "cannot pickle 'generator' object"  # not an error of the clean-up
+    assert not [c for c in ray.calls if c[0] == "cancel"] and ray.calls[-1] == ("shutdown",)
+
+
+def test_an_unknown_backend_and_ray_not_installed_are_refused_in_one_line(monkeypatch):
+    import sys
+
+    from cohortsim.core.workers import check_backend
+
+    with pytest.raises(ValueError) as err:
+        run_all(_square, [1], jobs=1, backend="dask", on_result=lambda i, v: None)
+    assert str(err.value) == "backend must be local or ray (got 'dask')"
+    check_backend("local")
+    monkeypatch.setitem(sys.modules, "ray", None)  # import ray raises ImportError
+    with pytest.raises(ValueError) as err:
+        check_backend("ray")
+    assert str(err.value) == "--backend ray needs the ray extra: pip install 'cohortsim[ray]'"
+    assert err.value.__cause__ is None and err.value.__suppress_context__
+
+
+def test_ctrl_c_held_raises_a_ctrl_c_after_the_block_and_keeps_a_programs_own_handler():
+    import threading
+
+    from cohortsim.core.workers import ctrl_c_held
+
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        done = []
+        with pytest.raises(KeyboardInterrupt), ctrl_c_held():
+            os.kill(os.getpid(), signal.SIGINT)
+            done.append("rest of the block")  # runs: the Ctrl-C waits for the block's end
+        assert done == ["rest of the block"]
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+        with ctrl_c_held():  # no Ctrl-C: nothing raised
+            pass
+
+        seen = []
+        own = signal.signal(signal.SIGINT, lambda s, f: seen.append(s))  # a program's own handler
+        with ctrl_c_held():
+            assert signal.getsignal(signal.SIGINT) is not signal.default_int_handler
+            os.kill(os.getpid(), signal.SIGINT)
+            sum(range(10_000))
+        assert seen == [signal.SIGINT]
+        signal.signal(signal.SIGINT, own)
+
+        inside = []
+
+        def other_thread() -> None:
+            with ctrl_c_held():
+                inside.append(signal.getsignal(signal.SIGINT))
+
+        t = threading.Thread(target=other_thread)
+        t.start()
+        t.join()
+        assert inside == [signal.default_int_handler]  # no handler set outside the main thread
+    finally:
+        signal.signal(signal.SIGINT, before)
+
+
 @pytest.mark.parametrize("jobs", [1, 2])
 def test_every_result_is_reported_once_with_its_index(jobs):
     got: dict[int, int] = {}
