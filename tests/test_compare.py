@@ -52,6 +52,74 @@ def _dev(offload, cpu, gpu, energy, soc):  # noqa: ANN001, ANN202
     return {"offload_share": offload, "cpu_util": cpu, "gpu_util": gpu, "energy_wh": energy, "soc_drop_pct": soc}
 
 
+def _stand_in_rl(monkeypatch, policies=("shipped",)):  # noqa: ANN001, ANN202
+    """``rl`` in compare's registry without torch: with no options its default policy is missing;
+    ``policy=`` names one of ``policies`` or is missing too. Every other name is the real one."""
+    real_make, real_resolve = cmp.make_scheduler, cmp.resolve_scheduler
+
+    class RL(cs.Scheduler):
+        name = "rl"
+
+    def resolve(name):  # noqa: ANN001, ANN202
+        return RL if name == "rl" else real_resolve(name)
+
+    def make(name, **options):  # noqa: ANN001, ANN003, ANN202
+        if name != "rl":
+            return real_make(name, **options)
+        policy = options.get("policy", "policies/default")
+        if policy not in policies:
+            raise SchedulerError(f"rl: no policy at {policy}")
+        return RL()
+
+    monkeypatch.setattr(cmp, "resolve_scheduler", resolve)
+    monkeypatch.setattr(cmp, "make_scheduler", make)
+
+
+def test_runnable_schedulers_skips_rl_without_a_policy_and_keeps_the_rest_in_order(monkeypatch):
+    _stand_in_rl(monkeypatch)
+    notes: list[str] = []
+    assert cmp.runnable_schedulers(["local", "rl", "auction"], notice=notes.append) == ["local", "auction"]
+    assert notes == ["rl skipped: rl: no policy at policies/default"]
+    assert cmp.runnable_schedulers(["rl", "local"]) == ["local"]  # no notice asked for: none given
+    notes.clear()
+    given = {"rl": {"policy": "shipped"}}
+    assert cmp.runnable_schedulers(["local", "rl"], given, notes.append) == ["local", "rl"] and notes == []
+    assert cmp.runnable_schedulers(["local", "auction"], None, notes.append) == ["local", "auction"] and notes == []
+    with pytest.raises(SchedulerError) as err:  # the user's own policy: an error, not a skip
+        cmp.runnable_schedulers(["rl"], {"rl": {"policy": "missing"}}, notes.append)
+    assert str(err.value) == "rl: no policy at missing" and notes == []
+
+
+def test_runnable_schedulers_checks_names_and_the_chosen_ones_options_before_anything_runs(monkeypatch):
+    _stand_in_rl(monkeypatch)
+    with pytest.raises(SchedulerError, match="^unknown scheduler 'auctoin'"):
+        cmp.runnable_schedulers(["local", "auctoin"])
+    with pytest.raises(SchedulerError, match="ga"):
+        cmp.runnable_schedulers(["local", "ga"], {"ga": {"populaton": 8}})
+    with pytest.raises(ValueError, match="^options for ga, which is not compared$"):
+        cmp.runnable_schedulers(["local"], {"ga": {"population": 8}})
+
+
+def test_compare_hands_the_ray_backend_and_its_address_to_the_runs(monkeypatch):
+    import sys
+    import types
+
+    monkeypatch.setitem(sys.modules, "ray", types.ModuleType("ray"))  # installed, never started here
+    seen = []
+    real_run_all = cmp.run_all
+
+    def run_all(fn, tasks, *, jobs, on_result, backend, ray_address):  # noqa: ANN001, ANN202
+        seen.append((jobs, len(tasks), backend, ray_address))
+        return real_run_all(fn, tasks, jobs=1, on_result=on_result)
+
+    monkeypatch.setattr(cmp, "run_all", run_all)
+    c = cmp.compare(_sprint(), ["local"], [0, 1], jobs=3, duration_s=2, backend="ray", ray_address="ray://head:10001")
+    assert seen == [(3, 2, "ray", "ray://head:10001")] and len(c.results["local"]) == 2
+    with pytest.raises(ValueError, match=r"^backend must be local or ray \(got 'dask'\)$"):
+        cmp.compare(_sprint(), ["local"], [0], backend="dask")
+    assert len(seen) == 1
+
+
 def test_the_table_averages_each_hosts_columns_over_the_seeds():
     run = [_summary({"r": (0.5, {"det": _pipe(8.0, 0.1, 0.3, 0.5), "seg": _pipe(2.0, 0.2, 0.4, 1.0, 3.0, 1.0)})},
                     {"r": _dev(0.25, 0.5, 0.125, 1.0, 2.0)}),
