@@ -50,6 +50,28 @@ def sprint():
     return sc, gate.make_baseline(sc, {"auction": "auction"}, [0, 1], jobs=1)
 
 
+def test_a_baseline_and_a_check_send_their_runs_where_they_are_told(sprint, monkeypatch):
+    from cohortsim.experiments.compare import compare
+
+    sc, base = sprint
+    seen = []
+
+    def compare_recording_backend(*args, **kw):  # noqa: ANN002, ANN003, ANN202 - runs here whatever it is told
+        seen.append((kw["backend"], kw["ray_address"]))
+        return compare(*args, **{**kw, "backend": "local", "ray_address": None})
+
+    monkeypatch.setattr(gate, "compare", compare_recording_backend)
+    gate.make_baseline(sc, {"auction": "auction"}, [0], jobs=1)
+    here = gate.check(base, sc, gate.DEFAULT_TOLERANCE, jobs=1)
+    assert here and not any(f.regressed for f in here)
+    assert seen == [("local", None), ("local", None)]
+    seen.clear()
+    ray = gate.make_baseline(sc, {"auction": "auction"}, [0, 1], jobs=1, backend="ray", ray_address="ray://head:10001")
+    assert ray["schedulers"] == base["schedulers"]  # the same baseline wherever its runs went
+    assert gate.check(base, sc, gate.DEFAULT_TOLERANCE, jobs=1, backend="ray", ray_address="ray://head:10001") == here
+    assert seen == [("ray", "ray://head:10001"), ("ray", "ray://head:10001")]
+
+
 def test_robot_metrics_takes_each_hosts_worst_pipeline_and_its_devices_energy():
     summary = {"hosts": {"a": {"success_rate": 0.75, "pipelines": {"p": {"latency_p95_s": 0.2},
                                                                     "q": {"latency_p95_s": 0.9},

@@ -379,6 +379,11 @@ RULES += [
      "The two branches meet at the knee: at rho = 0.95 both give 0.95 S / (2 x 0.05), by the same expression."),
 ]
 
+RULES += [
+    ("cohortsim.experiments.gate._collect", r'backend: str = "(XXlocalXX|LOCAL)"',
+     "A default never used: `make_baseline` and `check`, its only callers, always pass their backend."),
+]
+
 def reason_for(function: str, diff_lines: list[str]) -> str | None:
     """The reason of the first rule for ``function`` whose pattern matches the mutant's diff."""
     text = "\n".join(diff_lines)
