@@ -305,8 +305,6 @@ RULES += [
     ("cohortsim.experiments.sweep.rows.read_rows", r'newline=None|encoding="utf-8", \)',
      "csv asks for newline=\"\" for fields with line breaks in them; a rows file has \\n line ends and "
      "only numbers, ids and paths in its fields, so universal newlines read the same rows."),
-    ("cohortsim.experiments.sweep.runner._run_ray", r"started = None",
-     _FALSY),
     ("cohortsim.experiments.sweep.spec.load_sweep", r"format_validation_error\(exc, None, SweepSpec\)",
      "The data only names list members by id or name; a sweep's lists (parameters, schedulers, seeds) have "
      "neither, so the paths read the same without it (tests/test_sweep_spec.py pins one: parameters[0].values)."),
