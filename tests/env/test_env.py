@@ -31,6 +31,90 @@ def unit(bid: float, keep: bool = False) -> np.ndarray:
     return np.array([bid / 200.0 - 1.0, 1.0 if keep else -1.0], np.float32)
 
 
+# --- the spaces and the map's positions, piece by piece: fast, and first for an env mutant ---
+
+from types import SimpleNamespace as NS  # noqa: E402
+
+from cohortsim.env.render import _positions_now, check_render_mode  # noqa: E402
+from cohortsim.env.spaces import ObservationMap, check_mode  # noqa: E402
+
+
+def _world(power=(50.0, 80.0), ambient=(20.0, 25.0), r_th=(0.1, 0.2), in_flight=(3,), budget=(0.5,),
+           tensor=((1000, 4000),)):  # noqa: ANN001, ANN202 - what ObservationBounds.of reads of a World
+    devices = [NS(max_power_w=w, profile=NS(thermal=NS(ambient_c=a, r_th_k_per_w=r)))
+               for w, a, r in zip(power, ambient, r_th, strict=True)]
+    sources = [NS(max_in_flight=f, budget_s=b, input_bytes=t) for f, b, t in zip(in_flight, budget, tensor, strict=True)]
+    return NS(devices=devices, sources=sources)
+
+
+def test_the_bounds_follow_the_scenario_field_by_field():
+    got = ObservationBounds.of(_world(in_flight=(3, 4), budget=(0.5, 0.25), tensor=((1000, 4000), (500,)))).describe()
+    want = {"battery_horizon_s": (0.0, 604_800.0), "soc": (0.0, 1.0), "power_w": (0.0, 80.0),
+            "temp_c": (0.0, 25.0 + 0.2 * 80.0),  # the hottest steady state at peak power; 0 °C for a device that is down
+            "cpu": (0.0, 1.0), "gpu": (0.0, 1.0), "ram": (0.0, 1.0), "queue": (0.0, 7.0),
+            "rssi_dbm": (-200.0, 30.0), "rtt_ms": (0.0, 1e4), "deadline_ms": (-500.0, 500.0),
+            "tensor_bytes": (0.0, 4000.0)}
+    for field, bounds in want.items():
+        assert got[field] == pytest.approx(bounds), field
+    onehots = [f for f in OBS_FIELDS if f.startswith(("stage_", "type_"))] + ["available", "is_host"]
+    assert len(onehots) > 2 and all(got[f] == (0.0, 1.0) for f in onehots)
+    assert set(got) == set(want) | set(onehots)
+    below_zero = ObservationBounds.of(_world(ambient=(-30.0, -10.0))).describe()["temp_c"]
+    assert below_zero == pytest.approx((-30.0, -10.0 + 0.2 * 80.0))  # a cold site's floor is its ambient
+    flat = ObservationBounds.of(_world(tensor=((0,),), in_flight=(0,))).describe()
+    assert flat["tensor_bytes"] == flat["queue"] == (0.0, 1.0)  # a degenerate range still spans 1
+
+
+def test_an_observation_is_clipped_into_its_bounds_and_normalised_in_place():
+    bounds = ObservationBounds(np.array([0.0, -10.0, 2.0], np.float32), np.array([1.0, 10.0, 4.0], np.float32))
+    raw = ObservationMap(bounds, "raw")
+    x = np.array([2.0, -20.0, 3.0], np.float32)
+    assert raw(x) is x and x.tolist() == [1.0, -10.0, 3.0]
+    assert raw.space.low.tolist() == [0.0, -10.0, 2.0] and raw.space.high.tolist() == [1.0, 10.0, 4.0]
+    norm = ObservationMap(bounds, "normalised")
+    x = np.array([[0.5, 5.0, 4.0], [0.0, -99.0, 2.5]], np.float32)  # one per row
+    assert norm(x) is x and x.tolist() == [[0.0, 0.5, 1.0], [-1.0, -1.0, -0.5]]
+    assert norm.space.low.tolist() == [-1.0] * 3 and norm.space.high.tolist() == [1.0] * 3
+    with pytest.raises(ValueError) as err:
+        ObservationMap(bounds, "z")
+    assert str(err.value) == "observations='z': expected one of 'raw', 'normalised'"
+    assert check_mode("actions", "bids", ("unit", "bids")) == "bids"
+
+
+def test_the_one_bidder_bid_is_the_first_of_the_bids():
+    unit_map, raw_map = ActionMap("unit"), ActionMap("bids")
+    for u, want in ((-2.0, 0.0), (-1.0, 0.0), (-0.5, 100.0), (0.0, 200.0), (0.25, 250.0), (1.0, 400.0), (3.0, 400.0)):
+        a = np.array([u, 0.0], np.float32)
+        assert unit_map.bid(a) == unit_map.bids(a)[0] == want, u
+    for b, want in ((-5.0, 0.0), (0.0, 0.0), (7.5, 7.5), (400.0, 400.0), (900.0, 400.0)):
+        a = np.array([b], np.float32)
+        assert raw_map.bid(a) == raw_map.bids(a)[0] == want, b
+    assert raw_map.space.low.tolist() == [0.0] and raw_map.space.high.tolist() == [400.0]
+
+
+def test_the_map_shows_each_device_where_it_is_now_after_its_sampled_timeline():
+    class Dev:
+        def __init__(self, id_, present=True, alive=True) -> None:  # noqa: ANN001
+            self.id, self.present, self.alive = id_, present, alive
+
+        def position(self, t):  # noqa: ANN001, ANN202
+            return (t, 2 * t)
+
+    timeline = {"a": {"t": [0.0, 1.0], "x_m": [0.0, 0.5], "y_m": [0.0, 1.0], "rssi_dbm": [-60.0, -65.0],
+                      "up": [True, True]}}
+    world = NS(env=NS(now=2.0), device_timeline=timeline, devices=[Dev("a"), Dev("b", alive=False)])
+    assert _positions_now(world) == {
+        "a": {"t": [0.0, 1.0, 2.0], "x_m": [0.0, 0.5, 2.0], "y_m": [0.0, 1.0, 4.0],
+              "rssi_dbm": [-60.0, -65.0, -65.0], "up": [True, True, True]},  # the last sampled RSSI repeats
+        "b": {"t": [2.0], "x_m": [2.0], "y_m": [4.0], "rssi_dbm": [-200.0], "up": [False]},  # nothing sampled yet
+    }
+    assert timeline["a"]["t"] == [0.0, 1.0]  # the world's own timeline is left as it was
+    assert check_render_mode(None) is None and check_render_mode("ansi") == "ansi"
+    with pytest.raises(ValueError) as err:
+        check_render_mode("human")
+    assert str(err.value) == "render_mode='human': expected None or one of 'ansi', 'rgb_array'"
+
+
 @pytest.mark.parametrize("scenario,duration", [("paper-3robots", 60.0), ("fault-sprint", None)])
 @pytest.mark.parametrize("observations", ["raw", "normalised"])
 def test_parallel_api(scenario, duration, observations):
