@@ -382,6 +382,24 @@ RULES += [
      "A default never used: `make_baseline` and `check`, its only callers, always pass their backend."),
 ]
 
+RULES += [
+    ("cohortsim.env.spaces.x.ObservationBounds.describe", r"self\.high, (strict=None|strict=False|)\)",
+     "`low` and `high` are built with one entry per name of OBS_FIELDS, so the three always pair up and "
+     "zip's strictness never decides."),
+    ("cohortsim.env.render.x.LastAuction.of", r"zip\(decision\.bidders, bids, (strict=None|strict=False|)\)",
+     "Both envs build `bids` from the decision's bidders, one per bidder (the parallel env bidder by bidder, "
+     "the Gym env from `bidder_slots`), so the two always pair up and zip's strictness never decides."),
+    ("cohortsim.env.spaces.x.ActionMap.bid", r"x <= BID_MIN|x >= BID_MAX",
+     "A bid of exactly 0 or 400 is returned as the bound it equals: the same value."),
+    ("cohortsim.env.render.ansi", r"if ok or bid is not None",
+     "`LastAuction.of` makes the mask and the bids together: a device has a bid exactly when it is in the "
+     "mask, so `ok` and `bid is not None` are always both true or both false."),
+    ("cohortsim.env.spaces.x.ActionMap.keep", r"reshape\(-2\)",
+     "numpy reads any negative size in `reshape` as the one to infer: -2 flattens as -1 does."),
+    ("cohortsim.env.spaces.x.ActionMap.bids", r"reshape\(-2\)",
+     "numpy reads any negative size in `reshape` as the one to infer: -2 flattens as -1 does."),
+]
+
 def reason_for(function: str, diff_lines: list[str]) -> str | None:
     """The reason of the first rule for ``function`` whose pattern matches the mutant's diff."""
     text = "\n".join(diff_lines)

@@ -90,6 +90,11 @@ def test_the_one_bidder_bid_is_the_first_of_the_bids():
         a = np.array([b], np.float32)
         assert raw_map.bid(a) == raw_map.bids(a)[0] == want, b
     assert raw_map.space.low.tolist() == [0.0] and raw_map.space.high.tolist() == [400.0]
+    got = unit_map.bids(np.array([0.1, 0.0], np.float32))  # a float32 action: the bid in float64
+    assert got.dtype == np.float64 and got[0] == 200.0 * (float(np.float32(0.1)) + 1.0)
+    many = ActionMap("bids", count=3).bids(np.array([[-5.0, 7.5, 900.0]], np.float32))  # any shape: a bid an entry
+    assert many.shape == (3,) and many.tolist() == [0.0, 7.5, 400.0]
+    assert unit_map.keep(np.array([[0.0, 0.5]], np.float32)) and not unit_map.keep(np.array([[0.0, -0.5]]))
 
 
 def test_the_map_shows_each_device_where_it_is_now_after_its_sampled_timeline():
@@ -113,6 +118,33 @@ def test_the_map_shows_each_device_where_it_is_now_after_its_sampled_timeline():
     with pytest.raises(ValueError) as err:
         check_render_mode("human")
     assert str(err.value) == "render_mode='human': expected None or one of 'ansi', 'rgb_array'"
+
+
+def test_the_rgb_frame_is_the_fleet_map_of_what_the_world_has_done(monkeypatch):
+    from matplotlib.figure import Figure
+
+    from cohortsim.env.render import rgb_array
+    from cohortsim.plots import fleet_map
+
+    drawn = []
+
+    def figure(summary):  # noqa: ANN001, ANN202 - a 4 x 3 pixel map, all one colour
+        drawn.append(summary)
+        return Figure(figsize=(0.4, 0.3), dpi=10, facecolor=(1.0, 0.5, 0.0))
+
+    monkeypatch.setattr(fleet_map, "fleet_map_figure", figure)
+    dev = NS(id="a", present=True, alive=True, position=lambda t: (1.0, 2.0))
+    for topology, ap in (("mesh", None), ("access_point", (5.0, 6.0))):
+        net = NS(topology=topology, access_point_position_m=(5.0, 6.0))
+        sc = NS(name="site", network=net, timeline_bin_s=2.5, area=NS(width_m=40.0, height_m=30.0))
+        world = NS(scenario=sc, events=[{"t": 1.0}], env=NS(now=3.0), device_timeline={}, devices=[dev])
+        frame = rgb_array(world)
+        assert frame.shape == (3, 4, 3) and frame.dtype == np.uint8 and frame.flags.writeable
+        assert {tuple(p) for p in frame.reshape(-1, 3)} == {(255, 128, 0)}  # RGB, the alpha left out
+        assert drawn.pop() == {
+            "scenario": "site", "scheduler": "env", "events": [{"t": 1.0}],
+            "timeline": {"bin_s": 2.5, "devices": _positions_now(world), "area_m": [40.0, 30.0],
+                         "access_point_m": ap}}
 
 
 @pytest.mark.parametrize("scenario,duration", [("paper-3robots", 60.0), ("fault-sprint", None)])
