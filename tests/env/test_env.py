@@ -75,6 +75,13 @@ def test_an_observation_is_clipped_into_its_bounds_and_normalised_in_place():
     x = np.array([[0.5, 5.0, 4.0], [0.0, -99.0, 2.5]], np.float32)  # one per row
     assert norm(x) is x and x.tolist() == [[0.0, 0.5, 1.0], [-1.0, -1.0, -0.5]]
     assert norm.space.low.tolist() == [-1.0] * 3 and norm.space.high.tolist() == [1.0] * 3
+    # float32 rounding: at these bounds an observation at the top (or the bottom) would map to
+    # 1.0000002 (or -1.0000001), outside the Box; it is held at 1 (or -1)
+    for lo, hi, at, want in ((50.072933197021484, 64.0940933227539, "high", 1.0), (62.65405, 108.291916, "low", -1.0)):
+        edge = ObservationBounds(np.array([lo], np.float32), np.array([hi], np.float32))
+        norm_edge = ObservationMap(edge, "normalised")
+        x = getattr(edge, at).copy()
+        assert norm_edge(x).tolist() == [want] and norm_edge.space.contains(x), (lo, hi)
     with pytest.raises(ValueError) as err:
         ObservationMap(bounds, "z")
     assert str(err.value) == "observations='z': expected one of 'raw', 'normalised'"
