@@ -396,6 +396,13 @@ RULES += [
      "mask, so `ok` and `bid is not None` are always both true or both false."),
     ("cohortsim.env.spaces.x.ActionMap.keep", r"reshape\(-2\)",
      "numpy reads any negative size in `reshape` as the one to infer: -2 flattens as -1 does."),
+    ("cohortsim.env.spaces.x.ObservationBounds.of",
+     r'(?m)^\+.*"(battery_horizon_s|soc|power_w|cpu|gpu|ram|queue|rtt_ms|tensor_bytes)": \(1\.0, ',
+     "A low bound of 1 for 0: `low = np.minimum(low, 0.0)` then takes every low bound to at most 0 (a device "
+     "that is down sees zeros), so it is 0 either way, and the high bound is the same."),
+    ("cohortsim.env.spaces.x.ObservationBounds.of", r"zip\(thermal, devs, (strict=None|strict=False|)\)",
+     "`thermal` is made from `devs`, one entry per device, so the two always pair up and zip's strictness "
+     "never decides."),
     ("cohortsim.env.spaces.x.ActionMap.bids", r"reshape\(-2\)",
      "numpy reads any negative size in `reshape` as the one to infer: -2 flattens as -1 does."),
 ]
