@@ -305,8 +305,6 @@ RULES += [
     ("cohortsim.experiments.sweep.rows.read_rows", r'newline=None|encoding="utf-8", \)',
      "csv asks for newline=\"\" for fields with line breaks in them; a rows file has \\n line ends and "
      "only numbers, ids and paths in its fields, so universal newlines read the same rows."),
-    ("cohortsim.experiments.sweep.runner._run_ray", r"started = None",
-     _FALSY),
     ("cohortsim.experiments.sweep.spec.load_sweep", r"format_validation_error\(exc, None, SweepSpec\)",
      "The data only names list members by id or name; a sweep's lists (parameters, schedulers, seeds) have "
      "neither, so the paths read the same without it (tests/test_sweep_spec.py pins one: parameters[0].values)."),
@@ -326,6 +324,88 @@ RULES += [
      "yaml's `sort_keys` is only tested for truth: None keeps the order, as False does."),
 ]
 
+
+_TAKE_ALONG = ("numpy's `take_along_axis` takes axis=-1 when none is given, which is this array's last axis: "
+               "the same elements.")
+_STRICT_DRAW = ("`rng.random()` draws multiples of 2**-53 in [0, 1): it equals the rate (or 0.5) with probability "
+                "2**-53 a draw, and `< 1.0` holds for every draw, so `<=` for `<` changes nothing in any run.")
+_STABLE_CASE = "numpy reads the sort's kind case-insensitively: \"STABLE\" is the stable sort."
+RULES += [
+    ("cohortsim.schedulers.ga.x.GAScheduler._links", r"zip\(fleet, pos, (strict=None|strict=False|)\)",
+     "`pos` is made from `self._ids`, one entry per fleet member, so it always pairs up with the fleet and "
+     "zip's strictness never decides."),
+    ("cohortsim.schedulers.evolver.evolve", r'kind="STABLE"', _STABLE_CASE),
+    ("cohortsim.schedulers.evolver.evolve", r"rng\.integers\(n, size=",
+     "`integers(0, n)` and `integers(n)` are the same call (low defaults to 0): the same draws."),
+    ("cohortsim.schedulers.evolver.evolve", r"np\.argmin\(costs\[contenders\], axis=2\)\[\.\.\., None\], \)",
+     _TAKE_ALONG),
+    ("cohortsim.schedulers.evolver.evolve", r"< 0\.5\) & \(rng.*<= ops\.crossover_rate|<= 0\.5\)|<= ops\.mutation_rate",
+     _STRICT_DRAW),
+    ("cohortsim.schedulers.evolver._random_allowed", r'kind="STABLE"', _STABLE_CASE),
+    ("cohortsim.schedulers.evolver._random_allowed", r"np\.argsort\(~allowed, kind=\"stable\"\)",
+     "argsort's default axis is -1, the devices' axis of this 2-D mask: the same order."),
+    ("cohortsim.schedulers.evolver._random_allowed", r"pick\[:, :, None\], \)", _TAKE_ALONG),
+    ("cohortsim.schedulers.ga.x.GAScheduler._cost", r"astype\(None\)",
+     "`astype(None)` is float64, as `astype(float)` is."),
+    ("cohortsim.schedulers.ga.x.GAScheduler._cost", r"busy / 1\.0", "Dividing by 1.0 is multiplying by it."),
+    ("cohortsim.schedulers.ga.x.GAScheduler._cost", r"take_along_axis\(wq, pop, \)", _TAKE_ALONG),
+    ("cohortsim.schedulers.ga.x.GAScheduler._cost", r"out=None, where=jobs > 0|\(busy \* 1\.0, jobs, where=jobs > 0\)",
+     "Without `out`, the entries of devices with no job are left unset; they are never read: `wait` takes only "
+     "the devices a gene is placed on, and each of those has jobs > 0 (a gene's weight is fps x horizon / "
+     "slots, and fps > 0)."),
+    ("cohortsim.schedulers.auction.x.AuctionScheduler.decide", r"BID_MAX \+ 2\.0",
+     "Any start above BID_MAX: every clipped bid is at most BID_MAX, so the first bidder beats either."),
+    ("cohortsim.schedulers.auction.x.AuctionScheduler.decide", r"best_i = BID_MAX \+ 1\.0, 1",
+     "The first bidder's clipped bid is at most BID_MAX, below the start, so `best_i` is always set by the loop "
+     "(the kernel never calls decide with no bidders: it returns NOBODY or UNREACHABLE first)."),
+    ("cohortsim.schedulers.auction.x.AuctionScheduler.decide", r"\(c < BID_MIN\) and False|c <= BID_MIN",
+     "Every term of the bid is a time, a byte count or a non-negative weight times energy, so no bid is below "
+     "BID_MIN = 0; one at exactly 0 is 0 either way."),
+    ("cohortsim.schedulers.auction.x.AuctionScheduler.decide", r"c >= BID_MAX",
+     "A bid of exactly BID_MAX becomes BID_MAX: the same value."),
+    ("cohortsim.schedulers.auction.x.AuctionScheduler.cost_points", r"(?m)^\+\s+moves = 1\s*$",
+     "The first transfer counted: `moves` is 0 there, so `= 1` and `+= 1` give 1."),
+    ("cohortsim.schedulers.auction.x.AuctionScheduler.cost_points", r"rate >= 1\.0|soc >= 0\.01",
+     "At exactly the floor (1 bit/s, 1 % charge) both branches divide by the same number."),
+    ("cohortsim.schedulers.ga.x.GAScheduler.__init__", r'takes, (2)?\)',
+     "Each of format_validation_error's lines names `: unknown key` at most once, so replacing the first "
+     "occurrence or all of them is the same."),
+    ("cohortsim.schedulers.ga.x.GAScheduler._tables", r"from_host = np\.zeros\(genes, (dtype=None)?\)",
+     "`from_host` is only np.where's condition: 1.0 and 0.0 select as True and False do (and its entries are "
+     "set from booleans)."),
+    ("cohortsim.schedulers.ga.md1_wait", r"rho <= RHO_KNEE",
+     "The two branches meet at the knee: at rho = 0.95 both give 0.95 S / (2 x 0.05), by the same expression."),
+]
+
+RULES += [
+    ("cohortsim.experiments.gate._collect", r'backend: str = "(XXlocalXX|LOCAL)"',
+     "A default never used: `make_baseline` and `check`, its only callers, always pass their backend."),
+]
+
+RULES += [
+    ("cohortsim.env.spaces.x.ObservationBounds.describe", r"self\.high, (strict=None|strict=False|)\)",
+     "`low` and `high` are built with one entry per name of OBS_FIELDS, so the three always pair up and "
+     "zip's strictness never decides."),
+    ("cohortsim.env.render.x.LastAuction.of", r"zip\(decision\.bidders, bids, (strict=None|strict=False|)\)",
+     "Both envs build `bids` from the decision's bidders, one per bidder (the parallel env bidder by bidder, "
+     "the Gym env from `bidder_slots`), so the two always pair up and zip's strictness never decides."),
+    ("cohortsim.env.spaces.x.ActionMap.bid", r"x <= BID_MIN|x >= BID_MAX",
+     "A bid of exactly 0 or 400 is returned as the bound it equals: the same value."),
+    ("cohortsim.env.render.ansi", r"if ok or bid is not None",
+     "`LastAuction.of` makes the mask and the bids together: a device has a bid exactly when it is in the "
+     "mask, so `ok` and `bid is not None` are always both true or both false."),
+    ("cohortsim.env.spaces.x.ActionMap.keep", r"reshape\(-2\)",
+     "numpy reads any negative size in `reshape` as the one to infer: -2 flattens as -1 does."),
+    ("cohortsim.env.spaces.x.ObservationBounds.of",
+     r'(?m)^\+.*"(battery_horizon_s|soc|power_w|cpu|gpu|ram|queue|rtt_ms|tensor_bytes)": \(1\.0, ',
+     "A low bound of 1 for 0: `low = np.minimum(low, 0.0)` then takes every low bound to at most 0 (a device "
+     "that is down sees zeros), so it is 0 either way, and the high bound is the same."),
+    ("cohortsim.env.spaces.x.ObservationBounds.of", r"zip\(thermal, devs, (strict=None|strict=False|)\)",
+     "`thermal` is made from `devs`, one entry per device, so the two always pair up and zip's strictness "
+     "never decides."),
+    ("cohortsim.env.spaces.x.ActionMap.bids", r"reshape\(-2\)",
+     "numpy reads any negative size in `reshape` as the one to infer: -2 flattens as -1 does."),
+]
 
 def reason_for(function: str, diff_lines: list[str]) -> str | None:
     """The reason of the first rule for ``function`` whose pattern matches the mutant's diff."""
