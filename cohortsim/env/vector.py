@@ -68,6 +68,8 @@ class FleetVectorEnv(gymnasium.vector.VectorEnv):
         ctx = multiprocessing.get_context(context)
         self._conns: list[Any] = []
         self._procs: list[Any] = []
+        self._layouts: list[np.dtype | None] = [None] * workers  # each block's packed-step dtype
+        self._one_layout = False  # every block's the same: their rows read as one array
         self.closed = False
         for lo, hi in self._blocks:
             parent, child = ctx.Pipe()
@@ -105,11 +107,16 @@ class FleetVectorEnv(gymnasium.vector.VectorEnv):
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         actions = np.asarray(actions)
-        answers = self._exchange({w: ("step", actions[lo:hi]) for w, (lo, hi) in enumerate(self._blocks)})
-        if all(isinstance(a, np.ndarray) for a in answers) and len({a.dtype for a in answers}) == 1:
-            out = unpack_step(answers)
+        kind = (actions.dtype.str, actions.shape[1:])  # the rows go as raw bytes: cheaper to pickle
+        answers = self._exchange({w: ("step", (actions[lo:hi].tobytes(), *kind))
+                                  for w, (lo, hi) in enumerate(self._blocks)})
+        layouts = self._layouts
+        if self._one_layout and all(type(a) is bytes for a in answers):
+            # the rows of every block, back to back: one writable buffer read as the packed step
+            out = unpack_step([np.frombuffer(bytearray(b"".join(answers)), dtype=layouts[0])])
         else:  # some block's infos could not be packed: merged world by world
-            out = self._merge([a if isinstance(a, tuple) else _unpacked(a) for a in answers])
+            out = self._merge([a if isinstance(a, tuple) else _unpacked(np.frombuffer(a, dtype=layouts[w]))
+                               for w, a in enumerate(answers)])
         self._obs = out[0]
         return out[0].copy(), *out[1:]
 
@@ -142,6 +149,10 @@ class FleetVectorEnv(gymnasium.vector.VectorEnv):
             for w in which:
                 try:
                     ok, value = self._conns[w].recv()
+                    if type(value) is _Layout:  # the block's packed steps change layout: the next answer is one
+                        self._layouts[w] = value.dtype
+                        self._one_layout = all(d == value.dtype for d in self._layouts)
+                        ok, value = self._conns[w].recv()
                 except EOFError:
                     ok, value = False, RuntimeError(f"vector_env: worker {w} ended "
                                                     f"(exit code {self._procs[w].exitcode})")
@@ -183,6 +194,14 @@ def _plain(value: Any) -> Any:  # noqa: ANN401 - a packed info value
     return value if value.ndim == 0 else value.copy()
 
 
+class _Layout:
+    """A worker's message: its packed steps have this dtype from now on (sent once, not with
+    every step: unpickling a 33-field dtype cost more than the rows themselves)."""
+
+    def __init__(self, dtype: np.dtype) -> None:
+        self.dtype = dtype
+
+
 def _serve(conn: Any, scenario: str | Scenario | None, env_kwargs: dict[str, Any], count: int) -> None:  # noqa: ANN401
     """A worker: ``count`` worlds in a :class:`WorldBlock`, answering (ok, value) per message."""
     _quiet_worker()
@@ -193,6 +212,7 @@ def _serve(conn: Any, scenario: str | Scenario | None, env_kwargs: dict[str, Any
     except Exception as exc:  # noqa: BLE001 - sent to the parent, which raises it
         conn.send((False, exc))
         return
+    layout = None  # the dtype of the packed steps the parent was last told of
     while True:
         cmd, data = conn.recv()
         if cmd == "close":
@@ -200,7 +220,14 @@ def _serve(conn: Any, scenario: str | Scenario | None, env_kwargs: dict[str, Any
             return
         try:
             if cmd == "step":
-                conn.send((True, block.step(data)))
+                raw, dtype, shape = data
+                out = block.step(np.frombuffer(raw, dtype=dtype).reshape(-1, *shape))
+                if isinstance(out, np.ndarray):  # packed: its raw bytes, the dtype only when it changes
+                    if out.dtype != layout:
+                        layout = out.dtype
+                        conn.send((True, _Layout(layout)))
+                    out = out.tobytes()
+                conn.send((True, out))
             elif cmd == "reset":
                 conn.send((True, block.reset(*data)))
             else:  # "call"
