@@ -94,6 +94,7 @@ def test_the_deployed_scheduler_appends_the_clock_of_each_auction():
                                    atol=1e-6)
 
 
+@pytest.mark.slow
 def test_training_with_a_clock_writes_a_policy_that_sees_it(tmp_path):
     sc = with_changes(load_scenario("fault-sprint"), {"duration_s": 30.0})
     tr = Trainer(TrainSettings(scenario=sc, phases=("A", "C"), collect_seeds=1, collect_duration_s=30.0,
