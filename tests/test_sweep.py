@@ -17,6 +17,7 @@ from cohortsim.experiments.sweep.rows import read_rows
 from cohortsim.experiments.sweep.runner import run_sweep
 from cohortsim.experiments.sweep.spec import load_sweep
 from tests.clirun import run_cli
+from tests.standin_ray import StandInRay
 
 GRID = {
     "name": "grid",
@@ -263,44 +264,15 @@ def test_a_row_names_its_run_and_point_and_fits_the_row_schema(tmp_path):
     assert flatten(summary) != flatten(cs.run(sc, "local", 0).to_dict())
 
 
-class _Ref:
-    """A stand-in ObjectRef: hashable, as Ray's are."""
-
-    def __init__(self, fn, task) -> None:  # noqa: ANN001
-        self.fn, self.task = fn, task
-
-
-class _FakeRay:
-    """What ``core.workers``' Ray backend asks of Ray, answered in this process: each task runs
-    when it is got."""
-
-    class exceptions:  # noqa: N801 - Ray's module of that name
-        class RayTaskError(Exception):
-            pass
+class _FakeRay(StandInRay):
+    """Each task runs when it is got; the ``stop_at``-th get raises KeyboardInterrupt."""
 
     def __init__(self, initialized: bool = False, stop_at: int | None = None) -> None:
-        self.initialized, self.stop_at = initialized, stop_at
-        self.calls: list = []
+        super().__init__(initialized)
+        self.stop_at = stop_at
 
-    def is_initialized(self) -> bool:
-        return self.initialized
-
-    def init(self, **kw):  # noqa: ANN003, ANN201
-        self.calls.append(("init", kw))
-        self.initialized = True
-
-    def shutdown(self) -> None:
-        self.calls.append(("shutdown",))
-
-    def remote(self, fn):  # noqa: ANN001, ANN201
-        ray = self
-
-        class Remote:
-            @staticmethod
-            def remote(task):  # noqa: ANN001, ANN205
-                ray.calls.append(("submit", task[0], task[3], task[4]))
-                return _Ref(fn, task)
-        return Remote
+    def submitted(self, task) -> tuple:  # noqa: ANN001
+        return task[0], task[3], task[4]  # the point, the scheduler, the seed
 
     def wait(self, pending, num_returns, timeout=None):  # noqa: ANN001, ANN201
         self.calls.append(("wait", len(pending), num_returns))

@@ -9,6 +9,7 @@ import signal
 import pytest
 
 from cohortsim.core.workers import Interrupted, run_all
+from tests.standin_ray import StandInRay
 
 
 def _square(x: int) -> int:
@@ -17,43 +18,14 @@ def _square(x: int) -> int:
 
 # --- the Ray backend against a stand-in Ray (Ray itself is never started here) ---
 
-class _RayRef:
-    def __init__(self, fn, task) -> None:  # noqa: ANN001
-        self.fn, self.task = fn, task
-
-
-class _StandInRay:
-    """What ``run_all(backend="ray")`` asks of Ray, answered in this process. ``order`` is the
-    order in which tasks finish (by task value); ``wait`` hands back one finished task a call."""
-
-    class exceptions:  # noqa: N801 - Ray's module of that name
-        class RayTaskError(Exception):
-            pass
+class _StandInRay(StandInRay):
+    """``order`` is the order in which tasks finish (by task value); ``wait`` hands back one
+    finished task a call; cancelling a task in ``cancel_fails`` raises, as for a finished one."""
 
     def __init__(self, initialized: bool = False, order: list | None = None,
                  cancel_fails: tuple = ()) -> None:
-        self.initialized, self.order, self.cancel_fails = initialized, order, cancel_fails
-        self.calls: list = []
-
-    def is_initialized(self) -> bool:
-        return self.initialized
-
-    def init(self, **kw):  # noqa: ANN003, ANN201
-        self.calls.append(("init", kw))
-        self.initialized = True
-
-    def shutdown(self) -> None:
-        self.calls.append(("shutdown",))
-
-    def remote(self, fn):  # noqa: ANN001, ANN201
-        ray = self
-
-        class Remote:
-            @staticmethod
-            def remote(task):  # noqa: ANN001, ANN205
-                ray.calls.append(("submit", task))
-                return _RayRef(fn, task)
-        return Remote
+        super().__init__(initialized)
+        self.order, self.cancel_fails = order, cancel_fails
 
     def wait(self, pending, num_returns, timeout=None):  # noqa: ANN001, ANN201
         self.calls.append(("wait", [r.task for r in pending], num_returns, timeout))
@@ -74,11 +46,7 @@ _QUIET = {"log_to_driver": False, "include_dashboard": False, "logging_level": 4
 
 
 def _ray(monkeypatch, **kw):  # noqa: ANN001, ANN003, ANN202
-    import sys
-
-    ray = _StandInRay(**kw)
-    monkeypatch.setitem(sys.modules, "ray", ray)
-    return ray
+    return _StandInRay(**kw).install(monkeypatch)
 
 
 def test_the_ray_backend_reports_each_result_with_its_index_as_it_finishes(monkeypatch):
