@@ -139,7 +139,9 @@ def constraints_figure(log: list[dict[str, Any]], robots: list[str], miss_limit:
     return fig
 
 
-def offline_figure(log: list[dict[str, Any]]) -> Figure:
+def offline_figure(log: list[dict[str, Any]], teacher: str | None = None) -> Figure:
+    """Phases A and B's losses, and Phase A's agreement with ``teacher``, the scheduler whose
+    decisions the dataset holds (the auction's unless ``--dataset`` named another's)."""
     fig = Figure(figsize=(9, 3.4), layout="constrained")
     ax1, ax2 = fig.subplots(1, 2)
     for i, phase in enumerate(("A", "B")):
@@ -159,7 +161,7 @@ def offline_figure(log: list[dict[str, Any]]) -> Figure:
     ax1.set_title("offline losses")
     ax1.legend(fontsize=8)
     ax2.set_xlabel("epoch")
-    ax2.set_title("Phase A: agreement with the auction (train, %)")
+    ax2.set_title(f"Phase A: agreement on the training rows (%)\nwith {teacher or 'the logged winners'}")
     for ax in (ax1, ax2):
         ax.grid(alpha=0.3)
         ax.xaxis.set_major_locator(MaxNLocator(integer=True))  # epochs are whole numbers
@@ -167,9 +169,11 @@ def offline_figure(log: list[dict[str, Any]]) -> Figure:
 
 
 def training_figures(log: list[dict[str, Any]], offline: list[dict[str, Any]],
-                     robots: list[str], limits: dict[str, Any] | None = None) -> dict[str, bytes]:
+                     robots: list[str], limits: dict[str, Any] | None = None,
+                     teacher: str | None = None) -> dict[str, bytes]:
     """PNG bytes by file name (only the figures that have data). ``limits``: the duals'
-    ``miss_limit``, ``pipeline_miss_limit``, ``energy_limit_w`` and ``host_miss_limit``."""
+    ``miss_limit``, ``pipeline_miss_limit``, ``energy_limit_w`` and ``host_miss_limit``;
+    ``teacher``: the scheduler that made the offline dataset."""
     out = {}
     if log:
         lim = limits or {}
@@ -179,5 +183,5 @@ def training_figures(log: list[dict[str, Any]], offline: list[dict[str, Any]],
             log, robots, lim.get("miss_limit"), lim.get("pipeline_miss_limit", {}),
             lim.get("energy_limit_w", {}), lim.get("host_miss_limit", {})))
     if offline:
-        out["offline.png"] = _png(offline_figure(offline))
+        out["offline.png"] = _png(offline_figure(offline, teacher))
     return out

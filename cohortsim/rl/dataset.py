@@ -133,22 +133,24 @@ class RecordingScheduler(Scheduler):
         }
 
 
-def collect_run(scenario: Any, scheduler: str, seed: int) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
-    """One recorded run of ``scheduler`` (a bid-based one) on ``scenario``: (header, arrays)."""
+def collect_run(scenario: Any, scheduler: str, seed: int,
+                options: dict[str, Any] | None = None) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """One recorded run of ``scheduler`` (a bid-based one, made with ``options``) on
+    ``scenario``: (header, arrays)."""
 
-    rec = RecordingScheduler(make_scheduler(scheduler))
+    rec = RecordingScheduler(make_scheduler(scheduler, **(options or {})))
     world = World(scenario, rec, seed, base_dir=scenario.base_dir)
     rec.attach(world)
     world.run()
-    return header(world, scheduler, seed), rec.arrays()
+    return header(world, scheduler, seed, options), rec.arrays()
 
 
-def header(world: Any, scheduler: str, seed: int) -> dict[str, Any]:
+def header(world: Any, scheduler: str, seed: int, options: dict[str, Any] | None = None) -> dict[str, Any]:
     return {"dataset_version": DATASET_VERSION, "cohortsim_version": __version__,
             "observation_fields": list(AGENT_FIELDS), "context_fields": list(C_FIELDS),
             "slots": [{"id": d.id, "profile": d.profile.name, "role": d.role} for d in world.devices],
             "scenario": world.scenario.name, "scenario_fingerprint": fingerprint(world.scenario),
-            "seed": seed, "scheduler": scheduler, "bid_max": BID_MAX,
+            "seed": seed, "scheduler": scheduler, "scheduler_options": dict(options or {}), "bid_max": BID_MAX,
             "protocol_offer": world.scenario.protocol.offer}
 
 
@@ -187,6 +189,8 @@ class DatasetHeader(Document):
     scenario_fingerprint: str
     seeds: list[int]
     scheduler: str
+    scheduler_options: dict[str, Any] = {}
+    """The options the scheduler was made with (``cohortsim collect -o``)."""
     bid_max: float
     protocol_offer: Literal["device", "processor"]
 

@@ -360,6 +360,14 @@ class Trainer:
                 "held_out": self.metrics, "command": s.command,
                 "written": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
 
+    def _teacher(self) -> str | None:
+        """The scheduler whose decisions Phases A and B learned from (for the figures), or None
+        when this process has not read the dataset (a run resumed in Phase C)."""
+        if self._data is None:
+            return None
+        name = self._data[0]["scheduler"]
+        return "the auction" if name == "auction" else name
+
     def _save(self, state: dict[str, Any], final: bool = False) -> None:
         extra = {STATE_FILE: state_bytes(state), "log.csv": csv_bytes(self.log),
                  "offline.csv": csv_bytes(self.offline_log)}
@@ -369,7 +377,8 @@ class Trainer:
             d = self.duals
             extra.update(training_figures(self.log, self.offline_log, self.slot_ids, {
                 "miss_limit": d.miss_limit, "pipeline_miss_limit": d.pipeline_miss_limit,
-                "energy_limit_w": d.energy_limit_w, "host_miss_limit": d.host_miss_limit}))
+                "energy_limit_w": d.energy_limit_w, "host_miss_limit": d.host_miss_limit},
+                teacher=self._teacher()))
         card = self.card()
         if not final:  # the card of an interrupted run says so
             card["in_progress"] = True

@@ -326,6 +326,10 @@ def test_the_dual_legend_sits_beside_its_panel_and_epochs_tick_in_whole_numbers(
         assert ticks == [0, 1, 2, 3, 4]
     # agreement from 69 % to 70.2 %: the axis spans whole tens around it, not the 1.2 points
     assert fig.axes[1].get_ylim() == (60.0, 80.0)
+    # the agreement is with the scheduler that made the dataset
+    assert fig.axes[1].get_title() == "Phase A: agreement on the training rows (%)\nwith the logged winners"
+    assert offline_figure(offline, "time_sharing:TimeSharing").axes[1].get_title() == (
+        "Phase A: agreement on the training rows (%)\nwith time_sharing:TimeSharing")
 
 
 def test_the_success_figure_says_when_its_runs_are_not_the_papers_and_shows_whiskers_below_zero():

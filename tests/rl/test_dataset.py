@@ -20,6 +20,7 @@ from cohortsim.rl.dataset import (
 )
 from cohortsim.rl.spec import AGENT_FIELDS, LOCAL_DIM
 from tests.clirun import run_cli
+from tests.paths import ROOT
 
 
 def test_recording_does_not_change_the_run():
@@ -77,3 +78,21 @@ def test_collect_refuses_a_scheduler_that_does_not_bid(tmp_path):
     p = run_cli("collect", "--scheduler", "local", "--out", str(tmp_path / "x.npz"))
     assert p.returncode == 2 and "does not bid" in p.stderr
     assert not (tmp_path / "x.npz").exists()
+
+
+def test_collect_passes_the_schedulers_options_and_records_them(tmp_path):
+    """`collect -o KEY=VALUE`, as `run` has it: here the time-sharing plugin's queue rule, whose
+    dataset a policy that sees the clock learns from (docs/rl-training.md)."""
+    plugins = ROOT / "examples" / "plugins"
+    out = tmp_path / "turns.npz"
+    p = run_cli("collect", "--scheduler", "time_sharing:TimeSharing", "-o", "max_queue=8",
+                "-o", "follow_input=true", "--duration", "60", "--out", out, cwd=plugins)
+    assert p.returncode == 0, p.stderr
+    head, a = load(out)
+    assert head["scheduler"] == "time_sharing:TimeSharing"
+    assert head["scheduler_options"] == {"max_queue": 8, "follow_input": True}
+    assert np.any(a["winner"] != 0)  # some CLIP vision frames went to the turn's sink
+    p = run_cli("collect", "--scheduler", "time_sharing:TimeSharing", "-o", "max_queue",
+                "--out", tmp_path / "bad.npz", cwd=plugins)
+    assert p.returncode == 2 and "--option must be KEY=VALUE (got 'max_queue')" in p.stderr
+    assert not (tmp_path / "bad.npz").exists()

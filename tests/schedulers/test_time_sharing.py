@@ -93,3 +93,64 @@ def test_a_share_by_the_sinks_queue_reads_only_the_clock_and_the_observation(auc
         return s.choose(SimpleNamespace(stage="clip_vision", host=views[0].device, frame_id=1), views)
 
     assert [winner(q) for q in (3, 8, 9)] == [2, 2, 0]
+
+
+def _views(queues: dict[str, int], holder: str = "husky") -> list[SimpleNamespace]:
+    return [SimpleNamespace(device=SimpleNamespace(id=i), queue=q, moves_input=i != holder)
+            for i, q in queues.items()]
+
+
+@pytest.mark.parametrize("follow_input", [False, True])
+def test_the_bids_pick_what_choose_picks_and_each_reads_only_its_own_bidder(follow_input: bool) -> None:
+    """``bids`` (for ``cohortsim collect`` and behaviour cloning) has the winner ``choose`` has;
+    under ``max_queue`` a bidder's bid for the shared stage does not move with another's queue,
+    so a policy that bids from its own observation can learn it."""
+    from cohortsim.protocol.auction import winner_index
+
+    s = time_sharing.TimeSharing(max_queue=8, follow_input=follow_input)
+    s.hosts = ["husky", "jackal", "spot"]
+    for now in (1.0, 31.0, 61.0):  # each host's turn
+        s.now = lambda now=now: now
+        for stage, holder in (("clip_vision", "husky"), ("clip_classify", "spot"), ("sam_encoder", "husky")):
+            for spot_q in (0, 8, 9, 20):
+                views = _views({"husky": 5, "jackal": 9, "spot": spot_q}, holder)
+                req = SimpleNamespace(stage=stage, host=views[0].device, frame_id=3)
+                bids = s.bids(req, views)
+                assert winner_index(bids) == s.choose(req, views), (now, stage, spot_q, bids)
+                assert set(bids) <= {0.0, 100.0, 200.0}
+    s.now = lambda: 61.0  # Spot's turn: Husky's bid for CLIP vision is Husky's alone
+    req = SimpleNamespace(stage="clip_vision", host=SimpleNamespace(id="husky"), frame_id=3)
+    assert [s.bids(req, _views({"husky": 5, "jackal": 0, "spot": q})) for q in (8, 9)] == [
+        [100.0, 200.0, 0.0], [100.0, 200.0, 200.0]]
+
+
+def test_follow_input_runs_the_stage_after_the_shared_one_where_the_shared_one_ran() -> None:
+    s = time_sharing.TimeSharing(max_queue=8, follow_input=True)
+    s.hosts, s.now = ["husky", "jackal", "spot"], lambda: 61.0
+    husky = SimpleNamespace(id="husky")
+    classify = SimpleNamespace(stage="clip_classify", host=husky, frame_id=1)
+    assert s.choose(classify, _views({"husky": 0, "jackal": 0, "spot": 0}, holder="spot")) == 2
+    assert time_sharing.TimeSharing(max_queue=8).choose(  # without it, back to the host
+        classify, _views({"husky": 0, "jackal": 0, "spot": 0}, holder="spot")) == 0
+
+
+@pytest.mark.torch  # the rl scheduler
+def test_the_turn_taking_policy_learned_the_schedule_and_beats_the_auction(auction: Summary) -> None:
+    """``policies/turn-taking`` (``make policy-turn-taking``): behaviour cloning and AWR on this
+    plugin's decisions (``max_queue=8``, ``follow_input``), with the clock in the actor's
+    observation. Measured at seed 0 over 600 s: 31.0 / 29.8 / 27.4 % against the auction's
+    20.2 / 15.2 / 14.0; CLIP 46 / 45 / 41 % against 30 / 23 / 21; SAM 0 under both."""
+    from cohortsim.protocol.registry import make_scheduler
+    from cohortsim.rl.checkpoint import load_policy
+
+    _, card = load_policy(ROOT / "policies" / "turn-taking")
+    assert card["clock_period_s"] == 90.0 and card["phases"] == ["A", "B"]
+    rl = api.run("paper-3robots", make_scheduler("rl", policy=str(ROOT / "policies" / "turn-taking")),
+                 seed=0, duration_s=600)
+    for h in auction.hosts:
+        assert rl.success(h) > auction.success(h) + 0.05, h
+        clip = (rl.hosts[h]["pipelines"]["clip"]["success_rate"], auction.hosts[h]["pipelines"]["clip"]["success_rate"])
+        assert clip[0] > clip[1] + 0.05, (h, clip)
+        assert rl.hosts[h]["pipelines"]["sam"]["success_rate"] == 0.0
+        # it moves a share of CLIP vision only, as its teacher does, where the auction moves more
+        assert 0.0 < rl.devices[h]["offload_share"] < 0.1 < auction.devices[h]["offload_share"]
