@@ -221,7 +221,9 @@ class Trainer:
         log = train_bc(self.actor, a, train, winner_weights(a["winner"], len(self.slot_ids)), self.s.bc, gen)
         for e in log:
             self.offline_log.append({"phase": "A", **e})
-        self.metrics["A"] = {"held_out_agreement": self._agreement(a, val),
+        head = self.dataset()[0]
+        self.metrics["A"] = {"teacher": head["scheduler"], "teacher_options": head.get("scheduler_options", {}),
+                             "held_out_agreement": self._agreement(a, val),
                              "train_agreement": log[-1]["train_agreement"] if log else float("nan"),
                              "train_rows": int(train.sum()), "held_out_rows": int(val.sum())}
         self.progress("done", {"phase": "A", **self.metrics["A"]})
@@ -361,11 +363,9 @@ class Trainer:
                 "written": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
 
     def _teacher(self) -> str | None:
-        """The scheduler whose decisions Phases A and B learned from (for the figures), or None
-        when this process has not read the dataset (a run resumed in Phase C)."""
-        if self._data is None:
-            return None
-        name = self._data[0]["scheduler"]
+        """The scheduler whose decisions Phase A cloned (the card's ``held_out.A.teacher``, kept
+        across a resume), for the figures; None without Phase A."""
+        name = self.metrics.get("A", {}).get("teacher")
         return "the auction" if name == "auction" else name
 
     def _save(self, state: dict[str, Any], final: bool = False) -> None:

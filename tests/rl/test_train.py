@@ -137,6 +137,7 @@ def test_train_cli_smoke_of_all_three_phases(tmp_path):
     assert card["protocol_offer"] == "device"
     assert set(card["held_out"]) == {"A", "B", "C", "auction"}
     assert 0.0 <= card["held_out"]["A"]["held_out_agreement"] <= 1.0
+    assert card["held_out"]["A"]["teacher"] == "auction" and card["held_out"]["A"]["teacher_options"] == {}
     assert "in_progress" not in card
     for f in ("actor.pt", "critic.pt", "train_state.pt", "log.csv", "offline.csv",
               "fig4-losses.png", "fig5-reward-duals.png", "success-constraints.png", "offline.png"):
