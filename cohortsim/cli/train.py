@@ -134,6 +134,8 @@ def train(
     dual_kd: Annotated[float, typer.Option(help="K_d of the PID duals, on a violation's rise.")] = 0.0,
     dual_cap: Annotated[float, typer.Option(help="The largest value a dual may take ('inf': no cap).")] = 10.0,
     horizon_s: Annotated[float, typer.Option(help="Phase C: discount by simulated time, exp(-dt / HORIZON) between decisions, s (SAM's outcomes land seconds after the decision; 0.99 per decision, about 41 a second, would look 0.4 s ahead).")] = 5.0,
+    actor_lr: Annotated[float, typer.Option(help="Phase C: the actor's Adam step size.")] = 3e-4,
+    entropy: Annotated[float, typer.Option(help="Phase C: the weight of the entropy bonus in the actor's loss (0: none).")] = 0.01,
     clock_period: Annotated[float | None, typer.Option(help="A what-if, not the paper's observation: the actor also sees the clock's phase in this period, s (sin and cos), so bids can take turns. Default: no clock.")] = None,
     seed: Annotated[int, typer.Option(help="Root seed of the whole run (networks, data, episodes).")] = 0,
     resume: Annotated[bool, typer.Option("--resume", help="Continue the run in --out exactly where its last checkpoint left it.")] = False,
@@ -160,8 +162,8 @@ def train(
 
     _check_positive({"--episode-s": episode_s, "--collect-duration": collect_duration,
                      "--eval-duration": eval_duration, "--dual-lr": dual_lr, "--horizon-s": horizon_s,
-                     "--clock-period": clock_period})
-    _check_duals(dual_kp, dual_kd, dual_cap)
+                     "--clock-period": clock_period, "--actor-lr": actor_lr})
+    _check_duals({"--dual-kp": dual_kp, "--dual-kd": dual_kd, "--entropy": entropy}, dual_cap)
     wanted = _phases(phases, PHASES)
     _check_at_least({"--updates": (updates, 0), "--seed": (seed, 0), "--collect-seeds": (collect_seeds, 1),
                      "--bc-epochs": (bc_epochs, 1), "--awr-epochs": (awr_epochs, 1),
@@ -177,14 +179,15 @@ def train(
         bc_epochs=bc_epochs, awr_epochs=awr_epochs, decisions_per_update=decisions_per_update,
         dual_lr=dual_lr, dual_kp=dual_kp, dual_kd=dual_kd, dual_cap=dual_cap, horizon_s=horizon_s)
     settings = replace(settings, eval_jobs=jobs or os.cpu_count(), backend=backend, ray_address=ray_address,
-                       clock_period_s=clock_period)
+                       clock_period_s=clock_period, ppo=replace(settings.ppo, actor_lr=actor_lr, entropy=entropy))
     trainer = _run(settings, out, updates, quiet, resume)
     _print_results(trainer, out)
 
 
-def _check_duals(dual_kp: float, dual_kd: float, dual_cap: float) -> None:
-    """The PID gains must be finite numbers >= 0, the cap a number > 0 (inf: no cap)."""
-    for name, value in (("--dual-kp", dual_kp), ("--dual-kd", dual_kd)):
+def _check_duals(gains: dict[str, float], dual_cap: float) -> None:
+    """The PID gains (and the entropy weight) must be finite numbers >= 0, the cap a number > 0
+    (inf: no cap)."""
+    for name, value in gains.items():
         if not (0 <= value < float("inf")):
             raise typer.BadParameter(f"{name} must be a finite number >= 0 (got {value:g})")
     if not dual_cap > 0:  # inf is allowed: no cap

@@ -128,13 +128,15 @@ def test_train_cli_smoke_of_all_three_phases(tmp_path):
     out = tmp_path / "pol"
     args = ["train", "paper-3robots", "--out", out, "--updates", "3", "--collect-seeds", "1",
             "--collect-duration", "30", "--episode-s", "10", "--eval-seeds", "0", "--eval-duration", "20",
-            "--bc-epochs", "2", "--awr-epochs", "2", "--decisions-per-update", "128", "--quiet"]
+            "--bc-epochs", "2", "--awr-epochs", "2", "--decisions-per-update", "128",
+            "--actor-lr", "0.0002", "--entropy", "0.02", "--quiet"]
     res = cli(*args)
     assert res.returncode == 0, res.stderr
     card = json.loads((out / "card.json").read_text())
     assert card["phases"] == ["A", "B", "C"] and card["updates"] == 3 and card["seed"] == 0
     assert card["schema_version"] == 1 and card["command"].startswith("cohortsim train")
     assert card["protocol_offer"] == "device"
+    assert (card["settings"]["ppo"]["actor_lr"], card["settings"]["ppo"]["entropy"]) == (0.0002, 0.02)
     assert set(card["held_out"]) == {"A", "B", "C", "auction"}
     assert 0.0 <= card["held_out"]["A"]["held_out_agreement"] <= 1.0
     assert card["held_out"]["A"]["teacher"] == "auction" and card["held_out"]["A"]["teacher_options"] == {}
@@ -170,6 +172,8 @@ def test_train_cli_smoke_of_all_three_phases(tmp_path):
     (["--dual-kd", "inf"], "--dual-kd must be a finite number >= 0"),
     (["--dual-cap", "0"], "--dual-cap must be > 0 or inf"),
     (["--horizon-s", "0"], "--horizon-s"),
+    (["--actor-lr", "0"], "--actor-lr must be a finite number > 0"),
+    (["--entropy", "-0.1"], "--entropy must be a finite number >= 0"),
     (["--episode-s", "2", "--phases", "C"], "fewer than one update's 2048"),
 ])
 def test_train_cli_rejects_bad_flags(tmp_path, extra, needle):
@@ -199,7 +203,7 @@ def test_every_phase_c_setting_is_part_of_a_runs_identity(two_robots):
     plain = TrainSettings(scenario=two_robots).identity()["ppo"]
     assert plain["horizon_s"] == 5.0
     for change in ({"horizon_s": 2.0}, {"horizon_s": None}, {"dual_kp": 0.5}, {"dual_kd": 1.0},
-                   {"dual_cap": float("inf")}, {"dual_lr": 0.1}):
+                   {"dual_cap": float("inf")}, {"dual_lr": 0.1}, {"actor_lr": 1e-4}, {"entropy": 0.0}):
         other = TrainSettings(scenario=two_robots, ppo=PPOConfig(**change)).identity()["ppo"]
         (key,) = change
         assert other != plain and {k: v for k, v in other.items() if k != key} == \
