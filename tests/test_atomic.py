@@ -99,6 +99,9 @@ def test_a_new_folder_beside_is_empty_hidden_and_next_to_the_folder(tmp_path):
     assert new.parent == folder.parent and new.name.startswith(".bag-")
     assert not folder.exists()
     assert atomic.new_folder_beside(folder) != new
+    # what the umask lets a folder have, as mkdir gives it, not mkdtemp's private 0700: a policy
+    # or a recording swapped in from it is readable by whoever may read the folder around it
+    assert new.stat().st_mode & 0o777 == 0o777 & ~atomic._UMASK
 
 
 @pytest.mark.parametrize(("argv", "line"), [

@@ -56,7 +56,9 @@ def new_folder_beside(folder: Path) -> Path:
     """An empty hidden folder next to ``folder``, to fill and then ``swap_in``."""
     folder = Path(folder)
     folder.parent.mkdir(parents=True, exist_ok=True)
-    return Path(tempfile.mkdtemp(prefix=f".{folder.name}-", dir=folder.parent))
+    tmp = Path(tempfile.mkdtemp(prefix=f".{folder.name}-", dir=folder.parent))
+    os.chmod(tmp, 0o777 & ~_UMASK)  # mkdtemp makes it private; the swapped-in folder must not be
+    return tmp
 
 
 MARK = ".cohortsim"
