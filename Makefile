@@ -29,12 +29,12 @@ paper: $(VENV)/.installed  ## the paper's whole evaluation: four scenarios, thre
 policy: $(VENV)/.installed  ## retrain the shipped RL policy (Phases A, B, C; about 20 minutes on 2 cores)
 	$(BIN)/cohortsim train paper-3robots --updates 300 --seed 0 --out policies/cohort-paper --force
 
-policy-turn-taking: $(VENV)/.installed  ## a what-if policy that sees the clock, cloned from the turn-taking plugin (about 3 minutes)
+policy-turn-taking: $(VENV)/.installed  ## a what-if policy that sees the clock, started from the turn-taking plugin's decisions (about 10 minutes)
 	mkdir -p results
 	cd examples/plugins && ../../$(BIN)/cohortsim collect paper-3robots --scheduler time_sharing:TimeSharing \
 	  -o max_queue=8 -o follow_input=true --seeds 2 --duration 600 --out ../../results/turn-taking.npz --force
 	$(BIN)/cohortsim train paper-3robots --dataset results/turn-taking.npz --clock-period 90 --bc-epochs 100 \
-	  --phases A,B --seed 0 --out policies/turn-taking --force
+	  --updates 300 --actor-lr 3e-5 --entropy 0 --seed 0 --out policies/turn-taking --force
 
 test: $(VENV)/.installed  ## install, then run the default test suite (slow runs excluded) on 2 workers
 	$(BIN)/python -m pytest -q -n 2 --dist loadfile

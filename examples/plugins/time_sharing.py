@@ -10,7 +10,7 @@ the clock and the paper's observation. With ``follow_input``, every other stage 
 input is (so CLIP classify stays on the sink that ran CLIP vision), not on its host: the same
 success, and a rule that a policy bidding from each device's own observation can learn.
 ``bids`` give the same winner as ``choose``, for ``cohortsim collect`` (``make
-policy-turn-taking`` clones them into ``policies/turn-taking``).
+policy-turn-taking`` starts ``policies/turn-taking`` from them).
 
 Why it helps on paper-3robots. A frame succeeds only while its pipeline's trailing FPS meets
 the goal (4 FPS for CLIP). Each robot's CLIP vision line passes about 3.5 frames a second, so

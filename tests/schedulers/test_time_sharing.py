@@ -136,15 +136,16 @@ def test_follow_input_runs_the_stage_after_the_shared_one_where_the_shared_one_r
 
 @pytest.mark.torch  # the rl scheduler
 def test_the_turn_taking_policy_learned_the_schedule_and_beats_the_auction(auction: Summary) -> None:
-    """``policies/turn-taking`` (``make policy-turn-taking``): behaviour cloning and AWR on this
+    """``policies/turn-taking`` (``make policy-turn-taking``): the three phases started from this
     plugin's decisions (``max_queue=8``, ``follow_input``), with the clock in the actor's
-    observation. Measured at seed 0 over 600 s: 31.0 / 29.8 / 27.4 % against the auction's
-    20.2 / 15.2 / 14.0; CLIP 46 / 45 / 41 % against 30 / 23 / 21; SAM 0 under both."""
+    observation. Measured at seed 0 over 600 s: 31.0 / 25.3 / 28.9 % against the auction's
+    20.2 / 15.2 / 14.0; CLIP 46 / 38 / 43 % against 30 / 23 / 21; SAM 0 under both."""
     from cohortsim.protocol.registry import make_scheduler
     from cohortsim.rl.checkpoint import load_policy
 
     _, card = load_policy(ROOT / "policies" / "turn-taking")
-    assert card["clock_period_s"] == 90.0 and card["phases"] == ["A", "B"]
+    assert card["clock_period_s"] == 90.0 and card["phases"] == ["A", "B", "C"]
+    assert card["held_out"]["A"]["teacher"] == "time_sharing:TimeSharing"
     rl = api.run("paper-3robots", make_scheduler("rl", policy=str(ROOT / "policies" / "turn-taking")),
                  seed=0, duration_s=600)
     for h in auction.hosts:
