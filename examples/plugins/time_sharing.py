@@ -86,7 +86,7 @@ class TimeSharing(cs.Scheduler):
         return ids.index(sink) if sink in ids else 0  # the sink out of reach: keep it local
 
     def bids(self, request: cs.StageRequest, bidders: Sequence[cs.BidderView]) -> list[float]:
-        """The same choice as bids, lowest wins, so that ``cohortsim collect --scheduler
+        """``choose``'s choice as bids (the lowest wins), so that ``cohortsim collect --scheduler
         time_sharing:TimeSharing`` logs the decisions as a dataset that behaviour cloning can
         learn from (docs/rl-training.md): 0 for the chosen bidder, 200 (the middle of the 0-400
         range, far enough for behaviour cloning's softmin to tell them apart) for the rest.
