@@ -407,6 +407,16 @@ RULES += [
      "numpy reads any negative size in `reshape` as the one to infer: -2 flattens as -1 does."),
 ]
 
+_BOX_DTYPE = ("gymnasium's `Box` takes dtype=np.float32 when none is given: the same space, the same "
+              "dtype, bounds and sampling.")
+RULES += [
+    ("cohortsim.env.spaces.x.ObservationBounds.of", r"low = np\.array\(\[1\.0 if f in onehots",
+     "A low bound of 1 for the one-hot fields: `low = np.minimum(low, 0.0)` takes it back to 0 (a device "
+     "that is down sees zeros), and their high bound stays 1."),
+    ("cohortsim.env.spaces.x.ObservationMap.__init__", r"(?m)spaces\.Box\(.*, \)$", _BOX_DTYPE),
+    ("cohortsim.env.spaces.x.ActionMap.__init__", r"(?m)spaces\.Box\(.*, \)$", _BOX_DTYPE),
+]
+
 def reason_for(function: str, diff_lines: list[str]) -> str | None:
     """The reason of the first rule for ``function`` whose pattern matches the mutant's diff."""
     text = "\n".join(diff_lines)
