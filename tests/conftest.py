@@ -36,8 +36,10 @@ _FIRST_FOR = {"kernel": (_MICRO, _SHORT, "tests/kernel/"), "models": (_MICRO, "t
               "gate": ("tests/test_gate.py", "tests/test_gate_files.py"), "compare": ("tests/test_compare.py",),
               "sweep": ("tests/test_sweep.py", "tests/test_sweep_spec.py"), "atomic": ("tests/test_atomic.py",),
               "workers": ("tests/test_workers.py",), "env": ("tests/env/",),
-              "recordings": ("tests/recordings/",), "formats": ("tests/recordings/",),
-              "calibration": ("tests/calibration/",), "errors": ("tests/config/",), "stats": ("tests/test_compare.py",)}
+              "recordings": ("tests/recordings/test_messages.py", "tests/recordings/"),
+              "formats": ("tests/recordings/test_formats.py", "tests/recordings/"),
+              "calibration": ("tests/calibration/",), "errors": ("tests/config/", "tests/core/"),
+              "stats": ("tests/core/", "tests/test_compare.py")}
 _MICRO_SPEED = ("congested-channel", "fault-sprint local", "paper-4devices", "jackal-battery-dies",
                 "fault-sprint auction", "fault-storm", "spot-out-of-range")
 

@@ -417,6 +417,10 @@ RULES += [
     ("cohortsim.env.spaces.x.ActionMap.__init__", r"(?m)spaces\.Box\(.*, \)$", _BOX_DTYPE),
 ]
 
+RULES += [
+    ("cohortsim.core.errors.format_loc", r"known = None", _FALSY),
+]
+
 def reason_for(function: str, diff_lines: list[str]) -> str | None:
     """The reason of the first rule for ``function`` whose pattern matches the mutant's diff."""
     text = "\n".join(diff_lines)
