@@ -153,7 +153,7 @@ def _add_message(out: Tables, clock: _Clock, topic: str, msgtype: str, msg: Any,
 
 
 # ------------------------------------------------------------------ the CSV / Parquet layout
-def _cast(table: str, col: str, text: Any, where: str) -> Any:
+def _cast(col: str, text: Any, where: str) -> Any:
     if col in TEXT:
         return str(text)
     if col == "up":
@@ -201,7 +201,7 @@ def _read_table_folder(folder: Path) -> Tables:
         last: dict[str, float] = {}
         for k, r in enumerate(rows):
             where = f"{path} row {k + 2}"
-            row = {c: _cast(name, c, r[i], where) for c, i in zip(cols, idx, strict=True)}
+            row = {c: _cast(c, r[i], where) for c, i in zip(cols, idx, strict=True)}
             if "t" in row:
                 key = row["device"]
                 if row["t"] < last.get(key, -math.inf):

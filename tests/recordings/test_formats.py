@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 from types import SimpleNamespace as NS
 
 import pytest
@@ -37,6 +38,12 @@ def test_tables_add_rows_pick_a_device_list_devices_and_sort_stably():
     # by time; the two rows at t = 2 keep the order they were added in
     assert odom["t"] == [1.0, 2.0, 2.0] and odom["device"] == ["a", "b", "a"] and odom["x_m"] == [3.0, 1.0, 5.0]
     assert t.data["access_point"] == {"x_m": [5.0], "y_m": [20.0]}  # no time: left as it is
+    # an empty table on the way stops nothing: the tables after it are sorted too
+    late = Tables()
+    late.add("stages", t=2.0, device="d", event="end", frame_id=1, host="a", pipeline="p", stage="s", processor="gpu")
+    late.add("stages", t=1.0, device="d", event="start", frame_id=1, host="a", pipeline="p", stage="s", processor="gpu")
+    late.sort()
+    assert late.data["stages"]["t"] == [1.0, 2.0] and late.data["stages"]["event"] == ["start", "end"]
     assert topic("jackal", "odom") == "/jackal/odom"
 
 
@@ -257,3 +264,19 @@ def test_what_is_read_as_which_format(tmp_path, monkeypatch):
         read_recording(tmp_path / "gone.mcap")
     assert str(err.value) == f"{tmp_path / 'gone.mcap'}: no such file or folder"
     assert FORMATS == "a rosbag2 folder (metadata.yaml), an .mcap file, or a folder of the CSV / Parquet layout"
+
+
+def test_an_empty_file_has_no_columns_and_parquet_without_pyarrow_says_so(tmp_path, monkeypatch):
+    rec = tmp_path / "rec"
+    rec.mkdir()
+    (rec / "odom.csv").write_text("")
+    with pytest.raises(ConfigError) as err:
+        read_recording(rec)
+    assert str(err.value) == f"{rec / 'odom.csv'}: no column t, device, x_m, y_m, speed_mps (docs/recordings.md lists the layout)"
+    pq = tmp_path / "pq"
+    pq.mkdir()
+    (pq / "stages.parquet").write_bytes(b"PAR1")
+    monkeypatch.setitem(sys.modules, "pyarrow.parquet", None)  # as if pyarrow were not installed
+    with pytest.raises(ConfigError) as err:
+        read_recording(pq)
+    assert str(err.value) == f"{pq / 'stages.parquet'}: reading Parquet needs pyarrow (pip install pyarrow)"
