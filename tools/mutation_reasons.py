@@ -427,6 +427,14 @@ RULES += [
     ("cohortsim.formats.read._table_rows", r"newline=|encoding=|\.open\(",
      "csv's own advice for its files and UTF-8 whatever the locale: on the layout's files (numbers and "
      "plain ids, no line break inside a cell) on this machine's UTF-8 locale the defaults read the same rows."),
+    ("cohortsim.formats.read._read_ros", r"conns = None|connections=None",
+     "Only how much is decoded: with no connections given the reader yields every topic's messages, and "
+     "`_add_message` keeps only the five message types on their topics, as the filter does; the tables "
+     "are the same."),
+    ("cohortsim.formats.read._add_message", r'values\.get\("up", "TRUE"\)\.lower\(\)',
+     "The default is lower-cased before it is compared: \"TRUE\" reads as \"true\"."),
+    ("cohortsim.formats.tables.x.Tables.devices", r"seen\.setdefault\(d, \)",
+     "`setdefault`'s default is None: the same dict used as an ordered set."),
     ("cohortsim.formats.read._read_table_folder", r"zip\(cols, idx, (strict=None|strict=False|)\)",
      "`idx` is made from `cols`, one index per column, so the two always pair up and zip's strictness never "
      "decides."),

@@ -280,3 +280,74 @@ def test_an_empty_file_has_no_columns_and_parquet_without_pyarrow_says_so(tmp_pa
     with pytest.raises(ConfigError) as err:
         read_recording(pq)
     assert str(err.value) == f"{pq / 'stages.parquet'}: reading Parquet needs pyarrow (pip install pyarrow)"
+
+
+def test_each_topic_keeps_its_own_time_and_is_named_when_it_goes_back():
+    odom = lambda ns: NS(header=_header(ns), pose=NS(pose=NS(position=NS(x=0.0, y=0.0))),  # noqa: E731
+                         twist=NS(twist=NS(linear=NS(x=0.0, y=0.0))))
+    battery = lambda ns: NS(header=_header(ns), percentage=0.5, voltage=24.0, current=-1.0)  # noqa: E731
+    diag = lambda ns, dev: NS(header=_header(ns), status=[NS(name=f"{dev}/compute", values=_kv(**COMPUTE))])  # noqa: E731
+    body = {"event": "start", "frame_id": 1, "host": "a", "pipeline": "p", "stage": "s", "processor": "gpu"}
+    stage = NS(data=json.dumps(body))
+    for kind, make in (("odom", lambda ns, dev: odom(ns)), ("battery", lambda ns, dev: battery(ns)),
+                       ("diagnostics", diag), ("stage_events", lambda ns, dev: stage)):
+        msgtype = MSGTYPES[kind]
+        # Xa's messages stamped before a's: each topic's time is its own
+        out = _decode((f"/a/{kind}", msgtype, make(2_000_000_000, "a"), 2_000_000_000),
+                      (f"/Xa/{kind}", msgtype, make(1_000_000_000, "Xa"), 1_000_000_000))
+        table = {"odom": "odom", "battery": "battery", "diagnostics": "diagnostics", "stage_events": "stages"}[kind]
+        assert out.data[table]["device"] == ["a", "Xa"] and out.data[table]["t"] == [0.0, -1.0], kind
+        assert _refused((f"/Xa/{kind}", msgtype, make(2_000_000_000, "Xa"), 2_000_000_000),
+                        (f"/Xa/{kind}", msgtype, make(1_500_000_000, "Xa"), 1_500_000_000)) == (
+            f"rec: /Xa/{kind}: time goes backwards at t = -0.500000 s (after 0.000000 s)"), kind
+
+
+def test_a_ros_recording_names_its_file_and_needs_rosbags(tmp_path, monkeypatch):
+    pytest.importorskip("rosbags")
+    pytest.importorskip("mcap")
+    from cohortsim.recordings import export
+
+    t = Tables()
+    t.add("odom", t=0.0, device="a", x_m=0.0, y_m=0.0, speed_mps=0.0)
+    t.add("odom", t=1.25, device="a", x_m=1.0, y_m=0.0, speed_mps=0.8)
+    path = tmp_path / "r.mcap"
+    export.write_mcap(t, path)
+    got = read_recording(path)
+    assert got.source == str(path) and got.data["odom"]["t"] == [0.0, 1.25]
+    # logged in the other order: the second message's stamp is before the first's
+    made = export.messages
+
+    def swapped(tables, ts):  # noqa: ANN001, ANN202
+        (t0, *a), (t1, *b) = made(tables, ts)
+        return [(t0, *b), (t1, *a)]
+
+    monkeypatch.setattr(export, "messages", swapped)
+    back = tmp_path / "back.mcap"
+    export.write_mcap(t, back)
+    with pytest.raises(ConfigError) as err:
+        read_recording(back)
+    assert str(err.value) == f"{back}: /a/odom: time goes backwards at t = -1.250000 s (after 0.000000 s)"
+    monkeypatch.setitem(sys.modules, "rosbags.highlevel", None)  # as if the ros extra were not installed
+    with pytest.raises(ConfigError) as err:
+        read_recording(path)
+    assert str(err.value) == "reading ROS 2 recordings needs the `ros` extra: pip install 'cohortsim[ros]'"
+
+
+def test_a_bag_without_message_definitions_is_read_with_the_humble_types(tmp_path):
+    """Bags recorded before rosbag2 stored the message definitions (Humble's, say) carry only the
+    type names: the standard types of ROS 2 Humble decode them."""
+    pytest.importorskip("rosbags")
+    import sqlite3
+
+    from cohortsim.recordings.export import write_bag
+
+    t = Tables()
+    t.add("odom", t=0.0, device="a", x_m=1.0, y_m=2.0, speed_mps=0.0)
+    t.add("battery", t=0.5, device="a", soc=0.5, voltage_v=24.0, current_a=-1.0)
+    write_bag(t, tmp_path / "bag", "sqlite3")
+    (db,) = (tmp_path / "bag").glob("*.db3")
+    with sqlite3.connect(db) as con:
+        con.execute("DELETE FROM message_definitions")
+    con.close()
+    got = read_recording(tmp_path / "bag").data
+    assert got["odom"]["x_m"] == [1.0] and got["battery"]["soc"] == [0.5] and got["battery"]["t"] == [0.5]
