@@ -172,3 +172,110 @@ def test_the_csv_layout_is_one_file_per_table_cell_by_cell(tmp_path):
     # floats as repr: every digit kept; NaN as an empty cell
     assert (tmp_path / "exact" / "odom.csv").read_text() == "t,device,x_m,y_m,speed_mps\n0.1,a,0.30000000000000004,1e-20,\n"
     assert (tmp_path / "exact" / "battery.csv").read_text() == "t,device,soc,voltage_v,current_a\n"
+
+
+def test_a_folder_that_is_not_a_whole_run_is_refused_naming_what_is_missing(tmp_path):
+    from cohortsim.core.errors import ConfigError
+    from cohortsim.recordings.export import NEEDED, _csv_rows, tables_from_run
+
+    assert NEEDED == ("summary.json", "trace.csv", "telemetry.csv", "scenario.yaml")
+    for i, name in enumerate(NEEDED):
+        folder = tmp_path / f"run{i}"
+        folder.mkdir()
+        for other in NEEDED[:i]:
+            (folder / other).write_text("")
+        with pytest.raises(ConfigError) as err:
+            tables_from_run(folder)
+        assert str(err.value) == f"{folder}: no {name} (give a folder written by `cohortsim run --out`)"
+    path = tmp_path / "telemetry.csv"
+    path.write_text("t,device,soc\n0,a,1\n")
+    with pytest.raises(ConfigError) as err:
+        _csv_rows(path, ("t", "device", "present", "alive", "soc"))
+    assert str(err.value) == (f"{path}: no column present, alive (written by an older cohortsim; run it again "
+                              "with this one)")
+    assert _csv_rows(path, ("t", "soc")) == [{"t": "0", "device": "a", "soc": "1"}]
+    (tmp_path / "empty.csv").write_text("")
+    with pytest.raises(ConfigError) as err:
+        _csv_rows(tmp_path / "empty.csv", ("t",))
+    assert str(err.value).endswith("empty.csv: no column t (written by an older cohortsim; run it again with this one)")
+
+
+TELEMETRY = ("t", "device", "present", "alive", "soc", "power_w", "temp_c", "cpu", "gpu", "queue", "rssi_dbm",
+             "rtt_ms", "x_m", "y_m", "total_energy_wh")
+
+
+def _run_folder(tmp_path, topology: str = "access_point"):  # noqa: ANN001, ANN202
+    """A run folder by hand: husky on its battery (with a 3 W payload), laptop on mains."""
+    import yaml
+
+    from cohortsim.config.loading import bundled_devices, bundled_scenarios
+
+    folder = tmp_path / "run"
+    folder.mkdir(parents=True)
+    husky = yaml.safe_load(bundled_devices()["husky"].read_text())
+    husky["power"]["payload_base_w"] = 3.0
+    (folder / "hk.yaml").write_text(yaml.safe_dump(husky))
+    sc = yaml.safe_load(bundled_scenarios()["fault-sprint"].read_text())
+    fleet = {d["id"]: d for d in sc["fleet"]}
+    fleet["husky"]["profile"] = "hk.yaml"
+    sc["fleet"] = [fleet["husky"], fleet["laptop"]]
+    for d in sc["fleet"]:
+        d.pop("join_at_s", None), d.pop("leave_at_s", None), d.pop("crash_at_s", None)
+    sc.pop("faults", None)
+    sc["network"]["topology"] = topology
+    if topology == "access_point":
+        sc["network"]["access_point_position_m"] = [5.0, 20.0]
+    (folder / "scenario.yaml").write_text(yaml.safe_dump(sc))
+    (folder / "summary.json").write_text("{}")
+    rows = [  # t, device, present, alive, soc, power_w, temp, cpu, gpu, queue, rssi, rtt, x, y, energy
+        (0, "husky", True, True, 1.0, 100.0, 25.0, 0.5, 0.25, 1, -50.0, 4.0, 0.0, 0.0, 0.0),
+        (0, "laptop", True, True, 1.0, 60.0, 30.0, 0.0, 1.0, 0, -55.5, 6.0, 1.0, 1.0, 0.0),
+        (1, "husky", True, True, 0.99, 90.0, 26.0, 1.0, 0.0, 2, -80.0, 1e4, 3.0, 4.0, 0.05),  # link down
+        (2, "husky", True, False, 0.98, 10.0, 26.0, 0.0, 0.0, 0, -200.0, 1e4, 3.0, 4.0, 0.1),  # crashed
+        (2, "laptop", False, False, 1.0, 0.0, 30.0, 0.0, 0.0, 0, -200.0, 1e4, 9.0, 9.0, 0.0),  # out of the fleet
+        (2, "husky", True, True, 0.98, 40.0, 26.0, 0.0, 0.0, 0, -60.0, 5.0, 3.0, 4.0, 0.1),  # the same t again
+        (4, "laptop", True, True, 1.0, 60.0, 30.0, 0.0, 0.0, 0, -57.0, 7.0, 9.0, 13.0, 0.0),
+    ]
+    (folder / "telemetry.csv").write_text("\n".join([",".join(TELEMETRY), *(",".join(map(str, r)) for r in rows)]) + "\n")
+    trace = ("frame_id", "host", "pipeline", "stage", "executor", "t_start", "t_end", "outcome", "processor")
+    (folder / "trace.csv").write_text("\n".join([",".join(trace), "3,husky,clip,clip_text,laptop,1.5,1.75,done,gpu",
+                                                 "4,husky,clip,clip_text,husky,0.5,0.75,lost,gpu",
+                                                 "2,husky,sam,sam_encoder,husky,0.25,2.5,done,cpu"]) + "\n")
+    return folder
+
+
+def test_a_run_folder_becomes_the_topics_a_robot_publishes(tmp_path):
+    from cohortsim.recordings.export import tables_from_run
+
+    got = tables_from_run(_run_folder(tmp_path))
+    d = got.data
+    assert got.source == str(tmp_path / "run") and d["access_point"] == {"x_m": [5.0], "y_m": [20.0]}
+    assert d["odom"] == {"t": [0.0, 0.0, 1.0, 2.0, 2.0, 4.0], "device": ["husky", "laptop", "husky", "husky", "husky", "laptop"],
+                         "x_m": [0.0, 1.0, 3.0, 3.0, 3.0, 9.0], "y_m": [0.0, 1.0, 4.0, 4.0, 4.0, 13.0],
+                         # 5 m in 1 s; then still; the laptop from its last row (out of the fleet at 9, 9): 4 m in 2 s
+                         "speed_mps": [0.0, 0.0, 5.0, 0.0, 0.0, 2.0]}
+    # the battery: the mean power of each interval from the energy counter (0.05 Wh in 1 s: 180 W), the
+    # sampled power at the first row and at a repeated time; the laptop is on mains
+    assert d["battery"]["device"] == ["husky"] * 4 and d["battery"]["soc"] == [1.0, 0.99, 0.98, 0.98]
+    assert d["battery"]["voltage_v"] == [24.0] * 4
+    assert d["battery"]["current_a"] == pytest.approx([-100 / 24, -180 / 24, -180 / 24, -40 / 24], rel=1e-12)
+    # diagnostics while the compute is up: the rails by the profile's power model, plus the payload
+    diag = d["diagnostics"]
+    assert diag["t"] == [0.0, 0.0, 1.0, 2.0, 4.0] and diag["device"] == ["husky", "laptop", "husky", "husky", "laptop"]
+    assert diag["cpu_power_w"] == [10 + 105 * 0.5, 5.0, 115.0, 10.0, 5.0]
+    assert diag["gpu_power_w"] == [17 + 333 * 0.25, 130.0, 17.0, 17.0, 5.0]
+    assert diag["compute_power_w"] == [62.5 + 100.25 + 3, 135.0, 135.0, 30.0, 10.0]
+    assert diag["cpu_util"] == [0.5, 0.0, 1.0, 0.0, 0.0] and diag["gpu_util"] == [0.25, 1.0, 0.0, 0.0, 0.0]
+    assert diag["temperature_c"] == [25.0, 30.0, 26.0, 26.0, 30.0] and diag["queue"] == [1.0, 0.0, 2.0, 0.0, 0.0]
+    links = d["links"]
+    assert links["peer"] == ["access_point"] * 5 and links["up"] == [True, True, False, True, True]
+    assert links["rssi_dbm"][:2] == [-50.0, -55.5] and links["rtt_ms"][:2] == [4.0, 6.0]
+    assert math.isnan(links["rssi_dbm"][2]) and math.isnan(links["rtt_ms"][2])  # an RTT of 1e4 ms: down
+    assert links["rssi_dbm"][3:] == [-60.0, -57.0] and links["rtt_ms"][3:] == [5.0, 7.0]
+    s = d["stages"]  # done stages only, a start and an end each, in time order
+    assert list(zip(s["t"], s["device"], s["event"], s["frame_id"], strict=True)) == [
+        (0.25, "husky", "start", 2), (1.5, "laptop", "start", 3), (1.75, "laptop", "end", 3), (2.5, "husky", "end", 2)]
+    assert s["host"] == ["husky"] * 4 and s["pipeline"] == ["sam", "clip", "clip", "sam"]
+    assert s["stage"] == ["sam_encoder", "clip_text", "clip_text", "sam_encoder"] and s["processor"] == ["cpu", "gpu", "gpu", "cpu"]
+    mesh = tables_from_run(_run_folder(tmp_path / "mesh", topology="ad_hoc")).data
+    assert mesh["access_point"] == {"x_m": [], "y_m": []} and set(mesh["links"]["peer"]) == {"nearest_peer"}
