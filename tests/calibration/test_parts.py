@@ -59,3 +59,96 @@ def test_a_missing_topic_names_the_part_to_keep():
         {"t": [0.0], "device": ["x"], "x_m": [0.0], "y_m": [0.0], "speed_mps": [0.0]},
         {"t": [1.0], "device": ["x"], "x_m": [1.0], "y_m": [0.0], "speed_mps": [1.0]}]
     assert PARTS == ("service", "power", "platform", "battery", "radio")
+
+
+def _recording(n: int = 60):  # noqa: ANN202 - (Tables, the arrays behind them)
+    """One device "d" by hand: 30 clip_text runs on the GPU and 5 sam_encoder runs on the CPU,
+    rails linear in utilisation with a 3 W payload, a platform of 50 W + 20 W per m/s, a 100 Wh
+    pack, a link to the access point at (0, 0) whose RSSI falls with distance and whose RTT has
+    a knee at -60 dBm."""
+    import numpy as np
+
+    i = np.arange(n, dtype=float)
+    wig = np.sin(i * 1.7)
+    t = Tables(source="hand.mcap")
+    t.data["access_point"] = {"x_m": [0.0], "y_m": [0.0]}
+    z = np.tile([-1.0, 1.0], 15)
+    service = np.exp(np.log(0.05) + 0.2 * z + 0.01 * np.sin(np.arange(30)))
+    for k, s in enumerate(service):
+        _stage(t, 10.0 * k, "start", k, stage="clip_text", device="d", host="d")
+        _stage(t, 10.0 * k + s, "end", k, stage="clip_text", device="d", host="d")
+    for k in range(5):
+        _stage(t, 10.0 * k, "start", 100 + k, stage="sam_encoder", proc="cpu", device="d", host="d")
+        _stage(t, 10.0 * k + 0.2, "end", 100 + k, stage="sam_encoder", proc="cpu", device="d", host="d")
+    cpu_u, gpu_u = (i % 5) / 4, (i % 7) / 6
+    cpu_w = 10.0 + 100.0 * cpu_u + wig
+    gpu_w = 17.0 + 300.0 * gpu_u - wig
+    compute = cpu_w + gpu_w + 3.0
+    speed = (i % 3) / 2
+    platform = 50.0 + 20.0 * speed + 0.5 * np.cos(i * 2.3)
+    watts = platform + compute
+    energy = np.concatenate([[0.0], np.cumsum(0.5 * (watts[1:] + watts[:-1]))])
+    soc = 0.9 - energy / (100.0 * 3600.0)
+    dist = 2.0 + i
+    rssi = 22.0 - 40.0 - 30.0 * np.log10(dist) - 2.0 * wig
+    rtt_ms = 1000 * (0.004 + 0.002 * np.maximum(0.0, -60.0 - rssi))
+    for k in range(n):
+        t.add("odom", t=i[k], device="d", x_m=dist[k], y_m=0.0, speed_mps=speed[k])
+        t.add("diagnostics", t=i[k], device="d", cpu_util=cpu_u[k], gpu_util=gpu_u[k], temperature_c=30.0, queue=0.0,
+              cpu_power_w=cpu_w[k], gpu_power_w=gpu_w[k], compute_power_w=compute[k])
+        t.add("battery", t=i[k], device="d", soc=soc[k], voltage_v=24.0, current_a=-watts[k] / 24.0)
+        t.add("links", t=i[k], device="d", peer="access_point", up=True, rssi_dbm=rssi[k], rtt_ms=rtt_ms[k])
+    arrays = dict(service=service, cpu_u=cpu_u, gpu_u=gpu_u, cpu_w=cpu_w, gpu_w=gpu_w, speed=speed,
+                  platform=platform, t=i, soc=soc, watts=watts, dist=dist, rssi=rssi, rtt=rtt_ms / 1000)
+    return t, arrays
+
+
+def test_calibrate_puts_each_fit_where_it_belongs_in_the_profile_and_network(monkeypatch):
+    import numpy as np
+
+    import cohortsim as cs
+    from cohortsim.calibration import fits
+    from cohortsim.calibration.fit_profile import calibrate
+    from cohortsim.config.loading import load_device
+
+    monkeypatch.setattr(fits, "BOOTSTRAP", 10)  # the RTT's intervals are not looked at here
+    tables, a = _recording()
+    base = load_device("stage/husky")
+    net = cs.load_scenario("fault-sprint").network
+    cal = calibrate([tables], "d", base, net, name="d-fitted")
+    p = cal.profile
+    assert cal.device == "d" and p.name == "d-fitted"
+    assert p.description == "Calibrated from recordings of d, starting from the husky profile."
+    assert [f.what for f in cal.fits] == ["service clip_text on the gpu", "power cpu", "power gpu", "power platform",
+                                          "battery", "rtt", "path loss"]
+    assert cal.kept == ["service sam_encoder on the cpu: 5 samples < 30, kept from the base profile"]
+    assert p.stages["sam_encoder"].cpu == base.stages["sam_encoder"].cpu and p.stages["yolo"] == base.stages["yolo"]
+    lg = fits.lognormal(a["service"], "s")
+    got = p.stages["clip_text"].gpu
+    assert got.kind == "lognormal" and got.mean_s == pytest.approx(lg["mean_s"].value, rel=1e-9)
+    assert got.cv == pytest.approx(lg["cv"].value, rel=1e-9)
+    cpu, gpu = fits.power(a["cpu_u"], a["cpu_w"], "cpu"), fits.power(a["gpu_u"], a["gpu_w"], "gpu")
+    pw = p.power
+    assert (pw.cpu_idle_w, pw.cpu_peak_w) == pytest.approx((cpu["cpu_idle_w"].value, cpu["cpu_peak_w"].value), rel=1e-9)
+    assert (pw.gpu_idle_w, pw.gpu_peak_w) == pytest.approx((gpu["gpu_idle_w"].value, gpu["gpu_peak_w"].value), rel=1e-9)
+    assert pw.payload_base_w == pytest.approx(3.0, rel=1e-9)
+    plat = fits.platform(a["speed"], a["platform"])
+    assert (pw.platform_base_w, pw.motion_w_per_mps) == pytest.approx(
+        (plat["platform_base_w"].value, plat["motion_w_per_mps"].value), rel=1e-9)
+    bat = fits.battery(a["t"], a["soc"], a["watts"], np.zeros(60, dtype=int))
+    assert p.battery.capacity_wh == pytest.approx(bat["capacity_wh"].value, rel=1e-9) and p.battery.capacity_wh == pytest.approx(100.0, rel=1e-6)
+    rt = fits.rtt(a["rssi"], a["rtt"])
+    n2 = cal.network
+    assert (n2.rtt.base_s, n2.rtt.knee_dbm, n2.rtt.slope_s_per_db) == pytest.approx(
+        (rt["base_s"].value, rt["knee_dbm"].value, rt["slope_s_per_db"].value), rel=1e-9)
+    k = min(base.radio.tx_power_dbm + base.radio.antenna_gain_dbi, net.access_point_tx_power_dbm) + base.radio.antenna_gain_dbi
+    pl = fits.path_loss(a["dist"], a["rssi"], k, net.path_loss.reference_distance_m)
+    assert (n2.path_loss.exponent, n2.path_loss.reference_loss_db, n2.shadowing.sigma_db) == pytest.approx(
+        (pl["exponent"].value, pl["reference_loss_db"].value, pl["sigma_db"].value), rel=1e-9)
+    assert n2.path_loss.exponent == pytest.approx(3.0, abs=0.2)
+    assert n2.topology == net.topology and n2.path_loss.reference_distance_m == net.path_loss.reference_distance_m
+    emp = calibrate([tables], "d", base, net, name="e", empirical=True, keep=("power", "platform", "battery", "radio"))
+    assert emp.profile.stages["clip_text"].gpu.kind == "empirical"
+    assert emp.profile.stages["clip_text"].gpu.samples_s == pytest.approx(list(a["service"]), rel=1e-12)
+    assert emp.kept[:4] == [f"{part}: kept from the base profile (--keep)" for part in ("power", "platform", "battery", "radio")]
+    assert emp.profile.power == base.power and emp.profile.battery == base.battery and emp.network == net
