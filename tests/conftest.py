@@ -38,7 +38,8 @@ _FIRST_FOR = {"kernel": (_MICRO, _SHORT, "tests/kernel/"), "models": (_MICRO, "t
               "workers": ("tests/test_workers.py",), "env": ("tests/env/",),
               "recordings": ("tests/recordings/test_messages.py", "tests/recordings/"),
               "formats": ("tests/recordings/test_formats.py", "tests/recordings/"),
-              "calibration": ("tests/calibration/test_by_hand.py", "tests/calibration/test_parts.py", "tests/calibration/"),
+              "calibration": ("tests/calibration/test_by_hand.py", "tests/calibration/test_parts.py",
+                              "tests/calibration/test_report.py", "tests/calibration/"),
               "errors": ("tests/config/", "tests/core/"),
               "stats": ("tests/core/", "tests/test_compare.py")}
 _MICRO_SPEED = ("congested-channel", "fault-sprint local", "paper-4devices", "jackal-battery-dies",

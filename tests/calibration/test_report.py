@@ -1,0 +1,88 @@
+"""What ``cohortsim calibrate`` writes, piece by piece: the rows of the report, its Markdown,
+where each number goes, and which targets it refuses to replace."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from types import SimpleNamespace as NS
+
+import pytest
+
+pytest.importorskip("scipy")
+
+from cohortsim.calibration import report  # noqa: E402
+from cohortsim.calibration.fits import Estimate, Fit  # noqa: E402
+from cohortsim.core.errors import ConfigError  # noqa: E402
+
+
+def _cal(kept=(), poor=False):  # noqa: ANN001, ANN202 - what rows and markdown read of a Calibration
+    service = Fit("service clip_text on the gpu", [Estimate("mean_s", 0.05, 0.04, 0.0625, "s"),
+                                                   Estimate("cv", 0.2, 0.15, 0.3, "")], 30, "KS distance", 0.05, False)
+    bat = Fit("battery", [Estimate("capacity_wh", 100.0, 90.0, math.inf, "Wh")], 60, "R²", 0.99, False)
+    loss = Fit("path loss", [Estimate("exponent", 3.0, 2.9, 3.1, "")], 60, "R²", 0.25 if poor else 0.9, poor)
+    fits = [service, bat, loss]
+    return NS(device="d", fits=fits, kept=list(kept), warnings=[f.warning for f in fits if f.warning])
+
+
+BASE = {"stages": {"clip_text": {"gpu": {"mean_s": 0.04, "cv": None}}}, "battery": {"capacity_wh": 270},
+        "network": {"path_loss": {"exponent": 2.7}}}
+
+
+def test_each_fitted_number_is_a_row_with_its_target_and_base_value():
+    rows = report.rows(_cal(), BASE)
+    assert [(r["fit"], r["field"], r["value"], r["low"], r["high"], r["unit"], r["n"], r["base"]) for r in rows] == [
+        ("service clip_text on the gpu", "stages.clip_text.gpu.mean_s", 0.05, 0.04, 0.0625, "s", 30, 0.04),
+        ("service clip_text on the gpu", "stages.clip_text.gpu.cv", 0.2, 0.15, 0.3, "", 30, None),  # None: no base
+        ("battery", "battery.capacity_wh", 100.0, 90.0, math.inf, "Wh", 60, 270),
+        ("path loss", "network.path_loss.exponent", 3.0, 2.9, 3.1, "", 60, 2.7)]
+    assert [(r["gof_name"], r["gof"], r["poor"]) for r in rows][1:3] == [("KS distance", 0.05, False), ("R²", 0.99, False)]
+    assert report._lookup({"a": {"b": 1}}, "a.b") == 1 and report._lookup({"a": {"b": 1}}, "a.c") is None
+    assert report._lookup({"a": 5}, "a.b") is None and report._lookup({"a": None}, "a") is None
+    assert report._num(math.inf) == "∞" and report._num(1234567.0) == "1.23457e+06" and report._num(0.05) == "0.05"
+
+
+def test_the_markdown_lists_the_numbers_what_was_kept_and_the_warnings():
+    cal = _cal()
+    md = report.markdown(cal, report.rows(cal, BASE), ["a.mcap", "b"], "husky", Path("/x/d.yaml"))
+    assert md.split("\n") == [
+        "# Calibration of d", "",
+        "Recordings: `a.mcap`, `b`. Base profile: `husky`. Fitted profile: `d.yaml`; fitted network block: "
+        "`network.yaml`.", "",
+        "| fit | field | value | 95 % CI | n | goodness of fit | base |", "|---|---|---|---|---|---|---|",
+        "| service clip_text on the gpu | `stages.clip_text.gpu.mean_s` | 0.05 s | [0.04, 0.0625] | 30 | KS distance 0.050 | 0.04 |",
+        "| service clip_text on the gpu | `stages.clip_text.gpu.cv` | 0.2  | [0.15, 0.3] | 30 | KS distance 0.050 |  |",
+        "| battery | `battery.capacity_wh` | 100 Wh | [90, ∞] | 60 | R² 0.990 | 270 |",
+        "| path loss | `network.path_loss.exponent` | 3  | [2.9, 3.1] | 60 | R² 0.900 | 2.7 |",
+        "", "## Kept from the base profile", "", "- nothing",
+        "", "## Warnings", "", "- none: every fit is within its threshold (R² >= 0.5; Kolmogorov-Smirnov distance <= 0.1)",
+        "", "## Use it", "",
+        "In a scenario: `profile: d.yaml` for the device, and the `network:` block of `network.yaml` (or "
+        "`--set network.path_loss.exponent=...` and so on).", ""]
+    poor = _cal(kept=["radio: kept from the base profile (--keep)", "x"], poor=True)
+    md = report.markdown(poor, report.rows(poor, BASE), ["a"], "husky", Path("d.yaml")).splitlines()
+    assert "| path loss | `network.path_loss.exponent` | 3  | [2.9, 3.1] | 60 | R² 0.250 (poor) | 2.7 |" in md
+    at = md.index("## Kept from the base profile")
+    assert md[at + 2:at + 4] == ["- radio: kept from the base profile (--keep)", "- x"]
+    at = md.index("## Warnings")
+    assert md[at + 2] == "- path loss: poor fit (R² 0.250 < 0.5)"
+
+
+def test_the_report_goes_beside_the_profile_and_nothing_foreign_is_replaced(tmp_path):
+    assert report.report_folder(tmp_path / "my.yaml", None) == tmp_path / "my.calibration"
+    assert report.report_folder(tmp_path / "my.yaml", tmp_path / "r") == tmp_path / "r"
+    report.check_targets(tmp_path / "new.yaml", None, False)  # nothing there: fine
+    (tmp_path / "new.calibration").mkdir()
+    (tmp_path / "new.calibration" / "thesis.tex").write_text("x")
+    with pytest.raises(ConfigError) as err:
+        report.check_targets(tmp_path / "new.yaml", None, False)
+    assert str(err.value) == (f"--report-dir {tmp_path / 'new.calibration'} exists, is not empty and was not written "
+                              "by `cohortsim calibrate`; choose another folder or pass --force to replace it (and "
+                              "everything in it)")
+    report.check_targets(tmp_path / "new.yaml", None, True)  # forced
+    (tmp_path / "old.yaml").write_text(report.PROFILE_HEADER + "x\nname: old\n")
+    report.check_targets(tmp_path / "old.yaml", None, False)  # calibrate's own: replaced
+    (tmp_path / "mine.yaml").write_text("name: mine\n")
+    with pytest.raises(ConfigError, match="exists and was not written by"):
+        report.check_targets(tmp_path / "mine.yaml", None, False)
+    assert report.PROFILE_HEADER == "# Fitted by `cohortsim calibrate` from " and report.MARK_KIND == "calibration report"
