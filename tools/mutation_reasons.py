@@ -440,6 +440,22 @@ RULES += [
      "decides."),
 ]
 
+RULES += [
+    ("cohortsim.recordings.export.write_mcap", r"ros_version=(None|3)",
+     "rosbags' `generate_msgdef` tests only `ros_version == 1` (the ROS 1 form): any other value writes the "
+     "ROS 2 definition, the same text."),
+    ("cohortsim.recordings.export.write_mcap", r'suffix=None\)|write, \)|suffix="(XX\.mcapXX|\.MCAP)"',
+     "Only the temporary's name (`.tmp` then the suffix): the MCAP writer does not read it, and the file is "
+     "renamed to its path once written."),
+    ("cohortsim.recordings.export.write_bag", r"shutil\.rmtree\(tmp, (ignore_errors=None|ignore_errors=False|)\)",
+     "The temporary folder is this call's own and is there when the `finally` runs (made before the `try`, "
+     "emptied by the swap or holding a partial bag): removing it raises nothing either way."),
+    ("cohortsim.recordings.export._odom_messages", r"np\.zeros\(36, (dtype=None|)\)",
+     "numpy's `zeros` makes float64 when no dtype is given: the same covariance."),
+    ("cohortsim.recordings.export._kv", r"isinstance\(v, float\)\) and False",
+     "Python 3's `str` of a float is its `repr` (the shortest that reads back): the same text."),
+]
+
 def reason_for(function: str, diff_lines: list[str]) -> str | None:
     """The reason of the first rule for ``function`` whose pattern matches the mutant's diff."""
     text = "\n".join(diff_lines)

@@ -279,3 +279,25 @@ def test_a_run_folder_becomes_the_topics_a_robot_publishes(tmp_path):
     assert s["stage"] == ["sam_encoder", "clip_text", "clip_text", "sam_encoder"] and s["processor"] == ["cpu", "gpu", "gpu", "cpu"]
     mesh = tables_from_run(_run_folder(tmp_path / "mesh", topology="ad_hoc")).data
     assert mesh["access_point"] == {"x_m": [], "y_m": []} and set(mesh["links"]["peer"]) == {"nearest_peer"}
+
+
+def test_without_the_ros_extra_the_writers_say_what_to_install(tmp_path, monkeypatch):
+    import sys
+
+    from cohortsim.core.errors import ConfigError
+
+    monkeypatch.setitem(sys.modules, "mcap.writer", None)  # rosbags there, mcap not
+    with pytest.raises(ConfigError) as err:
+        write_mcap(_tables(), tmp_path / "r.mcap")
+    assert str(err.value) == "MCAP export needs the `ros` extra: pip install 'cohortsim[ros]'"
+    monkeypatch.setitem(sys.modules, "rosbags.typesys", None)
+    for write in (lambda: write_mcap(_tables(), tmp_path / "r.mcap"), lambda: write_bag(_tables(), tmp_path / "bag")):
+        with pytest.raises(ConfigError) as err:
+            write()
+        assert str(err.value) == "ROS 2 recordings need the `ros` extra: pip install 'cohortsim[ros]'"
+    assert sorted(tmp_path.iterdir()) == []  # nothing written
+
+
+def test_a_bag_is_stored_as_mcap_unless_told(tmp_path):
+    write_bag(_tables(), tmp_path / "bag")
+    assert sorted(p.suffix for p in (tmp_path / "bag").iterdir()) == [".mcap", ".yaml"]
