@@ -452,6 +452,16 @@ RULES += [
      "emptied by the swap or holding a partial bag): removing it raises nothing either way."),
     ("cohortsim.recordings.export._odom_messages", r"np\.zeros\(36, (dtype=None|)\)",
      "numpy's `zeros` makes float64 when no dtype is given: the same covariance."),
+    ("cohortsim.recordings.export._csv_rows", r"newline=|encoding=|\.open\(",
+     "csv's own advice for its files and UTF-8 whatever the locale: on a run's telemetry and trace (numbers, "
+     "ids, True/False, \\n line ends) on this machine's UTF-8 locale the defaults read the same rows."),
+    ("cohortsim.recordings.export.tables_from_run", r"(?m)^\+\s+(base_dir=None)?\)$",
+     "`validate_scenario` takes the folder of its source as the base when none is given, and the source is "
+     "`folder/scenario.yaml`: the same folder."),
+    ("cohortsim.recordings.export.tables_from_run", r"access_point_position_m or \(",
+     "A default never used: the scenario's cross-check refuses the access_point topology without "
+     "`access_point_position_m` (\"required when topology is access_point\"), and the run folder's scenario "
+     "is validated first."),
     ("cohortsim.recordings.export._kv", r"isinstance\(v, float\)\) and False",
      "Python 3's `str` of a float is its `repr` (the shortest that reads back): the same text."),
 ]

@@ -301,3 +301,18 @@ def test_without_the_ros_extra_the_writers_say_what_to_install(tmp_path, monkeyp
 def test_a_bag_is_stored_as_mcap_unless_told(tmp_path):
     write_bag(_tables(), tmp_path / "bag")
     assert sorted(p.suffix for p in (tmp_path / "bag").iterdir()) == [".mcap", ".yaml"]
+
+
+def test_a_bad_scenario_in_a_run_folder_is_named_by_its_file(tmp_path):
+    import yaml
+
+    from cohortsim.core.errors import ConfigError
+    from cohortsim.recordings.export import tables_from_run
+
+    folder = _run_folder(tmp_path)
+    sc = yaml.safe_load((folder / "scenario.yaml").read_text())
+    sc["area"]["width_m"] = 0
+    (folder / "scenario.yaml").write_text(yaml.safe_dump(sc))
+    with pytest.raises(ConfigError) as err:
+        tables_from_run(folder)
+    assert str(err.value) == f"{folder / 'scenario.yaml'}: area.width_m: must be > 0 (got 0)"
