@@ -462,6 +462,12 @@ RULES += [
      "A default never used: the scenario's cross-check refuses the access_point topology without "
      "`access_point_position_m` (\"required when topology is access_point\"), and the run folder's scenario "
      "is validated first."),
+    ("cohortsim.recordings.export.write_csv", r"newline=|encoding=|\.open\(",
+     "csv's own advice for its files and UTF-8 whatever the locale: on POSIX text mode writes \\n as it is, so "
+     "csv's \\r\\n line ends come out as the same bytes, and the cells (numbers, ids) are the same in this "
+     "machine's UTF-8 locale."),
+    ("cohortsim.recordings.export.write_csv", r"isinstance\(v, float\)\) and False",
+     "csv writes a float as its `str`, which in Python 3 is its `repr`: the same cell."),
     ("cohortsim.recordings.export._kv", r"isinstance\(v, float\)\) and False",
      "Python 3's `str` of a float is its `repr` (the shortest that reads back): the same text."),
 ]
