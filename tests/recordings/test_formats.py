@@ -351,3 +351,23 @@ def test_a_bag_without_message_definitions_is_read_with_the_humble_types(tmp_pat
     con.close()
     got = read_recording(tmp_path / "bag").data
     assert got["odom"]["x_m"] == [1.0] and got["battery"]["soc"] == [0.5] and got["battery"]["t"] == [0.5]
+
+
+def test_topics_of_other_types_are_left_out_of_a_ros_recording(tmp_path, monkeypatch):
+    pytest.importorskip("rosbags")
+    pytest.importorskip("mcap")
+    from cohortsim.recordings import export
+
+    made = export.messages
+
+    def with_cmd_vel(tables, ts):  # noqa: ANN001, ANN202 - and a velocity command nobody reads
+        v = ts.types["geometry_msgs/msg/Vector3"](x=1.0, y=0.0, z=0.0)
+        twist = ts.types["geometry_msgs/msg/Twist"](linear=v, angular=v)
+        return [*made(tables, ts), (0.5, "/a/cmd_vel", "geometry_msgs/msg/Twist", twist)]
+
+    monkeypatch.setattr(export, "messages", with_cmd_vel)
+    t = Tables()
+    t.add("odom", t=0.0, device="a", x_m=1.0, y_m=2.0, speed_mps=0.0)
+    export.write_mcap(t, tmp_path / "r.mcap")
+    got = read_recording(tmp_path / "r.mcap")
+    assert got.data["odom"]["x_m"] == [1.0] and got.devices() == ["a"]
