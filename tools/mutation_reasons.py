@@ -472,6 +472,15 @@ RULES += [
      "Python 3's `str` of a float is its `repr` (the shortest that reads back): the same text."),
 ]
 
+RULES += [
+    ("cohortsim.calibration.fits.lognormal", r"np\.asarray\(samples, (dtype=None|)\)",
+     "Its one caller hands it service times, differences of float stamps: numpy makes float64 of them "
+     "with or without the dtype."),
+    ("cohortsim.calibration.fit_profile._service", r"-\s+fitted \+= 1\n\+\s+fitted (= 1|-= 1)",
+     "`fitted` is only tested for truth after the loop: one fit or more, counted up, set to 1 or counted "
+     "down, is never 0 either way."),
+]
+
 def reason_for(function: str, diff_lines: list[str]) -> str | None:
     """The reason of the first rule for ``function`` whose pattern matches the mutant's diff."""
     text = "\n".join(diff_lines)

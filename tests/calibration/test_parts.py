@@ -152,3 +152,53 @@ def test_calibrate_puts_each_fit_where_it_belongs_in_the_profile_and_network(mon
     assert emp.profile.stages["clip_text"].gpu.samples_s == pytest.approx(list(a["service"]), rel=1e-12)
     assert emp.kept[:4] == [f"{part}: kept from the base profile (--keep)" for part in ("power", "platform", "battery", "radio")]
     assert emp.profile.power == base.power and emp.profile.battery == base.battery and emp.network == net
+
+
+def test_the_service_fit_refuses_stage_events_it_cannot_use(monkeypatch):
+    import cohortsim as cs
+    from cohortsim.calibration import fits
+    from cohortsim.calibration.fit_profile import calibrate
+    from cohortsim.config.loading import load_device
+
+    monkeypatch.setattr(fits, "BOOTSTRAP", 10)
+    base = load_device("stage/husky")
+    net = cs.load_scenario("fault-sprint").network
+
+    def refused(edit):  # noqa: ANN001, ANN202
+        tables, _ = _recording()
+        edit(tables)
+        with pytest.raises(ConfigError) as err:
+            calibrate([tables], "d", base, net, name="x", keep=("power", "platform", "battery", "radio"))
+        return str(err.value)
+
+    def only_starts(t):  # noqa: ANN001, ANN202
+        s = t.data["stages"]
+        keep = [i for i, e in enumerate(s["event"]) if e == "start"]
+        for c in s:
+            s[c] = [s[c][i] for i in keep]
+
+    assert refused(only_starts) == ("hand.mcap: no stage events with an end for d on /d/stage_events (needed for the "
+                                    "service fits; --keep service keeps the base profile's)")
+    assert refused(lambda t: (_stage(t, 500.0, "start", 1, stage="warp", device="d", host="d"),
+                              _stage(t, 500.5, "end", 1, stage="warp", device="d", host="d"))) == (
+        "/d/stage_events: stage 'warp' is not in the base profile (give a --profile that has it)")
+    assert refused(lambda t: (_stage(t, 500.0, "start", 1, stage="yolo", proc="npu", device="d", host="d"),
+                              _stage(t, 500.5, "end", 1, stage="yolo", proc="npu", device="d", host="d"))) == (
+        "/d/stage_events: processor 'npu' of stage 'yolo' must be gpu or cpu")
+
+    def few(t):  # noqa: ANN001, ANN202 - clip_text's runs cut to 6: no stage has 30
+        s = t.data["stages"]
+        keep = [i for i, st in enumerate(s["stage"]) if st != "clip_text" or s["frame_id"][i] < 6]
+        for c in s:
+            s[c] = [s[c][i] for i in keep]
+
+    assert refused(few) == "/d/stage_events: no stage of d has 30 samples (the most: 6)"
+    # a stage with too few samples before one with enough (in name order) does not stop the fits
+    tables, _ = _recording()
+    for k in range(3):
+        _stage(tables, 900.0 + k, "start", 200 + k, stage="clip_classify", device="d", host="d")
+        _stage(tables, 900.5 + k, "end", 200 + k, stage="clip_classify", device="d", host="d")
+    cal = calibrate([tables], "d", base, net, name="x", keep=("power", "platform", "battery", "radio"))
+    assert [f.what for f in cal.fits] == ["service clip_text on the gpu"]
+    assert cal.kept[4:] == ["service clip_classify on the gpu: 3 samples < 30, kept from the base profile",
+                            "service sam_encoder on the cpu: 5 samples < 30, kept from the base profile"]
