@@ -473,6 +473,10 @@ RULES += [
 ]
 
 RULES += [
+    ("cohortsim.calibration.fits.lognormal", r"ks >= POOR_KS",
+     "Differs only at a KS distance of exactly 0.1: the distance is k/n against the fitted normal's CDF, an "
+     "erf value, which no sample puts exactly on that double (an R² of exactly 0.5, a ratio of sums, is "
+     "tested)."),
     ("cohortsim.calibration.fits.lognormal", r"np\.asarray\(samples, (dtype=None|)\)",
      "Its one caller hands it service times, differences of float stamps: numpy makes float64 of them "
      "with or without the dtype."),

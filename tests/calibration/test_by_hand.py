@@ -265,3 +265,25 @@ def test_the_rtt_fit_refuses_what_cannot_place_a_knee_or_a_slope():
         "rtt: the RTT does not rise as the RSSI falls (RSSI -59.9 to -40.0 dBm): the knee is below every "
         "sample; a recording that reaches weaker signal is needed")
     assert refused(np.linspace(-80.0, -40.0, 29), np.full(29, 0.004)) == "rtt: 29 samples, at least 30 needed"
+
+
+def test_r2_of_exactly_one_half_is_not_poor_and_each_line_fit_names_its_input():
+    x = np.tile([0.0, 0.0, 1.0, 1.0], 10)
+    y = np.tile([0.0, 1.0, 1.0, 2.0], 10)  # slope 1, residuals -+0.5: sse 10 of sst 20
+    for f in (fits.power(x, y, "cpu"), fits.platform(x, y)):
+        assert f.gof_name == "R²" and f.gof == 0.5 and not f.poor and f.warning is None, f.what
+    g = fits.platform(X, 50.0 + 20.0 * X + WIGGLE)
+    assert g.gof_name == "R²" and not g.poor and list(g.data) == ["x", "y", "fit"]
+    assert g.data["x"].tolist() == X.tolist()
+    poor = fits.platform(X, np.where(np.arange(40) % 2 == 0, 0.0, 10.0) + X)
+    assert poor.poor and poor.warning == f"power platform: poor fit (R² {poor.gof:.3f} < 0.5)"
+    with pytest.raises(FitError) as err:
+        fits.platform(np.zeros(40), X)
+    assert str(err.value) == ("power platform: speed never varies (0 in all 40 samples), so the fit cannot "
+                              "separate its terms")
+    with pytest.raises(FitError) as err:
+        fits.power(np.full(40, 0.5), X, "gpu")
+    assert str(err.value).startswith("power gpu: gpu_util never varies (0.5 in all 40 samples)")
+    with pytest.raises(FitError) as err:
+        fits.battery(np.zeros(40), X, np.ones(40))
+    assert str(err.value).startswith("battery: energy drawn never varies (0 in all 40 samples)")
