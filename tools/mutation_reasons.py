@@ -477,6 +477,12 @@ RULES += [
      "Differs only at a KS distance of exactly 0.1: the distance is k/n against the fitted normal's CDF, an "
      "erf value, which no sample puts exactly on that double (an R² of exactly 0.5, a ratio of sums, is "
      "tested)."),
+    ("cohortsim.calibration.fits.battery", r"np\.zeros\(len\(t_s\), (dtype=None|)\)",
+     "The segment numbers are only compared and counted (`np.unique`, `seg == k`): zeros as floats "
+     "compare and count as zeros as integers."),
+    ("cohortsim.calibration.fits.battery", r"np\.asarray\(v, (dtype=None|)\) for v in",
+     "Its one caller hands it float arrays (`_arr`, `_battery_power`): numpy keeps them float64 with or "
+     "without the dtype."),
     ("cohortsim.calibration.fits.lognormal", r"np\.asarray\(samples, (dtype=None|)\)",
      "Its one caller hands it service times, differences of float stamps: numpy makes float64 of them "
      "with or without the dtype."),

@@ -287,3 +287,23 @@ def test_r2_of_exactly_one_half_is_not_poor_and_each_line_fit_names_its_input():
     with pytest.raises(FitError) as err:
         fits.battery(np.zeros(40), X, np.ones(40))
     assert str(err.value).startswith("battery: energy drawn never varies (0 in all 40 samples)")
+
+
+def test_each_recording_is_centred_on_its_own_mean_before_the_pooled_slope():
+    # two recordings of different lengths and power: the slope pools the within-recording
+    # deviations (each recording's own mean energy and SoC taken out), by hand here
+    t1, t2 = np.arange(40.0), np.arange(70.0)
+    w1, w2 = np.full(40, 360.0), np.full(70, 720.0)
+    e1, e2 = 360.0 * t1, 720.0 * t2  # J, the trapezoid of a constant power
+    s1 = 0.9 - e1 / 360_000 + 1e-4 * np.sin(t1 * 1.7)
+    s2 = 0.5 - e2 / 360_000 + 1e-4 * np.cos(t2 * 1.3)
+    f = fits.battery(np.concatenate([t1, t2]), np.concatenate([s1, s2]), np.concatenate([w1, w2]),
+                     np.repeat([0, 1], [40, 70]))
+    dx = np.concatenate([e1 - e1.mean(), e2 - e2.mean()])
+    dy = np.concatenate([s1 - s1.mean(), s2 - s2.mean()])
+    slope = float((dx * dy).sum() / (dx * dx).sum())
+    assert f["capacity_wh"].value == pytest.approx(-1 / slope / 3600, rel=1e-9)
+    assert f.n == 110 and f.data["x"] == pytest.approx(e1 / 3600)  # the figure shows the first
+    with pytest.raises(FitError) as err:
+        fits.battery(t1, np.full(40, 0.5), w1)  # a SoC that never moves: slope 0
+    assert str(err.value) == "battery: the SoC does not fall as energy is drawn (slope 0 per J)"
