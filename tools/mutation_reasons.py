@@ -483,6 +483,9 @@ RULES += [
     ("cohortsim.calibration.fits.battery", r"np\.asarray\(v, (dtype=None|)\) for v in",
      "Its one caller hands it float arrays (`_arr`, `_battery_power`): numpy keeps them float64 with or "
      "without the dtype."),
+    ("cohortsim.calibration.fits.battery", r"math\.inf if worst > 0",
+     "Differs only when the interval's upper slope, b + t se_b, is exactly 0.0: then -1 / 0 would raise, "
+     "and a slope and a t quantile times a standard error cancel to the last bit in no recording."),
     ("cohortsim.calibration.fits.lognormal", r"np\.asarray\(samples, (dtype=None|)\)",
      "Its one caller hands it service times, differences of float stamps: numpy makes float64 of them "
      "with or without the dtype."),

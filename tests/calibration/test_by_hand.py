@@ -307,3 +307,15 @@ def test_each_recording_is_centred_on_its_own_mean_before_the_pooled_slope():
     with pytest.raises(FitError) as err:
         fits.battery(t1, np.full(40, 0.5), w1)  # a SoC that never moves: slope 0
     assert str(err.value) == "battery: the SoC does not fall as energy is drawn (slope 0 per J)"
+
+
+def test_the_battery_fit_at_r2_one_half_and_a_one_sample_first_recording():
+    c = 2.0**-10
+    seg = np.repeat(np.arange(10), 4)  # ten recordings of 0, 0, 1, 1 s at 2048 W: energy 0, 0, 2048, 2048 J
+    f = fits.battery(np.tile([0.0, 0.0, 1.0, 1.0], 10), 0.5 + np.tile([c, 0.0, 0.0, -c], 10), np.full(40, 2048.0), seg)
+    assert f.gof_name == "R²" and f.gof == 0.5 and not f.poor and f.warning is None  # slope -c/2048, residuals +-c/2
+    assert f["capacity_wh"].value == pytest.approx(2048 / c / 3600, rel=1e-12)
+    one = fits.battery(np.concatenate([[5.0], np.arange(40.0)]), np.concatenate([[0.7], 0.9 - np.arange(40.0) * 1e-3]),
+                       np.full(41, 360.0), np.repeat([0, 1], [1, 40]))
+    assert one.data["x"].tolist() == [0.0] and one.data["y"].tolist() == [0.7]  # the figure's: the first recording
+    assert one["capacity_wh"].value == pytest.approx(360.0 / 1e-3 / 3600, rel=1e-9)
