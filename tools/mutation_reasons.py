@@ -489,7 +489,7 @@ RULES += [
     ("cohortsim.calibration.fits.lognormal", r"np\.asarray\(samples, (dtype=None|)\)",
      "Its one caller hands it service times, differences of float stamps: numpy makes float64 of them "
      "with or without the dtype."),
-    ("cohortsim.calibration.fit_profile._service", r"-\s+fitted \+= 1\n\+\s+fitted (= 1|-= 1)",
+    ("cohortsim.calibration.fit_profile._service", r"-\s+fitted \+= 1\n\+\s+fitted (= 1|-= 1|\+= 2)",
      "`fitted` is only tested for truth after the loop: one fit or more, counted up, set to 1 or counted "
      "down, is never 0 either way."),
 ]
