@@ -202,3 +202,76 @@ def test_the_service_fit_refuses_stage_events_it_cannot_use(monkeypatch):
     assert [f.what for f in cal.fits] == ["service clip_text on the gpu"]
     assert cal.kept[4:] == ["service clip_classify on the gpu: 3 samples < 30, kept from the base profile",
                             "service sam_encoder on the cpu: 5 samples < 30, kept from the base profile"]
+
+
+def test_what_calibrate_keeps_clamps_and_refuses_on_a_recording_made_by_hand(monkeypatch):
+    import numpy as np
+
+    import cohortsim as cs
+    from cohortsim.calibration import fits
+    from cohortsim.calibration.fit_profile import calibrate
+    from cohortsim.config.loading import load_device
+
+    monkeypatch.setattr(fits, "BOOTSTRAP", 10)
+    base = load_device("stage/husky")
+    net = cs.load_scenario("fault-sprint").network
+    only = ("service", "platform", "battery", "radio")
+
+    with pytest.raises(ConfigError) as err:
+        calibrate([_recording()[0]], "zz", base, net, name="x")
+    assert str(err.value) == "hand.mcap: no records of device 'zz' (it has d; choose one with --device)"
+    with pytest.raises(ConfigError) as err:
+        calibrate([Tables(source="empty.mcap")], "zz", base, net, name="x")
+    assert str(err.value) == "empty.mcap: no records of device 'zz' (it has none; choose one with --device)"
+
+    # a fit that cannot be made names the --keep that avoids it
+    tables, _ = _recording()
+    tables.data["diagnostics"]["gpu_util"] = [0.0] * 60
+    with pytest.raises(ConfigError) as err:
+        calibrate([tables], "d", base, net, name="x", keep=("service", "platform", "battery", "radio"))
+    assert str(err.value) == ("power gpu: gpu_util never varies (0 in all 60 samples), so the fit cannot separate its "
+                              "terms (--keep PART keeps the base profile's; parts: service, power, platform, battery, radio)")
+
+    # rails fitted below 0 or falling with load, and a negative payload, are held at what a profile allows
+    tables, a = _recording()
+    d = tables.data["diagnostics"]
+    u = np.array(d["cpu_util"])
+    d["cpu_power_w"] = list(-5.0 + 100.0 * u + 0.01 * np.sin(np.arange(60)))
+    d["gpu_power_w"] = list(50.0 - 40.0 * np.array(d["gpu_util"]) + 0.01 * np.cos(np.arange(60)))
+    d["compute_power_w"] = list(np.array(d["cpu_power_w"]) + np.array(d["gpu_power_w"]) - 2.0)
+    cal = calibrate([tables], "d", base, net, name="x", keep=only)
+    pw = cal.profile.power
+    assert pw.cpu_idle_w == 0.0 and pw.cpu_peak_w == pytest.approx(95.0, abs=0.1)
+    assert pw.gpu_idle_w == pytest.approx(50.0, abs=0.1) and pw.gpu_peak_w == pw.gpu_idle_w and pw.payload_base_w == 0.0
+
+    no_gpu = base.model_copy(update={"compute": base.compute.model_copy(update={"gpu_slots": 0})})
+    cal = calibrate([_recording()[0]], "d", no_gpu, net, name="x", keep=only)
+    assert [f.what for f in cal.fits] == ["power cpu"] and cal.kept[-1] == "power gpu: the base profile has no GPU"
+    assert (cal.profile.power.gpu_idle_w, cal.profile.power.gpu_peak_w) == (base.power.gpu_idle_w, base.power.gpu_peak_w)
+    assert cal.profile.power.payload_base_w == pytest.approx(3.0, rel=1e-9)  # the module less both rails
+
+    # no battery messages: the platform and the pack are kept, and said so
+    tables, _ = _recording()
+    tables.data["battery"] = {c: [] for c in tables.data["battery"]}
+    cal = calibrate([tables], "d", base, net, name="x", keep=("service", "power", "radio", "battery"))
+    assert cal.kept[-1] == "platform: no battery messages to fit it from, kept from the base profile"
+    mains = base.model_copy(update={"battery": base.battery.model_copy(update={"mains_powered": True})})
+    cal = calibrate([_recording()[0]], "d", mains, net, name="x", keep=("service", "power", "platform", "radio"))
+    assert cal.kept[-1] == "battery: mains-powered in the base profile, nothing to fit" and not cal.fits
+
+    # the radio: a link that is never up, and links to a peer (no access point's position to measure from)
+    tables, _ = _recording()
+    tables.data["links"]["up"] = [False] * 60
+    with pytest.raises(ConfigError) as err:
+        calibrate([tables], "d", base, net, name="x", keep=("service", "power", "platform", "battery"))
+    assert str(err.value).startswith("/d/diagnostics: the link of d is never up (--keep PART keeps")
+    tables, _ = _recording()
+    tables.data["links"]["peer"] = ["e"] * 60
+    cal = calibrate([tables], "d", base, net, name="x", keep=("service", "power", "platform", "battery"))
+    assert [f.what for f in cal.fits] == ["rtt"] and cal.kept[-1] == (
+        "path loss: needs links to an access point whose position is on /tf_static; kept from the network settings")
+    assert cal.network.path_loss == net.path_loss and cal.network.shadowing == net.shadowing
+    tables, _ = _recording()
+    tables.data["access_point"] = {"x_m": [], "y_m": []}
+    cal = calibrate([tables], "d", base, net, name="x", keep=("service", "power", "platform", "battery"))
+    assert [f.what for f in cal.fits] == ["rtt"]
