@@ -319,3 +319,10 @@ def test_the_battery_fit_at_r2_one_half_and_a_one_sample_first_recording():
                        np.full(41, 360.0), np.repeat([0, 1], [1, 40]))
     assert one.data["x"].tolist() == [0.0] and one.data["y"].tolist() == [0.7]  # the figure's: the first recording
     assert one["capacity_wh"].value == pytest.approx(360.0 / 1e-3 / 3600, rel=1e-9)
+
+
+def test_a_battery_fit_that_explains_little_is_flagged():
+    t = np.arange(60.0)
+    soc = 0.9 - t * 1e-6 + 1e-3 * np.sin(t * 1.7)  # the fall is lost in the noise
+    f = fits.battery(t, soc, np.full(60, 360.0))
+    assert f.gof < 0.5 and f.poor and f.warning == f"battery: poor fit (R² {f.gof:.3f} < 0.5)"

@@ -86,3 +86,47 @@ def test_the_report_goes_beside_the_profile_and_nothing_foreign_is_replaced(tmp_
     with pytest.raises(ConfigError, match="exists and was not written by"):
         report.check_targets(tmp_path / "mine.yaml", None, False)
     assert report.PROFILE_HEADER == "# Fitted by `cohortsim calibrate` from " and report.MARK_KIND == "calibration report"
+
+
+def test_write_puts_the_profile_and_the_report_where_asked_and_refuses_foreign_targets(tmp_path):
+    import json
+
+    import yaml
+
+    import cohortsim as cs
+    from cohortsim.calibration.fit_profile import Calibration
+    from cohortsim.config.loading import load_device
+
+    base = load_device("stage/husky")
+    cal = Calibration("d", base.model_copy(update={"name": "d-fit"}), cs.load_scenario("fault-sprint").network, [],
+                      ["radio: kept from the base profile (--keep)"])
+    out, folder = report.write(cal, tmp_path / "d.yaml", tmp_path / "rep", ["a.mcap", "b"], {}, "husky")
+    assert (out, folder) == (tmp_path / "d.yaml", tmp_path / "rep")
+    assert sorted(p.name for p in folder.iterdir()) == [".cohortsim", "calibration.json", "network.yaml", "report.md"]
+    text = out.read_text()
+    assert text.startswith("# Fitted by `cohortsim calibrate` from a.mcap, b (device d, base profile husky).\n"
+                           "# Every number, its 95 % interval and its sample count: rep/report.md\nname: d-fit\n")
+    assert yaml.safe_load(text) == cal.profile.model_dump(mode="json")
+    assert yaml.safe_load((folder / "network.yaml").read_text()) == {"network": cal.network.model_dump(mode="json")}
+    assert json.loads((folder / "calibration.json").read_text()) == {
+        "device": "d", "recordings": ["a.mcap", "b"], "base_profile": "husky", "profile": "d.yaml", "fits": [],
+        "kept": ["radio: kept from the base profile (--keep)"], "warnings": []}
+    assert (folder / "report.md").read_text().startswith("# Calibration of d\n")
+    assert folder.stat().st_mode & 0o777 == 0o755
+    # beside the profile when no folder is given; what calibrate wrote it replaces
+    _, beside = report.write(cal, tmp_path / "e.yaml", None, ["a"], {}, "husky")
+    assert beside == tmp_path / "e.calibration" and (beside / "report.md").is_file()
+    report.write(cal, tmp_path / "d.yaml", tmp_path / "rep", ["a"], {}, "husky")
+    # a folder it did not write, or a profile it did not write: refused unless forced
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "thesis.tex").write_text("x")
+    with pytest.raises(ConfigError, match="--report-dir .*mine exists, is not empty and was not written"):
+        report.write(cal, tmp_path / "f.yaml", mine, ["a"], {}, "husky")
+    assert not (tmp_path / "f.yaml").exists() and (mine / "thesis.tex").exists()
+    report.write(cal, tmp_path / "f.yaml", mine, ["a"], {}, "husky", True)
+    assert not (mine / "thesis.tex").exists() and (mine / "report.md").is_file()
+    (tmp_path / "own.yaml").write_text("name: own\n")
+    with pytest.raises(ConfigError, match="exists and was not written by"):
+        report.write(cal, tmp_path / "own.yaml", None, ["a"], {}, "husky")
+    assert (tmp_path / "own.yaml").read_text() == "name: own\n" and not (tmp_path / "own.calibration").exists()
