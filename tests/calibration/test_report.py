@@ -98,7 +98,8 @@ def test_write_puts_the_profile_and_the_report_where_asked_and_refuses_foreign_t
     from cohortsim.config.loading import load_device
 
     base = load_device("stage/husky")
-    cal = Calibration("d", base.model_copy(update={"name": "d-fit"}), cs.load_scenario("fault-sprint").network, [],
+    cal = Calibration("d", base.model_copy(update={"name": "d-fit", "description": "Husky — fitted"}),
+                      cs.load_scenario("fault-sprint").network, [],
                       ["radio: kept from the base profile (--keep)"])
     out, folder = report.write(cal, tmp_path / "d.yaml", tmp_path / "rep", ["a.mcap", "b"], {}, "husky")
     assert (out, folder) == (tmp_path / "d.yaml", tmp_path / "rep")
@@ -107,7 +108,10 @@ def test_write_puts_the_profile_and_the_report_where_asked_and_refuses_foreign_t
     assert text.startswith("# Fitted by `cohortsim calibrate` from a.mcap, b (device d, base profile husky).\n"
                            "# Every number, its 95 % interval and its sample count: rep/report.md\nname: d-fit\n")
     assert yaml.safe_load(text) == cal.profile.model_dump(mode="json")
-    assert yaml.safe_load((folder / "network.yaml").read_text()) == {"network": cal.network.model_dump(mode="json")}
+    assert list(yaml.safe_load(text)) == list(cal.profile.model_dump())  # in the profile's own order
+    assert "description: Husky — fitted\n" in text  # as written, not escaped
+    net = yaml.safe_load((folder / "network.yaml").read_text())
+    assert net == {"network": cal.network.model_dump(mode="json")} and list(net["network"]) == list(cal.network.model_dump())
     assert json.loads((folder / "calibration.json").read_text()) == {
         "device": "d", "recordings": ["a.mcap", "b"], "base_profile": "husky", "profile": "d.yaml", "fits": [],
         "kept": ["radio: kept from the base profile (--keep)"], "warnings": []}
