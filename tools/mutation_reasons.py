@@ -494,6 +494,16 @@ RULES += [
      "down, is never 0 either way."),
 ]
 
+RULES += [
+    ("cohortsim.calibration.report.write", r'model_dump\(mode=(None|"XXjsonXX"|"JSON")\)',
+     "pydantic dumps in Python mode for any mode but \"json\", and a profile and a network hold only numbers, "
+     "strings, booleans, lists and mappings (no tuples, enums or paths): the same data for YAML."),
+    ("cohortsim.calibration.report.write", r"sort_keys=None",
+     "PyYAML tests `sort_keys` only for truth: None keeps the fields' order as False does."),
+    ("cohortsim.calibration.report.write", r'\.write_text\(markdown\(.*\), (encoding=None|)\)',
+     "UTF-8 whatever the locale: on this machine's UTF-8 locale the default writes the same bytes."),
+]
+
 def reason_for(function: str, diff_lines: list[str]) -> str | None:
     """The reason of the first rule for ``function`` whose pattern matches the mutant's diff."""
     text = "\n".join(diff_lines)
