@@ -115,7 +115,8 @@ def test_write_puts_the_profile_and_the_report_where_asked_and_refuses_foreign_t
     assert json.loads((folder / "calibration.json").read_text()) == {
         "device": "d", "recordings": ["a.mcap", "b"], "base_profile": "husky", "profile": "d.yaml", "fits": [],
         "kept": ["radio: kept from the base profile (--keep)"], "warnings": []}
-    assert (folder / "report.md").read_text().startswith("# Calibration of d\n")
+    assert (folder / "report.md").read_text() == report.markdown(cal, [], ["a.mcap", "b"], "husky", out)
+    assert "Base profile: `husky`. Fitted profile: `d.yaml`" in (folder / "report.md").read_text()
     assert folder.stat().st_mode & 0o777 == 0o755
     # beside the profile when no folder is given; what calibrate wrote it replaces
     _, beside = report.write(cal, tmp_path / "e.yaml", None, ["a"], {}, "husky")
