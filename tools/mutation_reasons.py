@@ -500,7 +500,7 @@ RULES += [
      "strings, booleans, lists and mappings (no tuples, enums or paths): the same data for YAML."),
     ("cohortsim.calibration.report.write", r"sort_keys=None",
      "PyYAML tests `sort_keys` only for truth: None keeps the fields' order as False does."),
-    ("cohortsim.calibration.report.write", r'\.write_text\(markdown\(.*\), (encoding=None|)\)',
+    ("cohortsim.calibration.report.write", r'(?m)\.write_text\(.*, (encoding=None|encoding="UTF-8"|)\)$',
      "UTF-8 whatever the locale: on this machine's UTF-8 locale the default writes the same bytes."),
 ]
 

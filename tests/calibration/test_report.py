@@ -135,3 +135,39 @@ def test_write_puts_the_profile_and_the_report_where_asked_and_refuses_foreign_t
     with pytest.raises(ConfigError, match="exists and was not written by"):
         report.write(cal, tmp_path / "own.yaml", None, ["a"], {}, "husky")
     assert (tmp_path / "own.yaml").read_text() == "name: own\n" and not (tmp_path / "own.calibration").exists()
+    report.write(cal, tmp_path / "own.yaml", None, ["a"], {}, "husky", True)  # forced
+    assert (tmp_path / "own.yaml").read_text().startswith(report.PROFILE_HEADER)
+
+
+def test_the_figures_are_saved_at_110_dpi_and_a_failed_write_leaves_nothing_beside(tmp_path, monkeypatch):
+    import json
+
+    import numpy as np
+    from matplotlib.figure import Figure
+
+    import cohortsim as cs
+    from cohortsim.calibration import figures
+    from cohortsim.calibration.fit_profile import Calibration
+    from cohortsim.config.loading import load_device
+
+    base = load_device("stage/husky")
+    x = np.linspace(0.0, 1.0, 30)
+    f = Fit("power cpu", [Estimate("cpu_idle_w", 10.0, 9.0, 11.0, "W"), Estimate("cpu_peak_w", 110.0, 100.0, 120.0, "W")],
+            30, "R²", np.float32(0.875), False, {"x": x, "y": 10.0 + 100.0 * x, "fit": np.array([10.0, 100.0])})
+    cal = Calibration("d", base, cs.load_scenario("fault-sprint").network, [f])
+    monkeypatch.setattr(figures, "calibration_figures", lambda fits: {"fit-power-cpu": Figure(figsize=(2.0, 1.0))})
+    _, folder = report.write(cal, tmp_path / "d.yaml", None, ["a"], {}, "husky")
+    png = (folder / "fit-power-cpu.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and (int.from_bytes(png[16:20], "big"), int.from_bytes(png[20:24], "big")) == (220, 110)
+    lines = (folder / "calibration.json").read_text().splitlines()
+    assert lines[:2] == ["{", ' "device": "d",'] and json.loads("\n".join(lines))["fits"][0]["field"] == "power.cpu_idle_w"
+    assert json.loads("\n".join(lines))["fits"][0]["gof"] == 0.875  # a numpy float32 written as a number
+
+    class Broken(Figure):
+        def savefig(self, *args, **kwargs):  # noqa: ANN002, ANN003, ANN202
+            raise OSError("disk full")
+
+    monkeypatch.setattr(figures, "calibration_figures", lambda fits: {"fit-power-cpu": Broken()})
+    with pytest.raises(OSError, match="disk full"):
+        report.write(cal, tmp_path / "e.yaml", None, ["a"], {}, "husky")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["d.calibration", "d.yaml"]  # no temporary, no e.yaml
