@@ -504,6 +504,15 @@ RULES += [
      "UTF-8 whatever the locale: on this machine's UTF-8 locale the default writes the same bytes."),
 ]
 
+RULES += [
+    ("cohortsim.calibration.fit_profile._radio", r"no_ap = None", _FALSY),
+    ("cohortsim.calibration.fit_profile._radio", r'np\.array\((r|lk)\["up"\], (dtype=None|)\)',
+     "The column holds Python booleans: numpy makes a bool array of them with or without the dtype."),
+    ("cohortsim.calibration.fit_profile._radio", r'zip\(lk\["peer"\], up, (strict=None|strict=False|)\)',
+     "`up` is made from the same table's column, one entry per row, so the two always pair up and zip's "
+     "strictness never decides."),
+]
+
 def reason_for(function: str, diff_lines: list[str]) -> str | None:
     """The reason of the first rule for ``function`` whose pattern matches the mutant's diff."""
     text = "\n".join(diff_lines)

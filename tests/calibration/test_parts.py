@@ -275,3 +275,25 @@ def test_what_calibrate_keeps_clamps_and_refuses_on_a_recording_made_by_hand(mon
     tables.data["access_point"] = {"x_m": [], "y_m": []}
     cal = calibrate([tables], "d", base, net, name="x", keep=("service", "power", "platform", "battery"))
     assert [f.what for f in cal.fits] == ["rtt"]
+
+
+def test_the_radio_fit_takes_each_recording_whose_link_was_up(monkeypatch):
+    import cohortsim as cs
+    from cohortsim.calibration import fits
+    from cohortsim.calibration.fit_profile import calibrate
+    from cohortsim.config.loading import load_device
+
+    monkeypatch.setattr(fits, "BOOTSTRAP", 10)
+    base = load_device("stage/husky")
+    net = cs.load_scenario("fault-sprint").network
+    others = ("service", "power", "platform", "battery")
+    down, _ = _recording()
+    down.data["links"]["up"] = [False] * 60
+    cal = calibrate([down, _recording()[0]], "d", base, net, name="x", keep=others)  # the first's link never up
+    assert [f.what for f in cal.fits] == ["rtt", "path loss"] and cal.fits[0].n == 60
+    none, _ = _recording()
+    none.data["links"] = {c: [] for c in none.data["links"]}
+    with pytest.raises(ConfigError) as err:
+        calibrate([none], "d", base, net, name="x", keep=others)
+    assert str(err.value) == ("hand.mcap: no /d/diagnostics messages for d (needed for the radio fit; --keep radio "
+                              "keeps the base profile's)")

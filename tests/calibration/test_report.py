@@ -132,8 +132,10 @@ def test_write_puts_the_profile_and_the_report_where_asked_and_refuses_foreign_t
     report.write(cal, tmp_path / "f.yaml", mine, ["a"], {}, "husky", True)
     assert not (mine / "thesis.tex").exists() and (mine / "report.md").is_file()
     (tmp_path / "own.yaml").write_text("name: own\n")
-    with pytest.raises(ConfigError, match="exists and was not written by"):
+    with pytest.raises(ConfigError) as err:
         report.write(cal, tmp_path / "own.yaml", None, ["a"], {}, "husky")
+    assert str(err.value) == (f"--out {tmp_path / 'own.yaml'} exists and was not written by `cohortsim calibrate`; "
+                              "choose another file or pass --force to replace it")
     assert (tmp_path / "own.yaml").read_text() == "name: own\n" and not (tmp_path / "own.calibration").exists()
     report.write(cal, tmp_path / "own.yaml", None, ["a"], {}, "husky", True)  # forced
     assert (tmp_path / "own.yaml").read_text().startswith(report.PROFILE_HEADER)
