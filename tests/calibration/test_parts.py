@@ -297,3 +297,26 @@ def test_the_radio_fit_takes_each_recording_whose_link_was_up(monkeypatch):
         calibrate([none], "d", base, net, name="x", keep=others)
     assert str(err.value) == ("hand.mcap: no /d/diagnostics messages for d (needed for the radio fit; --keep radio "
                               "keeps the base profile's)")
+
+
+def test_the_path_loss_needs_every_recording_to_reach_the_access_point_and_its_odometry(monkeypatch):
+    import cohortsim as cs
+    from cohortsim.calibration import fits
+    from cohortsim.calibration.fit_profile import calibrate
+    from cohortsim.config.loading import load_device
+
+    monkeypatch.setattr(fits, "BOOTSTRAP", 10)
+    base = load_device("stage/husky")
+    net = cs.load_scenario("fault-sprint").network
+    others = ("service", "power", "platform", "battery")
+    peer, _ = _recording()
+    peer.data["links"]["peer"] = ["e"] * 60
+    cal = calibrate([peer, _recording()[0]], "d", base, net, name="x", keep=others)  # one recording to a peer
+    assert [f.what for f in cal.fits] == ["rtt"] and cal.kept[-1].startswith("path loss: needs links to an access point")
+    blind, _ = _recording()
+    blind.data["odom"] = {c: [] for c in blind.data["odom"]}
+    for recs in ([blind], [peer, blind]):  # links to the access point but no odometry to measure the distance
+        with pytest.raises(ConfigError) as err:
+            calibrate(recs, "d", base, net, name="x", keep=others)
+        assert str(err.value) == ("hand.mcap: no /d/odom messages for d (needed for the radio fit; --keep radio keeps "
+                                  "the base profile's)")
