@@ -320,3 +320,34 @@ def test_the_path_loss_needs_every_recording_to_reach_the_access_point_and_its_o
             calibrate(recs, "d", base, net, name="x", keep=others)
         assert str(err.value) == ("hand.mcap: no /d/odom messages for d (needed for the radio fit; --keep radio keeps "
                                   "the base profile's)")
+
+
+def test_the_power_and_platform_fits_name_the_topics_they_miss_and_a_still_device_keeps_its_motion(monkeypatch):
+    import cohortsim as cs
+    from cohortsim.calibration import fits
+    from cohortsim.calibration.fit_profile import calibrate
+    from cohortsim.config.loading import load_device
+
+    monkeypatch.setattr(fits, "BOOTSTRAP", 10)
+    base = load_device("stage/husky")
+    net = cs.load_scenario("fault-sprint").network
+
+    def refused(table, keep):  # noqa: ANN001, ANN202
+        tables, _ = _recording()
+        tables.data[table] = {c: [] for c in tables.data[table]}
+        with pytest.raises(ConfigError) as err:
+            calibrate([tables], "d", base, net, name="x", keep=keep)
+        return str(err.value)
+
+    line = "hand.mcap: no /d/{} messages for d (needed for the {} fit; --keep {} keeps the base profile's)"
+    assert refused("diagnostics", ("service", "platform", "battery", "radio")) == line.format("diagnostics", "power", "power")
+    assert refused("diagnostics", ("service", "power", "battery", "radio")) == line.format("diagnostics", "platform", "platform")
+    assert refused("odom", ("service", "power", "battery", "radio")) == line.format("odom", "platform", "platform")
+    # 30 battery samples of a device that never moved: the base is the mean, the motion is kept
+    tables, a = _recording(30)
+    tables.data["odom"]["speed_mps"] = [0.0] * 30
+    cal = calibrate([tables], "d", base, net, name="x", keep=("service", "power", "battery", "radio"))
+    assert cal.kept[-1] == "motion_w_per_mps: the device never moved, kept from the base profile"
+    assert cal.profile.power.motion_w_per_mps == base.power.motion_w_per_mps
+    compute = a["cpu_w"] + a["gpu_w"] + 3.0
+    assert cal.profile.power.platform_base_w == pytest.approx(float((a["watts"] - compute).mean()), rel=1e-9)
