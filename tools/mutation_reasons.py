@@ -508,6 +508,9 @@ RULES += [
     ("cohortsim.calibration.fit_profile._power", r'if c not in \("(XXtXX|T)", "device"\)',
      "Only whether `col` also holds the time column: `_power` reads `col` by the utilisation and power "
      "names, never by \"t\"."),
+    ("cohortsim.calibration.fit_profile.calibrate", r'model_dump\(mode=(None|"XXjsonXX"|"JSON")\)',
+     "pydantic dumps in Python mode for any mode but \"json\", and a profile and a network hold only numbers, "
+     "strings, booleans, lists and mappings: the same data to edit and validate again."),
     ("cohortsim.calibration.fit_profile._radio", r"no_ap = None", _FALSY),
     ("cohortsim.calibration.fit_profile._radio", r'np\.array\((r|lk)\["up"\], (dtype=None|)\)',
      "The column holds Python booleans: numpy makes a bool array of them with or without the dtype."),
