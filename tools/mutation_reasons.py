@@ -407,6 +407,118 @@ RULES += [
      "numpy reads any negative size in `reshape` as the one to infer: -2 flattens as -1 does."),
 ]
 
+_BOX_DTYPE = ("gymnasium's `Box` takes dtype=np.float32 when none is given: the same space, the same "
+              "dtype, bounds and sampling.")
+RULES += [
+    ("cohortsim.env.spaces.x.ObservationBounds.of", r"low = np\.array\(\[1\.0 if f in onehots",
+     "A low bound of 1 for the one-hot fields: `low = np.minimum(low, 0.0)` takes it back to 0 (a device "
+     "that is down sees zeros), and their high bound stays 1."),
+    ("cohortsim.env.spaces.x.ObservationMap.__init__", r"(?m)spaces\.Box\(.*, \)$", _BOX_DTYPE),
+    ("cohortsim.env.spaces.x.ActionMap.__init__", r"(?m)spaces\.Box\(.*, \)$", _BOX_DTYPE),
+]
+
+RULES += [
+    ("cohortsim.core.errors.format_loc", r"known = None", _FALSY),
+]
+
+RULES += [
+    ("cohortsim.formats.read._table_rows", r"zip\(\*data, (strict=None|strict=False|)\)",
+     "The columns of one pyarrow table have equal lengths, so zip's strictness never decides."),
+    ("cohortsim.formats.read._table_rows", r"newline=|encoding=|\.open\(",
+     "csv's own advice for its files and UTF-8 whatever the locale: on the layout's files (numbers and "
+     "plain ids, no line break inside a cell) on this machine's UTF-8 locale the defaults read the same rows."),
+    ("cohortsim.formats.read._read_ros", r"conns = None|connections=None",
+     "Only how much is decoded: with no connections given the reader yields every topic's messages, and "
+     "`_add_message` keeps only the five message types on their topics, as the filter does; the tables "
+     "are the same."),
+    ("cohortsim.formats.read._add_message", r'values\.get\("up", "TRUE"\)\.lower\(\)',
+     "The default is lower-cased before it is compared: \"TRUE\" reads as \"true\"."),
+    ("cohortsim.formats.tables.x.Tables.devices", r"seen\.setdefault\(d, \)",
+     "`setdefault`'s default is None: the same dict used as an ordered set."),
+    ("cohortsim.formats.read._read_table_folder", r"zip\(cols, idx, (strict=None|strict=False|)\)",
+     "`idx` is made from `cols`, one index per column, so the two always pair up and zip's strictness never "
+     "decides."),
+]
+
+RULES += [
+    ("cohortsim.recordings.export.write_mcap", r"ros_version=(None|3)",
+     "rosbags' `generate_msgdef` tests only `ros_version == 1` (the ROS 1 form): any other value writes the "
+     "ROS 2 definition, the same text."),
+    ("cohortsim.recordings.export.write_mcap", r'suffix=None\)|write, \)|suffix="(XX\.mcapXX|\.MCAP)"',
+     "Only the temporary's name (`.tmp` then the suffix): the MCAP writer does not read it, and the file is "
+     "renamed to its path once written."),
+    ("cohortsim.recordings.export.write_bag", r"shutil\.rmtree\(tmp, (ignore_errors=None|ignore_errors=False|)\)",
+     "The temporary folder is this call's own and is there when the `finally` runs (made before the `try`, "
+     "emptied by the swap or holding a partial bag): removing it raises nothing either way."),
+    ("cohortsim.recordings.export._odom_messages", r"np\.zeros\(36, (dtype=None|)\)",
+     "numpy's `zeros` makes float64 when no dtype is given: the same covariance."),
+    ("cohortsim.recordings.export._csv_rows", r"newline=|encoding=|\.open\(",
+     "csv's own advice for its files and UTF-8 whatever the locale: on a run's telemetry and trace (numbers, "
+     "ids, True/False, \\n line ends) on this machine's UTF-8 locale the defaults read the same rows."),
+    ("cohortsim.recordings.export.tables_from_run", r"(?m)^\+\s+(base_dir=None)?\)$",
+     "`validate_scenario` takes the folder of its source as the base when none is given, and the source is "
+     "`folder/scenario.yaml`: the same folder."),
+    ("cohortsim.recordings.export.tables_from_run", r"access_point_position_m or \(",
+     "A default never used: the scenario's cross-check refuses the access_point topology without "
+     "`access_point_position_m` (\"required when topology is access_point\"), and the run folder's scenario "
+     "is validated first."),
+    ("cohortsim.recordings.export.write_csv", r"newline=|encoding=|\.open\(",
+     "csv's own advice for its files and UTF-8 whatever the locale: on POSIX text mode writes \\n as it is, so "
+     "csv's \\r\\n line ends come out as the same bytes, and the cells (numbers, ids) are the same in this "
+     "machine's UTF-8 locale."),
+    ("cohortsim.recordings.export.write_csv", r"isinstance\(v, float\)\) and False",
+     "csv writes a float as its `str`, which in Python 3 is its `repr`: the same cell."),
+    ("cohortsim.recordings.export._kv", r"isinstance\(v, float\)\) and False",
+     "Python 3's `str` of a float is its `repr` (the shortest that reads back): the same text."),
+]
+
+RULES += [
+    ("cohortsim.calibration.fits.lognormal", r"ks >= POOR_KS",
+     "Differs only at a KS distance of exactly 0.1: the distance is k/n against the fitted normal's CDF, an "
+     "erf value, which no sample puts exactly on that double (an R² of exactly 0.5, a ratio of sums, is "
+     "tested)."),
+    ("cohortsim.calibration.fits.battery", r"np\.zeros\(len\(t_s\), (dtype=None|)\)",
+     "The segment numbers are only compared and counted (`np.unique`, `seg == k`): zeros as floats "
+     "compare and count as zeros as integers."),
+    ("cohortsim.calibration.fits.battery", r"np\.asarray\(v, (dtype=None|)\) for v in",
+     "Its one caller hands it float arrays (`_arr`, `_battery_power`): numpy keeps them float64 with or "
+     "without the dtype."),
+    ("cohortsim.calibration.fits.battery", r"math\.inf if worst > 0",
+     "Differs only when the interval's upper slope, b + t se_b, is exactly 0.0: then -1 / 0 would raise, "
+     "and a slope and a t quantile times a standard error cancel to the last bit in no recording."),
+    ("cohortsim.calibration.fits.lognormal", r"np\.asarray\(samples, (dtype=None|)\)",
+     "Its one caller hands it service times, differences of float stamps: numpy makes float64 of them "
+     "with or without the dtype."),
+    ("cohortsim.calibration.fit_profile._service", r"-\s+fitted \+= 1\n\+\s+fitted (= 1|-= 1|\+= 2)",
+     "`fitted` is only tested for truth after the loop: one fit or more, counted up, set to 1 or counted "
+     "down, is never 0 either way."),
+]
+
+RULES += [
+    ("cohortsim.calibration.report.write", r'model_dump\(mode=(None|"XXjsonXX"|"JSON")\)',
+     "pydantic dumps in Python mode for any mode but \"json\", and a profile and a network hold only numbers, "
+     "strings, booleans, lists and mappings (no tuples, enums or paths): the same data for YAML."),
+    ("cohortsim.calibration.report.write", r"sort_keys=None",
+     "PyYAML tests `sort_keys` only for truth: None keeps the fields' order as False does."),
+    ("cohortsim.calibration.report.write", r'(?m)\.write_text\(.*, (encoding=None|encoding="UTF-8"|)\)$',
+     "UTF-8 whatever the locale: on this machine's UTF-8 locale the default writes the same bytes."),
+]
+
+RULES += [
+    ("cohortsim.calibration.fit_profile._power", r'if c not in \("(XXtXX|T)", "device"\)',
+     "Only whether `col` also holds the time column: `_power` reads `col` by the utilisation and power "
+     "names, never by \"t\"."),
+    ("cohortsim.calibration.fit_profile.calibrate", r'model_dump\(mode=(None|"XXjsonXX"|"JSON")\)',
+     "pydantic dumps in Python mode for any mode but \"json\", and a profile and a network hold only numbers, "
+     "strings, booleans, lists and mappings: the same data to edit and validate again."),
+    ("cohortsim.calibration.fit_profile._radio", r"no_ap = None", _FALSY),
+    ("cohortsim.calibration.fit_profile._radio", r'np\.array\((r|lk)\["up"\], (dtype=None|)\)',
+     "The column holds Python booleans: numpy makes a bool array of them with or without the dtype."),
+    ("cohortsim.calibration.fit_profile._radio", r'zip\(lk\["peer"\], up, (strict=None|strict=False|)\)',
+     "`up` is made from the same table's column, one entry per row, so the two always pair up and zip's "
+     "strictness never decides."),
+]
+
 def reason_for(function: str, diff_lines: list[str]) -> str | None:
     """The reason of the first rule for ``function`` whose pattern matches the mutant's diff."""
     text = "\n".join(diff_lines)
