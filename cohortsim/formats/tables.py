@@ -65,10 +65,12 @@ class Tables:
     """Where the tables came from (a path), for error messages."""
 
     def add(self, table: str, **row: object) -> None:
-        """Append one row; every column of the table must be given."""
+        """Append one row; every column of the table must be given (a KeyError names the first
+        missing one, and nothing is appended: the columns stay the same length)."""
         cols = self.data[table]
-        for c in COLUMNS[table]:
-            cols[c].append(row[c])
+        values = [row[c] for c in COLUMNS[table]]
+        for c, v in zip(COLUMNS[table], values, strict=True):
+            cols[c].append(v)
 
     def rows(self, table: str) -> int:
         return len(self.data[table][COLUMNS[table][0]])

@@ -371,3 +371,13 @@ def test_topics_of_other_types_are_left_out_of_a_ros_recording(tmp_path, monkeyp
     export.write_mcap(t, tmp_path / "r.mcap")
     got = read_recording(tmp_path / "r.mcap")
     assert got.data["odom"]["x_m"] == [1.0] and got.devices() == ["a"]
+
+
+def test_a_row_missing_a_column_is_refused_whole():
+    """``Tables.add`` names the first missing column and appends nothing, so the table's columns
+    keep one length (it used to append the columns before the missing one)."""
+    t = Tables()
+    t.add("odom", t=0.0, device="a", x_m=0.0, y_m=0.0, speed_mps=0.0)
+    with pytest.raises(KeyError, match="speed_mps"):
+        t.add("odom", t=1.0, device="a", x_m=1.0, y_m=0.0)
+    assert {c: len(v) for c, v in t.data["odom"].items()} == {c: 1 for c in COLUMNS["odom"]}
