@@ -18,6 +18,19 @@ def _stage(t: Tables, time: float, event: str, frame: int, stage: str = "enc", p
           processor=proc)
 
 
+@pytest.fixture
+def hand_fit(monkeypatch):  # noqa: ANN001, ANN201
+    """``calibrate``, the base profile (stage/husky) and a network (fault-sprint's), with the
+    bootstrap cut to 10 resamples: these tests look at where each fit lands, not its intervals."""
+    import cohortsim as cs
+    from cohortsim.calibration import fits
+    from cohortsim.calibration.fit_profile import calibrate
+    from cohortsim.config.loading import load_device
+
+    monkeypatch.setattr(fits, "BOOTSTRAP", 10)
+    return calibrate, load_device("stage/husky"), cs.load_scenario("fault-sprint").network
+
+
 def test_starts_and_ends_pair_by_frame_host_pipeline_and_stage_in_order():
     t = Tables(source="rec")
     _stage(t, 0.0, "start", 1)
@@ -103,18 +116,13 @@ def _recording(n: int = 60):  # noqa: ANN202 - (Tables, the arrays behind them)
     return t, arrays
 
 
-def test_calibrate_puts_each_fit_where_it_belongs_in_the_profile_and_network(monkeypatch):
+def test_calibrate_puts_each_fit_where_it_belongs_in_the_profile_and_network(hand_fit):
     import numpy as np
 
-    import cohortsim as cs
     from cohortsim.calibration import fits
-    from cohortsim.calibration.fit_profile import calibrate
-    from cohortsim.config.loading import load_device
 
-    monkeypatch.setattr(fits, "BOOTSTRAP", 10)  # the RTT's intervals are not looked at here
+    calibrate, base, net = hand_fit
     tables, a = _recording()
-    base = load_device("stage/husky")
-    net = cs.load_scenario("fault-sprint").network
     cal = calibrate([tables], "d", base, net, name="d-fitted")
     p = cal.profile
     assert cal.device == "d" and p.name == "d-fitted"
@@ -154,15 +162,8 @@ def test_calibrate_puts_each_fit_where_it_belongs_in_the_profile_and_network(mon
     assert emp.profile.power == base.power and emp.profile.battery == base.battery and emp.network == net
 
 
-def test_the_service_fit_refuses_stage_events_it_cannot_use(monkeypatch):
-    import cohortsim as cs
-    from cohortsim.calibration import fits
-    from cohortsim.calibration.fit_profile import calibrate
-    from cohortsim.config.loading import load_device
-
-    monkeypatch.setattr(fits, "BOOTSTRAP", 10)
-    base = load_device("stage/husky")
-    net = cs.load_scenario("fault-sprint").network
+def test_the_service_fit_refuses_stage_events_it_cannot_use(hand_fit):
+    calibrate, base, net = hand_fit
 
     def refused(edit):  # noqa: ANN001, ANN202
         tables, _ = _recording()
@@ -204,17 +205,10 @@ def test_the_service_fit_refuses_stage_events_it_cannot_use(monkeypatch):
                             "service sam_encoder on the cpu: 5 samples < 30, kept from the base profile"]
 
 
-def test_what_calibrate_keeps_clamps_and_refuses_on_a_recording_made_by_hand(monkeypatch):
+def test_what_calibrate_keeps_clamps_and_refuses_on_a_recording_made_by_hand(hand_fit):
     import numpy as np
 
-    import cohortsim as cs
-    from cohortsim.calibration import fits
-    from cohortsim.calibration.fit_profile import calibrate
-    from cohortsim.config.loading import load_device
-
-    monkeypatch.setattr(fits, "BOOTSTRAP", 10)
-    base = load_device("stage/husky")
-    net = cs.load_scenario("fault-sprint").network
+    calibrate, base, net = hand_fit
     only = ("service", "platform", "battery", "radio")
 
     with pytest.raises(ConfigError) as err:
@@ -277,15 +271,8 @@ def test_what_calibrate_keeps_clamps_and_refuses_on_a_recording_made_by_hand(mon
     assert [f.what for f in cal.fits] == ["rtt"]
 
 
-def test_the_radio_fit_takes_each_recording_whose_link_was_up(monkeypatch):
-    import cohortsim as cs
-    from cohortsim.calibration import fits
-    from cohortsim.calibration.fit_profile import calibrate
-    from cohortsim.config.loading import load_device
-
-    monkeypatch.setattr(fits, "BOOTSTRAP", 10)
-    base = load_device("stage/husky")
-    net = cs.load_scenario("fault-sprint").network
+def test_the_radio_fit_takes_each_recording_whose_link_was_up(hand_fit):
+    calibrate, base, net = hand_fit
     others = ("service", "power", "platform", "battery")
     down, _ = _recording()
     down.data["links"]["up"] = [False] * 60
@@ -299,15 +286,8 @@ def test_the_radio_fit_takes_each_recording_whose_link_was_up(monkeypatch):
                               "keeps the base profile's)")
 
 
-def test_the_path_loss_needs_every_recording_to_reach_the_access_point_and_its_odometry(monkeypatch):
-    import cohortsim as cs
-    from cohortsim.calibration import fits
-    from cohortsim.calibration.fit_profile import calibrate
-    from cohortsim.config.loading import load_device
-
-    monkeypatch.setattr(fits, "BOOTSTRAP", 10)
-    base = load_device("stage/husky")
-    net = cs.load_scenario("fault-sprint").network
+def test_the_path_loss_needs_every_recording_to_reach_the_access_point_and_its_odometry(hand_fit):
+    calibrate, base, net = hand_fit
     others = ("service", "power", "platform", "battery")
     peer, _ = _recording()
     peer.data["links"]["peer"] = ["e"] * 60
@@ -322,15 +302,8 @@ def test_the_path_loss_needs_every_recording_to_reach_the_access_point_and_its_o
                                   "the base profile's)")
 
 
-def test_the_power_and_platform_fits_name_the_topics_they_miss_and_a_still_device_keeps_its_motion(monkeypatch):
-    import cohortsim as cs
-    from cohortsim.calibration import fits
-    from cohortsim.calibration.fit_profile import calibrate
-    from cohortsim.config.loading import load_device
-
-    monkeypatch.setattr(fits, "BOOTSTRAP", 10)
-    base = load_device("stage/husky")
-    net = cs.load_scenario("fault-sprint").network
+def test_the_power_and_platform_fits_name_the_topics_they_miss_and_a_still_device_keeps_its_motion(hand_fit):
+    calibrate, base, net = hand_fit
 
     def refused(table, keep):  # noqa: ANN001, ANN202
         tables, _ = _recording()
