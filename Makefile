@@ -32,7 +32,7 @@ policy: $(VENV)/.installed  ## retrain the shipped RL policy (Phases A, B, C; ab
 policy-turn-taking: $(VENV)/.installed  ## a what-if policy that sees the clock, started from the turn-taking plugin's decisions (about 10 minutes)
 	mkdir -p results
 	cd examples/plugins && ../../$(BIN)/cohortsim collect paper-3robots --scheduler time_sharing:TimeSharing \
-	  -o max_queue=8 -o follow_input=true --seeds 2 --duration 600 --out ../../results/turn-taking.npz --force
+	  -o max_queue=8 -o follow_input=true --seeds 2 --duration 600 --out ../../results/turn-taking.npz
 	$(BIN)/cohortsim train paper-3robots --dataset results/turn-taking.npz --clock-period 90 --bc-epochs 100 \
 	  --updates 300 --actor-lr 3e-5 --entropy 0 --seed 0 --out policies/turn-taking --force
 
