@@ -57,6 +57,7 @@ class BidWindow:
             self._near = {}
         near = self._near.get(host.index)
         if near is None:
+            assert self._grid is not None  # built at the tick's first call, just above
             near = self._grid.nearest(host, *host.position(tick), k)
             self._near[host.index] = near
         return near

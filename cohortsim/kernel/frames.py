@@ -42,6 +42,7 @@ if TYPE_CHECKING:
     from cohortsim.kernel.network import Network
     from cohortsim.models.compute import Placement
     from cohortsim.models.device import Device
+    from cohortsim.models.sharing import Job, SharedProcessor
     from cohortsim.protocol.contract import Scheduler
 
 class Outcome(StrEnum):
@@ -157,6 +158,7 @@ class StagePath:
             self.holdings.unhost(frame)
             src.in_flight -= 1
         if outcome is Outcome.COMPLETED:
+            assert frame is not None  # only a frame that was never emitted has none
             latency = now - frame.t_arrive
             success = stats.complete(now, latency, src.budget_s)
         elif outcome is Outcome.FAILED:
@@ -405,7 +407,7 @@ def call_for_bids(k: StagePath, frame: Frame, i: int,
         yield k.env.timeout(wait)
         if not (winner.alive and winner.present):
             raise simpy.Interrupt(winner)
-    if source is not host and source.failures != frame.outputs[i - 1][1]:
+    if source is not host and source.failures != frame.outputs[i - 1][1]:  # type: ignore[index]  # stage i-1 ran
         return NoAward.INPUT_LOST
     return winner, place
 
@@ -468,12 +470,15 @@ def serve_callback(k: StagePath, frame: Frame, i: int, dev: Device,
     t_q = env.now
     dev.enqueue(proc, place.mean_s, stage, mean)
     cpu = dev.cpu_shared
+    assert cpu is not None  # the callback model always has its shared cores
     kernels = cpu if proc == "cpu" else dev.gpu_shared if dev.time_sliced else None
     line = dev.executors.get(stage)
     turn = line.acquire() if line is not None else None
     taken = line is not None and turn is None  # the executor's thread is ours
     held_ram = False
-    job = on = None  # a phase on a shared processor, withdrawn if we are interrupted
+    # a phase on a shared processor, withdrawn if we are interrupted
+    job: Job | None = None
+    on: SharedProcessor | None = None
     try:
         if turn is not None:
             yield turn
@@ -499,14 +504,15 @@ def serve_callback(k: StagePath, frame: Frame, i: int, dev: Device,
             job, on = cpu.start(place.cpu_out_s * jitter), cpu
             yield job.done
     finally:
-        if on is not None and job.active:
+        if on is not None and job is not None and job.active:
             on.cancel(job)  # a finished job is left alone
         if held_ram:
             dev.ram_busy_mb -= place.ram_mb
-        if taken:
-            line.release()
-        elif turn is not None:
-            line.cancel(turn)
+        if line is not None:
+            if taken:
+                line.release()
+            elif turn is not None:
+                line.cancel(turn)
         dev.dequeue(proc, place.mean_s, stage, mean)
     return t_q, t_s, env.now
 

@@ -22,6 +22,8 @@ class Frame(Protocol):
     host: Device
     on: tuple[Device, ...]
 
+    def interrupt(self, cause: object) -> None: ...
+
 
 def _frame_id(frame: Frame) -> int:
     return frame.id

@@ -51,7 +51,7 @@ class World:
                  base_dir: Path | None = None) -> None:
         self.scenario = scenario
         self.seed = scenario.seed if seed is None else int(seed)
-        self.env = simpy.Environment()
+        self.env = simpy.Environment(0.0)  # a float clock from the start: 0.0, not 0, in every output
         self.streams = Streams(self.seed)
         self.collector = Collector()
         self.events: list[tuple[float, str, str]] = []

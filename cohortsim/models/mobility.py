@@ -112,7 +112,7 @@ class WaypointPath(Mobility):
     def _state(self, t: float) -> tuple[float, float, float]:
         if self.cycle_s <= 0:
             return self._end
-        cycles = 0
+        cycles = 0.0
         if self.loop:
             cycles, t = divmod(t, self.cycle_s)
         elif t >= self.cycle_s:
@@ -137,7 +137,7 @@ class WaypointPath(Mobility):
             return self._hold_d
         if self.cycle_s <= 0:
             return self._end[2]
-        cycles = 0
+        cycles = 0.0
         clock = t
         if self.loop:
             cycles, t = divmod(t, self.cycle_s)

@@ -46,6 +46,7 @@ def expected_cost_s(device: Device, placement: Placement) -> float:
                  else device.backlog_s[placement.processor] / placement.slots)
         # the kernels share their processor with what runs there now (time-slicing)
         shared = device.cpu_shared if placement.processor == "cpu" else device.gpu_shared
+        assert shared is not None  # the callback model always has both shared processors
         stretch = (1.0 / shared.rate(shared.active + 1)  # 1 with a server to spare
                    if (device.time_sliced or placement.processor == "cpu") and shared.active >= shared.servers
                    else 1.0)
@@ -166,7 +167,7 @@ class BidderView:
         return self.device is self.request.host
 
     @property
-    def options(self):  # noqa: ANN201 - tuple[Placement, ...]
+    def options(self) -> tuple[Placement, ...]:
         """Every processor this device could run the stage on, default first."""
         return self.device.placements[self.request.stage]
 
