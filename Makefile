@@ -4,9 +4,9 @@ VENV := .venv
 PIP := $(VENV)/bin/pip
 BIN := $(VENV)/bin
 
-EXTRAS := dev,env,sb3,ray,supersuit,rllib,torchrl,browser,ros
+EXTRAS := dev,accel,env,sb3,ray,supersuit,rllib,torchrl,browser,ros
 
-.PHONY: demo paper policy policy-turn-taking test test-slow bench mutation mutation-rl planted-faults lint lock clean
+.PHONY: demo accel paper policy policy-turn-taking test test-slow bench mutation mutation-rl planted-faults lint lock clean
 
 # Everything comes from constraints.txt, the full lock (`make lock` writes it): pip itself, the
 # build backend (installed first, so the editable build uses the pinned one, not a fresh download),
@@ -18,31 +18,40 @@ $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PIP) install -q -c constraints.txt --no-build-isolation -e '.[$(EXTRAS)]'
 	touch $@
 
-demo: $(VENV)/.installed  ## install, then compare the schedulers on the paper scenario (table + figures)
+# The optional compiled accelerator (docs/performance.md): the hot modules built with mypyc
+# beside their sources, rebuilt when one of them changes. Without a C compiler it builds nothing
+# and cohortsim runs as pure Python, with the same results; COHORTSIM_PURE=1 runs the source.
+ACCEL := cohortsim/_accel.json
+$(ACCEL): $(VENV)/.installed tools/build_accel.py cohortsim/core/accel.py cohortsim/schedulers/cost.py $(wildcard cohortsim/models/*.py cohortsim/kernel/*.py cohortsim/protocol/*.py)
+	$(BIN)/python tools/build_accel.py
+
+accel: $(ACCEL)  ## compile the hot modules with mypyc (about 2 minutes; needs a C compiler; same results, 2-3x faster)
+
+demo: $(VENV)/.installed $(ACCEL)  ## install, then compare the schedulers on the paper scenario (table + figures)
 	$(BIN)/cohortsim compare paper-3robots --seeds 3 --out results/paper-3robots
 
-paper: $(VENV)/.installed  ## the paper's whole evaluation: four scenarios, three seeds, all figures
+paper: $(VENV)/.installed $(ACCEL)  ## the paper's whole evaluation: four scenarios, three seeds, all figures
 	for s in paper-3robots paper-4devices paper-spot-offline paper-yolo-stress; do \
 	  $(BIN)/cohortsim compare $$s --seeds 3 --out results/$$s || exit 1; done
 	$(BIN)/python benchmarks/paper_tables.py results
 
-policy: $(VENV)/.installed  ## retrain the shipped RL policy (Phases A, B, C; about 20 minutes on 2 cores)
+policy: $(VENV)/.installed $(ACCEL)  ## retrain the shipped RL policy (Phases A, B, C; about 20 minutes on 2 cores)
 	$(BIN)/cohortsim train paper-3robots --updates 300 --seed 0 --out policies/cohort-paper --force
 
-policy-turn-taking: $(VENV)/.installed  ## a what-if policy that sees the clock, started from the turn-taking plugin's decisions (about 10 minutes)
+policy-turn-taking: $(VENV)/.installed $(ACCEL)  ## a what-if policy that sees the clock, started from the turn-taking plugin's decisions (about 10 minutes)
 	mkdir -p results
 	cd examples/plugins && ../../$(BIN)/cohortsim collect paper-3robots --scheduler time_sharing:TimeSharing \
 	  -o max_queue=8 -o follow_input=true --seeds 2 --duration 600 --out ../../results/turn-taking.npz
 	$(BIN)/cohortsim train paper-3robots --dataset results/turn-taking.npz --clock-period 90 --bc-epochs 100 \
 	  --updates 300 --actor-lr 3e-5 --entropy 0 --seed 0 --out policies/turn-taking --force
 
-test: $(VENV)/.installed  ## install, then run the default test suite (slow runs excluded) on 2 workers
+test: $(VENV)/.installed $(ACCEL)  ## install, then run the default test suite (slow runs excluded) on 2 workers
 	$(BIN)/python -m pytest -q -n 2 --dist loadfile
 
-test-slow: $(VENV)/.installed  ## the long runs: tutorials, paper-length checks, RL learning, a Ctrl-C
+test-slow: $(VENV)/.installed $(ACCEL)  ## the long runs: tutorials, paper-length checks, RL learning, a Ctrl-C
 	$(BIN)/python -m pytest -q -n 2 --dist load -m slow
 
-bench: $(VENV)/.installed  ## stages per wall second vs a bare SimPy loop; env steps per second
+bench: $(VENV)/.installed $(ACCEL)  ## stages per wall second vs a bare SimPy loop; env steps per second
 	$(BIN)/python benchmarks/bench_kernel.py --memory --rl
 	$(BIN)/python benchmarks/bench_env.py
 
@@ -84,4 +93,5 @@ lock:  ## re-resolve every dependency (pyproject.toml, under constraints.in's pi
 	@echo "wrote constraints.txt ($$(grep -vc '^#' constraints.txt) pins); git diff constraints.txt shows what moved"
 
 clean:
+	-$(BIN)/python tools/build_accel.py --clean
 	rm -rf $(VENV) $(LOCK_VENV) results .pytest_cache .hypothesis

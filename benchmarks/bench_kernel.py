@@ -1,6 +1,7 @@
 """Kernel speed: stages executed per wall second on the paper mission, beside a bare SimPy loop.
 
     python benchmarks/bench_kernel.py [--duration 4200] [--scheduler auction] [--rl] [--stage-model]
+                                      [--builds]
 
 The bare loop is the floor of any SimPy model: Poisson jobs through one Resource with a timeout
 per service, no bids, no network, no bookkeeping. Both are measured in the same process, so the
@@ -8,13 +9,21 @@ ratio is meaningful on a noisy machine even when the absolute rates are not. ``-
 runs the shipped ``rl`` policy on the same mission and prints its wall time over the auction's.
 ``--stage-model`` runs paper-3robots (stages as ROS 2 callbacks) and the same scenario with
 the callback fields removed from its profiles (the stage model: one FIFO line per processor),
-interleaved, and prints the wall time and the SimPy events per stage of each.
+interleaved, and prints the wall time and the SimPy events per stage of each. ``--builds``
+runs the mission from source (``COHORTSIM_PURE=1``) and compiled (``make accel``), interleaved
+in fresh processes, and prints each one's wall time and whether their results are identical.
+The first line says which build this process runs.
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
+import json
+import os
 import random
+import subprocess
+import sys
 import tempfile
 import time
 import tracemalloc
@@ -25,6 +34,7 @@ import yaml
 
 import cohortsim as cs
 from cohortsim.config.loading import bundled_devices
+from cohortsim.core import accel
 
 CALLBACK_FIELDS = ("gpu_sharing", "gpu_context_loss", "executor_threads", "cpu_cores",
                    "deserialize_s_per_mb", "serialize_s_per_mb", "cpu_phase_cv")
@@ -96,6 +106,39 @@ def compare_models(sc: cs.Scenario, scheduler: str) -> None:
           f"per stage: {best['callback'][2] / best['callback'][1] / (best['stage'][2] / best['stage'][1]):.2f}")
 
 
+def timed_run(sc: cs.Scenario, scheduler: str) -> None:
+    """One run, printed as JSON: its wall time, stages and a digest of its summary."""
+    t0 = time.perf_counter()
+    s = cs.run(sc, scheduler, seed=0)
+    wall = time.perf_counter() - t0
+    doc = s.to_dict()
+    doc.pop("wall_time_s")
+    digest = hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()
+    print(json.dumps({"wall": wall, "stages": s.stages_executed, "digest": digest, "build": accel.state()}))
+
+
+def compare_builds(args: argparse.Namespace) -> None:
+    """The mission from source and compiled, alternating, each in a fresh process."""
+    if not accel.decide({})[0]:
+        print(f"no current compiled build to compare with ({accel.decide({})[1]})")
+        return
+    runs: dict[str, list[dict]] = {"source": [], "compiled": []}
+    for _ in range(2):
+        for build, pure in (("source", "1"), ("compiled", "0")):
+            out = subprocess.run([sys.executable, __file__, "--duration", str(args.duration),
+                                  "--scheduler", args.scheduler, "--child"],
+                                 env={**os.environ, "COHORTSIM_PURE": pure}, check=True,
+                                 capture_output=True, text=True).stdout
+            runs[build].append(json.loads(out.splitlines()[-1]))
+    best = {b: min(r["wall"] for r in rs) for b, rs in runs.items()}
+    same = len({r["digest"] for rs in runs.values() for r in rs}) == 1
+    stages = runs["source"][0]["stages"]
+    for b in runs:
+        print(f"{b}: {best[b]:.2f} s (best of 2), {stages / best[b]:,.0f} stages/s  [{runs[b][0]['build']}]")
+    print(f"compiled / source wall time: {best['compiled'] / best['source']:.2f} "
+          f"(speed-up {best['source'] / best['compiled']:.2f}x); results identical: {same}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--duration", type=float, default=4200.0)
@@ -104,8 +147,18 @@ def main() -> None:
     ap.add_argument("--rl", action="store_true", help="also time the shipped rl policy against the auction")
     ap.add_argument("--stage-model", action="store_true",
                     help="only compare the callback model with the stage model (wall time, events per stage)")
+    ap.add_argument("--builds", action="store_true",
+                    help="only compare the source with the compiled accelerator (make accel)")
+    ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
     sc = cs.with_changes(cs.load_scenario("paper-3robots"), {"duration_s": args.duration})
+    if args.child:
+        timed_run(sc, args.scheduler)
+        return
+    print(f"build: {accel.state()}")
+    if args.builds:
+        compare_builds(args)
+        return
     if args.stage_model:
         compare_models(sc, args.scheduler)
         return

@@ -9,6 +9,11 @@ The curated API for scripting what-if scenarios::
     print(summary.success("jackal"), summary.to_json())
 """
 
+# first: the compiled hot modules are imported only when their build matches the sources
+from cohortsim.core import accel as _accel
+
+_accel.install()
+
 from cohortsim.api import run
 from cohortsim.config.loading import (
     bundled_devices,

@@ -12,8 +12,13 @@ import pytest
 import yaml
 from hypothesis import Phase, settings
 
-from cohortsim.config.loading import validate_scenario
-from cohortsim.config.scenario import Scenario
+# The suite runs the source, not the compiled accelerator (make accel): it monkeypatches module
+# functions and hands the models stand-in objects, which compiled code would not accept.
+# tests/kernel/test_accel.py runs the goldens compiled. COHORTSIM_PURE=0 overrides.
+os.environ.setdefault("COHORTSIM_PURE", "1")
+
+from cohortsim.config.loading import validate_scenario  # noqa: E402
+from cohortsim.config.scenario import Scenario  # noqa: E402
 
 if "mutmut" in sys.modules:
     # Under mutmut (make mutation): no "explain" phase. Its line tracer, stacked on mutmut's

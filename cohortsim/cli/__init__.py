@@ -36,13 +36,14 @@ app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_
 
 def _version(value: bool) -> None:
     if value:
-        typer.echo(f"cohortsim {__version__}")
+        from cohortsim.core import accel
+        typer.echo(f"cohortsim {__version__}\nbuild: {accel.state()}")  # which code runs: compiled or source
         raise typer.Exit(0)
 
 
 @app.callback()
 def _root(version: Annotated[bool, typer.Option("--version", callback=_version, is_eager=True,
-                                                help="Print the version and exit.")] = False) -> None:
+                                                help="Print the version and the build (compiled or source), and exit.")] = False) -> None:
     """cohortsim: simulate heterogeneous robot fleets sharing DNN perception work."""
 
 

@@ -14,17 +14,12 @@ that survive there are listed, with this reason, in docs/mutation-survivors.md).
 from __future__ import annotations
 
 import functools
-import heapq
 import math
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from cohortsim.models.device import Device
-
-
-def _rank(entry: tuple[float, int, Device]) -> tuple[float, int]:
-    return entry[0], entry[1]
 
 
 class NeighbourGrid:
@@ -64,10 +59,11 @@ class NeighbourGrid:
                         found.append(((x - hx) ** 2 + (y - hy) ** 2, d.index, d))
             # anything in ring r + 1 or beyond is at least r cells away from the host
             if len(found) >= k:
-                kth = heapq.nsmallest(k, found, key=_rank)[-1][0]
-                if kth < (r * self._cell) ** 2:
+                found.sort()  # by squared distance, then fleet index: no two devices tie
+                if found[k - 1][0] < (r * self._cell) ** 2:
                     break
-        return [t[2] for t in heapq.nsmallest(k, found, key=_rank)]
+        found.sort()
+        return [t[2] for t in found[:k]]
 
 
 @functools.cache

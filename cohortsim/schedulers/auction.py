@@ -12,10 +12,11 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
-from cohortsim.protocol.auction import BID_MAX, BID_MIN, Offers
+from cohortsim.protocol.auction import Offers
 from cohortsim.protocol.contract import Scheduler
-from cohortsim.protocol.observation import BidderView, expected_cost_s
+from cohortsim.protocol.observation import BidderView
 from cohortsim.protocol.request import StageRequest
+from cohortsim.schedulers.cost import POINTS_PER_S, cheapest, cost_points
 
 if TYPE_CHECKING:
     from cohortsim.models.compute import Placement
@@ -23,7 +24,7 @@ if TYPE_CHECKING:
     from cohortsim.models.radio import LinkState
     from cohortsim.models.route import Route
 
-POINTS_PER_S = 100.0  # 1 bid point = 10 ms
+__all__ = ["POINTS_PER_S", "AuctionScheduler"]
 
 
 class AuctionScheduler(Scheduler):
@@ -45,6 +46,7 @@ class AuctionScheduler(Scheduler):
         self.offload_penalty_s = offload_penalty_s
         kind = type(self)  # a subclass that overrides the bid goes through the views
         self._plain = (kind.bid is AuctionScheduler.bid and kind.bids is AuctionScheduler.bids
+                       and kind.cost_points is AuctionScheduler.cost_points
                        and kind.choose is Scheduler.choose)
 
     def bid(self, req: StageRequest, v: BidderView) -> float:
@@ -54,40 +56,16 @@ class AuctionScheduler(Scheduler):
     def cost_points(self, req: StageRequest, dev: Device, place: Placement, route: Route,
                     link: LinkState, channel_wait_s: float) -> float:
         """The bid from the bidder's own observation, in points (``bid`` on a BidderView)."""
-        cost = expected_cost_s(dev, place)
-        moves = 0
-        if route.s_per_byte > 0.0 or route.rtt_s > 0.0:
-            cost += 0.5 * route.rtt_s + req.input_bytes * route.s_per_byte
-            moves += 1
-        is_host = dev is req.host
-        if not is_host and req.stage_index == req.chain_length - 1:  # the result goes home too
-            rate = link.rate_bps
-            cost += 0.5 * link.rtt_s + req.output_bytes * 8.0 / (rate if rate > 1.0 else 1.0)
-            moves += 1
-        cost += moves * channel_wait_s  # each transfer queues behind the sensed channel load
-        if not is_host:
-            cost += self.offload_penalty_s
-        # energy-aware: joules of dynamic compute power for this stage, dearer on a low battery
-        battery = dev.battery
-        soc = battery.energy_j / battery.capacity_j  # battery.soc
-        return cost * POINTS_PER_S + self.energy_weight * place.dyn_power_w * place.mean_s / (
-            soc if soc > 0.01 else 0.01)
+        return cost_points(req, dev, place, route, link, channel_wait_s, self.energy_weight,
+                           self.offload_penalty_s)
 
     def bids(self, request: StageRequest, bidders: Sequence[BidderView]) -> list[float]:
         return [self.bid(request, v) for v in bidders]
 
     def decide(self, request: StageRequest, offers: Offers) -> int:
         """The winner straight from the offers: one fused loop, no BidderView built. A subclass
-        that changes ``bid``, ``bids`` or ``choose`` (or a wrapped ``choose``) goes through the
-        views instead, so it sees exactly what it overrides."""
+        that changes ``bid``, ``bids``, ``cost_points`` or ``choose`` (or a wrapped ``choose``)
+        goes through the views instead, so it sees exactly what it overrides."""
         if not self._plain or "choose" in self.__dict__:
             return super().decide(request, offers)
-        busy = offers.channel_wait_s
-        bid = self.cost_points
-        best, best_i = BID_MAX + 1.0, 0
-        for j, (dev, place, route, link) in enumerate(offers.entries):
-            c = bid(request, dev, place, route, link, busy)
-            c = BID_MAX if c != c else BID_MIN if c < BID_MIN else BID_MAX if c > BID_MAX else c  # clip_bid
-            if c < best:
-                best, best_i = c, j
-        return best_i
+        return cheapest(request, offers, self.energy_weight, self.offload_penalty_s)

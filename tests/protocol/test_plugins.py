@@ -101,7 +101,7 @@ def test_the_conformance_check_counts_the_bids(plugin_dir, monkeypatch):
 
 def test_version_and_short_help():
     p = run_cli("--version")
-    assert (p.returncode, p.stdout) == (0, f"cohortsim {cs.__version__}\n")
+    assert (p.returncode, p.stdout) == (0, f"cohortsim {cs.__version__}\nbuild: pure: COHORTSIM_PURE is set\n")
     p = run_cli("run", "-h")
     assert p.returncode == 0 and "--json" in p.stdout and "<bool>" not in p.stdout
 

@@ -97,6 +97,26 @@ def test_a_subclass_that_changes_the_bid_is_decided_by_its_own_bid(world):
     assert inverted.decide(req, offers) == want != cheapest
 
 
+def test_a_subclass_that_changes_cost_points_is_asked_for_every_bid(world):
+    """The fused loop prices with the module's cost function; a subclass that overrides the
+    method instead goes through the views, so its own price decides."""
+    from cohortsim.protocol.auction import winner_index
+
+    class HostPays(AuctionScheduler):  # the host's own bid costs 400 more: offloading wins
+        name = "auction-host-pays"
+
+        def cost_points(self, req, dev, place, route, link, channel_wait_s):  # noqa: ANN001, ANN201
+            extra = 400.0 if dev is req.host else 0.0
+            return super().cost_points(req, dev, place, route, link, channel_wait_s) + extra
+
+    req, offers = _offers(world)
+    plain, host_pays = AuctionScheduler(), HostPays()
+    assert plain._plain and not host_pays._plain
+    want = winner_index([host_pays.bid(req, v) for v in offers.views()])
+    assert offers.entries[want][0] is not req.host
+    assert host_pays.decide(req, offers) == want
+
+
 def test_a_link_faster_than_one_bit_per_second_is_priced_at_its_own_rate(world):
     host, other = world.devices[0], world.devices[1]
     a = AuctionScheduler(energy_weight=0.0)
