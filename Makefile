@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 
 EXTRAS := dev,accel,env,sb3,ray,supersuit,rllib,torchrl,browser,ros
 
-.PHONY: demo accel paper policy policy-turn-taking test test-slow bench mutation mutation-rl planted-faults lint lock clean
+.PHONY: demo accel paper policy policy-turn-taking test test-slow test-compiled bench mutation mutation-rl planted-faults lint lock clean
 
 # Everything comes from constraints.txt, the full lock (`make lock` writes it): pip itself, the
 # build backend (installed first, so the editable build uses the pinned one, not a fresh download),
@@ -50,6 +50,9 @@ test: $(VENV)/.installed $(ACCEL)  ## install, then run the default test suite (
 
 test-slow: $(VENV)/.installed $(ACCEL)  ## the long runs: tutorials, paper-length checks, RL learning, a Ctrl-C
 	$(BIN)/python -m pytest -q -n 2 --dist load -m slow
+
+test-compiled: $(VENV)/.installed $(ACCEL)  ## the default suite on the compiled build, less the tests that hand the models stand-ins
+	COHORTSIM_PURE=0 $(BIN)/python -m pytest -q -n 2 --dist loadfile -m 'not slow and not source_only'
 
 bench: $(VENV)/.installed $(ACCEL)  ## stages per wall second vs a bare SimPy loop; env steps per second
 	$(BIN)/python benchmarks/bench_kernel.py --memory --rl

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pytest
 import yaml
 
 import cohortsim as cs
@@ -21,6 +22,7 @@ def test_generated_fleet_is_valid_and_mixed():
     assert generate_fleet(30, seed=3) == data and generate_fleet(30, seed=4) != data
 
 
+@pytest.mark.source_only
 def test_auctions_call_only_the_nearest_neighbours():
     sc = validate_scenario(generate_fleet(20, seed=1, duration_s=30.0))
     world = cs.World(sc, "auction", seed=0)

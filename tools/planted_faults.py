@@ -183,8 +183,8 @@ FAULTS: tuple[Fault, ...] = (
     Fault("ga-no-elites", "cohortsim/schedulers/evolver.py",
           "elite = pop[order[: ops.elite]]", "elite = pop[order[:0]]",
           "the GA drops its elites", ("tests/schedulers/test_evolver_elitism.py",)),
-    Fault("auction-energy-sign", "cohortsim/schedulers/auction.py",
-          "return cost * POINTS_PER_S + self.energy_weight", "return cost * POINTS_PER_S - self.energy_weight",
+    Fault("auction-energy-sign", "cohortsim/schedulers/cost.py",
+          "return cost * POINTS_PER_S + energy_weight", "return cost * POINTS_PER_S - energy_weight",
           "the auction's energy term rewards a low battery",
           ("tests/schedulers/test_schedulers.py::test_the_auctions_energy_term_makes_a_low_battery_bid_higher",)),
 )

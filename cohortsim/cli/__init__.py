@@ -21,6 +21,7 @@ except ImportError:  # pragma: no cover - depends on the installed typer
     import click.exceptions as click_exc
 
 from cohortsim.config.loading import with_changes
+from cohortsim.core import accel
 from cohortsim.core.errors import ConfigError, one_line
 from cohortsim.core.version import __version__
 from cohortsim.core.workers import Interrupted, check_backend, left_blocked
@@ -36,7 +37,6 @@ app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_
 
 def _version(value: bool) -> None:
     if value:
-        from cohortsim.core import accel
         typer.echo(f"cohortsim {__version__}\nbuild: {accel.state()}")  # which code runs: compiled or source
         raise typer.Exit(0)
 

@@ -83,7 +83,7 @@ class BidderView:
 
     __slots__ = ("device", "request", "placement", "route", "link", "channel_wait_s")
 
-    def __init__(self, device: Device, request: StageRequest, placement: Placement,
+    def __init__(self, device: Device, request: StageRequest, placement: Placement | None,
                  route: Route, link: LinkState, channel_wait_s: float) -> None:
         self.device = device
         self.request = request

@@ -84,6 +84,7 @@ def test_every_accelerated_module_has_a_source_and_the_hot_path_is_listed():
     assert "cohortsim.protocol.contract" not in accel.ACCELERATED
 
 
+@pytest.mark.source_only
 def test_the_suite_runs_the_source():
     import cohortsim.kernel.frames as frames
     assert frames.__file__.endswith(".py")

@@ -23,6 +23,7 @@ def _network() -> tuple[simpy.Environment, Network, _Dev, _Dev]:
     return env, Network(env, CFG, Streams(0), Collector()), _Dev("a", 0.0, 0), _Dev("b", 20.0, 1)
 
 
+@pytest.mark.source_only
 def test_two_transfers_at_once_give_the_hand_worked_integrals():
     """Two transfers of airtime e queued at t = 0: the queue holds 2e for e seconds, then e for e
     seconds, so its integral is 3 e^2; the air is busy 2e; the peak is 2e."""
@@ -51,6 +52,7 @@ def test_two_transfers_at_once_give_the_hand_worked_integrals():
     assert net.channel_sample(env.now)[2] == pytest.approx(2 * e) and net.channel_totals(env.now)[2] == 0.0
 
 
+@pytest.mark.source_only
 def test_an_interrupted_transfer_leaves_the_air_and_the_queue():
     """The second transfer gives up while it waits; only the first one's airtime counts."""
     env, net, a, b = _network()
@@ -78,6 +80,7 @@ def test_an_interrupted_transfer_leaves_the_air_and_the_queue():
     assert net.channel_wait_s == 0.0
 
 
+@pytest.mark.source_only
 def test_poisson_transfers_of_fixed_airtime_match_md1():
     """Poisson arrivals of one fixed transfer: the channel is an M/D/1 queue. On air a share
     rho = lambda D of the time; queued airtime (each transfer's whole airtime, from arrival to its

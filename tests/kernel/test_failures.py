@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 import cohortsim as cs
 from cohortsim.config.loading import validate_scenario
 from cohortsim.core.rng import Streams
@@ -36,6 +38,7 @@ def _three_devices(model: str = "") -> cs.Scenario:
     })
 
 
+@pytest.mark.source_only
 def test_input_is_lost_when_its_holder_crashes_mid_transfer():
     sink = ListSink(TRACE_COLUMNS)
     world = cs.World(_three_devices(), PinEncoderToLaptop(), seed=0, trace=sink)
@@ -164,6 +167,7 @@ def test_a_leaving_device_departs_at_the_instant_its_last_frame_leaves_it():
     assert env.now > 6.35  # it held work when asked to leave: the encoder stage was on it
 
 
+@pytest.mark.source_only
 def test_when_empty_fires_for_work_and_hosted_frames_and_for_every_waiter():
     import simpy
 

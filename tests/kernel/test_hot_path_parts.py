@@ -24,6 +24,7 @@ def _scan(positions, host, hx, hy, k):  # noqa: ANN001, ANN202 - the definition
     return [t[2] for t in heapq.nsmallest(k, up, key=lambda t: (t[0], t[1]))]
 
 
+@pytest.mark.source_only
 @pytest.mark.parametrize("seed", range(6))
 def test_the_grid_finds_exactly_the_nearest_k(seed):
     rng = random.Random(seed)
@@ -39,6 +40,7 @@ def test_the_grid_finds_exactly_the_nearest_k(seed):
             assert grid.nearest(host, hx, hy, k) == _scan(positions, host, hx, hy, k)
 
 
+@pytest.mark.source_only
 @pytest.mark.parametrize("seed", range(4))
 def test_the_grid_is_exact_in_a_dense_crowd_too(seed):
     """150 devices in 10 m x 10 m: cells well under a metre, where a stopping rule written in
@@ -54,6 +56,7 @@ def test_the_grid_is_exact_in_a_dense_crowd_too(seed):
             assert grid.nearest(host, hx, hy, k) == _scan(positions, host, hx, hy, k)
 
 
+@pytest.mark.source_only
 @pytest.mark.parametrize("shape", ["row", "column", "point"])
 def test_a_fleet_without_area_keeps_a_coarse_grid(shape):
     """Devices on one line (or one spot) have a bounding box of zero area. The grid must stay

@@ -75,6 +75,7 @@ class _Dev:
         self.rx += rx
 
 
+@pytest.mark.source_only
 def test_transfer_takes_rtt_half_plus_bytes_over_rate_and_channel_is_shared():
     env = simpy.Environment()
     net = Network(env, CFG, Streams(0), Collector())

@@ -110,6 +110,7 @@ def test_the_expected_cost_spreads_the_backlog_over_the_slots_and_stretches_the_
     assert expected_cost_s(dev, two) == pytest.approx(1.5 + gpu.mean_s * slow, rel=1e-12)
 
 
+@pytest.mark.source_only
 def test_a_callbacks_expected_cost_is_its_executor_line_plus_its_phases():
     """The callback model: what waits in the module's executor line over its threads, plus the
     callback's CPU phases and its stretched kernels; the processor's backlog is not read."""

@@ -11,6 +11,7 @@ import textwrap
 import pytest
 
 import cohortsim as cs
+from cohortsim.core import accel
 from tests.clirun import run_cli
 
 PLUGIN = '''
@@ -101,7 +102,8 @@ def test_the_conformance_check_counts_the_bids(plugin_dir, monkeypatch):
 
 def test_version_and_short_help():
     p = run_cli("--version")
-    assert (p.returncode, p.stdout) == (0, f"cohortsim {cs.__version__}\nbuild: pure: COHORTSIM_PURE is set\n")
+    # the child inherits this process's environment, so it runs the same build
+    assert (p.returncode, p.stdout) == (0, f"cohortsim {cs.__version__}\nbuild: {accel.state()}\n")
     p = run_cli("run", "-h")
     assert p.returncode == 0 and "--json" in p.stdout and "<bool>" not in p.stdout
 
