@@ -62,6 +62,7 @@ def build() -> int:
         return 0
     clean()
     sources = [str(accel.source_path(m).relative_to(ROOT)) for m in accel.ACCELERATED]
+    digest = accel.digest()  # what is compiled: a source edited during the build will not match
     with tempfile.TemporaryDirectory(prefix="cohortsim-accel-") as tmp:
         script = (
             "from setuptools import setup\nfrom mypyc.build import mypycify\n"
@@ -72,10 +73,10 @@ def build() -> int:
         setup.write_text(script)
         print(f"build_accel: compiling {len(sources)} modules with mypyc {mypy.version.__version__} "
               "(about 2 minutes)", flush=True)
-        # from the checkout root: mypyc names the modules by their paths, and --inplace puts
-        # each compiled module beside its source
-        # no fused multiply-add: a*b + c must round twice, as Python's floats do, or a CPU with
-        # FMA (every aarch64, x86 built for it) would move the results in their last digits
+        # From the checkout root: mypyc names the modules by their paths, and --inplace puts
+        # each compiled module beside its source. No fused multiply-add: a*b + c must round
+        # twice, as Python's floats do, or a CPU with FMA (every aarch64, an x86 built for it)
+        # would move the results in their last digits.
         env = {**os.environ, "CFLAGS": f"{os.environ.get('CFLAGS', '')} -ffp-contract=off".strip()}
         done = subprocess.run([sys.executable, str(setup), "-q", "build_ext", "--inplace",
                                "--build-temp", str(Path(tmp) / "temp")], cwd=ROOT, env=env,
@@ -85,7 +86,7 @@ def build() -> int:
         tail = "\n".join(done.stdout.splitlines()[-15:])
         print(f"{tail}\nbuild_accel: the build failed (above); cohortsim runs as pure Python", file=sys.stderr)
         return 1
-    stamp = {"python": accel.python_tag(), "mypy": mypy.version.__version__, "sources": accel.digest()}
+    stamp = {"python": accel.python_tag(), "mypy": mypy.version.__version__, "sources": digest}
     accel.STAMP.write_text(json.dumps(stamp, indent=1) + "\n")
     missing = [m for m in accel.ACCELERATED if not accel._compiled(m)]
     if missing:
