@@ -526,3 +526,65 @@ def reason_for(function: str, diff_lines: list[str]) -> str | None:
         if func == function and (not pattern or re.search(pattern, text)):
             return reason
     return None
+
+# --- calibration/: the last 91 (issue 29) ---
+_FLOAT_IN = ("Its callers hand it float arrays (fit_profile's `_arr` columns, or arrays computed from them): "
+             "numpy keeps them float64 with or without the dtype.")
+_ALWAYS_30 = ("`_need` has refused fewer than 30 samples before this line, so n - 2 is at least 28 and "
+              "the bound is never reached.")
+_HINGE_TOL = ("The bounded search's tolerance: scipy's default (1e-5 dB) for the 1e-4 dB asked for only refines "
+              "the same minimum further; measured on 8 noisy fits of 300 samples, the knee and its interval's ends "
+              "moved by at most 2.4e-5 dB, below the tolerance asked for.")
+_HINGE_BRACKET = ("A bracket one grid step wider on one side of the best grid knee. The fitted knee moves by less "
+                  "than the search's tolerance (at most 3.7e-5 dB over 8 noisy fits of 300 samples); in a bootstrap "
+                  "resample, on the 0.25 dB grid, the wider bracket can settle on another local minimum of that "
+                  "resample's sum of squares (no worse than the best grid knee's), which moved one interval end by 0.1 dB (of an "
+                  "interval 2 dB wide) in those 8. Resampling noise of the same kind as another seed's: neither "
+                  "bracket is a contract, and the interval is a 95 % percentile interval of best fits either way. "
+                  "(The narrower brackets, which miss a knee beside the grid's ends, are killed.)")
+_NO_SAMPLE_KNEE = ("A knee with no sample below it (h all 0) gives the flat model's sum of squares (slope 0, base "
+                   "the mean), which every knee with samples below matches or beats: argmin picks it only at a tie "
+                   "where no knee fits any rise, and then the fit is refused for not rising (a resample like that "
+                   "has no knee to speak of either way).")
+RULES += [
+    ("cohortsim.calibration.fits.rtt", r"np\.asarray\((rssi_dbm|rtt_s), (dtype=None|)\)", _FLOAT_IN),
+    ("cohortsim.calibration.fits.path_loss", r"np\.asarray\((distance_m|rssi_dbm), (dtype=None|)\)", _FLOAT_IN),
+    ("cohortsim.calibration.fits.line", r"np\.asarray\([xy], (dtype=None|)\)", _FLOAT_IN),
+    ("cohortsim.calibration.fit_profile._arr", r"np\.asarray\(col, (dtype=None|)\)",
+     "Every numeric column of a `Tables` holds Python floats (the readers cast each cell with float(), an "
+     "empty one to NaN): numpy makes float64 of them with or without the dtype."),
+    ("cohortsim.calibration.fits.rtt", r"default_rng\(1\)",
+     "Which seed is a choice, not a contract: the bootstrap is reproducible with either (tested), and the "
+     "two give intervals that differ only by resampling noise, both 95 % percentile intervals."),
+    ("cohortsim.calibration.fits.rtt", r"rise <= max\(1e-6",
+     "Equality of the fitted rise (slope x dB) with 1e-6 s or a hundredth of the fitted base: two "
+     "continuous fitted numbers that no recording makes equal to the last bit."),
+    ("cohortsim.calibration.fits.rtt", r"if \(sst > 0\) or True else|if sst >= 0 else|if sst > 0 else 2\.0",
+     "Unreachable: an RTT that never varies (sst 0) has no rise either (its slope is 0, or a rounding "
+     "of 1e-17), and the rise check has refused it before the R² is computed."),
+    ("cohortsim.calibration.fits._hinge", r"np\.any\(rssi <= k\)|\(np\.any\(rssi < k\)\) or True", _NO_SAMPLE_KNEE),
+    ("cohortsim.calibration.fits._hinge", r"max\(j - 2, 0\)|min\(j \+ 2, len", _HINGE_BRACKET),
+    ("cohortsim.calibration.fits._hinge", r"(?m)options=None\)|^\+\s+\)$", _HINGE_TOL),
+    ("cohortsim.calibration.fits._hinge", r'method=None|method="BOUNDED"|bounds=\(lo, hi\), options=',
+     "scipy's minimize_scalar takes method \"bounded\" when bounds are given and no method, and reads the "
+     "method's name case-insensitively: the same search."),
+    ("cohortsim.calibration.fits._hinge", r"if hi >= lo|knee = None|knee = float\(None\)",
+     "The grid has at least 4 knees (a span of at least 1 dB in steps of 0.05, or of 0.25 in the bootstrap), "
+     "so the best knee always has a distinct neighbour: `hi > lo` always holds and the `else` is never taken."),
+    ("cohortsim.calibration.fits._hinge", r"res\.fun < sse\[j\]",
+     "At a tie the refined knee and the grid's fit the samples exactly as well (the same sum of squares): "
+     "the samples cannot tell the two knees apart."),
+    ("cohortsim.calibration.fits._hinge_at", r"\(h \+ hm\)|\(rtt \+ ym\)",
+     "Σ(rtt - mean) and Σ(h - mean) are 0, so the mutant adds 2 hm Σ(rtt - mean) or 2 ym Σ(h - mean): only "
+     "rounding, 1e-14 of the slope for RSSI in dBm and RTT in seconds. (The same mutants of `line`, which "
+     "takes any offset, are killed by a line 1e6 from the origin.)"),
+    ("cohortsim.calibration.fits.path_loss", r'line\(x, r, (None|what), ("distance"|None|"XXdistanceXX"|"DISTANCE")',
+     "The labels of `line`'s refusals, which never come here: path_loss has already refused fewer than 30 "
+     "samples and a distance that hardly varies (10 log10(d / d0) is strictly increasing, so x varies)."),
+    ("cohortsim.calibration.fits.path_loss", r"max\(len\(x\) - 2, 2\)", _ALWAYS_30),
+    ("cohortsim.calibration.fits.line", r"max\(n - 2, 2\)|n >= 3 and sse|n > 4 and sse", _ALWAYS_30),
+    ("cohortsim.calibration.fits.line", r"x\[1\]:g",
+     "Reached only when x never varies: every sample equals the first, so x[1] prints as x[0]."),
+    ("cohortsim.calibration.fits.line", r"if rho >= 0",
+     "At rho = 0, n (1 - 0) / (1 + 0) is n: the same sample size."),
+]

@@ -5,6 +5,7 @@ first for a mutant of ``cohortsim.calibration``."""
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -219,8 +220,13 @@ def test_the_hinge_at_one_knee_by_hand():
     assert (sse, base, slope) == pytest.approx((1 / 35000, 1 / 140, 1 / 700), rel=1e-9)
     # an RTT that falls as the signal weakens: the slope is held at 0, the base is the mean
     assert fits._hinge_at(rssi, np.array([0.01, 0.02, 0.03]), -55.0) == pytest.approx((2e-4, 0.02, 0.0), rel=1e-9)
-    # a knee below every sample: h is all 0, no slope
-    assert fits._hinge_at(rssi, np.array([0.01, 0.02, 0.03]), -80.0) == pytest.approx((2e-4, 0.02, 0.0), rel=1e-9)
+    # a knee below every sample: h is all 0, no slope (and no 0 / 0 on the way to it)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert fits._hinge_at(rssi, np.array([0.01, 0.02, 0.03]), -80.0) == pytest.approx((2e-4, 0.02, 0.0), rel=1e-9)
+    # a knee half a dB above the weakest: h = 0.5, 0.3, 0 (a sum of squares of 0.127 dB²), slope 10 ms/dB
+    sse, base, slope = fits._hinge_at(np.array([-60.0, -59.8, -50.0]), np.array([0.009, 0.007, 0.004]), -59.5)
+    assert sse == pytest.approx(0.0, abs=1e-20) and (base, slope) == pytest.approx((0.004, 0.01), rel=1e-9)
 
 
 def test_the_rtt_hinge_is_found_exactly_without_noise_and_its_bootstrap_is_seeded(monkeypatch):
@@ -326,3 +332,139 @@ def test_a_battery_fit_that_explains_little_is_flagged():
     soc = 0.9 - t * 1e-6 + 1e-3 * np.sin(t * 1.7)  # the fall is lost in the noise
     f = fits.battery(t, soc, np.full(60, 360.0))
     assert f.gof < 0.5 and f.poor and f.warning == f"battery: poor fit (R² {f.gof:.3f} < 0.5)"
+
+
+def test_a_line_far_from_the_origin_is_still_scipys_least_squares():
+    # stamps of a million seconds against readings near 1e8: the sums are taken about the means,
+    # so the offsets cost no digits (a sum about the wrong centre is off by 1e-9 to 5 %)
+    x, y = 1e6 + X, 1e8 + 2.0 * X + WIGGLE
+    ln, ref = fits.line(x, y, "w", "x"), stats.linregress(x, y)
+    assert ln.b == pytest.approx(ref.slope, rel=1e-12) and ln.a == pytest.approx(ref.intercept, rel=1e-12)
+
+
+def test_the_path_loss_fit_is_judged_by_its_r2_and_flagged_below_one_half():
+    d = np.tile([10.0, 10.0, 100.0, 100.0], 10)  # 10 log10(d / 1 m) = 10 and 20 dB, exactly
+    f = fits.path_loss(d, np.tile([-60.0, -61.0, -61.0, -62.0], 10), 22.0, 1.0)  # residuals -+0.5: sse 10 of sst 20
+    assert f.gof_name == "R²" and f.gof == 0.5 and not f.poor and f.warning is None
+    assert f["exponent"].value == pytest.approx(0.1, rel=1e-12)
+    assert f["reference_loss_db"].value == pytest.approx(22.0 + 59.5, rel=1e-12)
+    poor = fits.path_loss(d, np.tile([-60.0, -70.0, -62.0, -70.0], 10), 22.0, 1.0)  # R² 10 / 830
+    assert poor.gof == pytest.approx(1 / 83, rel=1e-9) and poor.poor
+    assert poor.warning == "path loss: poor fit (R² 0.012 < 0.5)"
+
+
+def test_a_path_loss_without_shadowing_and_one_whose_distance_spans_exactly_a_tenth():
+    d = np.tile([10.0, 100.0], 20)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no residuals to correlate: no 0 / 0 on the way
+        f = fits.path_loss(d, np.where(d == 10.0, -60.0, -80.0), 22.0, 1.0)
+    assert [(e.low, e.value, e.high) for e in f.estimates] == [(2.0, 2.0, 2.0), (62.0, 62.0, 62.0), (0.0, 0.0, 0.0)]
+    assert f.gof == 1.0
+    near = np.tile([19.0, 21.0], 20)  # spans 2 m at a mean of 20 m: exactly a tenth is enough
+    fits.path_loss(near, np.where(near == 19.0, -60.0, -61.5) + np.tile([0.0, 0.0, 0.5, 0.5], 10), 22.0, 1.0)
+
+
+def test_shadowing_that_follows_itself_leaves_three_samples_worth_and_one_degree_of_freedom():
+    d = 2.0 + np.arange(60.0)
+    rssi = 22.0 - (40.0 + 30.0 * np.log10(d)) - 3.0 * np.sin(np.arange(60) * 0.05)  # one slow swing
+    f = fits.path_loss(d, rssi, 22.0, 1.0)
+    ln = fits.line(10 * np.log10(d), rssi, "path loss", "distance", correlated=True)
+    assert ln.n_eff == 3.0  # n (1 - rho) / (1 + rho) is below 3: held at 3, so t and chi-square have 1 dof
+    e, sig = f["exponent"], f["sigma_db"]
+    t1 = 12.706204736174698  # t's 97.5 % point at 1 degree of freedom
+    assert _t(1) == pytest.approx(t1, rel=1e-12)
+    assert (e.low, e.high) == pytest.approx((-ln.b - t1 * ln.se_b, -ln.b + t1 * ln.se_b), rel=1e-12)
+    assert (sig.low, sig.high) == pytest.approx((sig.value / math.sqrt(stats.chi2.ppf(0.975, 1)),
+                                                 sig.value / math.sqrt(stats.chi2.ppf(0.025, 1))), rel=1e-12)
+
+
+# two RSSI values 1 dB apart (the 2nd and 98th percentiles exactly), RTTs of 1 and 2 / 256 s at
+# -61 dBm and 0 and 1 / 256 s at -60 dBm: any knee between the two fits them as two means
+TWO_R = np.repeat([-61.0, -60.0], 20)
+TWO_Y = np.concatenate([np.tile([1.0, 2.0], 10), np.tile([0.0, 1.0], 10)]) / 256
+
+
+def test_an_rtt_spread_of_exactly_1_db_places_a_knee_and_r2_one_half_is_not_poor():
+    f = fits.rtt(TWO_R, TWO_Y)
+    base, knee, slope = (f[n].value for n in ("base_s", "knee_dbm", "slope_s_per_db"))
+    assert -61.0 < knee < -60.0
+    assert base == pytest.approx(0.5 / 256, rel=1e-12) and base + slope * (knee + 61.0) == pytest.approx(1.5 / 256, rel=1e-9)
+    assert f.gof_name == "R²" and f.gof == 0.5 and not f.poor and f.warning is None  # residuals -+0.5/256: sse 10 of 20
+
+
+def test_the_rtt_spread_is_the_2nd_to_98th_percentile_so_one_stray_sample_is_not_spread():
+    r = np.concatenate([np.linspace(-60.0, -59.5, 99), [-40.0]])
+    with pytest.raises(FitError) as err:
+        fits.rtt(r, np.full(100, 0.004))
+    # 1.98 to 97.02 steps of 0.5/98 dB: 0.485 dB (the 99th percentile would reach 0.685 towards -40)
+    assert str(err.value) == "rtt: RSSI spans only 0.48 dB, too little to place a knee"
+
+
+def test_the_rtt_must_rise_by_a_hundredth_of_its_base_from_the_knee_to_the_weakest_sample(monkeypatch):
+    monkeypatch.setattr(fits, "BOOTSTRAP", 10)  # the intervals are not looked at
+    r = np.linspace(-80.0, -40.0, 201)
+    rises = 0.004 + 4e-6 * np.maximum(0.0, -60.0 - r)  # 20 dB below the knee: 8e-5 s, 2 % of the base
+    assert fits.rtt(r, rises)["knee_dbm"].value == pytest.approx(-60.0, abs=2e-4)
+    msg = ("rtt: the RTT does not rise as the RSSI falls (RSSI -80.0 to -40.0 dBm): the knee is below every sample; "
+           "a recording that reaches weaker signal is needed")
+    with pytest.raises(FitError) as err:
+        fits.rtt(r, 0.004 + 1e-6 * np.maximum(0.0, -60.0 - r))  # 2e-5 s: half a hundredth
+    assert str(err.value) == msg
+    with pytest.raises(FitError) as err:  # a knee 0.9 dB above the weakest: 0.9 x 4.2e-5 s < 4e-5 s
+        fits.rtt(r, 0.004 + 4.2e-5 * np.maximum(0.0, -79.1 - r))
+    assert str(err.value) == msg
+
+
+def test_a_knee_at_either_end_of_the_grid_is_refined_between_its_neighbours(monkeypatch):
+    monkeypatch.setattr(fits, "BOOTSTRAP", 10)
+    r = np.linspace(-80.0, -40.0, 601)  # knees every 0.05 dB from -79.2 (2nd percentile) to -40.8
+    for knee in (-79.18, -40.82):  # off the grid, beside its first and its last knee
+        f = fits.rtt(r, 0.004 + 0.002 * np.maximum(0.0, knee - r))
+        assert f["knee_dbm"].value == pytest.approx(knee, abs=2e-4), knee
+
+
+def test_with_whole_dbm_readings_the_samples_at_the_knee_are_not_below_it():
+    # radios report whole dBm: here the knee is exactly -70 dBm, the 2nd percentile, where 5 samples sit
+    rest = np.repeat(np.arange(-69.0, -39.0), 15)
+    r = np.concatenate([np.arange(-79.0, -70.0), [-70.0] * 5, rest])  # 9 below -70
+    with pytest.raises(FitError) as err:
+        fits.rtt(r, 0.004 + 0.002 * np.maximum(0.0, -70.0 - r))
+    assert str(err.value) == "rtt: only 9 samples below the knee; the slope cannot be fitted"
+
+
+def test_the_rtt_intervals_are_the_2_5th_to_97_5th_percentiles_of_resamples_of_every_sample(monkeypatch):
+    monkeypatch.setattr(fits, "BOOTSTRAP", 40)
+    r = np.linspace(-80.0, -40.0, 81)
+    y = 0.004 + 0.0005 * np.maximum(0.0, -60.0 - r) + 0.001 * np.sin(np.arange(81) * 1.7)
+    calls = []
+    hinge = fits._hinge
+
+    def spy(rssi, rtt, knees):  # noqa: ANN001, ANN202
+        calls.append((rssi, rtt, hinge(rssi, rtt, knees)))
+        return calls[-1][2]
+
+    monkeypatch.setattr(fits, "_hinge", spy)
+    f = fits.rtt(r, y)
+    assert len(calls) == 41 and all(len(c[0]) == 81 for c in calls)
+    drawn = np.concatenate([c[0] for c in calls[1:]])
+    assert set(drawn.tolist()) == set(r.tolist())  # with replacement, from all 81 (the first too)
+    pairs = {(a, b) for c in calls[1:] for a, b in zip(c[0].tolist(), c[1].tolist(), strict=True)}
+    assert pairs <= set(zip(r.tolist(), y.tolist(), strict=True))  # each RSSI with its own RTT
+    boot = np.array([c[2][1:] for c in calls[1:]])  # knee, base, slope of each resample
+    lo, hi = np.percentile(boot, 2.5, axis=0), np.percentile(boot, 97.5, axis=0)
+    for e, col in ((f["knee_dbm"], 0), (f["base_s"], 1), (f["slope_s_per_db"], 2)):
+        assert lo[col] < e.value < hi[col], e  # the estimate inside: the ends are the percentiles themselves
+        assert (e.low, e.high) == (lo[col], hi[col]), e
+
+
+def test_the_rtt_r2_by_hand_and_no_warning_on_the_way(monkeypatch):
+    monkeypatch.setattr(fits, "BOOTSTRAP", 10)
+    r = np.linspace(-80.0, -40.0, 81)
+    y = 0.004 + 0.0005 * np.maximum(0.0, -60.0 - r) + 0.001 * np.sin(np.arange(81) * 1.7)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the bounded search's options are all known to scipy
+        f = fits.rtt(r, y)
+    base, knee, slope = (f[n].value for n in ("base_s", "knee_dbm", "slope_s_per_db"))
+    sse = float(((y - base - slope * np.maximum(0.0, knee - r)) ** 2).sum())
+    assert f.gof == pytest.approx(1 - sse / float(((y - y.mean()) ** 2).sum()), rel=1e-12)
+    assert 0.5 < f.gof < 0.99

@@ -324,3 +324,73 @@ def test_the_power_and_platform_fits_name_the_topics_they_miss_and_a_still_devic
     assert cal.profile.power.motion_w_per_mps == base.power.motion_w_per_mps
     compute = a["cpu_w"] + a["gpu_w"] + 3.0
     assert cal.profile.power.platform_base_w == pytest.approx(float((a["watts"] - compute).mean()), rel=1e-9)
+
+
+def test_a_fitted_profile_or_network_that_does_not_validate_is_named_so(hand_fit):
+    import numpy as np
+
+    calibrate, base, net = hand_fit
+    tables, a = _recording()
+    d = tables.data["diagnostics"]
+    d["cpu_power_w"] = list(10.0 + 20_000.0 * a["cpu_u"] + np.sin(a["t"] * 1.7))  # a 20 kW rail
+    d["compute_power_w"] = list(np.array(d["cpu_power_w"]) + a["gpu_w"] + 3.0)
+    with pytest.raises(ConfigError) as err:
+        calibrate([tables], "d", base, net, name="x", keep=("service", "platform", "battery", "radio"))
+    assert str(err.value).startswith("the profile fitted for d: power.cpu_peak_w: must be <= 10000 (got 200")
+    tables, a = _recording()
+    tables.data["odom"]["x_m"] = list(62.0 - a["dist"])  # the signal weakens as the device comes closer
+    with pytest.raises(ConfigError) as err:
+        calibrate([tables], "d", base, net, name="x", keep=("service", "power", "platform", "battery"))
+    assert str(err.value).startswith("the fitted network settings are not valid: ") and "exponent" in str(err.value)
+
+
+def test_a_callback_profile_kept_by_hand_is_kept_once():
+    import cohortsim as cs
+    from cohortsim.calibration.fit_profile import calibrate
+    from cohortsim.config.loading import load_device
+
+    base = load_device("husky")
+    assert base.compute.callbacks
+    cal = calibrate([_recording()[0]], "d", base, cs.load_scenario("fault-sprint").network, name="x", keep=PARTS)
+    assert cal.kept == [f"{p}: kept from the base profile (--keep)" for p in PARTS] and not cal.fits
+
+
+def test_the_platform_is_fitted_from_the_recordings_with_battery_messages_and_held_at_zero_not_one(hand_fit):
+    import numpy as np
+
+    from cohortsim.calibration import fits
+
+    calibrate, base, net = hand_fit
+    others = ("service", "power", "battery", "radio")
+    empty, _ = _recording()
+    empty.data["battery"] = {c: [] for c in empty.data["battery"]}
+    small, a = _recording()  # a platform of 0.5 W + 0.25 W per m/s
+    compute = a["cpu_w"] + a["gpu_w"] + 3.0
+    platform = 0.5 + 0.25 * a["speed"] + 0.01 * np.cos(a["t"] * 2.3)
+    small.data["battery"]["current_a"] = list(-(platform + compute) / 24.0)
+    cal = calibrate([empty, small], "d", base, net, name="x", keep=others)  # the first has none
+    ref = fits.platform(a["speed"], platform)
+    assert [f.what for f in cal.fits] == ["power platform"] and cal.fits[0].n == 60
+    pw = cal.profile.power
+    assert (pw.platform_base_w, pw.motion_w_per_mps) == pytest.approx(
+        (ref["platform_base_w"].value, ref["motion_w_per_mps"].value), rel=1e-9)
+    assert pw.platform_base_w == pytest.approx(0.5, abs=0.01) and pw.motion_w_per_mps == pytest.approx(0.25, abs=0.01)
+    # fitted below 0 (a platform that seems to give power back): held at 0, and so is a still one's mean
+    small.data["battery"]["current_a"] = list(-(-2.0 - 0.5 * a["speed"] + compute) / 24.0)
+    pw = calibrate([small], "d", base, net, name="x", keep=others).profile.power
+    assert (pw.platform_base_w, pw.motion_w_per_mps) == (0.0, 0.0)
+    small.data["odom"]["speed_mps"] = [0.0] * 60
+    for watts, held in ((0.4, 0.4), (-0.4, 0.0)):
+        small.data["battery"]["current_a"] = list(-(watts + 0.01 * np.cos(a["t"]) + compute) / 24.0)
+        cal = calibrate([small], "d", base, net, name="x", keep=others)
+        assert cal.kept[-1] == "motion_w_per_mps: the device never moved, kept from the base profile"
+        assert cal.profile.power.platform_base_w == pytest.approx(held, abs=0.01)
+
+
+def test_each_recording_of_the_battery_has_its_own_starting_charge(hand_fit):
+    calibrate, base, net = hand_fit
+    full, _ = _recording()
+    half, a = _recording()
+    half.data["battery"]["soc"] = list(a["soc"] - 0.4)  # the same drain from 0.5
+    cal = calibrate([full, half], "d", base, net, name="x", keep=("service", "power", "platform", "radio"))
+    assert cal.profile.battery.capacity_wh == pytest.approx(100.0, rel=1e-6) and cal.fits[0].n == 120
