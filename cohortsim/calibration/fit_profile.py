@@ -22,13 +22,14 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from pydantic import ValidationError
 
 from cohortsim.calibration import fits
 from cohortsim.calibration.fits import Fit, FitError
 from cohortsim.config.device import DeviceProfile
 from cohortsim.config.loading import validate_device
 from cohortsim.config.scenario import Network
-from cohortsim.core.errors import ConfigError
+from cohortsim.core.errors import ConfigError, format_validation_error
 from cohortsim.formats.tables import DIAGNOSTICS_TOPIC, STAGE_TOPIC, Tables, topic
 
 PARTS = ("service", "power", "platform", "battery", "radio")
@@ -122,8 +123,9 @@ def calibrate(recordings: list[Tables], device: str, base: DeviceProfile, networ
     profile = validate_device(data, source=f"the profile fitted for {device}")
     try:
         fitted_net = Network.model_validate(net)
-    except ValueError as exc:
-        raise ConfigError([f"the fitted network settings are not valid: {exc}"]) from None
+    except ValidationError as exc:
+        raise ConfigError(format_validation_error(exc, net, Network),
+                          source="the fitted network settings are not valid") from None
     return Calibration(device, profile, fitted_net, done, kept)
 
 

@@ -3,6 +3,8 @@ and the lines that name a missing topic or device."""
 
 from __future__ import annotations
 
+import re
+
 import pytest
 
 pytest.importorskip("scipy")
@@ -341,7 +343,9 @@ def test_a_fitted_profile_or_network_that_does_not_validate_is_named_so(hand_fit
     tables.data["odom"]["x_m"] = list(62.0 - a["dist"])  # the signal weakens as the device comes closer
     with pytest.raises(ConfigError) as err:
         calibrate([tables], "d", base, net, name="x", keep=("service", "power", "platform", "battery"))
-    assert str(err.value).startswith("the fitted network settings are not valid: ") and "exponent" in str(err.value)
+    # one line naming the field, as for the profile (not pydantic's report with its links)
+    assert re.fullmatch(r"the fitted network settings are not valid: path_loss\.exponent: must be > 0 \(got -2\.2\d+\)",
+                        str(err.value)), str(err.value)
 
 
 def test_a_callback_profile_kept_by_hand_is_kept_once():
