@@ -79,6 +79,7 @@ def test_power_and_platform_intervals_are_t_intervals_of_the_line():
     assert peak.value == pytest.approx(ref.intercept + ref.slope, abs=1e-12)
     assert (peak.low, peak.high) == pytest.approx((peak.value - t * se_peak, peak.value + t * se_peak), rel=1e-9)
     assert list(f.data) == ["x", "y", "fit"] and f.data["fit"] == pytest.approx([ref.intercept, ref.slope])
+    assert f.data["x"].tolist() == X.tolist() and f.data["y"].tolist() == y.tolist()  # the figure's samples
     g = fits.platform(X, y)
     assert g.what == "power platform" and g.n == 40
     base, k = g["platform_base_w"], g["motion_w_per_mps"]
@@ -200,6 +201,7 @@ def test_path_loss_is_a_line_in_log_distance_with_shrunk_dof_for_the_shadowing()
     assert (sig.low, sig.high) == pytest.approx((sigma * math.sqrt(dof / stats.chi2.ppf(0.975, dof)),
                                                  sigma * math.sqrt(dof / stats.chi2.ppf(0.025, dof))), rel=1e-9)
     assert f.data["x"].tolist() == d[keep].tolist() and f.data["d0"].tolist() == [1.0]
+    assert f.data["y"].tolist() == rssi[keep].tolist()
     assert f.data["fit"] == pytest.approx([ln.a, ln.b])
     assert fits.path_loss(d * 2, rssi, 25.0, 2.0)["reference_loss_db"].value == pytest.approx(25.0 - ln.a, rel=1e-12)
     with pytest.raises(FitError) as err:
@@ -241,6 +243,7 @@ def test_the_rtt_hinge_is_found_exactly_without_noise_and_its_bootstrap_is_seede
     for e, width in ((base, 1e-8), (knee, 1e-3), (slope, 1e-8)):
         assert e.low <= e.value <= e.high and e.high - e.low < width, e
     assert f.data["fit"] == pytest.approx([0.004, -60.0, 0.002], rel=1e-6) and f.data["x"].tolist() == r.tolist()
+    assert f.data["y"].tolist() == y.tolist()
     monkeypatch.setattr(fits, "BOOTSTRAP", 10)  # the rest needs no 200 resamples
     a, b = fits.rtt(r, y), fits.rtt(r, y)
     assert [(e.low, e.high) for e in a.estimates] == [(e.low, e.high) for e in b.estimates]  # seeded
@@ -280,7 +283,8 @@ def test_r2_of_exactly_one_half_is_not_poor_and_each_line_fit_names_its_input():
         assert f.gof_name == "R²" and f.gof == 0.5 and not f.poor and f.warning is None, f.what
     g = fits.platform(X, 50.0 + 20.0 * X + WIGGLE)
     assert g.gof_name == "R²" and not g.poor and list(g.data) == ["x", "y", "fit"]
-    assert g.data["x"].tolist() == X.tolist()
+    assert g.data["x"].tolist() == X.tolist() and g.data["y"].tolist() == (50.0 + 20.0 * X + WIGGLE).tolist()
+    assert g.data["fit"] == pytest.approx([g["platform_base_w"].value, g["motion_w_per_mps"].value], rel=1e-12)
     poor = fits.platform(X, np.where(np.arange(40) % 2 == 0, 0.0, 10.0) + X)
     assert poor.poor and poor.warning == f"power platform: poor fit (R² {poor.gof:.3f} < 0.5)"
     with pytest.raises(FitError) as err:

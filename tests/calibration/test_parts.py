@@ -398,3 +398,45 @@ def test_each_recording_of_the_battery_has_its_own_starting_charge(hand_fit):
     half.data["battery"]["soc"] = list(a["soc"] - 0.4)  # the same drain from 0.5
     cal = calibrate([full, half], "d", base, net, name="x", keep=("service", "power", "platform", "radio"))
     assert cal.profile.battery.capacity_wh == pytest.approx(100.0, rel=1e-6) and cal.fits[0].n == 120
+
+
+def test_a_callback_profile_keeps_its_service_times_and_says_why():
+    import cohortsim as cs
+    from cohortsim.calibration.fit_profile import calibrate
+    from cohortsim.config.loading import load_device
+
+    base = load_device("husky")  # stages as ROS 2 callbacks (a single-threaded executor)
+    tables, _ = _recording()
+    cal = calibrate([tables], "d", base, cs.load_scenario("fault-sprint").network, name="x",
+                    keep=("power", "platform", "battery", "radio"))
+    assert cal.kept[-1] == ("service: kept from the base profile (husky runs stages as ROS 2 callbacks, and a "
+                            "recorded stage time is a whole callback, which this fit does not split into phases)")
+    assert not cal.fits and cal.profile.stages == base.stages
+
+
+def test_an_unknown_device_is_told_every_device_recorded_and_a_missing_battery_topic_its_part(hand_fit):
+    calibrate, base, net = hand_fit
+    tables, _ = _recording()
+    _stage(tables, 0.0, "start", 1, device="e", host="e")
+    with pytest.raises(ConfigError) as err:
+        calibrate([tables], "zz", base, net, name="x")
+    assert str(err.value) == "hand.mcap: no records of device 'zz' (it has d, e; choose one with --device)"
+    tables, _ = _recording()
+    tables.data["battery"] = {c: [] for c in tables.data["battery"]}
+    with pytest.raises(ConfigError) as err:
+        calibrate([tables], "d", base, net, name="x", keep=("service", "power", "platform", "radio"))
+    assert str(err.value) == ("hand.mcap: no /d/battery messages for d (needed for the battery fit; --keep battery "
+                              "keeps the base profile's)")
+
+
+def test_the_distance_is_measured_from_wherever_the_access_point_stands(hand_fit):
+    calibrate, base, net = hand_fit
+    others = ("service", "power", "platform", "battery")
+    at_origin = calibrate([_recording()[0]], "d", base, net, name="x", keep=others).network.path_loss
+    moved, _ = _recording()
+    moved.data["access_point"] = {"x_m": [5.0], "y_m": [-3.0]}  # the access point and the path shifted alike
+    moved.data["odom"]["x_m"] = [x + 5.0 for x in moved.data["odom"]["x_m"]]
+    moved.data["odom"]["y_m"] = [y - 3.0 for y in moved.data["odom"]["y_m"]]
+    got = calibrate([moved], "d", base, net, name="x", keep=others).network.path_loss
+    assert (got.exponent, got.reference_loss_db) == pytest.approx((at_origin.exponent, at_origin.reference_loss_db),
+                                                                  rel=1e-9)

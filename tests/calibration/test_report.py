@@ -173,3 +173,22 @@ def test_the_figures_are_saved_at_110_dpi_and_a_failed_write_leaves_nothing_besi
     with pytest.raises(OSError, match="disk full"):
         report.write(cal, tmp_path / "e.yaml", None, ["a"], {}, "husky")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["d.calibration", "d.yaml"]  # no temporary, no e.yaml
+
+
+def test_write_fills_the_base_column_from_the_base_profile(tmp_path, monkeypatch):
+    import json
+
+    import cohortsim as cs
+    from cohortsim.calibration import figures
+    from cohortsim.calibration.fit_profile import Calibration
+    from cohortsim.config.loading import load_device
+
+    monkeypatch.setattr(figures, "calibration_figures", lambda fits: {})  # the figures are another test's
+    base = load_device("stage/husky")
+    bat = Fit("battery", [Estimate("capacity_wh", 100.0, 90.0, 110.0, "Wh")], 60, "R²", 0.99, False)
+    cal = Calibration("d", base, cs.load_scenario("fault-sprint").network, [bat], [])
+    _, folder = report.write(cal, tmp_path / "d.yaml", None, ["a"], {"battery": {"capacity_wh": 270.0}}, "husky")
+    row = json.loads((folder / "calibration.json").read_text())["fits"][0]
+    assert (row["field"], row["value"], row["base"]) == ("battery.capacity_wh", 100.0, 270.0)
+    assert "| battery | `battery.capacity_wh` | 100 Wh | [90, 110] | 60 | R² 0.990 | 270 |" in (
+        (folder / "report.md").read_text().splitlines())
