@@ -588,3 +588,11 @@ RULES += [
     ("cohortsim.calibration.fits.line", r"if rho >= 0",
      "At rho = 0, n (1 - 0) / (1 + 0) is n: the same sample size."),
 ]
+RULES += [
+    ("cohortsim.calibration.fit_profile.calibrate",
+     r"format_validation_error\(exc, (None, Network|net, None|Network|net, )\),",
+     "The data only makes paths exact through lists of members with ids and union tags, which the network "
+     "settings have none of (a class in its place reads as no data); the model only adds a \"did you mean\" to "
+     "an unknown key, and the fitted settings are the base network's own dump with known keys updated: the "
+     "same lines either way."),
+]
