@@ -96,6 +96,8 @@ def lognormal(samples: np.ndarray, what: str) -> Fit:
     n = len(x)
     m, s2 = float(logs.mean()), float(logs.var())  # the MLE (ddof 0)
     s2u = float(logs.var(ddof=1))
+    if float(np.ptp(logs)) == 0.0:  # all equal: a variance above 0 would be the mean's rounding, not spread
+        m, s2, s2u = float(logs[0]), 0.0, 0.0
     mean = math.exp(m + s2 / 2)
     half = 1.959964 * math.sqrt(s2u / n + s2u**2 / (2 * (n - 1)))  # Cox
     lo_s2 = (n - 1) * s2u / stats.chi2.ppf(0.975, n - 1)

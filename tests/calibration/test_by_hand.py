@@ -164,9 +164,10 @@ def test_the_lognormal_fit_and_its_cox_and_chi_square_intervals_by_hand():
     assert f.gof == pytest.approx(ks, rel=1e-9) and f.poor == (ks > 0.1) and f.poor  # two points are no bell
     assert f.data["samples"].tolist() == x.tolist()
     assert f.data["mu"] == pytest.approx([mu]) and f.data["sigma"] == pytest.approx([s])
-    same = fits.lognormal(np.full(30, 0.1), "s")  # no spread: no KS distance to measure
-    assert same.gof == 0.0 and same["cv"].value == 0.0 and same["mean_s"].value == pytest.approx(0.1, rel=1e-12)
-    assert not same.poor
+    for v in (0.1, 0.02):  # no spread: no KS distance to measure (log(0.02) x 30 / 30 is not log(0.02) to the bit)
+        same = fits.lognormal(np.full(30, v), "s")
+        assert same.gof == 0.0 and same["cv"].value == 0.0 and same["mean_s"].value == pytest.approx(v, rel=1e-12)
+        assert not same.poor and (same["cv"].low, same["cv"].high) == (0.0, 0.0), v
     with pytest.raises(FitError) as err:
         fits.lognormal(np.concatenate([x[:29], [-0.5]]), "service b on the cpu")
     assert str(err.value) == "service b on the cpu: service times must be > 0 (got -0.5 s)"
