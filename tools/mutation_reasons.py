@@ -596,3 +596,23 @@ RULES += [
      "an unknown key, and the fitted settings are the base network's own dump with known keys updated: the "
      "same lines either way."),
 ]
+
+# --- calibration/figures.py (run on its own, issue 29) ---
+_HEX_CASE = "matplotlib reads a hex colour case-insensitively: the same colour."
+RULES += [
+    ("cohortsim.calibration.figures.service_figure", r"lw=None, label|color=\"#08519c\", label=",
+     "matplotlib's default line width (rcParams lines.linewidth, which cohortsim never sets) is 1.5: the same "
+     "line (the test reads 1.5)."),
+    ("cohortsim.calibration.figures.service_figure", r"subplots\(rows, cols, (squeeze=None|squeeze=True|)\)",
+     "`np.atleast_1d(...).ravel()` makes a flat array of the axes whether `subplots` squeezed them (one Axes, "
+     "a row) or not: the same axes in the same order."),
+    ("cohortsim.calibration.figures.service_figure", r"zip\(axes, service, (strict=None|)\)",
+     "zip's default strictness is False, and None is read as False: the grid's spare axes are left over "
+     "either way (they are hidden after the loop)."),
+    ("cohortsim.calibration.figures.service_figure", r'color="#9ECAE1"', _HEX_CASE),
+    ("cohortsim.calibration.figures.path_loss_figure", r'color="#CB181D"', _HEX_CASE),
+    ("cohortsim.calibration.figures._finish", r'which="BOTH"',
+     "matplotlib's `Axis.grid` lower-cases `which`: \"BOTH\" turns both grids on (the test reads the minor one)."),
+    ("cohortsim.calibration.figures.line_figure", r"np\.linspace\(lo, hi, \)",
+     "`np.linspace` makes 50 points when no number is given: the same grid."),
+]

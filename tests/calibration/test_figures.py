@@ -82,6 +82,10 @@ def test_a_rail_figure_spans_no_load_to_full_load_with_the_fit_in_the_title(made
     assert line.get_ydata() == pytest.approx(10.0 + 100.0 * np.linspace(0.0, 1.0, 50), rel=1e-12)
     gpu = figures.calibration_figures([made["gpu"]])["fit-power-gpu"].axes[0]
     assert (gpu.get_xlabel(), gpu.get_ylabel()) == ("GPU utilisation", "GPU rail power (W)")
+    with pytest.MonkeyPatch.context() as mp:  # a rail measured at 25 to 75 % only: the line still spans 0 to 100 %
+        mp.setattr(fits, "BOOTSTRAP", 10)
+        mid = fits.power(0.25 + U / 2, 10.0 + 50.0 * U, "cpu")
+    assert figures.calibration_figures([mid])["fit-power-cpu"].axes[0].lines[0].get_xdata()[[0, -1]].tolist() == [0.0, 1.0]
 
 
 def test_the_platform_and_battery_figures_draw_the_line_over_the_samples_range(made):
@@ -135,20 +139,24 @@ def test_the_rtt_figure_draws_the_hinge_in_ms_and_a_dashed_line_at_the_knee(made
     assert hinge.get_color() == RED and hinge.get_linewidth() == 1.6 and hinge.get_xdata().tolist() == grid.tolist()
     assert hinge.get_ydata() == pytest.approx(1000 * (base + slope * np.maximum(0.0, k - grid)), rel=1e-12)
     assert knee.get_xdata() == [k, k] and knee.get_color() == "black" and knee.get_linewidth() == 0.8
-    assert knee.get_linestyle() == "--"
+    assert knee.get_linestyle() == "--" and knee._unscaled_dash_pattern == (0, (4, 3))  # 4 on, 3 off (in lw units)
     assert ax.get_title().startswith("rtt (n = 81, R² 1.000)\nbase_s 0.003999 [")
 
 
 def test_the_service_figure_has_a_panel_per_stage_with_its_histogram_and_density(made):
     fig = figures.calibration_figures([made["service"], made["flat"]])["fit-service"]
     assert fig.get_suptitle() == "Service times: measured against the fitted log-normal"
+    from matplotlib.layout_engine import ConstrainedLayoutEngine
+
     assert fig.get_size_inches() == pytest.approx([9.2, 3.4]) and len(fig.axes) == 2
+    assert isinstance(fig.get_layout_engine(), ConstrainedLayoutEngine)
     ax, flat = fig.axes
     assert (ax.get_xlabel(), ax.get_ylabel()) == ("service time (ms)", "density (1/ms)")
     assert ax.get_title().startswith("service clip_text on the gpu (n = 30, KS distance ") and ax.title.get_fontsize() == 8.0
     x = made["service"].data["samples"]
     bars = ax.patches
     assert len(bars) == 40 and bars[0].get_x() == pytest.approx(1000 * x.min())
+    assert bars[0].get_facecolor()[:3] == pytest.approx((0x9e / 255, 0xca / 255, 0xe1 / 255))  # light blue bars
     assert sum(b.get_height() * b.get_width() for b in bars) == pytest.approx(1.0)  # a density, per ms
     (pdf,) = ax.lines
     grid = np.linspace(x.min(), x.max(), 200)
@@ -171,3 +179,18 @@ def test_thousands_of_samples_are_thinned_to_a_few_thousand_points():
         f = fits.power(x, 10.0 + 100.0 * x, "cpu")
     ax = figures.calibration_figures([f])["fit-power-cpu"].axes[0]
     assert ax.collections[0].get_offsets()[:, 0].tolist() == x[::2].tolist()
+
+
+def test_the_log_distance_ticks_are_the_round_distances_within_the_samples_ends_inclusive():
+    # a reference distance of 0.5 m: the law is drawn in log10(d / d0), and the ends are ticks themselves
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(fits, "BOOTSTRAP", 10)
+        for d, ticks in ((np.geomspace(1.0, 500.0, 60), [1, 2, 3, 5, 10, 20, 30, 50, 100, 200, 500]),
+                         (np.geomspace(2.0, 50.0, 60), [2, 3, 5, 10, 20, 30, 50])):
+            f = fits.path_loss(d, 20.0 - 30.0 * np.log10(d / 0.5) + np.sin(np.arange(60) * 1.7), 22.0, 0.5)
+            ax = figures.calibration_figures([f])["fit-path-loss"].axes[0]
+            assert list(ax.xaxis.get_major_locator()()) == ticks
+            a, b = f.data["fit"]
+            line = ax.lines[0]
+            assert line.get_ydata() == pytest.approx(a + b * 10 * np.log10(line.get_xdata() / 0.5), rel=1e-12)
+            assert ax.xaxis.get_minor_ticks()[0].gridline.get_visible()  # the log axis's minor grid too
