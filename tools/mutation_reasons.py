@@ -616,3 +616,7 @@ RULES += [
     ("cohortsim.calibration.figures.line_figure", r"np\.linspace\(lo, hi, \)",
      "`np.linspace` makes 50 points when no number is given: the same grid."),
 ]
+RULES += [
+    ("cohortsim.calibration.fits.lognormal", r"float\(logs\[1\]\), 0\.0, 0\.0",
+     "Reached only when the logs never vary: every one equals the first, so logs[1] is logs[0]."),
+]
