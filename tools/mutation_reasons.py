@@ -353,19 +353,19 @@ RULES += [
      "Without `out`, the entries of devices with no job are left unset; they are never read: `wait` takes only "
      "the devices a gene is placed on, and each of those has jobs > 0 (a gene's weight is fps x horizon / "
      "slots, and fps > 0)."),
-    ("cohortsim.schedulers.auction.x.AuctionScheduler.decide", r"BID_MAX \+ 2\.0",
+    ("cohortsim.schedulers.cost.cheapest", r"BID_MAX \+ 2\.0",
      "Any start above BID_MAX: every clipped bid is at most BID_MAX, so the first bidder beats either."),
-    ("cohortsim.schedulers.auction.x.AuctionScheduler.decide", r"best_i = BID_MAX \+ 1\.0, 1",
+    ("cohortsim.schedulers.cost.cheapest", r"best_i = BID_MAX \+ 1\.0, 1",
      "The first bidder's clipped bid is at most BID_MAX, below the start, so `best_i` is always set by the loop "
      "(the kernel never calls decide with no bidders: it returns NOBODY or UNREACHABLE first)."),
-    ("cohortsim.schedulers.auction.x.AuctionScheduler.decide", r"\(c < BID_MIN\) and False|c <= BID_MIN",
+    ("cohortsim.schedulers.cost.cheapest", r"\(c < BID_MIN\) and False|c <= BID_MIN",
      "Every term of the bid is a time, a byte count or a non-negative weight times energy, so no bid is below "
      "BID_MIN = 0; one at exactly 0 is 0 either way."),
-    ("cohortsim.schedulers.auction.x.AuctionScheduler.decide", r"c >= BID_MAX",
+    ("cohortsim.schedulers.cost.cheapest", r"c >= BID_MAX",
      "A bid of exactly BID_MAX becomes BID_MAX: the same value."),
-    ("cohortsim.schedulers.auction.x.AuctionScheduler.cost_points", r"(?m)^\+\s+moves = 1\s*$",
+    ("cohortsim.schedulers.cost.cost_points", r"(?m)^\+\s+moves = 1\s*$",
      "The first transfer counted: `moves` is 0 there, so `= 1` and `+= 1` give 1."),
-    ("cohortsim.schedulers.auction.x.AuctionScheduler.cost_points", r"rate >= 1\.0|soc >= 0\.01",
+    ("cohortsim.schedulers.cost.cost_points", r"rate >= 1\.0|soc >= 0\.01",
      "At exactly the floor (1 bit/s, 1 % charge) both branches divide by the same number."),
     ("cohortsim.schedulers.ga.x.GAScheduler.__init__", r'takes, (2)?\)',
      "Each of format_validation_error's lines names `: unknown key` at most once, so replacing the first "
