@@ -5,15 +5,20 @@ the cost of a reset, and the vector env's steps per second over n worlds against
                                    [--workers 2]
 
 Random actions are drawn up front from each agent's action space, so the loop times the env.
-The vector comparison runs one world in this process and n worlds spread over worker processes
-(``cohortsim.env.vector_env(n, workers=w)``, each worker stepping its block of worlds per
-message) for the same wall time each, back to back, three rounds interleaved; it reports
-world-steps per second and their ratio (the best round of each).
+The vector comparison runs one world in this process and n worlds spread over w processes
+(``cohortsim.env.vector_env(n, workers=w)``: this one steps the first block of worlds while
+w - 1 worker processes step theirs) for the same wall time each, back to back, in
+interleaved rounds; it reports world-steps per second (the best round of each), their ratio,
+and the median of the rounds' own ratios (each round's pair ran within seconds of each
+other, so the median is the least moved by this shared machine's swings). Last, the same for
+w processes of pure CPU work against one: the machine's own ceiling for that ratio.
 """
 
 from __future__ import annotations
 
 import argparse
+import multiprocessing
+import statistics
 import time
 from typing import Any
 
@@ -21,7 +26,8 @@ import numpy as np
 
 from cohortsim.env import FleetEnv, FleetParallelEnv, vector_env
 
-SECONDS = 5.0  # wall time of each vector measurement
+SECONDS = 1.5  # wall time of each vector measurement
+ROUNDS = 12
 
 def main() -> None:
     ap = argparse.ArgumentParser()
@@ -29,7 +35,7 @@ def main() -> None:
     ap.add_argument("--duration", type=float, default=600.0)
     ap.add_argument("--actions", default="unit", choices=["unit", "bids"])
     ap.add_argument("--worlds", type=int, default=4, help="worlds of the vector env (0: skip it)")
-    ap.add_argument("--workers", type=int, default=2, help="worker processes of the vector env")
+    ap.add_argument("--workers", type=int, default=2, help="processes of the vector env, this one included")
     args = ap.parse_args()
     rng = np.random.default_rng(0)
     env = FleetParallelEnv(args.scenario, duration_s=args.duration, actions=args.actions)
@@ -60,6 +66,7 @@ def main() -> None:
           "(mean of 20)")
     if args.worlds:
         vector_rates(args.scenario, args.duration, args.actions, args.worlds, args.workers, vec)
+        machine_ceiling(args.workers)
 
 
 def _rate(env: Any, acts: np.ndarray, worlds: int) -> float:  # noqa: ANN401 - a vector env
@@ -79,13 +86,34 @@ def vector_rates(scenario: str, duration: float, actions: str, worlds: int, work
     try:
         a1 = vec[:, None, :]
         an = np.repeat(vec[:, None, :], worlds, axis=1)
-        rounds = [(_rate(one, a1, 1), _rate(many, an, worlds)) for _ in range(3)]
+        rounds = [(_rate(one, a1, 1), _rate(many, an, worlds)) for _ in range(ROUNDS)]
     finally:
         one.close()
         many.close()
     r1, rn = max(r[0] for r in rounds), max(r[1] for r in rounds)
-    print(f"vector_env: 1 world {r1:,.0f} steps/s, {worlds} worlds in {workers} workers {rn:,.0f} world-steps/s "
-          f"= {rn / r1:.2f}x (best of 3 interleaved rounds of {SECONDS:g} s)")
+    median = statistics.median(b / a for a, b in rounds)
+    print(f"vector_env: 1 world {r1:,.0f} steps/s, {worlds} worlds in {workers} processes {rn:,.0f} world-steps/s "
+          f"= {rn / r1:.2f}x (best of {ROUNDS} interleaved rounds of {SECONDS:g} s); median of the rounds' "
+          f"ratios {median:.2f}x")
+
+
+def _count(seconds: float) -> int:
+    """Iterations of a pure-Python loop in ``seconds`` of wall time: CPU work and nothing else."""
+    n, end = 0, time.perf_counter() + seconds
+    while time.perf_counter() < end:
+        for _ in range(1000):
+            n += 1
+    return n
+
+
+def machine_ceiling(workers: int) -> None:
+    """What ``workers`` processes of pure CPU work get here against one, interleaved as the
+    vector rounds are: the most any vector env could reach on this machine at this hour."""
+    with multiprocessing.get_context("fork").Pool(workers) as pool:
+        rounds = [(_count(SECONDS), sum(pool.map(_count, [SECONDS] * workers))) for _ in range(ROUNDS // 2)]
+    median = statistics.median(b / a for a, b in rounds)
+    print(f"machine: {workers} processes of pure CPU work {median:.2f}x one (median of {ROUNDS // 2} "
+          f"interleaved rounds of {SECONDS:g} s; the ceiling of the vector env's ratio)")
 
 
 if __name__ == "__main__":

@@ -13,6 +13,7 @@ on where it ran (every run is seeded from its task alone).
 
 from __future__ import annotations
 
+import _signal
 import logging
 import os
 import signal
@@ -85,19 +86,38 @@ class _HeldCtrlC:
             signal.signal(signal.SIGINT, previous)
 
 
-@contextmanager
-def ctrl_c_held() -> Iterator[None]:
+class ctrl_c_held:  # noqa: N801 - used as a function: ``with ctrl_c_held():``
     """Run the block whole: a Ctrl-C that arrives during it is raised as it ends. For a short
     exchange with worker processes (one step of every world) that an interrupt halfway would
     leave with answers unread. Only where Python's own Ctrl-C handler is in place: a program
-    that set its own, or ignores SIGINT, keeps what it chose."""
-    if (threading.current_thread() is not threading.main_thread()
-            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler):
-        yield
-        return
-    held = _HeldCtrlC()
-    with held.installed(), held.held():
-        yield
+    that set its own, or ignores SIGINT, keeps what it chose.
+
+    A plain class on ``_signal`` (the C module under ``signal``): the vector env enters it at
+    every step, and ``signal.signal``'s enum conversions and two generator-based context
+    managers cost 22 us an exchange against 1 us for this."""
+
+    __slots__ = ("holding", "pending", "previous")
+
+    def __init__(self) -> None:
+        self.holding = False
+        self.pending = False
+
+    def _handler(self, signum: int, frame: object) -> None:
+        self.pending = True
+
+    def __enter__(self) -> None:
+        if (threading.current_thread() is threading.main_thread()
+                and _signal.getsignal(_signal.SIGINT) is _signal.default_int_handler):
+            self.previous = _signal.signal(_signal.SIGINT, self._handler)
+            self.holding = True
+
+    def __exit__(self, kind: type[BaseException] | None, *exc: object) -> None:
+        if self.holding:
+            self.holding = False
+            _signal.signal(_signal.SIGINT, self.previous)
+            if self.pending and kind is None:  # the block's own error, if any, goes first
+                self.pending = False
+                raise KeyboardInterrupt
 
 
 BACKENDS = ("local", "ray")

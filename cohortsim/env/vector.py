@@ -1,9 +1,9 @@
 """Many worlds at once: the Gymnasium env behind Gymnasium's vector API, and the PettingZoo env
 as a SuperSuit vector env (the form Stable-Baselines3 trains on).
 
-Each world is its own simulation; the worlds are spread in blocks over worker processes
-(``asynchronous=True``, :class:`FleetVectorEnv`) or all run in this one (``False``, Gymnasium's
-``SyncVectorEnv``, for debugging). ``reset(seed=s)`` seeds world i with ``s + i`` (Gymnasium's
+Each world is its own simulation; the worlds are spread in blocks over this process and
+worker processes (``asynchronous=True``, :class:`FleetVectorEnv`) or all run in this one
+(``False``, Gymnasium's ``SyncVectorEnv``, for debugging). ``reset(seed=s)`` seeds world i with ``s + i`` (Gymnasium's
 rule), so world i is the same episode as ``FleetEnv(...).reset(seed=s + i)``; later episodes
 draw their seeds from each world's own generator, as a single env does.
 
@@ -45,19 +45,23 @@ def _maker(make: Callable[..., Any], scenario: str | Scenario | None, kwargs: di
 
 
 class FleetVectorEnv(gymnasium.vector.VectorEnv):
-    """``n`` :class:`FleetEnv` worlds in ``workers`` processes, behind Gymnasium's vector API.
+    """``n`` :class:`FleetEnv` worlds stepped by ``workers`` processes, this one included,
+    behind Gymnasium's vector API.
 
-    Each worker holds a contiguous block of the worlds (world i in worker ``i * workers // n``)
-    and steps the whole block per message (``vector_block.WorldBlock``), so one step of the
-    vector is one round trip per worker, not one per world. (Gymnasium's own ``AsyncVectorEnv``
-    has a process per world: at a step of about 0.3 ms its round trip cost as much as the step,
-    and two worlds in two processes ran slower than one.) Results are ``SyncVectorEnv``'s over
-    the same worlds, whatever the number of workers: next-step autoreset, and infos with their
-    ``_key`` masks.
+    The worlds are cut into ``workers`` contiguous blocks (world i in block ``i * workers // n``),
+    each stepped whole per message (``vector_block.WorldBlock``), so one step of the vector is
+    one round trip per worker, not one per world. Block 0 is stepped here, while the worker
+    processes step theirs: the caller would otherwise sit idle through every step and then
+    pack and unpack alone while the workers wait, and on 2 cores that serial part cost a
+    third of a round. (Gymnasium's own ``AsyncVectorEnv`` has a process per world: at a step
+    of about 0.3 ms its round trip cost as much as the step, and two worlds in two processes
+    ran slower than one.) Results are ``SyncVectorEnv``'s over the same worlds, whatever the
+    number of workers: next-step autoreset, and infos with their ``_key`` masks.
 
-    Each exchange (the message out to every worker, every answer back) is held whole against
-    Ctrl-C, which is raised when it ends; the workers ignore SIGINT, so ``close()`` always finds
-    them waiting. An error in a world is raised here, after the workers are closed.
+    Each exchange (the message out to every worker, this block's step, every answer back) is
+    held whole against Ctrl-C, which is raised when it ends; the workers ignore SIGINT, so
+    ``close()`` always finds them waiting. An error in a world is raised here, after the
+    workers are closed.
     """
 
     def __init__(self, n: int, scenario: str | Scenario | None, env_kwargs: dict[str, Any],
@@ -66,20 +70,30 @@ class FleetVectorEnv(gymnasium.vector.VectorEnv):
         bounds = [i * n // workers for i in range(workers + 1)]
         self._blocks = list(zip(bounds, bounds[1:], strict=False))
         ctx = multiprocessing.get_context(context)
-        self._conns: list[Any] = []
+        self._conns: list[Any] = [None]  # block b's pipe; block 0 is this process's own
         self._procs: list[Any] = []
         self._layouts: list[np.dtype | None] = [None] * workers  # each block's packed-step dtype
         self._one_layout = False  # every block's the same: their rows read as one array
+        self._local: WorldBlock | None = None
         self.closed = False
-        for lo, hi in self._blocks:
+        for lo, hi in self._blocks[1:]:  # started first, so they build their worlds while this one does
             parent, child = ctx.Pipe()
             proc = ctx.Process(target=_serve, args=(child, scenario, env_kwargs, hi - lo), daemon=True)
             proc.start()
             child.close()
             self._conns.append(parent)
             self._procs.append(proc)
-        obs_space, act_space, metadata, self.render_mode = self._exchange({})[0]
-        self.metadata = dict(metadata, autoreset_mode=gymnasium.vector.AutoresetMode.NEXT_STEP)
+        try:
+            lo, hi = self._blocks[0]
+            self._local = WorldBlock(_maker(FleetEnv, scenario, env_kwargs, in_worker=False), hi - lo)
+        except BaseException:
+            self.close()
+            raise
+        self._exchange({})  # every worker's unasked first answer: its worlds are built
+        local = self._local
+        obs_space, act_space = local.single_observation_space, local.single_action_space
+        self.metadata = dict(local.metadata, autoreset_mode=gymnasium.vector.AutoresetMode.NEXT_STEP)
+        self.render_mode = local.render_mode
         self.single_observation_space, self.single_action_space = obs_space, act_space
         self.observation_space = gymnasium.vector.utils.batch_space(obs_space, n)
         self.action_space = gymnasium.vector.utils.batch_space(act_space, n)
@@ -130,48 +144,76 @@ class FleetVectorEnv(gymnasium.vector.VectorEnv):
 
     def call(self, name: str, *args: Any, **kwargs: Any) -> tuple[Any, ...]:
         """Call ``name`` on every world (an attribute's value if it is not callable), in order."""
-        answers = self._exchange({w: ("call", (name, args, kwargs)) for w in range(len(self._conns))})
+        answers = self._exchange({w: ("call", (name, args, kwargs)) for w in range(len(self._blocks))})
         return tuple(v for block in answers for v in block)
 
     def get_attr(self, name: str) -> tuple[Any, ...]:
         return self.call(name)
 
     def _exchange(self, messages: dict[int, tuple[str, Any]]) -> list[Any]:
-        """Send each worker its message, then read the answer of each, in order: the whole
-        exchange held against Ctrl-C, so no message is left half-written and no answer unread.
-        With no messages, every worker's unasked first answer (its spaces) is read. A world's
-        error is raised after the workers are closed."""
-        which = list(messages) or list(range(len(self._conns)))
+        """Send each worker its message, answer block 0's here, then read the answer of each
+        worker, in block order: the whole exchange held against Ctrl-C, so no message is left
+        half-written and no answer unread. With no messages, every worker's unasked first
+        answer (its worlds are built) is read, and nothing is returned. A world's error is
+        raised after the workers are closed."""
         answers, error = [], None
         with ctrl_c_held():
             for w, message in messages.items():
-                self._conns[w].send(message)
-            for w in which:
-                try:
-                    ok, value = self._conns[w].recv()
-                    if type(value) is _Layout:  # the block's packed steps change layout: the next answer is one
-                        self._layouts[w] = value.dtype
-                        self._one_layout = all(d == value.dtype for d in self._layouts)
-                        ok, value = self._conns[w].recv()
-                except EOFError:
-                    ok, value = False, RuntimeError(f"vector_env: worker {w} ended "
-                                                    f"(exit code {self._procs[w].exitcode})")
+                if w:
+                    self._conns[w].send(message)
+            for w in messages or range(1, len(self._blocks)):
+                if w == 0:
+                    ok, value = self._answer_here(messages[0])
+                else:
+                    ok, value = self._receive(w)
                 if not ok and error is None:
                     error = value
                 answers.append(value)
         if error is not None:
             self.close()
             raise error
-        return answers
+        return answers if messages else []
+
+    def _answer_here(self, message: tuple[str, Any]) -> tuple[bool, Any]:
+        """Block 0's answer, as a worker would have sent it (a packed step as its raw rows)."""
+        assert self._local is not None
+        try:
+            value = _answer(self._local, *message)
+        except Exception as exc:  # noqa: BLE001 - raised by _exchange once every worker answered
+            return False, exc
+        if isinstance(value, np.ndarray):
+            self._set_layout(0, value.dtype)
+            value = value.tobytes()
+        return True, value
+
+    def _receive(self, w: int) -> tuple[bool, Any]:
+        """Worker w's next answer: (ok, value), with a change of its packed layout taken in."""
+        try:
+            ok, value = self._conns[w].recv()
+            if type(value) is _Layout:  # the block's packed steps change layout: the next answer is one
+                self._set_layout(w, value.dtype)
+                ok, value = self._conns[w].recv()
+        except EOFError:
+            ok, value = False, RuntimeError(f"vector_env: worker {w} ended "
+                                            f"(exit code {self._procs[w - 1].exitcode})")
+        return ok, value
+
+    def _set_layout(self, w: int, dtype: np.dtype) -> None:
+        if self._layouts[w] != dtype:
+            self._layouts[w] = dtype
+            self._one_layout = all(d == dtype for d in self._layouts)
 
     def close_extras(self, **kwargs: Any) -> None:
-        """End the workers: each closes its worlds and exits; one that does not is stopped."""
-        for conn in self._conns:
+        """End the workers: each closes its worlds and exits; one that does not is stopped.
+        This process's own worlds are closed too."""
+        for conn in self._conns[1:]:
             try:
                 conn.send(("close", None))
             except (BrokenPipeError, OSError):
                 pass
-        for conn, proc in zip(self._conns, self._procs, strict=True):
+        if self._local is not None:
+            self._local.close()
+        for conn, proc in zip(self._conns[1:], self._procs, strict=True):
             proc.join(timeout=10)
             if proc.is_alive():
                 proc.terminate()
@@ -202,13 +244,24 @@ class _Layout:
         self.dtype = dtype
 
 
+def _answer(block: WorldBlock, cmd: str, data: Any) -> Any:  # noqa: ANN401 - a message's data and answer
+    """A block's answer to one message: "step" (the actions' raw bytes, dtype and row shape),
+    "reset" or "call"; a step's answer is its packed rows when its infos could be packed."""
+    if cmd == "step":
+        raw, dtype, shape = data
+        return block.step(np.frombuffer(raw, dtype=dtype).reshape(-1, *shape))
+    if cmd == "reset":
+        return block.reset(*data)
+    return block.call(*data)
+
+
 def _serve(conn: Any, scenario: str | Scenario | None, env_kwargs: dict[str, Any], count: int) -> None:  # noqa: ANN401
-    """A worker: ``count`` worlds in a :class:`WorldBlock`, answering (ok, value) per message."""
+    """A worker: ``count`` worlds in a :class:`WorldBlock`, answering (ok, value) per message;
+    its first, unasked, says its worlds are built (or why they could not be)."""
     _quiet_worker()
     try:
         block = WorldBlock(_maker(FleetEnv, scenario, env_kwargs, in_worker=False), count)
-        conn.send((True, (block.single_observation_space, block.single_action_space, block.metadata,
-                          block.render_mode)))
+        conn.send((True, None))
     except Exception as exc:  # noqa: BLE001 - sent to the parent, which raises it
         conn.send((False, exc))
         return
@@ -219,19 +272,13 @@ def _serve(conn: Any, scenario: str | Scenario | None, env_kwargs: dict[str, Any
             block.close()
             return
         try:
-            if cmd == "step":
-                raw, dtype, shape = data
-                out = block.step(np.frombuffer(raw, dtype=dtype).reshape(-1, *shape))
-                if isinstance(out, np.ndarray):  # packed: its raw bytes, the dtype only when it changes
-                    if out.dtype != layout:
-                        layout = out.dtype
-                        conn.send((True, _Layout(layout)))
-                    out = out.tobytes()
-                conn.send((True, out))
-            elif cmd == "reset":
-                conn.send((True, block.reset(*data)))
-            else:  # "call"
-                conn.send((True, block.call(*data)))
+            out = _answer(block, cmd, data)
+            if isinstance(out, np.ndarray):  # packed: its raw bytes, the dtype only when it changes
+                if out.dtype != layout:
+                    layout = out.dtype
+                    conn.send((True, _Layout(layout)))
+                out = out.tobytes()
+            conn.send((True, out))
         except Exception as exc:  # noqa: BLE001 - sent to the parent, which raises it
             conn.send((False, exc))
 
@@ -249,8 +296,9 @@ def vector_env(n: int, scenario: str | Scenario | None = None, *, asynchronous: 
     ``env_kwargs`` go to each ``FleetEnv`` (``duration_s``, ``actions``, ``observations``,
     ``reward_weights``). Observations come batched, shape ``(n, *single_observation_space.shape)``;
     a finished world resets itself at its next step (Gymnasium's next-step autoreset).
-    ``workers``: processes the worlds are spread over, each stepping its block of worlds per
-    message (default: one per world, at most the core count). ``asynchronous=False`` runs every
+    ``workers``: processes the worlds are spread over, this one included (it steps the first
+    block while ``workers - 1`` worker processes step theirs, each its block per message;
+    default: one per world, at most the core count; 1 steps every world here). ``asynchronous=False`` runs every
     world in this process (``SyncVectorEnv``). ``context``: the multiprocessing start method of
     the workers (the platform's default, fork on Linux; "spawn" needs the calling script's
     ``if __name__ == "__main__":`` guard)."""

@@ -3,6 +3,7 @@ step for step; bad counts are refused; Ctrl-C reaches the loop and not the worke
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 import signal
 import subprocess
@@ -55,7 +56,7 @@ def test_worlds_in_blocks_give_what_one_process_gives_infos_and_autoresets_inclu
     n, steps = 3, 150
     with closing(vector_env(n, SCENARIO, duration_s=2.0, asynchronous=False)) as ref, \
             closing(vector_env(n, SCENARIO, duration_s=2.0, workers=workers)) as vec:
-        assert len(vec._procs) == workers and vec._blocks == [(i * n // workers, (i + 1) * n // workers)
+        assert len(vec._procs) == workers - 1 and len(vec._local.envs) == n // workers and vec._blocks == [(i * n // workers, (i + 1) * n // workers)
                                                               for i in range(workers)]
         acts = _actions(vec.single_action_space, n, steps)
         got, want = vec.reset(seed=11), ref.reset(seed=11)
@@ -103,6 +104,7 @@ def test_a_worlds_error_is_raised_here_and_the_workers_end() -> None:
 
     with pytest.raises(ConfigError, match="no-such-scenario"):
         vector_env(2, "no-such-scenario", workers=2)
+    assert multiprocessing.active_children() == []  # the worker started beside this process's block ended
     with closing(vector_env(2, SCENARIO, duration_s=DURATION, workers=2)) as vec:
         procs = list(vec._procs)
         with pytest.raises(RuntimeError, match="step\\(\\) called on a finished episode; call reset\\(\\)"):
