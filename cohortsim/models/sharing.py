@@ -30,6 +30,26 @@ nanosecond is far above the rounding of a virtual time of days (about 1e-11 s) a
 any stage's work."""
 
 
+def _resume_now(event: simpy.Event) -> None:
+    """Succeed ``event`` and run its callbacks at once, as ``Environment.step`` runs them when
+    it pops an event: the process waiting on a finished job resumes within the completion
+    timer's own step, instead of one SimPy event later.
+
+    That later event was a third of the callback model's events (3 of 10.9 a stage: one per
+    phase). Nothing else can run between the timer and it at the same instant unless an
+    unrelated event falls on the very same float time, so the order of everything else is
+    kept: every golden (kernel, short, micro) is unchanged by this. It reaches into SimPy's
+    ``Event`` (``_ok``, ``_value``, ``callbacks``, as ``succeed`` and ``step`` set them; SimPy is
+    pinned). Safe here because ``SharedProcessor._fire`` runs as a timer's callback, outside
+    any process."""
+    event._ok = True
+    event._value = None
+    callbacks, event.callbacks = event.callbacks, None  # type: ignore[assignment]  # as SimPy marks it processed
+    if callbacks:
+        for callback in callbacks:
+            callback(event)
+
+
 class Job:
     """One job on a shared processor; ``done`` fires when its work is complete."""
 
@@ -160,4 +180,4 @@ class SharedProcessor:
                 self.on_change(now, self.active)
         self._reschedule()
         for job in finished:
-            job.done.succeed()
+            _resume_now(job.done)

@@ -88,6 +88,25 @@ def test_replaced_timers_complete_nothing():
     assert [k for _, k in changes] == [1, 2, 3, 2, 1, 0]
 
 
+def test_a_finished_job_resumes_its_process_in_the_completion_timers_own_step():
+    """A completion costs one SimPy event, its timer: the waiting process resumes inside it,
+    at the same instant, with no wake-up event of its own (a third of the callback model's
+    events were those)."""
+    env = simpy.Environment()
+    ps = SharedProcessor(env, 1)
+    seen = []
+
+    def jobs():  # noqa: ANN202
+        for _ in range(5):
+            yield ps.start(1.0).done
+            seen.append(env.now)
+
+    env.process(jobs())
+    env.run()
+    assert seen == [1.0, 2.0, 3.0, 4.0, 5.0]
+    assert next(env._eid) == 1 + 5 + 1  # the process's start, five timers, the process's end
+
+
 @pytest.mark.parametrize("kind", ["exponential", "deterministic"])
 def test_mean_sojourn_is_the_mg1_ps_law_whatever_the_service_distribution(kind):
     """M/G/1-PS: E[T] = E[S] / (1 - rho), insensitive to the service distribution."""
