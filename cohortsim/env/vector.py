@@ -28,6 +28,12 @@ from cohortsim.env.gym_env import FleetEnv
 from cohortsim.env.parallel import FleetParallelEnv
 from cohortsim.env.vector_block import STEP_FIELDS, WorldBlock, unpack_step
 
+WORLDS_PER_PROCESS = 4
+"""The default's worlds per process. Measured on 2 cores (``benchmarks/bench_env.py``), a
+world's step is about 0.1 ms and a round trip to a worker 0.05-0.07 ms plus the packing: 2
+worlds in 2 processes ran at 0.67x one world, 4 in 2 at 1.21-1.31x against 1.33x in one,
+8 in 2 at 1.24-1.74x and 16 in 2 at 1.66-1.88x (medians of rounds)."""
+
 
 def _quiet_worker() -> None:
     """In a worker process, leave Ctrl-C to the parent: it stops the loop and closes us."""
@@ -298,7 +304,9 @@ def vector_env(n: int, scenario: str | Scenario | None = None, *, asynchronous: 
     a finished world resets itself at its next step (Gymnasium's next-step autoreset).
     ``workers``: processes the worlds are spread over, this one included (it steps the first
     block while ``workers - 1`` worker processes step theirs, each its block per message;
-    default: one per world, at most the core count; 1 steps every world here). ``asynchronous=False`` runs every
+    1 steps every world here). Default: one per ``WORLDS_PER_PROCESS`` (4) worlds, at most
+    the core count; with fewer worlds a process each, the round trips cost what the other
+    cores gain. ``asynchronous=False`` runs every
     world in this process (``SyncVectorEnv``). ``context``: the multiprocessing start method of
     the workers (the platform's default, fork on Linux; "spawn" needs the calling script's
     ``if __name__ == "__main__":`` guard)."""
@@ -308,8 +316,9 @@ def vector_env(n: int, scenario: str | Scenario | None = None, *, asynchronous: 
     if not asynchronous:
         return gymnasium.vector.SyncVectorEnv([_maker(FleetEnv, scenario, env_kwargs, in_worker=False)
                                                for _ in range(n)])
-    workers = min(n, workers or multiprocessing.cpu_count())
-    return FleetVectorEnv(n, scenario, env_kwargs, workers, context)
+    if workers is None:  # a round trip to a worker costs about what a world's step does
+        workers = max(1, min(n // WORLDS_PER_PROCESS, multiprocessing.cpu_count()))
+    return FleetVectorEnv(n, scenario, env_kwargs, min(n, workers), context)
 
 
 def parallel_vector_env(n: int, scenario: str | Scenario | None = None, *, seed: int = 0,

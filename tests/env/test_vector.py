@@ -33,7 +33,7 @@ def test_world_i_is_the_single_env_seeded_s_plus_i_step_for_step(asynchronous: b
     singles = [FleetEnv(SCENARIO, duration_s=DURATION) for _ in range(n)]
     first = [e.reset(seed=seed + i)[0] for i, e in enumerate(singles)]
     acts = _actions(singles[0].action_space, n, steps)
-    with closing(vector_env(n, SCENARIO, duration_s=DURATION, asynchronous=asynchronous)) as vec:
+    with closing(vector_env(n, SCENARIO, duration_s=DURATION, asynchronous=asynchronous, workers=2)) as vec:
         obs, _ = vec.reset(seed=seed)
         assert obs.shape == (n, *singles[0].observation_space.shape)
         np.testing.assert_array_equal(obs, np.stack(first))
@@ -115,6 +115,18 @@ def test_a_worlds_error_is_raised_here_and_the_workers_end() -> None:
         vec.reset(seed=[1])
 
 
+@pytest.mark.parametrize(("n", "processes"), [(1, 1), (7, 1), (8, 2), (64, 2)])
+def test_by_default_a_process_steps_at_least_four_worlds_and_there_are_no_more_than_cores(
+        n: int, processes: int, monkeypatch: pytest.MonkeyPatch) -> None:
+    from cohortsim.env import vector
+
+    seen = []
+    monkeypatch.setattr(vector.multiprocessing, "cpu_count", lambda: 2)
+    monkeypatch.setattr(vector, "FleetVectorEnv", lambda n, scenario, kwargs, workers, context: seen.append(workers))
+    vector_env(n, SCENARIO)
+    assert seen == [processes]
+
+
 @pytest.mark.parametrize("workers", [0, -2, 1.5, True])
 def test_a_bad_worker_count_is_refused(workers) -> None:  # noqa: ANN001
     with pytest.raises(ValueError, match=f"workers must be a whole number >= 1, got {workers!r}"):
@@ -170,7 +182,7 @@ LOOP = textwrap.dedent("""
     # background (nohup, '&') passes SIGINT on ignored, and the loop would never see the signal
     signal.signal(signal.SIGINT, signal.default_int_handler)
     from cohortsim.env.vector import vector_env
-    vec = vector_env(2, "paper-3robots", duration_s=600.0)
+    vec = vector_env(2, "paper-3robots", duration_s=600.0, workers=2)
     vec.reset(seed=0)
     act = np.zeros((2, *vec.single_action_space.shape), dtype=np.float32)
     steps = 0
