@@ -3,9 +3,10 @@ as a SuperSuit vector env (the form Stable-Baselines3 trains on).
 
 Each world is its own simulation; the worlds are spread in blocks over this process and
 worker processes (``asynchronous=True``, :class:`FleetVectorEnv`) or all run in this one
-(``False``, Gymnasium's ``SyncVectorEnv``, for debugging). ``reset(seed=s)`` seeds world i with ``s + i`` (Gymnasium's
-rule), so world i is the same episode as ``FleetEnv(...).reset(seed=s + i)``; later episodes
-draw their seeds from each world's own generator, as a single env does.
+(``False``, Gymnasium's ``SyncVectorEnv``, for debugging). ``reset(seed=s)`` seeds world i
+with ``s + i`` (Gymnasium's rule), so world i is the same episode as
+``FleetEnv(...).reset(seed=s + i)``; later episodes draw their seeds from each world's own
+generator, as a single env does.
 
 Ctrl-C: the workers ignore SIGINT, so the interrupt reaches only the training loop, which
 stops at its next step; ``close()`` then ends the workers cleanly, with no traceback from any
@@ -31,8 +32,8 @@ from cohortsim.env.vector_block import STEP_FIELDS, WorldBlock, unpack_step
 WORLDS_PER_PROCESS = 4
 """The default's worlds per process. Measured on 2 cores (``benchmarks/bench_env.py``), a
 world's step is about 0.1 ms and a round trip to a worker 0.05-0.07 ms plus the packing: 2
-worlds in 2 processes ran at 0.67x one world, 4 in 2 at 1.21-1.31x against 1.33x in one,
-8 in 2 at 1.24-1.74x and 16 in 2 at 1.66-1.88x (medians of rounds)."""
+worlds in 2 processes ran at 0.67x one world (1.20x in one process), 4 in 2 at 1.21-1.31x
+(1.33x in one), 8 in 2 at 1.24-1.74x and 16 in 2 at 1.66-1.88x (medians of rounds)."""
 
 
 def _quiet_worker() -> None:
@@ -306,10 +307,9 @@ def vector_env(n: int, scenario: str | Scenario | None = None, *, asynchronous: 
     block while ``workers - 1`` worker processes step theirs, each its block per message;
     1 steps every world here). Default: one per ``WORLDS_PER_PROCESS`` (4) worlds, at most
     the core count; with fewer worlds a process each, the round trips cost what the other
-    cores gain. ``asynchronous=False`` runs every
-    world in this process (``SyncVectorEnv``). ``context``: the multiprocessing start method of
-    the workers (the platform's default, fork on Linux; "spawn" needs the calling script's
-    ``if __name__ == "__main__":`` guard)."""
+    cores gain. ``asynchronous=False`` runs every world in this process (``SyncVectorEnv``).
+    ``context``: the multiprocessing start method of the workers (the platform's default, fork
+    on Linux; "spawn" needs the calling script's ``if __name__ == "__main__":`` guard)."""
     _check_count(n)
     if workers is not None and (not isinstance(workers, int) or isinstance(workers, bool) or workers < 1):
         raise ValueError(f"workers must be a whole number >= 1, got {workers!r}")

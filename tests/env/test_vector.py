@@ -56,8 +56,9 @@ def test_worlds_in_blocks_give_what_one_process_gives_infos_and_autoresets_inclu
     n, steps = 3, 150
     with closing(vector_env(n, SCENARIO, duration_s=2.0, asynchronous=False)) as ref, \
             closing(vector_env(n, SCENARIO, duration_s=2.0, workers=workers)) as vec:
-        assert len(vec._procs) == workers - 1 and len(vec._local.envs) == n // workers and vec._blocks == [(i * n // workers, (i + 1) * n // workers)
-                                                              for i in range(workers)]
+        assert vec._blocks == [(i * n // workers, (i + 1) * n // workers) for i in range(workers)]
+        assert len(vec._procs) == workers - 1  # block 0 is stepped in this process
+        assert len(vec._local.envs) == n // workers
         acts = _actions(vec.single_action_space, n, steps)
         got, want = vec.reset(seed=11), ref.reset(seed=11)
         _assert_same(got, want)
