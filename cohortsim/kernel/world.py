@@ -17,6 +17,7 @@ from cohortsim.config.device import DeviceProfile
 from cohortsim.config.loading import resolve_profiles
 from cohortsim.config.scenario import Scenario
 from cohortsim.config.workload import STAGES
+from cohortsim.core.collector import relaxed_collector
 from cohortsim.core.rng import Streams
 from cohortsim.kernel import faults
 from cohortsim.kernel.bid_window import BidWindow
@@ -217,13 +218,14 @@ class World:
             progress: Callable[[float], None] | None = None, chunks: int = 100) -> None:
         """Advance to ``until`` (default: the scenario's duration), then settle the integrals."""
         end = self.scenario.duration_s if until is None else until
-        if progress is None:
-            self.env.run(until=end)
-        else:
-            step = end / chunks
-            for k in range(1, chunks + 1):
-                self.env.run(until=min(end, k * step))
-                progress(self.env.now)
+        with relaxed_collector():  # short-lived objects by the million: see core/collector.py
+            if progress is None:
+                self.env.run(until=end)
+            else:
+                step = end / chunks
+                for k in range(1, chunks + 1):
+                    self.env.run(until=min(end, k * step))
+                    progress(self.env.now)
         for dev in self.devices:
             dev.advance(self.env.now)
         self.check_conservation()
