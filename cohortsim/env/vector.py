@@ -33,7 +33,7 @@ WORLDS_PER_PROCESS = 4
 """The default's worlds per process. Measured on 2 cores (``benchmarks/bench_env.py``), a
 world's step is about 0.1 ms and a round trip to a worker 0.05-0.07 ms plus the packing: 2
 worlds in 2 processes ran at 0.67x one world (1.20x in one process), 4 in 2 at 1.21-1.31x
-(1.33x in one), 8 in 2 at 1.24-1.74x and 16 in 2 at 1.66-1.88x (medians of rounds)."""
+(1.33x in one), 8 in 2 at 1.24-1.74x and 16 in 2 at 1.50-1.88x (medians of rounds)."""
 
 
 def _quiet_worker() -> None:
