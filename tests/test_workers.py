@@ -166,6 +166,10 @@ def test_ctrl_c_held_raises_a_ctrl_c_after_the_block_and_keeps_a_programs_own_ha
         assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
         with ctrl_c_held():  # no Ctrl-C: nothing raised
             pass
+        with pytest.raises(ValueError, match="the block's own"), ctrl_c_held():
+            os.kill(os.getpid(), signal.SIGINT)
+            raise ValueError("the block's own error")  # goes first; the held Ctrl-C is dropped
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
 
         seen = []
         own = signal.signal(signal.SIGINT, lambda s, f: seen.append(s))  # a program's own handler

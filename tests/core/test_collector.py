@@ -22,15 +22,19 @@ def test_inside_the_setup_is_frozen_and_passes_are_rare_and_after_both_are_resto
     assert gc.get_threshold() == before and gc.get_freeze_count() == 0
 
 
-def test_cyclic_garbage_made_inside_is_still_collected() -> None:
+def test_the_collector_still_runs_by_itself_inside_and_frees_cycles() -> None:
     class Node:
         pass
 
     with relaxed_collector():
-        a, b = Node(), Node()
-        a.other, b.other = b, a
+        passes = gc.get_stats()[0]["collections"]
+        freed = gc.get_stats()[0]["collected"]
+        for _ in range(2 * RUN_THRESHOLD[0]):  # cyclic garbage, more than a young pass's worth
+            a, b = Node(), Node()
+            a.other, b.other = b, a
         del a, b
-        assert gc.collect() >= 2  # the pair, found by a pass inside the block
+        assert gc.get_stats()[0]["collections"] > passes  # no gc.collect() here: it ran on its own
+        assert gc.get_stats()[0]["collected"] > freed
 
 
 def test_a_worlds_run_leaves_the_collector_as_it_found_it() -> None:
